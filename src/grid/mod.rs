@@ -1,0 +1,239 @@
+//! The occupancy grid: free and blocked cells, parsed from the three input
+//! forms, with the derived data the planners need (connected components for
+//! instant "no path" answers, a summed-area table for obstacle rates).
+//!
+//! Cells are stored row-major with a one-cell blocked border around the map
+//! ("padded" layout), so that a search never needs a bounds check: every
+//! neighbour of an in-map cell has a valid index, and the border is blocked.
+
+mod components;
+pub mod los;
+mod parse;
+
+use std::sync::OnceLock;
+
+use serde::{Deserialize, Serialize};
+
+pub use parse::{GridError, OccupancyOptions, DEFAULT_OCCUPIED_THRESHOLD};
+
+/// A grid cell: `x` is the column (0 = left), `y` the row (0 = first input row).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct Cell {
+    pub x: u32,
+    pub y: u32,
+}
+
+impl Cell {
+    pub const fn new(x: u32, y: u32) -> Self {
+        Self { x, y }
+    }
+}
+
+impl std::fmt::Display for Cell {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "({}, {})", self.x, self.y)
+    }
+}
+
+/// A rectangular map of free and blocked cells.
+#[derive(Debug, Clone)]
+pub struct Grid {
+    width: u32,
+    height: u32,
+    /// Padded row length: `width + 2`.
+    stride: usize,
+    /// `(width + 2) * (height + 2)` flags, border cells blocked.
+    blocked: Vec<bool>,
+    blocked_count: usize,
+    /// Component label per padded cell (0 = blocked), computed on first use.
+    components: OnceLock<Vec<u32>>,
+    /// Summed-area table of blocked cells, `(width + 1) * (height + 1)`, on first use.
+    blocked_prefix: OnceLock<Vec<u32>>,
+}
+
+impl Grid {
+    /// Builds a grid from a row-major list of blocked flags (`width * height` long).
+    ///
+    /// # Panics
+    /// When `blocked.len() != width * height` or a side is zero; parsers
+    /// validate input before calling this.
+    pub fn from_blocked(width: u32, height: u32, blocked: &[bool]) -> Self {
+        assert!(width > 0 && height > 0, "grid sides must be positive");
+        assert_eq!(blocked.len(), width as usize * height as usize);
+        let stride = width as usize + 2;
+        let mut padded = vec![true; stride * (height as usize + 2)];
+        let mut blocked_count = 0;
+        for (y, row) in blocked.chunks_exact(width as usize).enumerate() {
+            let base = (y + 1) * stride + 1;
+            padded[base..base + width as usize].copy_from_slice(row);
+            blocked_count += row.iter().filter(|&&b| b).count();
+        }
+        Self {
+            width,
+            height,
+            stride,
+            blocked: padded,
+            blocked_count,
+            components: OnceLock::new(),
+            blocked_prefix: OnceLock::new(),
+        }
+    }
+
+    /// An all-free grid.
+    pub fn open(width: u32, height: u32) -> Self {
+        Self::from_blocked(
+            width,
+            height,
+            &vec![false; width as usize * height as usize],
+        )
+    }
+
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// Number of cells, `width * height`.
+    pub fn cell_count(&self) -> usize {
+        self.width as usize * self.height as usize
+    }
+
+    /// Number of blocked cells.
+    pub fn blocked_count(&self) -> usize {
+        self.blocked_count
+    }
+
+    /// Whether `(x, y)` lies inside the map.
+    pub fn contains(&self, x: i64, y: i64) -> bool {
+        x >= 0 && y >= 0 && x < i64::from(self.width) && y < i64::from(self.height)
+    }
+
+    /// Whether `(x, y)` is blocked; everything outside the map is blocked.
+    pub fn is_blocked_xy(&self, x: i64, y: i64) -> bool {
+        if x < -1 || y < -1 || x > i64::from(self.width) || y > i64::from(self.height) {
+            return true;
+        }
+        self.blocked[(y + 1) as usize * self.stride + (x + 1) as usize]
+    }
+
+    /// Whether the cell is inside the map and free.
+    pub fn is_free(&self, cell: Cell) -> bool {
+        !self.is_blocked_xy(i64::from(cell.x), i64::from(cell.y))
+    }
+
+    /// Marks a cell blocked or free. Cells outside the map are ignored.
+    /// Derived data (components, prefix sums) is recomputed on next use.
+    pub fn set_blocked(&mut self, cell: Cell, blocked: bool) {
+        if !self.contains(i64::from(cell.x), i64::from(cell.y)) {
+            return;
+        }
+        let i = self.padded_index(cell);
+        if self.blocked[i] != blocked {
+            self.blocked[i] = blocked;
+            if blocked {
+                self.blocked_count += 1;
+            } else {
+                self.blocked_count -= 1;
+            }
+            self.components = OnceLock::new();
+            self.blocked_prefix = OnceLock::new();
+        }
+    }
+
+    /// Blocked cells / all cells of the whole map.
+    pub fn obstacle_rate(&self) -> f64 {
+        self.blocked_count as f64 / self.cell_count() as f64
+    }
+
+    /// The paper's obstacle rate `P` (eq. 1): blocked cells over all cells of
+    /// the axis-aligned rectangle spanned by `a` and `b`, both inclusive.
+    /// Both cells must lie inside the map.
+    pub fn obstacle_rate_between(&self, a: Cell, b: Cell) -> f64 {
+        let (x0, x1) = (a.x.min(b.x) as usize, a.x.max(b.x) as usize + 1);
+        let (y0, y1) = (a.y.min(b.y) as usize, a.y.max(b.y) as usize + 1);
+        let w = self.width as usize + 1;
+        let s = self.blocked_prefix.get_or_init(|| self.build_prefix());
+        let count =
+            i64::from(s[y1 * w + x1]) - i64::from(s[y0 * w + x1]) - i64::from(s[y1 * w + x0])
+                + i64::from(s[y0 * w + x0]);
+        count as f64 / ((x1 - x0) * (y1 - y0)) as f64
+    }
+
+    fn build_prefix(&self) -> Vec<u32> {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let mut s = vec![0u32; (w + 1) * (h + 1)];
+        for y in 0..h {
+            let mut row_sum = 0u32;
+            let src = (y + 1) * self.stride + 1;
+            for x in 0..w {
+                row_sum += u32::from(self.blocked[src + x]);
+                s[(y + 1) * (w + 1) + x + 1] = s[y * (w + 1) + x + 1] + row_sum;
+            }
+        }
+        s
+    }
+
+    /// Whether a path between the two cells can exist: both free and in the
+    /// same 4-connected component. With or without corner cutting, two cells
+    /// are joined by an 8-connected path exactly when they are 4-connected
+    /// (every allowed diagonal step has a free orthogonal cell beside it).
+    pub fn connected(&self, a: Cell, b: Cell) -> bool {
+        if !self.is_free(a) || !self.is_free(b) {
+            return false;
+        }
+        let labels = self.components.get_or_init(|| components::label(self));
+        labels[self.padded_index(a)] == labels[self.padded_index(b)]
+    }
+
+    /// Index of a cell in the padded layout. The cell must be inside the map.
+    #[inline]
+    pub(crate) fn padded_index(&self, cell: Cell) -> usize {
+        (cell.y as usize + 1) * self.stride + cell.x as usize + 1
+    }
+
+    /// The cell at a padded index of an in-map cell.
+    #[inline]
+    pub(crate) fn cell_at(&self, index: usize) -> Cell {
+        Cell::new(
+            (index % self.stride - 1) as u32,
+            (index / self.stride - 1) as u32,
+        )
+    }
+
+    /// Padded row length.
+    #[inline]
+    pub(crate) fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// The padded blocked flags.
+    #[inline]
+    pub(crate) fn blocked_padded(&self) -> &[bool] {
+        &self.blocked
+    }
+
+    /// Size of the padded layout, the length of per-cell search buffers.
+    pub(crate) fn padded_len(&self) -> usize {
+        self.blocked.len()
+    }
+
+    /// The map as MovingAI-style rows (`.` free, `@` blocked).
+    pub fn to_rows(&self) -> Vec<String> {
+        (0..self.height)
+            .map(|y| {
+                (0..self.width)
+                    .map(|x| {
+                        if self.is_free(Cell::new(x, y)) {
+                            '.'
+                        } else {
+                            '@'
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}

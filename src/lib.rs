@@ -1,0 +1,30 @@
+//! # auv-planner
+//!
+//! Path planning for autonomous underwater vehicles after "Deep-Sea A*+":
+//! classic A* and the paper's improved A* (weighted evaluation `1 − ln P`,
+//! five search directions, no corner cutting, Floyd smoothing) on occupancy
+//! grids, served over a REST API.
+//!
+//! ## Layout
+//!
+//! - [`grid`]: cells, the grid and its three input forms, connected
+//!   components, conservative line of sight.
+//! - [`plan`]: the [`plan::GlobalPlanner`] trait, classic and improved A*,
+//!   the shared grid search, smoothing and metrics.
+//! - [`request`]: the JSON request and response of a plan (shared by the REST
+//!   API and the command line), validation with JSON pointers to bad fields.
+//! - [`presets`]: built-in maps (the paper-style 20×20 and 30×30 grids).
+//! - [`scen`]: MovingAI `.scen` files and the benchmark runner behind
+//!   `auv-planner scen`.
+//! - [`api`]: the axum router, problem+json errors, configuration and
+//!   `serve`. The only module that knows about HTTP.
+//!
+//! The core (`grid`, `plan`, `request`, `presets`, `scen`) is synchronous,
+//! deterministic and free of HTTP.
+
+pub mod api;
+pub mod grid;
+pub mod plan;
+pub mod presets;
+pub mod request;
+pub mod scen;

@@ -1,0 +1,60 @@
+//! Classic A*: 8-connected, weight 1, optimal. The baseline of the paper's
+//! comparison; with `allow_corner_cutting` it is the paper's "traditional A*".
+
+use std::time::Instant;
+
+use super::search::{search, Moves, SearchParams, Workspace};
+use super::{
+    finish, unreachable, Budget, GlobalPlanner, PlanError, PlanOutcome, PlanProblem, PlannerKind,
+};
+
+/// Classic A*.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AStar;
+
+impl GlobalPlanner for AStar {
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::AStar
+    }
+
+    fn plan(
+        &self,
+        problem: &PlanProblem<'_>,
+        ws: &mut Workspace,
+        budget: &Budget,
+    ) -> Result<PlanOutcome, PlanError> {
+        let started = Instant::now();
+        let options = problem.options;
+        let obstacle_rate = problem
+            .grid
+            .obstacle_rate_between(problem.start, problem.goal);
+        if !problem.grid.connected(problem.start, problem.goal) {
+            return Ok(unreachable(self.kind(), 1.0, obstacle_rate, started));
+        }
+        let params = SearchParams {
+            heuristic: options.heuristic,
+            weight: 1.0,
+            corner_cutting: options.allow_corner_cutting,
+            moves: Moves::Eight,
+        };
+        let outcome = search(
+            problem.grid,
+            problem.start,
+            problem.goal,
+            &params,
+            ws,
+            budget,
+        )?;
+        let smoothing = options.smoothing.unwrap_or(false);
+        Ok(finish(
+            problem,
+            self.kind(),
+            outcome,
+            smoothing,
+            1.0,
+            obstacle_rate,
+            false,
+            started,
+        ))
+    }
+}

@@ -1,0 +1,90 @@
+//! The paper's improved A*:
+//! 1. evaluation `f = g + w·h` with `w = 1 − ln P` (`P` clamped below by
+//!    `min_obstacle_rate`, or `w` given by the caller);
+//! 2. five search directions facing the goal, never cutting corners, with a
+//!    reported fallback to eight directions when five cannot reach the goal;
+//! 3. Floyd smoothing (on by default).
+
+use std::time::Instant;
+
+use super::search::{search, Moves, SearchParams, Workspace};
+use super::{
+    finish, unreachable, Budget, GlobalPlanner, PlanError, PlanOutcome, PlanProblem, PlannerKind,
+};
+
+/// The improved A* of "Deep-Sea A*+".
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ImprovedAStar;
+
+/// `w = 1 − ln(max(P, min_obstacle_rate))`.
+pub fn improved_weight(obstacle_rate: f64, min_obstacle_rate: f64) -> f64 {
+    1.0 - obstacle_rate.max(min_obstacle_rate).ln()
+}
+
+impl GlobalPlanner for ImprovedAStar {
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::ImprovedAStar
+    }
+
+    fn plan(
+        &self,
+        problem: &PlanProblem<'_>,
+        ws: &mut Workspace,
+        budget: &Budget,
+    ) -> Result<PlanOutcome, PlanError> {
+        let started = Instant::now();
+        let options = problem.options;
+        let obstacle_rate = problem
+            .grid
+            .obstacle_rate_between(problem.start, problem.goal);
+        let weight = options
+            .heuristic_weight
+            .unwrap_or_else(|| improved_weight(obstacle_rate, options.min_obstacle_rate));
+        if !problem.grid.connected(problem.start, problem.goal) {
+            return Ok(unreachable(self.kind(), weight, obstacle_rate, started));
+        }
+        let mut params = SearchParams {
+            heuristic: options.heuristic,
+            weight,
+            corner_cutting: false,
+            moves: Moves::FiveTowardGoal,
+        };
+        let mut outcome = search(
+            problem.grid,
+            problem.start,
+            problem.goal,
+            &params,
+            ws,
+            budget,
+        )?;
+        let mut fallback = false;
+        if outcome.path.is_none() {
+            // Connected but not reachable with five directions (a maze, a
+            // U-shaped bay): search again with all eight, counting both passes.
+            fallback = true;
+            params.moves = Moves::Eight;
+            let first_expanded = outcome.expanded;
+            outcome = search(
+                problem.grid,
+                problem.start,
+                problem.goal,
+                &params,
+                ws,
+                budget,
+            )
+            .map_err(|stopped| stopped.plus_expanded(first_expanded))?;
+            outcome.expanded += first_expanded;
+        }
+        let smoothing = options.smoothing.unwrap_or(true);
+        Ok(finish(
+            problem,
+            self.kind(),
+            outcome,
+            smoothing,
+            weight,
+            obstacle_rate,
+            fallback,
+            started,
+        ))
+    }
+}

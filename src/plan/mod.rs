@@ -1,0 +1,354 @@
+//! Global planners on the grid: classic A* (the baseline) and the paper's
+//! improved A*, behind one [`GlobalPlanner`] trait, plus Floyd smoothing and
+//! the paper's path metrics.
+//!
+//! A planner is handed the map and a [`Budget`] (deadline / cancel flag) per
+//! query; it owns neither. "No path" is a result (`found: false`), not an
+//! error; errors are reserved for queries that cannot be answered.
+
+mod astar;
+mod improved;
+pub mod metrics;
+pub mod search;
+pub mod smoothing;
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+
+pub use astar::AStar;
+pub use improved::{improved_weight, ImprovedAStar};
+pub use metrics::Metrics;
+pub use search::Workspace;
+
+use crate::grid::{Cell, Grid};
+
+/// Default lower clamp of the obstacle rate `P` in `w = 1 − ln P`
+/// (`w ≤ 1 + ln 20 ≈ 4.0`).
+pub const DEFAULT_MIN_OBSTACLE_RATE: f64 = 0.05;
+
+/// The planners this crate provides.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlannerKind {
+    /// Classic 8-connected A*.
+    #[serde(rename = "astar")]
+    AStar,
+    /// The paper's improved A*: weighted evaluation, five directions, smoothing.
+    #[serde(rename = "improved_astar")]
+    ImprovedAStar,
+}
+
+impl PlannerKind {
+    pub const ALL: [PlannerKind; 2] = [PlannerKind::AStar, PlannerKind::ImprovedAStar];
+
+    /// The planner implementing this kind.
+    pub fn planner(self) -> &'static dyn GlobalPlanner {
+        match self {
+            PlannerKind::AStar => &AStar,
+            PlannerKind::ImprovedAStar => &ImprovedAStar,
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PlannerKind::AStar => "astar",
+            PlannerKind::ImprovedAStar => "improved_astar",
+        }
+    }
+}
+
+/// Distance estimate to the goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Heuristic {
+    /// Straight-line distance (the paper's choice).
+    #[default]
+    Euclidean,
+    /// Exact distance on an empty 8-connected grid: tighter, fewer expansions.
+    Octile,
+}
+
+/// Per-query options, shared by both planners where they apply.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOptions {
+    pub heuristic: Heuristic,
+    /// Classic A* only: allow a diagonal past one blocked orthogonal cell
+    /// (the paper's "traditional A*"). Improved A* never cuts corners.
+    pub allow_corner_cutting: bool,
+    /// Smooth the path; `None` follows the paper (classic raw, improved smoothed).
+    pub smoothing: Option<bool>,
+    /// Improved A* only: use this `w` instead of `1 − ln P`.
+    pub heuristic_weight: Option<f64>,
+    /// Improved A* only: lower clamp of `P`, in `(0, 1]`.
+    pub min_obstacle_rate: f64,
+    /// Smoothing keeps shortcuts at least this far from blocked cells, in metres.
+    pub clearance_m: f64,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        Self {
+            heuristic: Heuristic::Euclidean,
+            allow_corner_cutting: false,
+            smoothing: None,
+            heuristic_weight: None,
+            min_obstacle_rate: DEFAULT_MIN_OBSTACLE_RATE,
+            clearance_m: 0.0,
+        }
+    }
+}
+
+/// One planning query: the map and the two endpoints.
+#[derive(Debug, Clone, Copy)]
+pub struct PlanProblem<'a> {
+    pub grid: &'a Grid,
+    pub start: Cell,
+    pub goal: Cell,
+    /// Cell side in metres.
+    pub resolution_m: f64,
+    pub options: &'a PlanOptions,
+}
+
+impl<'a> PlanProblem<'a> {
+    /// Checks that start and goal are inside the map and free.
+    pub fn new(
+        grid: &'a Grid,
+        start: Cell,
+        goal: Cell,
+        resolution_m: f64,
+        options: &'a PlanOptions,
+    ) -> Result<Self, PlanError> {
+        for (which, cell) in [(Endpoint::Start, start), (Endpoint::Goal, goal)] {
+            if !grid.contains(i64::from(cell.x), i64::from(cell.y)) {
+                return Err(PlanError::OutOfBounds {
+                    which,
+                    cell,
+                    width: grid.width(),
+                    height: grid.height(),
+                });
+            }
+            if !grid.is_free(cell) {
+                return Err(PlanError::Blocked { which, cell });
+            }
+        }
+        Ok(Self {
+            grid,
+            start,
+            goal,
+            resolution_m,
+            options,
+        })
+    }
+}
+
+/// Start or goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Endpoint {
+    Start,
+    Goal,
+}
+
+impl Endpoint {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Endpoint::Start => "start",
+            Endpoint::Goal => "goal",
+        }
+    }
+}
+
+/// Why a query could not be answered.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("{} {cell} is outside the {width}×{height} grid", which.as_str())]
+    OutOfBounds {
+        which: Endpoint,
+        cell: Cell,
+        width: u32,
+        height: u32,
+    },
+    #[error("{} {cell} is on a blocked cell", which.as_str())]
+    Blocked { which: Endpoint, cell: Cell },
+    #[error("{0}")]
+    Stopped(#[from] Stopped),
+}
+
+/// Why a search stopped before it finished.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum Stopped {
+    #[error("planning exceeded its deadline of {deadline_ms} ms after {expanded} expansions")]
+    DeadlineExceeded { deadline_ms: u64, expanded: u64 },
+    #[error("planning was cancelled after {expanded} expansions")]
+    Cancelled { expanded: u64 },
+}
+
+impl Stopped {
+    /// The same stop, with `more` expansions of an earlier pass added.
+    pub fn plus_expanded(self, more: u64) -> Self {
+        match self {
+            Self::DeadlineExceeded {
+                deadline_ms,
+                expanded,
+            } => Self::DeadlineExceeded {
+                deadline_ms,
+                expanded: expanded + more,
+            },
+            Self::Cancelled { expanded } => Self::Cancelled {
+                expanded: expanded + more,
+            },
+        }
+    }
+}
+
+/// Limits a search may run under: a deadline and/or a cancel flag.
+#[derive(Debug, Clone, Default)]
+pub struct Budget {
+    deadline: Option<(Instant, u64)>,
+    cancel: Option<Arc<AtomicBool>>,
+}
+
+impl Budget {
+    /// No deadline, no cancel flag.
+    pub fn unlimited() -> Self {
+        Self::default()
+    }
+
+    /// Stops searches once `timeout` has passed since `since`.
+    pub fn with_deadline(mut self, since: Instant, timeout: Duration) -> Self {
+        self.deadline = Some((since + timeout, timeout.as_millis() as u64));
+        self
+    }
+
+    /// Stops searches once `flag` is set.
+    pub fn with_cancel_flag(mut self, flag: Arc<AtomicBool>) -> Self {
+        self.cancel = Some(flag);
+        self
+    }
+
+    /// `Err` once the deadline has passed or the flag is set.
+    pub fn check(&self, expanded: u64) -> Result<(), Stopped> {
+        if let Some(flag) = &self.cancel {
+            if flag.load(Ordering::Relaxed) {
+                return Err(Stopped::Cancelled { expanded });
+            }
+        }
+        if let Some((at, deadline_ms)) = self.deadline {
+            if Instant::now() >= at {
+                return Err(Stopped::DeadlineExceeded {
+                    deadline_ms,
+                    expanded,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What a planner returns for one query.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanOutcome {
+    pub planner: PlannerKind,
+    pub found: bool,
+    /// Waypoints from start to goal (smoothed where smoothing is on).
+    pub path: Vec<Cell>,
+    /// The cell-by-cell search path from start to goal.
+    pub raw_path: Vec<Cell>,
+    pub metrics: Metrics,
+}
+
+/// A global planner: finds a path on the grid for one query.
+pub trait GlobalPlanner: Send + Sync {
+    fn kind(&self) -> PlannerKind;
+
+    /// Plans the query. `ws` holds reusable buffers; `budget` can stop the search.
+    fn plan(
+        &self,
+        problem: &PlanProblem<'_>,
+        ws: &mut Workspace,
+        budget: &Budget,
+    ) -> Result<PlanOutcome, PlanError>;
+}
+
+/// The result for a goal in another component: found nothing, expanded nothing.
+fn unreachable(
+    planner: PlannerKind,
+    weight: f64,
+    obstacle_rate: f64,
+    started: Instant,
+) -> PlanOutcome {
+    PlanOutcome {
+        planner,
+        found: false,
+        path: Vec::new(),
+        raw_path: Vec::new(),
+        metrics: Metrics {
+            expanded_nodes: 0,
+            raw_path_length_m: 0.0,
+            path_length_m: 0.0,
+            turning_points: 0,
+            turning_angle_deg: 0.0,
+            turning_angle_rad: 0.0,
+            planning_time_ms: elapsed_ms(started),
+            heuristic_weight: weight,
+            obstacle_rate,
+            fallback_used: false,
+        },
+    }
+}
+
+/// Smooths (when asked) and measures a finished search.
+#[allow(clippy::too_many_arguments)] // one call site per planner; a struct would only rename them
+fn finish(
+    problem: &PlanProblem<'_>,
+    planner: PlannerKind,
+    outcome: search::SearchOutcome,
+    smoothing: bool,
+    weight: f64,
+    obstacle_rate: f64,
+    fallback_used: bool,
+    started: Instant,
+) -> PlanOutcome {
+    let Some(raw_path) = outcome.path else {
+        let mut none = unreachable(planner, weight, obstacle_rate, started);
+        none.metrics.expanded_nodes = outcome.expanded;
+        none.metrics.fallback_used = fallback_used;
+        return none;
+    };
+    let path = if smoothing {
+        smoothing::smooth(
+            problem.grid,
+            &raw_path,
+            problem.options.clearance_m / problem.resolution_m,
+        )
+    } else {
+        raw_path.clone()
+    };
+    let planning_time_ms = elapsed_ms(started);
+    let (turning_points, turning_angle_rad) = metrics::turning(&path);
+    let r = problem.resolution_m;
+    PlanOutcome {
+        planner,
+        found: true,
+        metrics: Metrics {
+            expanded_nodes: outcome.expanded,
+            raw_path_length_m: metrics::path_length_cells(&raw_path) * r,
+            path_length_m: metrics::path_length_cells(&path) * r,
+            turning_points,
+            turning_angle_deg: turning_angle_rad.to_degrees(),
+            turning_angle_rad,
+            planning_time_ms,
+            heuristic_weight: weight,
+            obstacle_rate,
+            fallback_used,
+        },
+        path,
+        raw_path,
+    }
+}
+
+fn elapsed_ms(started: Instant) -> f64 {
+    started.elapsed().as_secs_f64() * 1e3
+}

@@ -1,0 +1,565 @@
+//! The JSON plan request and response, shared by `POST /api/v1/plan` and
+//! `auv-planner plan`, and their validation. Every error carries a JSON
+//! pointer to the offending field of the request.
+
+use serde::{Deserialize, Serialize};
+
+use crate::grid::{Cell, Grid, GridError, OccupancyOptions};
+use crate::plan::{
+    Budget, Heuristic, PlanError, PlanOptions, PlanOutcome, PlanProblem, PlannerKind, Stopped,
+    Workspace, DEFAULT_MIN_OBSTACLE_RATE,
+};
+
+/// Largest accepted `resolution_m`, metres.
+pub const MAX_RESOLUTION_M: f64 = 1.0e6;
+/// Largest accepted smoothing clearance, in cells (`clearance_m / resolution_m`);
+/// it bounds the cost of each line-of-sight check.
+pub const MAX_CLEARANCE_CELLS: f64 = 32.0;
+/// Largest accepted `heuristic_weight`.
+pub const MAX_HEURISTIC_WEIGHT: f64 = 1000.0;
+
+/// A plan request.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanRequest {
+    pub grid: GridInput,
+    pub start: CellInput,
+    pub goal: CellInput,
+    /// Cell side in metres (default 1).
+    #[serde(default = "default_resolution_m")]
+    pub resolution_m: f64,
+    /// Planners to run, in this order (default: both).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planners: Option<Vec<PlannerKind>>,
+    #[serde(default)]
+    pub options: OptionsInput,
+}
+
+fn default_resolution_m() -> f64 {
+    1.0
+}
+
+/// A cell as given by a client: signed, so that `-1` is "out of bounds", not a parse error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellInput {
+    pub x: i64,
+    pub y: i64,
+}
+
+impl From<Cell> for CellInput {
+    fn from(c: Cell) -> Self {
+        Self {
+            x: i64::from(c.x),
+            y: i64::from(c.y),
+        }
+    }
+}
+
+/// Exactly one of the three grid forms.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridInput {
+    /// Equal-length rows of MovingAI characters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rows: Option<Vec<String>>,
+    /// A ROS `nav_msgs/OccupancyGrid`-style grid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub occupancy: Option<OccupancyInput>,
+    /// The text of a MovingAI `.map` file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub movingai: Option<String>,
+}
+
+/// ROS-style occupancy grid: row-major `data`, `-1` unknown, `0..=100` occupancy.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OccupancyInput {
+    pub width: i64,
+    pub height: i64,
+    pub data: Vec<i64>,
+    /// Values `>=` this are blocked (default 65).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub occupied_threshold: Option<i64>,
+    /// Treat unknown (`-1`) as free (default false: blocked).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unknown_is_free: Option<bool>,
+}
+
+/// Planner options; every field optional, `null` meaning the default.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptionsInput {
+    #[serde(default)]
+    pub heuristic: Option<Heuristic>,
+    #[serde(default)]
+    pub allow_corner_cutting: Option<bool>,
+    #[serde(default)]
+    pub smoothing: Option<bool>,
+    #[serde(default)]
+    pub heuristic_weight: Option<f64>,
+    #[serde(default)]
+    pub min_obstacle_rate: Option<f64>,
+    #[serde(default)]
+    pub clearance_m: Option<f64>,
+}
+
+/// The response to a plan request.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PlanResponse {
+    pub grid: GridSummary,
+    pub results: Vec<PlanOutcome>,
+}
+
+/// Size and whole-map obstacle rate of the planned grid.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct GridSummary {
+    pub width: u32,
+    pub height: u32,
+    /// Blocked cells / all cells of the map.
+    pub obstacle_rate: f64,
+}
+
+/// What went wrong with a request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// Not JSON (syntax error, truncated).
+    Malformed,
+    /// JSON of the wrong shape: missing or unknown field, wrong type, unknown planner.
+    InvalidBody,
+    /// The grid cannot be built (ragged rows, unknown characters...).
+    InvalidGrid,
+    /// The grid has more cells than the configured limit.
+    GridTooLarge,
+    /// Start or goal out of bounds or blocked.
+    InvalidEndpoint,
+    /// A number or option out of its range.
+    InvalidOption,
+    /// The planning deadline passed.
+    DeadlineExceeded,
+    /// The request was cancelled (the client went away, the server is stopping).
+    Cancelled,
+}
+
+/// A request error: kind, a JSON pointer to the bad field, and what to fix.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{detail}")]
+pub struct RequestError {
+    pub kind: ErrorKind,
+    /// JSON pointer (RFC 6901) into the request; empty for the whole document.
+    pub pointer: String,
+    pub detail: String,
+}
+
+impl RequestError {
+    pub fn new(kind: ErrorKind, pointer: impl Into<String>, detail: impl Into<String>) -> Self {
+        Self {
+            kind,
+            pointer: pointer.into(),
+            detail: detail.into(),
+        }
+    }
+}
+
+impl From<Stopped> for RequestError {
+    fn from(s: Stopped) -> Self {
+        let kind = match s {
+            Stopped::DeadlineExceeded { .. } => ErrorKind::DeadlineExceeded,
+            Stopped::Cancelled { .. } => ErrorKind::Cancelled,
+        };
+        Self::new(kind, "", s.to_string())
+    }
+}
+
+/// Limits applied while validating and planning.
+#[derive(Debug, Clone, Copy)]
+pub struct Limits {
+    /// Largest grid accepted, in cells.
+    pub max_cells: u64,
+}
+
+/// Decodes a JSON body into a type, classifying the error (syntax → malformed,
+/// shape → invalid body) and pointing at the field serde stopped on.
+pub fn decode_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, RequestError> {
+    let mut de = serde_json::Deserializer::from_slice(bytes);
+    let result = serde_path_to_error::deserialize(&mut de);
+    if let Ok(value) = result {
+        // Trailing characters after the document are a syntax error.
+        return match de.end() {
+            Ok(()) => Ok(value),
+            Err(e) => Err(RequestError::new(ErrorKind::Malformed, "", e.to_string())),
+        };
+    }
+    result.map_err(|err| {
+        let pointer = path_to_pointer(err.path());
+        let inner = err.inner();
+        let message = inner.to_string();
+        let kind = match inner.classify() {
+            serde_json::error::Category::Data => ErrorKind::InvalidBody,
+            // serde_json reports a number it cannot hold (1e999) as a syntax error;
+            // it is well-formed JSON with a non-finite value.
+            _ if message.starts_with("number out of range") => ErrorKind::InvalidOption,
+            _ => ErrorKind::Malformed,
+        };
+        RequestError::new(kind, pointer, message)
+    })
+}
+
+fn escape_pointer(token: &str) -> String {
+    token.replace('~', "~0").replace('/', "~1")
+}
+
+fn path_to_pointer(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    let mut out = String::new();
+    for segment in path.iter() {
+        match segment {
+            Segment::Seq { index } => out.push_str(&format!("/{index}")),
+            Segment::Map { key } | Segment::Enum { variant: key } => {
+                out.push('/');
+                out.push_str(&escape_pointer(key));
+            }
+            Segment::Unknown => {}
+        }
+    }
+    out
+}
+
+impl GridInput {
+    /// Builds the grid from whichever single form is present.
+    pub fn build(&self, limits: &Limits) -> Result<Grid, RequestError> {
+        let grid_err = |e: GridError| {
+            let kind = if matches!(e, GridError::TooLarge { .. }) {
+                ErrorKind::GridTooLarge
+            } else {
+                ErrorKind::InvalidGrid
+            };
+            RequestError::new(kind, format!("/grid{}", e.pointer()), e.to_string())
+        };
+        match (&self.rows, &self.occupancy, &self.movingai) {
+            (Some(rows), None, None) => Grid::from_rows(rows, limits.max_cells).map_err(grid_err),
+            (None, Some(o), None) => {
+                let options = OccupancyOptions {
+                    occupied_threshold: o
+                        .occupied_threshold
+                        .unwrap_or(crate::grid::DEFAULT_OCCUPIED_THRESHOLD),
+                    unknown_is_free: o.unknown_is_free.unwrap_or(false),
+                };
+                Grid::from_occupancy(o.width, o.height, &o.data, options, limits.max_cells)
+                    .map_err(grid_err)
+            }
+            (None, None, Some(text)) => {
+                Grid::from_movingai(text, limits.max_cells).map_err(grid_err)
+            }
+            _ => Err(RequestError::new(
+                ErrorKind::InvalidGrid,
+                "/grid",
+                "give exactly one of `rows`, `occupancy` or `movingai`",
+            )),
+        }
+    }
+}
+
+fn check_range(
+    value: f64,
+    pointer: &str,
+    lo: f64,
+    hi: f64,
+    lo_inclusive: bool,
+) -> Result<f64, RequestError> {
+    let above_lo = if lo_inclusive {
+        value >= lo
+    } else {
+        value > lo
+    };
+    if value.is_finite() && above_lo && value <= hi {
+        return Ok(value);
+    }
+    let open = if lo_inclusive { '[' } else { '(' };
+    Err(RequestError::new(
+        ErrorKind::InvalidOption,
+        pointer,
+        format!(
+            "{} must be a finite number in {open}{lo}, {hi}], got {value}",
+            &pointer[pointer.rfind('/').map_or(0, |i| i + 1)..]
+        ),
+    ))
+}
+
+impl OptionsInput {
+    /// Validated core options; `resolution_m` is needed to bound the clearance.
+    pub fn to_options(&self, resolution_m: f64) -> Result<PlanOptions, RequestError> {
+        let heuristic_weight = self
+            .heuristic_weight
+            .map(|w| {
+                check_range(
+                    w,
+                    "/options/heuristic_weight",
+                    0.0,
+                    MAX_HEURISTIC_WEIGHT,
+                    true,
+                )
+            })
+            .transpose()?;
+        let min_obstacle_rate = self
+            .min_obstacle_rate
+            .map(|p| check_range(p, "/options/min_obstacle_rate", 0.0, 1.0, false))
+            .transpose()?
+            .unwrap_or(DEFAULT_MIN_OBSTACLE_RATE);
+        let clearance_m = self
+            .clearance_m
+            .map(|c| {
+                check_range(
+                    c,
+                    "/options/clearance_m",
+                    0.0,
+                    MAX_CLEARANCE_CELLS * resolution_m,
+                    true,
+                )
+            })
+            .transpose()?
+            .unwrap_or(0.0);
+        Ok(PlanOptions {
+            heuristic: self.heuristic.unwrap_or_default(),
+            allow_corner_cutting: self.allow_corner_cutting.unwrap_or(false),
+            smoothing: self.smoothing,
+            heuristic_weight,
+            min_obstacle_rate,
+            clearance_m,
+        })
+    }
+}
+
+fn endpoint(grid: &Grid, input: CellInput, pointer: &str) -> Result<Cell, RequestError> {
+    if !grid.contains(input.x, input.y) {
+        return Err(RequestError::new(
+            ErrorKind::InvalidEndpoint,
+            pointer,
+            format!(
+                "{} ({}, {}) is outside the {}×{} grid (x in 0..{}, y in 0..{})",
+                &pointer[1..],
+                input.x,
+                input.y,
+                grid.width(),
+                grid.height(),
+                grid.width(),
+                grid.height()
+            ),
+        ));
+    }
+    Ok(Cell::new(input.x as u32, input.y as u32))
+}
+
+/// A request checked and turned into core types, ready to plan.
+#[derive(Debug, Clone)]
+pub struct ValidatedPlan {
+    pub grid: Grid,
+    pub start: Cell,
+    pub goal: Cell,
+    pub resolution_m: f64,
+    pub planners: Vec<PlannerKind>,
+    pub options: PlanOptions,
+}
+
+impl PlanRequest {
+    /// Validates every field, in document order.
+    pub fn validate(&self, limits: &Limits) -> Result<ValidatedPlan, RequestError> {
+        let grid = self.grid.build(limits)?;
+        let start = endpoint(&grid, self.start, "/start")?;
+        let goal = endpoint(&grid, self.goal, "/goal")?;
+        let resolution_m = check_range(
+            self.resolution_m,
+            "/resolution_m",
+            0.0,
+            MAX_RESOLUTION_M,
+            false,
+        )?;
+        let planners = match &self.planners {
+            None => PlannerKind::ALL.to_vec(),
+            Some(list) if list.is_empty() => {
+                return Err(RequestError::new(
+                    ErrorKind::InvalidOption,
+                    "/planners",
+                    "planners must not be empty",
+                ));
+            }
+            Some(list) => {
+                for (i, p) in list.iter().enumerate() {
+                    if list[..i].contains(p) {
+                        return Err(RequestError::new(
+                            ErrorKind::InvalidOption,
+                            format!("/planners/{i}"),
+                            format!("planner `{}` is listed twice", p.as_str()),
+                        ));
+                    }
+                }
+                list.clone()
+            }
+        };
+        let options = self.options.to_options(resolution_m)?;
+        for (cell, pointer) in [(start, "/start"), (goal, "/goal")] {
+            if !grid.is_free(cell) {
+                return Err(RequestError::new(
+                    ErrorKind::InvalidEndpoint,
+                    pointer,
+                    format!("{} {cell} is on a blocked cell", &pointer[1..]),
+                ));
+            }
+        }
+        Ok(ValidatedPlan {
+            grid,
+            start,
+            goal,
+            resolution_m,
+            planners,
+            options,
+        })
+    }
+}
+
+impl ValidatedPlan {
+    /// Runs every requested planner on the same grid.
+    pub fn run(&self, ws: &mut Workspace, budget: &Budget) -> Result<PlanResponse, RequestError> {
+        let problem = PlanProblem::new(
+            &self.grid,
+            self.start,
+            self.goal,
+            self.resolution_m,
+            &self.options,
+        )
+        .map_err(|e| RequestError::new(ErrorKind::InvalidEndpoint, "", e.to_string()))?;
+        let mut results = Vec::with_capacity(self.planners.len());
+        for kind in &self.planners {
+            match kind.planner().plan(&problem, ws, budget) {
+                Ok(outcome) => results.push(outcome),
+                Err(PlanError::Stopped(s)) => return Err(s.into()),
+                Err(e) => {
+                    return Err(RequestError::new(
+                        ErrorKind::InvalidEndpoint,
+                        "",
+                        e.to_string(),
+                    ))
+                }
+            }
+        }
+        Ok(PlanResponse {
+            grid: GridSummary {
+                width: self.grid.width(),
+                height: self.grid.height(),
+                obstacle_rate: self.grid.obstacle_rate(),
+            },
+            results,
+        })
+    }
+}
+
+/// Decodes, validates and plans a JSON request body in one go.
+pub fn plan_json(
+    body: &[u8],
+    limits: &Limits,
+    ws: &mut Workspace,
+    budget: &Budget,
+) -> Result<PlanResponse, RequestError> {
+    let request: PlanRequest = decode_json(body)?;
+    request.validate(limits)?.run(ws, budget)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const LIMITS: Limits = Limits { max_cells: 1 << 20 };
+
+    fn err(body: &str) -> RequestError {
+        plan_json(
+            body.as_bytes(),
+            &LIMITS,
+            &mut Workspace::new(),
+            &Budget::unlimited(),
+        )
+        .unwrap_err()
+    }
+
+    #[test]
+    fn the_documented_example_plans() {
+        let body = r#"{"grid": {"rows": ["....@", "....."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 4, "y": 1}}"#;
+        let r = plan_json(
+            body.as_bytes(),
+            &LIMITS,
+            &mut Workspace::new(),
+            &Budget::unlimited(),
+        )
+        .unwrap();
+        assert_eq!((r.grid.width, r.grid.height), (5, 2));
+        assert!((r.grid.obstacle_rate - 0.1).abs() < 1e-12);
+        assert_eq!(r.results.len(), 2);
+        let a = &r.results[0];
+        assert_eq!(a.planner, PlannerKind::AStar);
+        assert!(a.found);
+        assert!((a.metrics.raw_path_length_m - (3.0 + 2f64.sqrt())).abs() < 1e-9);
+        assert_eq!(a.path.first(), Some(&Cell::new(0, 0)));
+        assert_eq!(a.path.last(), Some(&Cell::new(4, 1)));
+    }
+
+    #[test]
+    fn errors_point_at_the_field() {
+        let e = err(
+            r#"{"grid": {"rows": ["...", ".."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 1}}"#,
+        );
+        assert_eq!(
+            (e.kind, e.pointer.as_str()),
+            (ErrorKind::InvalidGrid, "/grid/rows/1")
+        );
+        let e = err(
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 3, "y": 0}, "goal": {"x": 1, "y": 0}}"#,
+        );
+        assert_eq!(
+            (e.kind, e.pointer.as_str()),
+            (ErrorKind::InvalidEndpoint, "/start")
+        );
+        let e = err(
+            r#"{"grid": {"rows": ["..@"]}, "start": {"x": 0, "y": 0}, "goal": {"x": 2, "y": 0}}"#,
+        );
+        assert_eq!(
+            (e.kind, e.pointer.as_str()),
+            (ErrorKind::InvalidEndpoint, "/goal")
+        );
+        let e = err(
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 2, "y": 0}, "planners": ["astar", "dstar"]}"#,
+        );
+        assert_eq!(
+            (e.kind, e.pointer.as_str()),
+            (ErrorKind::InvalidBody, "/planners/1")
+        );
+        let e = err(
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 2, "y": 0}, "options": {"smoothnig": true}}"#,
+        );
+        assert_eq!(
+            (e.kind, e.pointer.as_str()),
+            (ErrorKind::InvalidBody, "/options/smoothnig")
+        );
+        let e = err(
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 2, "y": 0}, "resolution_m": 1e999}"#,
+        );
+        assert_eq!(e.kind, ErrorKind::InvalidOption);
+        let e = err(
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 2, "y": 0}, "resolution_m": 0}"#,
+        );
+        assert_eq!(
+            (e.kind, e.pointer.as_str()),
+            (ErrorKind::InvalidOption, "/resolution_m")
+        );
+        let e = err(
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 2, "y": 0}"#,
+        );
+        assert_eq!(e.kind, ErrorKind::Malformed);
+        let e = err(r#"{"grid": {}, "start": {"x": 0, "y": 0}, "goal": {"x": 2, "y": 0}}"#);
+        assert_eq!(
+            (e.kind, e.pointer.as_str()),
+            (ErrorKind::InvalidGrid, "/grid")
+        );
+        let e = err(r#"{"grid": {"rows": ["..."]}, "goal": {"x": 2, "y": 0}}"#);
+        assert_eq!(e.kind, ErrorKind::InvalidBody);
+        assert!(e.detail.contains("start"), "{}", e.detail);
+    }
+}
