@@ -1,1 +1,354 @@
-fn main() {}
+//! `auv-planner`: serve the API (default), plan from the command line, run
+//! MovingAI scenario files, or print the paper-style tables.
+
+use std::io::{IsTerminal, Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use auv_planner::api::{self, AppState, Config};
+use auv_planner::grid::Grid;
+use auv_planner::plan::{Budget, Heuristic, PlanOptions, PlannerKind, Workspace};
+use auv_planner::request::{self, CellInput, GridInput, Limits, PlanRequest};
+use auv_planner::{presets, scen};
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "auv-planner",
+    version,
+    about = "Path planning for AUVs: classic and improved A* (Deep-Sea A*+)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    serve: Config,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Serve the REST API (the default).
+    Serve(Config),
+    /// Plan one request and print the same JSON as `POST /api/v1/plan`.
+    Plan(PlanArgs),
+    /// Run a MovingAI scenario file with classic and improved A* and summarise.
+    Scen(ScenArgs),
+    /// Print the paper-style comparison table for the built-in presets.
+    Paper,
+}
+
+#[derive(Debug, clap::Args)]
+struct PlanArgs {
+    /// A plan request JSON file, or `-` for standard input.
+    #[arg(conflicts_with_all = ["map", "preset"])]
+    request: Option<PathBuf>,
+    /// A MovingAI `.map` file (with --start and --goal).
+    #[arg(long, requires_all = ["start", "goal"])]
+    map: Option<PathBuf>,
+    /// A built-in preset, e.g. paper-30x30.
+    #[arg(long, conflicts_with = "map")]
+    preset: Option<String>,
+    /// Start cell `X,Y`.
+    #[arg(long, value_parser = parse_cell)]
+    start: Option<CellInput>,
+    /// Goal cell `X,Y`.
+    #[arg(long, value_parser = parse_cell)]
+    goal: Option<CellInput>,
+    /// Planners to run (default: both).
+    #[arg(long, value_delimiter = ',', value_parser = parse_planner)]
+    planners: Option<Vec<PlannerKind>>,
+    /// Print the JSON indented.
+    #[arg(long)]
+    pretty: bool,
+}
+
+#[derive(Debug, clap::Args)]
+struct ScenArgs {
+    /// The MovingAI `.map` file.
+    map: PathBuf,
+    /// Its `.map.scen` file.
+    scen: PathBuf,
+    /// Run every n-th scenario only.
+    #[arg(long, default_value_t = 1)]
+    every: usize,
+    /// Heuristic for both planners.
+    #[arg(long, value_enum, default_value = "euclidean")]
+    heuristic: HeuristicArg,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum HeuristicArg {
+    Euclidean,
+    Octile,
+}
+
+fn parse_cell(s: &str) -> Result<CellInput, String> {
+    let (x, y) = s.split_once(',').ok_or("expected X,Y")?;
+    let n = |v: &str| {
+        v.trim()
+            .parse::<i64>()
+            .map_err(|_| format!("{v:?} is not an integer"))
+    };
+    Ok(CellInput { x: n(x)?, y: n(y)? })
+}
+
+fn parse_planner(s: &str) -> Result<PlannerKind, String> {
+    match s {
+        "astar" => Ok(PlannerKind::AStar),
+        "improved_astar" => Ok(PlannerKind::ImprovedAStar),
+        _ => Err(format!(
+            "unknown planner {s:?}: use astar or improved_astar"
+        )),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => serve(cli.serve),
+        Some(Command::Serve(config)) => serve(config),
+        Some(Command::Plan(args)) => plan(args),
+        Some(Command::Scen(args)) => run_scen(args),
+        Some(Command::Paper) => {
+            print!("{}", paper_table());
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("auv-planner: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn serve(config: Config) -> Result<(), String> {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| "info,tower_http=info".into()),
+        )
+        .init();
+    let runtime =
+        tokio::runtime::Runtime::new().map_err(|e| format!("cannot start the runtime: {e}"))?;
+    runtime.block_on(async move {
+        let listener = tokio::net::TcpListener::bind(config.addr)
+            .await
+            .map_err(|e| format!("cannot listen on {}: {e}", config.addr))?;
+        let addr = listener.local_addr().map_err(|e| e.to_string())?;
+        tracing::info!(%addr, "auv-planner listening");
+        api::serve(listener, AppState::new(config), shutdown_signal())
+            .await
+            .map_err(|e| e.to_string())
+    })
+}
+
+/// Completes on Ctrl-C or SIGTERM.
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        () = ctrl_c => {},
+        () = term => {},
+    }
+    tracing::info!("shutting down");
+}
+
+fn read_file(path: &Path) -> Result<String, String> {
+    std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+}
+
+fn plan(args: PlanArgs) -> Result<(), String> {
+    let body = match (&args.request, &args.map, &args.preset) {
+        (Some(path), _, _) if path.as_os_str() == "-" => {
+            let mut s = String::new();
+            std::io::stdin()
+                .read_to_string(&mut s)
+                .map_err(|e| format!("cannot read standard input: {e}"))?;
+            s
+        }
+        (Some(path), _, _) => read_file(path)?,
+        (None, Some(map), _) => {
+            let request = PlanRequest {
+                grid: GridInput {
+                    movingai: Some(read_file(map)?),
+                    ..GridInput::default()
+                },
+                start: args.start.ok_or("--start is required with --map")?,
+                goal: args.goal.ok_or("--goal is required with --map")?,
+                resolution_m: 1.0,
+                planners: args.planners.clone(),
+                options: Default::default(),
+            };
+            serde_json::to_string(&request).map_err(|e| e.to_string())?
+        }
+        (None, None, Some(name)) => {
+            let p = presets::find(name).ok_or_else(|| format!("no preset named {name:?}"))?;
+            let request = PlanRequest {
+                grid: GridInput {
+                    rows: Some(p.rows.iter().map(|r| r.to_string()).collect()),
+                    ..GridInput::default()
+                },
+                start: args.start.unwrap_or(p.start.into()),
+                goal: args.goal.unwrap_or(p.goal.into()),
+                resolution_m: p.resolution_m,
+                planners: args.planners.clone(),
+                options: Default::default(),
+            };
+            serde_json::to_string(&request).map_err(|e| e.to_string())?
+        }
+        (None, None, None) => {
+            return Err("give a request file (or -), --map with --start/--goal, or --preset".into())
+        }
+    };
+    let limits = Limits {
+        max_cells: u64::MAX,
+    };
+    let response = request::plan_json(
+        body.as_bytes(),
+        &limits,
+        &mut Workspace::new(),
+        &Budget::unlimited(),
+    )
+    .map_err(|e| {
+        if e.pointer.is_empty() {
+            e.detail.clone()
+        } else {
+            format!("{} (at {})", e.detail, e.pointer)
+        }
+    })?;
+    let json = if args.pretty {
+        serde_json::to_string_pretty(&response)
+    } else {
+        serde_json::to_string(&response)
+    }
+    .map_err(|e| e.to_string())?;
+    println!("{json}");
+    Ok(())
+}
+
+fn run_scen(args: ScenArgs) -> Result<(), String> {
+    let grid = Grid::from_movingai(&read_file(&args.map)?, u64::MAX)
+        .map_err(|e| format!("{}: {e}", args.map.display()))?;
+    let all = scen::parse(&read_file(&args.scen)?)
+        .map_err(|e| format!("{}: {e}", args.scen.display()))?;
+    scen::check_against(&grid, &all).map_err(|e| format!("{}: {e}", args.scen.display()))?;
+    let every = args.every.max(1);
+    let chosen: Vec<_> = all.into_iter().step_by(every).collect();
+    let options = PlanOptions {
+        heuristic: match args.heuristic {
+            HeuristicArg::Euclidean => Heuristic::Euclidean,
+            HeuristicArg::Octile => Heuristic::Octile,
+        },
+        ..PlanOptions::default()
+    };
+    let name = args
+        .map
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let show_progress = std::io::stderr().is_terminal();
+    let summary = scen::run(&name, &grid, &chosen, &options, |done, total| {
+        if show_progress && (done % 100 == 0 || done == total) {
+            eprint!("\r{done}/{total} scenarios");
+            if done == total {
+                eprintln!();
+            }
+            let _ = std::io::stderr().flush();
+        }
+    });
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?
+        );
+    } else {
+        print!("{summary}");
+    }
+    if summary.mismatches.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} classic-A* lengths differ from the optimal length",
+            summary.mismatches.len()
+        ))
+    }
+}
+
+/// The paper's four rows (Tables I–II) for both planners on both presets.
+fn paper_table() -> String {
+    let mut out = String::new();
+    for name in ["paper-20x20", "paper-30x30"] {
+        let p = presets::find(name).expect("built-in preset");
+        let grid = p.grid();
+        let options = PlanOptions::default();
+        let problem =
+            auv_planner::plan::PlanProblem::new(&grid, p.start, p.goal, p.resolution_m, &options)
+                .expect("preset endpoints are free");
+        let mut ws = Workspace::new();
+        let [a, b] = PlannerKind::ALL.map(|k| {
+            k.planner()
+                .plan(&problem, &mut ws, &Budget::unlimited())
+                .expect("no budget")
+        });
+        let pct = |x: f64, y: f64| if x == 0.0 { 0.0 } else { (y - x) / x * 100.0 };
+        out.push_str(&format!(
+            "{name}  start {} goal {}  P = {:.3}  w = {:.3}\n",
+            p.start, p.goal, b.metrics.obstacle_rate, b.metrics.heuristic_weight
+        ));
+        out.push_str(&format!(
+            "| {:<28} | {:>9} | {:>11} | {:>8} |\n",
+            "", "A*", "Improved A*", "change"
+        ));
+        let rows: [(&str, f64, f64, usize); 4] = [
+            (
+                "Traversed nodes",
+                a.metrics.expanded_nodes as f64,
+                b.metrics.expanded_nodes as f64,
+                0,
+            ),
+            (
+                "Path length (m)",
+                a.metrics.path_length_m,
+                b.metrics.path_length_m,
+                2,
+            ),
+            (
+                "Turning points",
+                f64::from(a.metrics.turning_points),
+                f64::from(b.metrics.turning_points),
+                0,
+            ),
+            (
+                "Turning angle (deg)",
+                a.metrics.turning_angle_deg,
+                b.metrics.turning_angle_deg,
+                2,
+            ),
+        ];
+        for (label, x, y, decimals) in rows {
+            out.push_str(&format!(
+                "| {label:<28} | {x:>9.decimals$} | {y:>11.decimals$} | {:>+7.1}% |\n",
+                pct(x, y)
+            ));
+        }
+        out.push('\n');
+    }
+    out
+}

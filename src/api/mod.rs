@@ -1,1 +1,129 @@
-//! placeholder
+//! The HTTP side: the axum router, its handlers (which only translate
+//! between HTTP and the core), problem documents and serving.
+
+pub mod config;
+mod plan;
+pub mod problem;
+
+use std::future::Future;
+use std::sync::Arc;
+
+use axum::extract::{Path, State};
+use axum::http::StatusCode;
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use axum::{Json, Router};
+use serde_json::json;
+use tokio::net::TcpListener;
+use tokio::sync::Semaphore;
+use tower_http::trace::TraceLayer;
+
+pub use config::Config;
+pub use problem::Problem;
+
+use crate::presets::{self, Preset};
+use crate::request::{CellInput, GridInput, PlanRequest};
+
+/// State shared by all handlers.
+#[derive(Debug)]
+pub struct AppState {
+    pub config: Config,
+    /// One permit per plan computed at once.
+    pub plan_slots: Arc<Semaphore>,
+}
+
+impl AppState {
+    pub fn new(config: Config) -> Arc<Self> {
+        let slots = config.plan_slots();
+        Arc::new(Self {
+            config,
+            plan_slots: Arc::new(Semaphore::new(slots)),
+        })
+    }
+}
+
+/// The service's routes.
+pub fn router(state: Arc<AppState>) -> Router {
+    Router::new()
+        .route("/healthz", get(healthz))
+        .route("/readyz", get(readyz))
+        .route("/api/v1/plan", post(plan::plan))
+        .route("/api/v1/presets", get(list_presets))
+        .route("/api/v1/presets/{name}", get(get_preset))
+        .fallback(not_found)
+        .method_not_allowed_fallback(method_not_allowed)
+        .layer(TraceLayer::new_for_http())
+        .with_state(state)
+}
+
+/// Serves the router on `listener` until `shutdown` completes, then lets
+/// in-flight requests finish.
+pub async fn serve(
+    listener: TcpListener,
+    state: Arc<AppState>,
+    shutdown: impl Future<Output = ()> + Send + 'static,
+) -> std::io::Result<()> {
+    axum::serve(listener, router(state))
+        .with_graceful_shutdown(shutdown)
+        .await
+}
+
+async fn healthz() -> Json<serde_json::Value> {
+    Json(json!({"status": "ok"}))
+}
+
+async fn readyz(State(state): State<Arc<AppState>>) -> Json<serde_json::Value> {
+    Json(json!({"status": "ready", "plan_slots_free": state.plan_slots.available_permits()}))
+}
+
+fn preset_summary(p: &Preset) -> serde_json::Value {
+    json!({
+        "name": p.name,
+        "description": p.description,
+        "width": p.rows[0].len(),
+        "height": p.rows.len(),
+        "start": CellInput::from(p.start),
+        "goal": CellInput::from(p.goal),
+        "resolution_m": p.resolution_m,
+    })
+}
+
+async fn list_presets() -> Json<serde_json::Value> {
+    Json(json!({"presets": presets::PRESETS.iter().map(preset_summary).collect::<Vec<_>>()}))
+}
+
+/// A preset as a ready-to-send plan request body.
+async fn get_preset(Path(name): Path<String>) -> Result<Json<PlanRequest>, Problem> {
+    let p = presets::find(&name).ok_or_else(|| {
+        let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
+        Problem::not_found(format!(
+            "no preset named {name:?}; presets are {}",
+            names.join(", ")
+        ))
+    })?;
+    Ok(Json(PlanRequest {
+        grid: GridInput {
+            rows: Some(p.rows.iter().map(|r| r.to_string()).collect()),
+            ..GridInput::default()
+        },
+        start: p.start.into(),
+        goal: p.goal.into(),
+        resolution_m: p.resolution_m,
+        planners: None,
+        options: Default::default(),
+    }))
+}
+
+async fn not_found(uri: axum::http::Uri) -> Problem {
+    Problem::not_found(format!("no route for {}", uri.path()))
+}
+
+async fn method_not_allowed() -> Response {
+    Problem::new(
+        StatusCode::METHOD_NOT_ALLOWED,
+        "method-not-allowed",
+        "Method not allowed",
+        "this route does not accept that method",
+    )
+    .into_response()
+}

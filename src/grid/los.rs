@@ -44,11 +44,13 @@ pub fn segment_clear(grid: &Grid, p0: Point2<f64>, p1: Point2<f64>, clearance_ce
         if lo > hi + EPS {
             continue;
         }
-        let (ya, yb) = (y_at(p0, p1, lo), y_at(p0, p1, hi));
-        let (ylo, yhi) = (ya.min(yb) - reach, ya.max(yb) + reach);
+        let (ya, yb) = y_range(p0, p1, lo, hi);
+        let (ylo, yhi) = (ya - reach, yb + reach);
         let r_first = (ylo - EPS).ceil() as i64 - 1;
         let r_last = (yhi + EPS).floor() as i64;
-        for r in r_first..=r_last {
+        let upwards = p1.y < p0.y;
+        for m in 0..=(r_last - r_first).max(-1) {
+            let r = if upwards { r_last - m } else { r_first + m };
             if !grid.contains(c, r) || !grid.is_blocked_xy(c, r) {
                 continue;
             }
@@ -65,15 +67,15 @@ pub fn segment_clear(grid: &Grid, p0: Point2<f64>, p1: Point2<f64>, clearance_ce
     true
 }
 
-/// The segment's `y` at `x` (its `y` range's end when vertical).
-fn y_at(p0: Point2<f64>, p1: Point2<f64>, x: f64) -> f64 {
+/// The segment's `y` range over `x ∈ [lo, hi]` (its whole `y` range when vertical).
+fn y_range(p0: Point2<f64>, p1: Point2<f64>, lo: f64, hi: f64) -> (f64, f64) {
     let dx = p1.x - p0.x;
     if dx.abs() < EPS {
-        // Vertical: callers use the min/max of both ends.
-        return if x <= p0.x { p0.y } else { p1.y };
+        return (p0.y.min(p1.y), p0.y.max(p1.y));
     }
-    let t = ((x - p0.x) / dx).clamp(0.0, 1.0);
-    p0.y + t * (p1.y - p0.y)
+    let y_at = |x: f64| p0.y + ((x - p0.x) / dx).clamp(0.0, 1.0) * (p1.y - p0.y);
+    let (ya, yb) = (y_at(lo), y_at(hi));
+    (ya.min(yb), ya.max(yb))
 }
 
 /// Whether the segment touches the closed square of cell `(c, r)`
@@ -157,6 +159,15 @@ mod tests {
         let g = grid(&["....", "@@@@"]);
         assert!(cells_visible(&g, Cell::new(0, 0), Cell::new(3, 0), 0.0));
         assert!(!cells_visible(&g, Cell::new(0, 0), Cell::new(3, 1), 0.0));
+    }
+
+    #[test]
+    fn vertical_segments_check_their_whole_column() {
+        let g = grid(&["..", "@.", ".."]);
+        assert!(!cells_visible(&g, Cell::new(0, 0), Cell::new(0, 2), 0.0));
+        assert!(!cells_visible(&g, Cell::new(0, 2), Cell::new(0, 0), 0.0));
+        assert!(cells_visible(&g, Cell::new(1, 0), Cell::new(1, 2), 0.0));
+        assert!(!cells_visible(&g, Cell::new(1, 0), Cell::new(1, 2), 0.6));
     }
 
     #[test]

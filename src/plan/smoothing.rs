@@ -3,7 +3,9 @@
 //! 1. Drop collinear intermediate cells: keep start, goal and every cell
 //!    where the step direction changes.
 //! 2. Forward pass: from each kept point jump to the farthest later point in
-//!    line of sight ([`crate::grid::los`]).
+//!    line of sight ([`crate::grid::los`]). The scan gives up after
+//!    [`MAX_HIDDEN_RUN`] hidden points in a row, which keeps smoothing linear
+//!    in the path length (a maze path has thousands of kept points).
 //! 3. Backward pass: the same from the goal towards the start.
 //!
 //! Every shortcut replaces a sub-path by a straight segment between its ends,
@@ -11,6 +13,12 @@
 
 use crate::grid::los::cells_visible;
 use crate::grid::{Cell, Grid};
+
+/// How many consecutive hidden points the farthest-visible scan passes over
+/// before it stops. On the MovingAI street, game, random and room maps the
+/// smoothed lengths equal those of an unbounded scan to 0.1 %, at a fraction
+/// of its cost (an unbounded scan is quadratic: 26 ms per maze query).
+pub const MAX_HIDDEN_RUN: usize = 8;
 
 /// Smooths a cell path; `clearance_cells` is the minimum distance a shortcut
 /// keeps from blocked cells (0 for none). The result keeps start and goal.
@@ -45,8 +53,8 @@ pub fn drop_collinear(path: &[Cell]) -> Vec<Cell> {
 }
 
 /// Greedy pass: from each kept point, jump to the farthest later point in
-/// line of sight. Consecutive points are always joined (their straight run
-/// is part of the input path).
+/// line of sight (within the bounded scan). Consecutive points are always
+/// joined (their straight run is part of the input path).
 fn shortcut(grid: &Grid, points: &[Cell], clearance_cells: f64) -> Vec<Cell> {
     if points.len() <= 2 {
         return points.to_vec();
@@ -55,16 +63,44 @@ fn shortcut(grid: &Grid, points: &[Cell], clearance_cells: f64) -> Vec<Cell> {
     let mut i = 0;
     while i + 1 < points.len() {
         let mut next = i + 1;
-        for j in (i + 2..points.len()).rev() {
-            if cells_visible(grid, points[i], points[j], clearance_cells) {
+        let mut hidden = 0usize;
+        for j in i + 2..points.len() {
+            if leaves_freely(grid, points[i], points[j])
+                && leaves_freely(grid, points[j], points[i])
+                && cells_visible(grid, points[i], points[j], clearance_cells)
+            {
                 next = j;
-                break;
+                hidden = 0;
+            } else {
+                hidden += 1;
+                if hidden > MAX_HIDDEN_RUN {
+                    break;
+                }
             }
         }
         out.push(points[next]);
         i = next;
     }
     out
+}
+
+/// A cheap necessary condition for line of sight from `a` towards `b`: the
+/// neighbour of `a` through whose edge (or corner) the segment leaves `a`'s
+/// cell is free. Rejects most candidates in mazes before the full check.
+#[inline]
+fn leaves_freely(grid: &Grid, a: Cell, b: Cell) -> bool {
+    let (ax, ay) = (i64::from(a.x), i64::from(a.y));
+    let (dx, dy) = (i64::from(b.x) - ax, i64::from(b.y) - ay);
+    let (sx, sy) = (dx.signum(), dy.signum());
+    match dx.abs().cmp(&dy.abs()) {
+        std::cmp::Ordering::Greater => !grid.is_blocked_xy(ax + sx, ay),
+        std::cmp::Ordering::Less => !grid.is_blocked_xy(ax, ay + sy),
+        std::cmp::Ordering::Equal => {
+            !grid.is_blocked_xy(ax + sx, ay)
+                && !grid.is_blocked_xy(ax, ay + sy)
+                && !grid.is_blocked_xy(ax + sx, ay + sy)
+        }
+    }
 }
 
 #[cfg(test)]

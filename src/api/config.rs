@@ -1,0 +1,63 @@
+//! Server configuration: every limit is a named value with a documented
+//! default, settable by flag or environment variable.
+
+use std::net::SocketAddr;
+use std::time::Duration;
+
+/// Default listen address.
+pub const DEFAULT_ADDR: &str = "127.0.0.1:8080";
+/// Default largest request body: 8 MiB (a 2048×2048 `rows` grid is about 4.3 MB).
+pub const DEFAULT_MAX_BODY_BYTES: usize = 8 * 1024 * 1024;
+/// Default largest grid: 2048 × 2048 cells.
+pub const DEFAULT_MAX_GRID_CELLS: u64 = 2048 * 2048;
+/// Default planning deadline per request, from arrival to answer.
+pub const DEFAULT_PLAN_DEADLINE_MS: u64 = 5_000;
+
+/// Limits and addresses the server runs with.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Config {
+    /// Address to listen on.
+    #[arg(long, env = "AUV_PLANNER_ADDR", default_value = DEFAULT_ADDR)]
+    pub addr: SocketAddr,
+    /// Largest accepted request body, in bytes (larger: 413).
+    #[arg(long, env = "AUV_PLANNER_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES)]
+    pub max_body_bytes: usize,
+    /// Largest accepted grid, in cells (larger: 422).
+    #[arg(long, env = "AUV_PLANNER_MAX_GRID_CELLS", default_value_t = DEFAULT_MAX_GRID_CELLS)]
+    pub max_grid_cells: u64,
+    /// Planning deadline per request in milliseconds; past it the search is
+    /// cancelled and the request answered with 503.
+    #[arg(long, env = "AUV_PLANNER_PLAN_DEADLINE_MS", default_value_t = DEFAULT_PLAN_DEADLINE_MS)]
+    pub plan_deadline_ms: u64,
+    /// Plans computed at once (CPU-bound, off the async executor); further
+    /// requests wait for a slot within their deadline. 0 = number of CPUs.
+    #[arg(long, env = "AUV_PLANNER_MAX_CONCURRENT_PLANS", default_value_t = 0)]
+    pub max_concurrent_plans: usize,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            addr: DEFAULT_ADDR.parse().expect("valid default address"),
+            max_body_bytes: DEFAULT_MAX_BODY_BYTES,
+            max_grid_cells: DEFAULT_MAX_GRID_CELLS,
+            plan_deadline_ms: DEFAULT_PLAN_DEADLINE_MS,
+            max_concurrent_plans: 0,
+        }
+    }
+}
+
+impl Config {
+    pub fn plan_deadline(&self) -> Duration {
+        Duration::from_millis(self.plan_deadline_ms)
+    }
+
+    /// The number of plan slots, resolving 0 to the number of CPUs.
+    pub fn plan_slots(&self) -> usize {
+        if self.max_concurrent_plans > 0 {
+            self.max_concurrent_plans
+        } else {
+            std::thread::available_parallelism().map_or(2, |n| n.get())
+        }
+    }
+}

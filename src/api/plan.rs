@@ -1,0 +1,167 @@
+//! `POST /api/v1/plan`: read the body within its limit, then decode,
+//! validate, plan and encode on the blocking pool, under a deadline.
+
+use std::cell::RefCell;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use axum::body::{to_bytes, Body, Bytes};
+use axum::extract::State;
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+
+use super::{AppState, Problem};
+use crate::plan::{Budget, Workspace};
+use crate::request::{self, Limits};
+
+/// Workspaces up to this many cells stay with their thread between requests
+/// (16 bytes per cell: 16 MiB); larger ones are freed after use.
+const RETAINED_WORKSPACE_CELLS: usize = 1 << 20;
+
+thread_local! {
+    static WORKSPACE: RefCell<Workspace> = RefCell::new(Workspace::new());
+}
+
+/// Sets the flag when dropped: a request whose client went away stops its search.
+struct CancelOnDrop(Arc<AtomicBool>);
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
+pub(super) async fn plan(
+    State(state): State<Arc<AppState>>,
+    headers: HeaderMap,
+    body: Body,
+) -> Response {
+    match plan_inner(&state, &headers, body).await {
+        Ok(bytes) => {
+            let mut r = (StatusCode::OK, bytes).into_response();
+            r.headers_mut().insert(
+                header::CONTENT_TYPE,
+                HeaderValue::from_static("application/json"),
+            );
+            r
+        }
+        Err(p) => p.into_response(),
+    }
+}
+
+async fn plan_inner(state: &AppState, headers: &HeaderMap, body: Body) -> Result<Vec<u8>, Problem> {
+    let arrived = Instant::now();
+    check_content_type(headers)?;
+    let bytes = read_body(headers, body, state.config.max_body_bytes).await?;
+    let deadline = state.config.plan_deadline();
+    let permit = tokio::time::timeout(deadline, state.plan_slots.clone().acquire_owned())
+        .await
+        .map_err(|_| {
+            Problem::new(
+                StatusCode::SERVICE_UNAVAILABLE,
+                "deadline-exceeded",
+                "Planning deadline exceeded",
+                format!(
+                    "no planning slot became free within the deadline of {} ms",
+                    deadline.as_millis()
+                ),
+            )
+        })?
+        .map_err(|_| Problem::internal("planning slots closed"))?;
+    let cancel = Arc::new(AtomicBool::new(false));
+    let _guard = CancelOnDrop(cancel.clone());
+    let budget = Budget::unlimited()
+        .with_deadline(arrived, deadline)
+        .with_cancel_flag(cancel);
+    let limits = Limits {
+        max_cells: state.config.max_grid_cells,
+    };
+    let joined = tokio::task::spawn_blocking(move || {
+        let _permit = permit;
+        WORKSPACE.with(|cell| {
+            let mut ws = cell.borrow_mut();
+            let result = request::plan_json(&bytes, &limits, &mut ws, &budget)
+                .map(|response| serde_json::to_vec(&response).expect("plan responses serialise"));
+            if ws.capacity_cells() > RETAINED_WORKSPACE_CELLS {
+                *ws = Workspace::new();
+            }
+            result
+        })
+    })
+    .await;
+    match joined {
+        Ok(result) => result.map_err(Problem::from),
+        Err(e) => {
+            tracing::error!(error = %e, "planning task failed");
+            Err(Problem::internal("planning failed unexpectedly"))
+        }
+    }
+}
+
+/// JSON or nothing: a missing Content-Type is taken as JSON.
+fn check_content_type(headers: &HeaderMap) -> Result<(), Problem> {
+    let Some(value) = headers.get(header::CONTENT_TYPE) else {
+        return Ok(());
+    };
+    let ok = value
+        .to_str()
+        .map(|v| {
+            let essence = v
+                .split(';')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_ascii_lowercase();
+            essence == "application/json" || essence.ends_with("+json")
+        })
+        .unwrap_or(false);
+    if ok {
+        Ok(())
+    } else {
+        Err(Problem::new(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "unsupported-media-type",
+            "Unsupported media type",
+            format!(
+                "send the request as JSON with `Content-Type: application/json` (got {:?})",
+                value.to_str().unwrap_or("?")
+            ),
+        ))
+    }
+}
+
+fn too_large(limit: usize) -> Problem {
+    Problem::new(
+        StatusCode::PAYLOAD_TOO_LARGE,
+        "body-too-large",
+        "Request body too large",
+        format!("the request body exceeds the limit of {limit} bytes"),
+    )
+}
+
+/// Reads the body, refusing more than `limit` bytes (before reading, when
+/// Content-Length already says so).
+async fn read_body(headers: &HeaderMap, body: Body, limit: usize) -> Result<Bytes, Problem> {
+    let declared = headers
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<u64>().ok());
+    if declared.is_some_and(|n| n > limit as u64) {
+        return Err(too_large(limit));
+    }
+    to_bytes(body, limit).await.map_err(|e| {
+        // The only error a size-limited read reports besides I/O is the limit.
+        if std::error::Error::source(&e).is_some_and(|s| s.is::<http_body_util::LengthLimitError>())
+        {
+            too_large(limit)
+        } else {
+            Problem::new(
+                StatusCode::BAD_REQUEST,
+                "unreadable-body",
+                "Unreadable request body",
+                e.to_string(),
+            )
+        }
+    })
+}
