@@ -125,6 +125,8 @@ pub struct ScenSummary {
     pub mean_raw_length_ratio_improved: f64,
     pub mean_turning_points_astar: f64,
     pub mean_turning_points_improved: f64,
+    /// Queries where improved A* found a path (every query of a valid file).
+    pub improved_found: usize,
     /// Queries where improved A* needed the eight-direction fallback.
     pub improved_fallbacks: usize,
     pub time_per_query_astar_ms: f64,
@@ -182,6 +184,7 @@ pub fn run(
         mean_raw_length_ratio_improved: 0.0,
         mean_turning_points_astar: 0.0,
         mean_turning_points_improved: 0.0,
+        improved_found: 0,
         improved_fallbacks: 0,
         time_per_query_astar_ms: 0.0,
         time_per_query_improved_ms: 0.0,
@@ -225,6 +228,7 @@ pub fn run(
         summary.mean_turning_points_astar += f64::from(a.metrics.turning_points);
         summary.mean_turning_points_improved += f64::from(b.metrics.turning_points);
         summary.improved_fallbacks += usize::from(b.metrics.fallback_used);
+        summary.improved_found += usize::from(b.found);
         if s.optimal_length > 0.0 && b.found {
             summary.mean_length_ratio_improved += b.metrics.path_length_m / s.optimal_length;
             summary.mean_raw_length_ratio_improved +=
