@@ -340,7 +340,7 @@ fn improved_expands_fewer_nodes_than_classic_on_open_grids() {
         let free = free_cells(&g);
         // Not on a pure diagonal, where classic A* already expands only the path.
         let row = h * 2 / 3;
-        let goal = *free.iter().filter(|c| c.y == row).last().unwrap();
+        let goal = *free.iter().rev().find(|c| c.y == row).unwrap();
         let start = free[0];
         let a = plan(&AStar, &g, start, goal, &PlanOptions::default());
         let b = plan(&ImprovedAStar, &g, start, goal, &PlanOptions::default());
