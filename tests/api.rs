@@ -1,0 +1,489 @@
+//! The REST API through the real router: answers, problem documents for
+//! every kind of bad input, and conformance of every reply to openapi.yaml.
+
+mod common;
+
+use auv_planner::api::Config;
+use axum::http::{Method, StatusCode};
+use common::{assert_conforms, assert_schema, call, test_config, Reply};
+use serde_json::{json, Value};
+
+const EXAMPLE: &str = r#"{"grid": {"rows": ["....@", "....."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 4, "y": 1}}"#;
+
+async fn plan(body: &str) -> Reply {
+    let r = call(test_config(), Method::POST, "/api/v1/plan", Some(body)).await;
+    assert_conforms("/api/v1/plan", "post", &r);
+    r
+}
+
+/// Asserts a problem document with this status, type slug and pointer.
+fn assert_problem(r: &Reply, status: StatusCode, slug: &str, pointer: Option<&str>) {
+    assert_eq!(r.status, status, "{:#}", r.body);
+    assert_eq!(r.content_type, "application/problem+json");
+    assert_eq!(r.body["status"], status.as_u16());
+    assert_eq!(
+        r.body["type"],
+        format!("urn:auv-planner:problem:{slug}"),
+        "{:#}",
+        r.body
+    );
+    assert!(!r.body["detail"].as_str().unwrap().is_empty());
+    assert_eq!(
+        r.body.get("pointer").and_then(Value::as_str),
+        pointer,
+        "{:#}",
+        r.body
+    );
+    assert_schema("Problem", &r.body);
+}
+
+#[tokio::test]
+async fn documented_example_plans_with_both_planners() {
+    let r = plan(EXAMPLE).await;
+    assert_eq!(r.status, StatusCode::OK);
+    assert_eq!(r.content_type, "application/json");
+    assert_eq!(
+        r.body["grid"],
+        json!({"width": 5, "height": 2, "obstacle_rate": 0.1})
+    );
+    let results = r.body["results"].as_array().unwrap();
+    assert_eq!(results.len(), 2);
+    let (a, b) = (&results[0], &results[1]);
+    assert_eq!(a["planner"], "astar");
+    assert_eq!(b["planner"], "improved_astar");
+    for res in results {
+        assert_eq!(res["found"], true);
+        assert_eq!(res["raw_path"][0], json!({"x": 0, "y": 0}));
+        let m = &res["metrics"];
+        assert!((m["raw_path_length_m"].as_f64().unwrap() - (3.0 + 2f64.sqrt())).abs() < 1e-9);
+        assert_eq!(m["obstacle_rate"], 0.1);
+    }
+    // Classic: raw, one diagonal; improved: smoothed into one straight segment.
+    assert_eq!(a["path"], a["raw_path"]);
+    assert_eq!(a["metrics"]["heuristic_weight"], 1.0);
+    assert_eq!(b["path"], json!([{"x": 0, "y": 0}, {"x": 4, "y": 1}]));
+    assert_eq!(b["metrics"]["turning_points"], 0);
+    assert!((b["metrics"]["path_length_m"].as_f64().unwrap() - 17f64.sqrt()).abs() < 1e-9);
+    assert!(
+        (b["metrics"]["heuristic_weight"].as_f64().unwrap() - (1.0 - 0.1f64.ln())).abs() < 1e-12
+    );
+}
+
+#[tokio::test]
+async fn resolution_scales_lengths_and_planners_select() {
+    let body = r#"{"grid": {"rows": ["....."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 4, "y": 0},
+                   "resolution_m": 2.5, "planners": ["improved_astar"], "options": {"smoothing": false}}"#;
+    let r = plan(body).await;
+    assert_eq!(r.status, StatusCode::OK);
+    let results = r.body["results"].as_array().unwrap();
+    assert_eq!(results.len(), 1);
+    assert_eq!(results[0]["metrics"]["path_length_m"], 10.0);
+    assert_eq!(
+        results[0]["path"].as_array().unwrap().len(),
+        5,
+        "smoothing off keeps every cell"
+    );
+}
+
+#[tokio::test]
+async fn occupancy_and_movingai_forms() {
+    let occ = r#"{"grid": {"occupancy": {"width": 3, "height": 2, "data": [0, 100, 0, 0, -1, 0], "unknown_is_free": true}},
+                  "start": {"x": 0, "y": 0}, "goal": {"x": 2, "y": 0}, "planners": ["astar"]}"#;
+    let r = plan(occ).await;
+    assert_eq!(r.status, StatusCode::OK);
+    // Around the blocked (1, 0): down, across (1, 1), up — no corner cutting: 1 + 1 + 1 + 1.
+    assert_eq!(r.body["results"][0]["metrics"]["raw_path_length_m"], 4.0);
+    let text = "type octile\r\nheight 2\r\nwidth 3\r\nmap\r\n...\r\n.@.\r\n";
+    let body =
+        json!({"grid": {"movingai": text}, "start": {"x": 0, "y": 1}, "goal": {"x": 2, "y": 1}})
+            .to_string();
+    let r = plan(&body).await;
+    assert_eq!(r.status, StatusCode::OK);
+    assert_eq!(r.body["grid"]["height"], 2);
+    assert_eq!(r.body["results"][0]["metrics"]["raw_path_length_m"], 4.0);
+}
+
+#[tokio::test]
+async fn no_path_is_found_false_with_status_200() {
+    let body = r#"{"grid": {"rows": [".@.", ".@.", ".@."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 2, "y": 2}}"#;
+    let r = plan(body).await;
+    assert_eq!(r.status, StatusCode::OK);
+    for res in r.body["results"].as_array().unwrap() {
+        assert_eq!(res["found"], false);
+        assert_eq!(res["path"], json!([]));
+        assert_eq!(res["raw_path"], json!([]));
+        assert_eq!(res["metrics"]["expanded_nodes"], 0);
+    }
+}
+
+#[tokio::test]
+async fn malformed_json_is_400() {
+    // Truncated: the pointer names where the document broke off.
+    let r = plan(r#"{"grid": {"rows": [".."]}, "start": "#).await;
+    assert_problem(
+        &r,
+        StatusCode::BAD_REQUEST,
+        "malformed-json",
+        Some("/start"),
+    );
+    let r = plan("not json").await;
+    assert_problem(&r, StatusCode::BAD_REQUEST, "malformed-json", Some(""));
+    let r = plan(&format!("{EXAMPLE} trailing")).await;
+    assert_problem(&r, StatusCode::BAD_REQUEST, "malformed-json", Some(""));
+}
+
+#[tokio::test]
+async fn invalid_content_is_422_with_a_pointer() {
+    let cases: &[(&str, &str, &str)] = &[
+        (
+            r#"{"grid": {"rows": ["...", ".."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}}"#,
+            "invalid-grid",
+            "/grid/rows/1",
+        ),
+        (
+            r#"{"grid": {"rows": ["...", ".x."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}}"#,
+            "invalid-grid",
+            "/grid/rows/1",
+        ),
+        (
+            r#"{"grid": {"rows": []}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}}"#,
+            "invalid-grid",
+            "/grid/rows",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."], "movingai": "x"}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}}"#,
+            "invalid-grid",
+            "/grid",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 3, "y": 0}, "goal": {"x": 1, "y": 0}}"#,
+            "invalid-endpoint",
+            "/start",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": -1, "y": 0}, "goal": {"x": 1, "y": 0}}"#,
+            "invalid-endpoint",
+            "/start",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 0, "y": 1}}"#,
+            "invalid-endpoint",
+            "/goal",
+        ),
+        (
+            r#"{"grid": {"rows": ["@.."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}}"#,
+            "invalid-endpoint",
+            "/start",
+        ),
+        (
+            r#"{"grid": {"rows": ["..@"]}, "start": {"x": 0, "y": 0}, "goal": {"x": 2, "y": 0}}"#,
+            "invalid-endpoint",
+            "/goal",
+        ),
+        (
+            r#"{"grid": {"occupancy": {"width": 2, "height": 2, "data": [0, 0, 0]}}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}}"#,
+            "invalid-grid",
+            "/grid/occupancy/data",
+        ),
+        (
+            r#"{"grid": {"occupancy": {"width": 2, "height": 1, "data": [0, 250]}}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}}"#,
+            "invalid-grid",
+            "/grid/occupancy/data/1",
+        ),
+        (
+            r#"{"grid": {"movingai": "type octile\nheight 1\nwidth 2\nmap\n.\n"}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}}"#,
+            "invalid-grid",
+            "/grid/movingai",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}, "planners": ["astar", "theta"]}"#,
+            "invalid-body",
+            "/planners/1",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}, "planners": []}"#,
+            "invalid-option",
+            "/planners",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}, "planners": ["astar", "astar"]}"#,
+            "invalid-option",
+            "/planners/1",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}, "resolution_m": 1e999}"#,
+            "invalid-option",
+            "/resolution_m",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}, "resolution_m": -2}"#,
+            "invalid-option",
+            "/resolution_m",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}, "options": {"heuristic_weight": -1}}"#,
+            "invalid-option",
+            "/options/heuristic_weight",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}, "options": {"clearance_m": 40}}"#,
+            "invalid-option",
+            "/options/clearance_m",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}, "options": {"min_obstacle_rate": 0}}"#,
+            "invalid-option",
+            "/options/min_obstacle_rate",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}, "options": {"heuristic": "manhattan"}}"#,
+            "invalid-body",
+            "/options/heuristic",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}, "options": {"smoothnig": true}}"#,
+            "invalid-body",
+            "/options/smoothnig",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": "1", "y": 0}}"#,
+            "invalid-body",
+            "/goal/x",
+        ),
+        (
+            r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}}"#,
+            "invalid-body",
+            "",
+        ),
+        (r#"[1, 2]"#, "invalid-body", "/0"),
+    ];
+    for &(body, slug, pointer) in cases {
+        let r = plan(body).await;
+        assert_problem(&r, StatusCode::UNPROCESSABLE_ENTITY, slug, Some(pointer));
+    }
+}
+
+#[tokio::test]
+async fn limits_answer_413_and_422() {
+    let config = Config {
+        max_body_bytes: 64,
+        ..test_config()
+    };
+    let r = call(
+        config,
+        Method::POST,
+        "/api/v1/plan",
+        Some(&format!("{EXAMPLE}{}", " ".repeat(64))),
+    )
+    .await;
+    assert_conforms("/api/v1/plan", "post", &r);
+    assert_problem(&r, StatusCode::PAYLOAD_TOO_LARGE, "body-too-large", None);
+
+    let config = Config {
+        max_grid_cells: 9,
+        ..test_config()
+    };
+    let r = call(config, Method::POST, "/api/v1/plan", Some(EXAMPLE)).await;
+    assert_conforms("/api/v1/plan", "post", &r);
+    assert_problem(
+        &r,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "grid-too-large",
+        Some("/grid/rows"),
+    );
+}
+
+#[tokio::test]
+async fn a_plan_past_its_deadline_is_cancelled_with_503() {
+    // A maze-like grid large enough that A* needs far more than 1 ms.
+    let rows: Vec<String> = (0..600)
+        .map(|y| {
+            (0..600)
+                .map(|x| {
+                    if y % 4 == 2 && (x + y / 4 * 7) % 600 != 0 {
+                        '@'
+                    } else {
+                        '.'
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let body =
+        json!({"grid": {"rows": rows}, "start": {"x": 0, "y": 0}, "goal": {"x": 599, "y": 599}})
+            .to_string();
+    let config = Config {
+        plan_deadline_ms: 1,
+        ..test_config()
+    };
+    let r = call(config, Method::POST, "/api/v1/plan", Some(&body)).await;
+    assert_conforms("/api/v1/plan", "post", &r);
+    assert_problem(
+        &r,
+        StatusCode::SERVICE_UNAVAILABLE,
+        "deadline-exceeded",
+        None,
+    );
+    assert!(
+        r.body["detail"].as_str().unwrap().contains("1 ms"),
+        "{:#}",
+        r.body
+    );
+}
+
+#[tokio::test]
+async fn wrong_media_type_route_and_method() {
+    let app = auv_planner::api::router(auv_planner::api::AppState::new(test_config()));
+    use http_body_util::BodyExt;
+    use tower::ServiceExt;
+    let req = axum::http::Request::post("/api/v1/plan")
+        .header("content-type", "application/x-www-form-urlencoded")
+        .body(axum::body::Body::from(EXAMPLE))
+        .unwrap();
+    let res = app.oneshot(req).await.unwrap();
+    let status = res.status();
+    let content_type = res.headers()["content-type"].to_str().unwrap().to_string();
+    let body: Value =
+        serde_json::from_slice(&res.into_body().collect().await.unwrap().to_bytes()).unwrap();
+    let r = Reply {
+        status,
+        content_type,
+        body,
+    };
+    assert_conforms("/api/v1/plan", "post", &r);
+    assert_problem(
+        &r,
+        StatusCode::UNSUPPORTED_MEDIA_TYPE,
+        "unsupported-media-type",
+        None,
+    );
+
+    let r = call(test_config(), Method::GET, "/api/v2/plan", None).await;
+    assert_problem(&r, StatusCode::NOT_FOUND, "not-found", None);
+    let r = call(test_config(), Method::GET, "/api/v1/plan", None).await;
+    assert_problem(
+        &r,
+        StatusCode::METHOD_NOT_ALLOWED,
+        "method-not-allowed",
+        None,
+    );
+}
+
+#[tokio::test]
+async fn health_and_readiness() {
+    let r = call(test_config(), Method::GET, "/healthz", None).await;
+    assert_eq!(r.status, StatusCode::OK);
+    assert_conforms("/healthz", "get", &r);
+    let r = call(
+        Config {
+            max_concurrent_plans: 3,
+            ..test_config()
+        },
+        Method::GET,
+        "/readyz",
+        None,
+    )
+    .await;
+    assert_eq!(r.status, StatusCode::OK);
+    assert_conforms("/readyz", "get", &r);
+    assert_eq!(r.body["plan_slots_free"], 3);
+}
+
+#[tokio::test]
+async fn presets_list_fetch_and_plan() {
+    let r = call(test_config(), Method::GET, "/api/v1/presets", None).await;
+    assert_eq!(r.status, StatusCode::OK);
+    assert_conforms("/api/v1/presets", "get", &r);
+    let names: Vec<&str> = r.body["presets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["paper-20x20", "paper-30x30"]);
+    for name in names {
+        let r = call(
+            test_config(),
+            Method::GET,
+            &format!("/api/v1/presets/{name}"),
+            None,
+        )
+        .await;
+        assert_eq!(r.status, StatusCode::OK);
+        assert_conforms("/api/v1/presets/{name}", "get", &r);
+        let planned = plan(&r.body.to_string()).await;
+        assert_eq!(planned.status, StatusCode::OK);
+        for res in planned.body["results"].as_array().unwrap() {
+            assert_eq!(res["found"], true, "{name}");
+        }
+    }
+    let r = call(
+        test_config(),
+        Method::GET,
+        "/api/v1/presets/paper-99x99",
+        None,
+    )
+    .await;
+    assert_conforms("/api/v1/presets/{name}", "get", &r);
+    assert_problem(&r, StatusCode::NOT_FOUND, "not-found", None);
+}
+
+#[tokio::test]
+async fn plans_over_a_real_socket() {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
+    let server = tokio::spawn(auv_planner::api::serve(
+        listener,
+        auv_planner::api::AppState::new(test_config()),
+        async move {
+            let _ = stop_rx.await;
+        },
+    ));
+    let client = reqwest::Client::new();
+    let res = client
+        .post(format!("http://{addr}/api/v1/plan"))
+        .header("content-type", "application/json")
+        .body(EXAMPLE)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(res.status().as_u16(), 200);
+    let body: Value = res.json().await.unwrap();
+    assert_eq!(
+        body["results"][1]["path"],
+        json!([{"x": 0, "y": 0}, {"x": 4, "y": 1}])
+    );
+    let res = client
+        .get(format!("http://{addr}/healthz"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(res.status().as_u16(), 200);
+    stop_tx.send(()).unwrap();
+    server.await.unwrap().unwrap();
+}
+
+#[test]
+fn the_contract_check_catches_drift() {
+    // A field the spec does not know, a missing one, a wrong type: each must fail.
+    let good = json!({"grid": {"width": 1, "height": 1, "obstacle_rate": 0.0}, "results": []});
+    assert_schema("PlanResponse", &good);
+    for bad in [
+        json!({"grid": {"width": 1, "height": 1, "obstacle_rate": 0.0}, "results": [], "extra": 1}),
+        json!({"grid": {"width": 1, "height": 1}, "results": []}),
+        json!({"grid": {"width": "1", "height": 1, "obstacle_rate": 0.0}, "results": []}),
+    ] {
+        let outcome = std::panic::catch_unwind(|| assert_schema("PlanResponse", &bad));
+        assert!(outcome.is_err(), "{bad} passed the contract check");
+    }
+    let undocumented = Reply {
+        status: StatusCode::IM_A_TEAPOT,
+        content_type: "application/json".into(),
+        body: json!({}),
+    };
+    assert!(
+        std::panic::catch_unwind(|| assert_conforms("/api/v1/plan", "post", &undocumented))
+            .is_err()
+    );
+}

@@ -1,0 +1,131 @@
+//! Helpers shared by the integration tests: the router in-process, and the
+//! OpenAPI contract as a JSON Schema validator.
+
+#![allow(dead_code)] // each test binary uses a different subset
+
+use std::sync::{Arc, OnceLock};
+
+use auv_planner::api::{router, AppState, Config};
+use axum::body::Body;
+use axum::http::{header, Method, Request, StatusCode};
+use http_body_util::BodyExt;
+use serde_json::Value;
+use tower::ServiceExt;
+
+/// A response as a test sees it.
+#[derive(Debug)]
+pub struct Reply {
+    pub status: StatusCode,
+    pub content_type: String,
+    pub body: Value,
+}
+
+/// Calls the router in-process (no socket).
+pub async fn call(config: Config, method: Method, uri: &str, body: Option<&str>) -> Reply {
+    let app = router(AppState::new(config));
+    let mut req = Request::builder().method(method).uri(uri);
+    if body.is_some() {
+        req = req.header(header::CONTENT_TYPE, "application/json");
+    }
+    let req = req
+        .body(body.map_or_else(Body::empty, |b| Body::from(b.to_string())))
+        .unwrap();
+    let res = app.oneshot(req).await.unwrap();
+    let status = res.status();
+    let content_type = res
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .map(|v| v.to_str().unwrap().to_string())
+        .unwrap_or_default();
+    let bytes = res.into_body().collect().await.unwrap().to_bytes();
+    let body = if bytes.is_empty() {
+        Value::Null
+    } else {
+        serde_json::from_slice(&bytes).expect("JSON body")
+    };
+    Reply {
+        status,
+        content_type,
+        body,
+    }
+}
+
+/// `openapi.yaml` as JSON.
+pub fn openapi() -> &'static Value {
+    static DOC: OnceLock<Value> = OnceLock::new();
+    DOC.get_or_init(|| {
+        let text =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi.yaml")).unwrap();
+        serde_norway::from_str(&text).expect("openapi.yaml parses")
+    })
+}
+
+/// Resolves a local `$ref` in the document.
+fn resolve<'a>(doc: &'a Value, v: &'a Value) -> &'a Value {
+    match v.get("$ref").and_then(Value::as_str) {
+        Some(r) => doc
+            .pointer(r.trim_start_matches('#'))
+            .unwrap_or_else(|| panic!("dangling $ref {r}")),
+        None => v,
+    }
+}
+
+/// Validates a reply against the response `openapi.yaml` documents for this
+/// route, method and status: the status must be documented, the media type
+/// must match and the body must conform to the schema.
+pub fn assert_conforms(route: &str, method: &str, reply: &Reply) {
+    let doc = openapi();
+    let op = doc
+        .pointer(&format!(
+            "/paths/{}/{method}",
+            route.replace('~', "~0").replace('/', "~1")
+        ))
+        .unwrap_or_else(|| panic!("{method} {route} is not in openapi.yaml"));
+    let status = reply.status.as_str();
+    let response = op["responses"]
+        .get(status)
+        .unwrap_or_else(|| panic!("{method} {route}: status {status} is not documented"));
+    let response = resolve(doc, response);
+    let media = reply.content_type.split(';').next().unwrap().trim();
+    let schema = response["content"].get(media).unwrap_or_else(|| {
+        panic!("{method} {route} {status}: media type {media} is not documented")
+    })["schema"]
+        .clone();
+    let mut root = doc.clone();
+    root.as_object_mut()
+        .unwrap()
+        .insert("allOf".into(), Value::Array(vec![schema]));
+    let validator = jsonschema::draft202012::new(&root).expect("schemas compile");
+    let errors: Vec<String> = validator
+        .iter_errors(&reply.body)
+        .map(|e| format!("{e} at {}", e.instance_path()))
+        .collect();
+    assert!(
+        errors.is_empty(),
+        "{method} {route} {status} does not match openapi.yaml: {errors:#?}\n{:#}",
+        reply.body
+    );
+}
+
+/// Validates any JSON value against a named component schema.
+pub fn assert_schema(name: &str, value: &Value) {
+    let mut root = openapi().clone();
+    root.as_object_mut().unwrap().insert(
+        "$ref".into(),
+        Value::String(format!("#/components/schemas/{name}")),
+    );
+    let validator = jsonschema::draft202012::new(&root).expect("schemas compile");
+    let errors: Vec<String> = validator
+        .iter_errors(value)
+        .map(|e| e.to_string())
+        .collect();
+    assert!(errors.is_empty(), "{name}: {errors:#?}");
+}
+
+pub fn test_config() -> Config {
+    Config::default()
+}
+
+pub fn shared_state(config: Config) -> Arc<AppState> {
+    AppState::new(config)
+}
