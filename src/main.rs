@@ -291,60 +291,74 @@ fn run_scen(args: ScenArgs) -> Result<(), String> {
     }
 }
 
-/// The paper's four rows (Tables I–II) for both planners on both presets.
+/// The paper's four rows (Tables I–II) for classic A* (without and with
+/// corner cutting, the paper's "traditional A*") and improved A* on both presets.
 fn paper_table() -> String {
     let mut out = String::new();
     for name in ["paper-20x20", "paper-30x30"] {
         let p = presets::find(name).expect("built-in preset");
         let grid = p.grid();
-        let options = PlanOptions::default();
-        let problem =
-            auv_planner::plan::PlanProblem::new(&grid, p.start, p.goal, p.resolution_m, &options)
-                .expect("preset endpoints are free");
+        let strict = PlanOptions::default();
+        let cutting = PlanOptions {
+            allow_corner_cutting: true,
+            ..PlanOptions::default()
+        };
         let mut ws = Workspace::new();
-        let [a, b] = PlannerKind::ALL.map(|k| {
-            k.planner()
+        let mut run = |kind: PlannerKind, options: &PlanOptions| {
+            let problem = auv_planner::plan::PlanProblem::new(
+                &grid,
+                p.start,
+                p.goal,
+                p.resolution_m,
+                options,
+            )
+            .expect("preset endpoints are free");
+            kind.planner()
                 .plan(&problem, &mut ws, &Budget::unlimited())
                 .expect("no budget")
-        });
+                .metrics
+        };
+        let a = run(PlannerKind::AStar, &strict);
+        let c = run(PlannerKind::AStar, &cutting);
+        let b = run(PlannerKind::ImprovedAStar, &strict);
         let pct = |x: f64, y: f64| if x == 0.0 { 0.0 } else { (y - x) / x * 100.0 };
         out.push_str(&format!(
-            "{name}  start {} goal {}  P = {:.3}  w = {:.3}\n",
-            p.start, p.goal, b.metrics.obstacle_rate, b.metrics.heuristic_weight
+            "{name}  start {} goal {}  P = {:.3}  w = 1 - ln P = {:.3}\n",
+            p.start, p.goal, b.obstacle_rate, b.heuristic_weight
         ));
         out.push_str(&format!(
-            "| {:<28} | {:>9} | {:>11} | {:>8} |\n",
-            "", "A*", "Improved A*", "change"
+            "| {:<20} | {:>9} | {:>17} | {:>11} | {:>14} |\n",
+            "", "A*", "A* (cuts corners)", "Improved A*", "improved vs A*"
         ));
-        let rows: [(&str, f64, f64, usize); 4] = [
+        let rows: [(&str, [f64; 3], usize); 4] = [
             (
                 "Traversed nodes",
-                a.metrics.expanded_nodes as f64,
-                b.metrics.expanded_nodes as f64,
+                [a.expanded_nodes, c.expanded_nodes, b.expanded_nodes].map(|n| n as f64),
                 0,
             ),
             (
                 "Path length (m)",
-                a.metrics.path_length_m,
-                b.metrics.path_length_m,
+                [a.path_length_m, c.path_length_m, b.path_length_m],
                 2,
             ),
             (
                 "Turning points",
-                f64::from(a.metrics.turning_points),
-                f64::from(b.metrics.turning_points),
+                [a.turning_points, c.turning_points, b.turning_points].map(f64::from),
                 0,
             ),
             (
                 "Turning angle (deg)",
-                a.metrics.turning_angle_deg,
-                b.metrics.turning_angle_deg,
+                [
+                    a.turning_angle_deg,
+                    c.turning_angle_deg,
+                    b.turning_angle_deg,
+                ],
                 2,
             ),
         ];
-        for (label, x, y, decimals) in rows {
+        for (label, [x, z, y], d) in rows {
             out.push_str(&format!(
-                "| {label:<28} | {x:>9.decimals$} | {y:>11.decimals$} | {:>+7.1}% |\n",
+                "| {label:<20} | {x:>9.d$} | {z:>17.d$} | {y:>11.d$} | {:>+13.1}% |\n",
                 pct(x, y)
             ));
         }

@@ -1,0 +1,138 @@
+//! The `auv-planner` binary's planning subcommands, run as a user would.
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+use serde_json::Value;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_auv-planner"))
+}
+
+fn data(name: &str) -> String {
+    format!("{}/tests/data/movingai/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn plan_from_a_movingai_map() {
+    let out = bin()
+        .args([
+            "plan",
+            "--map",
+            &data("den520d.map"),
+            "--start",
+            "10,139",
+            "--goal",
+            "10,141",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["grid"]["width"], 256);
+    assert_eq!(v["grid"]["height"], 257);
+    // The scenario file's first query: optimal length 2.
+    assert_eq!(v["results"][0]["metrics"]["raw_path_length_m"], 2.0);
+}
+
+#[test]
+fn plan_from_standard_input_matches_the_api_shape() {
+    let mut child = bin()
+        .args(["plan", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(br#"{"grid": {"rows": ["....@", "....."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 4, "y": 1}}"#)
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["results"].as_array().unwrap().len(), 2);
+    assert_eq!(v["results"][1]["path"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn plan_reports_bad_input_with_its_pointer() {
+    let mut child = bin()
+        .args(["plan", "-"])
+        .stdin(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(
+            br#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 9, "y": 0}}"#,
+        )
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("outside the 3×1 grid") && err.contains("/goal"),
+        "{err}"
+    );
+}
+
+#[test]
+fn scen_reports_every_length_optimal() {
+    let out = bin()
+        .args([
+            "scen",
+            &data("Berlin_0_256.map"),
+            &data("Berlin_0_256.map.scen"),
+            "--every",
+            "10",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["scenarios"], 93);
+    assert_eq!(v["astar_optimal"], 93);
+    assert_eq!(v["improved_found"], 93);
+    assert!(v["expansion_ratio"].as_f64().unwrap() < 0.65);
+}
+
+#[test]
+fn scen_rejects_a_scenario_file_for_another_map() {
+    let out = bin()
+        .args(["scen", &data("den520d.map"), &data("Berlin_0_256.map.scen")])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("256×256 map, the map is 256×257"));
+}
+
+#[test]
+fn paper_prints_both_tables() {
+    let out = bin().arg("paper").output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for needle in [
+        "paper-20x20",
+        "paper-30x30",
+        "Traversed nodes",
+        "Path length (m)",
+        "Turning points",
+        "Turning angle (deg)",
+    ] {
+        assert!(text.contains(needle), "missing {needle}:\n{text}");
+    }
+}
