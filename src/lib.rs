@@ -28,3 +28,4 @@ pub mod plan;
 pub mod presets;
 pub mod request;
 pub mod scen;
+pub mod sim;

@@ -260,7 +260,7 @@ impl GridInput {
     }
 }
 
-fn check_range(
+pub(crate) fn check_range(
     value: f64,
     pointer: &str,
     lo: f64,
@@ -330,7 +330,7 @@ impl OptionsInput {
     }
 }
 
-fn endpoint(grid: &Grid, input: CellInput, pointer: &str) -> Result<Cell, RequestError> {
+pub(crate) fn endpoint(grid: &Grid, input: CellInput, pointer: &str) -> Result<Cell, RequestError> {
     if !grid.contains(input.x, input.y) {
         return Err(RequestError::new(
             ErrorKind::InvalidEndpoint,

@@ -121,6 +121,12 @@ pub fn point_segment_distance(p: Point2<f64>, a: Point2<f64>, b: Point2<f64>) ->
     (p - (a + ab * t)).norm()
 }
 
+/// Distance (cell units) from the segment `p0`–`p1` (cell units) to the
+/// closed square of `cell`; 0 when they touch.
+pub fn segment_cell_distance(p0: Point2<f64>, p1: Point2<f64>, cell: Cell) -> f64 {
+    segment_square_distance(p0, p1, i64::from(cell.x), i64::from(cell.y))
+}
+
 /// Distance from the segment to the closed square of cell `(c, r)`; 0 when they touch.
 fn segment_square_distance(p0: Point2<f64>, p1: Point2<f64>, c: i64, r: i64) -> f64 {
     if touches_square(p0, p1, c, r) {

@@ -1,0 +1,338 @@
+//! The Dynamic Window Approach (Fox, Burgard, Thrun 1997) as the local
+//! controller: each tick it samples (surge, yaw rate) commands inside the
+//! window reachable from the current velocities, rolls each out with the
+//! vehicle model over the horizon (then brakes along the same arc, so only
+//! commands after which the vehicle can still stop survive), drops those
+//! that hit a blocked cell or a moving obstacle at the matching time, and
+//! commands the best by a weighted sum of normalised terms: heading to a
+//! look-ahead point on the global path, clearance, speed, distance to the path.
+
+use nalgebra::Point2;
+use serde::{Deserialize, Serialize};
+
+use super::field::DistanceField;
+use super::obstacles::MovingObstacle;
+use super::path::PathTracker;
+use super::vehicle::{self, wrap_angle, Command, VehicleParams, VehicleState};
+
+/// DWA parameters; every field has a documented default and can be overridden per run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DwaParams {
+    /// Roll-out horizon, s.
+    pub horizon_s: f64,
+    /// Integration step of the roll-outs, s.
+    pub rollout_dt_s: f64,
+    /// The window holds the velocities reachable within this time, s.
+    pub window_s: f64,
+    /// Surge samples across the window (at least 2).
+    pub surge_samples: u32,
+    /// Yaw-rate samples across the window (at least 2).
+    pub yaw_rate_samples: u32,
+    /// Longest distance along the global path from a roll-out's end to its
+    /// look-ahead point, m. The look-ahead shrinks with speed (see
+    /// `lookahead_time_s`) so that slow manoeuvres in tight places aim close.
+    pub lookahead_m: f64,
+    /// Shortest look-ahead distance, m.
+    pub min_lookahead_m: f64,
+    /// Look-ahead distance per unit of speed, s (`clamp(u·t, min, max)`).
+    pub lookahead_time_s: f64,
+    /// Gap kept from moving obstacles (surface to surface); closer roll-outs are penalised, m.
+    pub safety_distance_m: f64,
+    /// Gap kept from blocked cells beyond the hull radius; closer roll-outs are dropped, m.
+    pub static_margin_m: f64,
+    /// Static gaps (beyond the margin) above this score full clearance, m.
+    pub static_clearance_cap_m: f64,
+    /// Moving-obstacle gaps beyond the safety distance above this score full clearance, m.
+    pub dynamic_clearance_cap_m: f64,
+    /// Distances to the path above this score zero on the path term, m.
+    pub path_distance_cap_m: f64,
+    pub heading_weight: f64,
+    pub clearance_weight: f64,
+    pub speed_weight: f64,
+    pub path_weight: f64,
+}
+
+impl Default for DwaParams {
+    fn default() -> Self {
+        Self {
+            horizon_s: 3.0,
+            rollout_dt_s: 0.2,
+            window_s: 1.0,
+            surge_samples: 7,
+            yaw_rate_samples: 15,
+            lookahead_m: 2.0,
+            min_lookahead_m: 0.5,
+            lookahead_time_s: 2.0,
+            safety_distance_m: 0.5,
+            static_margin_m: 0.03,
+            static_clearance_cap_m: 0.15,
+            dynamic_clearance_cap_m: 0.3,
+            path_distance_cap_m: 1.0,
+            heading_weight: 1.0,
+            clearance_weight: 0.8,
+            speed_weight: 0.8,
+            path_weight: 1.0,
+        }
+    }
+}
+
+impl DwaParams {
+    /// Names the first parameter out of its range.
+    pub fn validate(&self) -> Result<(), (&'static str, f64)> {
+        let positive = [
+            ("horizon_s", self.horizon_s, 60.0),
+            ("rollout_dt_s", self.rollout_dt_s, 10.0),
+            ("window_s", self.window_s, 60.0),
+            ("lookahead_m", self.lookahead_m, 1.0e4),
+            ("min_lookahead_m", self.min_lookahead_m, 1.0e4),
+            ("lookahead_time_s", self.lookahead_time_s, 1.0e3),
+            ("static_clearance_cap_m", self.static_clearance_cap_m, 1.0e4),
+            (
+                "dynamic_clearance_cap_m",
+                self.dynamic_clearance_cap_m,
+                1.0e4,
+            ),
+            ("path_distance_cap_m", self.path_distance_cap_m, 1.0e4),
+        ];
+        if let Some((name, v, _)) = positive
+            .into_iter()
+            .find(|&(_, v, hi)| !(v.is_finite() && v > 0.0 && v <= hi))
+        {
+            return Err((name, v));
+        }
+        if self.horizon_s / self.rollout_dt_s > 600.0 {
+            return Err(("rollout_dt_s", self.rollout_dt_s));
+        }
+        let non_negative = [
+            ("safety_distance_m", self.safety_distance_m),
+            ("static_margin_m", self.static_margin_m),
+            ("heading_weight", self.heading_weight),
+            ("clearance_weight", self.clearance_weight),
+            ("speed_weight", self.speed_weight),
+            ("path_weight", self.path_weight),
+        ];
+        if let Some((name, v)) = non_negative
+            .into_iter()
+            .find(|&(_, v)| !(v.is_finite() && (0.0..=1.0e4).contains(&v)))
+        {
+            return Err((name, v));
+        }
+        for (name, n) in [
+            ("surge_samples", self.surge_samples),
+            ("yaw_rate_samples", self.yaw_rate_samples),
+        ] {
+            if !(2..=101).contains(&n) {
+                return Err((name, f64::from(n)));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What the controller is doing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Following the global path.
+    Tracking,
+    /// A moving obstacle is on a collision course: avoiding it.
+    Avoiding,
+    /// No admissible command: stopping in place.
+    Blocked,
+}
+
+/// Everything the controller sees at one tick.
+pub struct ControlContext<'a> {
+    pub t_s: f64,
+    pub state: &'a VehicleState,
+    pub vehicle: &'a VehicleParams,
+    pub field: &'a DistanceField,
+    pub path: &'a PathTracker,
+    pub obstacles: &'a [MovingObstacle],
+    pub goal: Point2<f64>,
+    /// Follow the path shifted sideways by this much (positive to
+    /// starboard), m: how a head-on or overtaking encounter is avoided.
+    pub lateral_offset_m: f64,
+}
+
+/// The controller's decision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlOutput {
+    pub command: Command,
+    /// Number of admissible samples.
+    pub admissible: usize,
+    /// The smallest moving-obstacle gap along the chosen roll-out, m (infinite without obstacles).
+    pub chosen_dynamic_gap_m: f64,
+    pub lookahead: Point2<f64>,
+}
+
+/// A local controller: one command per tick.
+pub trait LocalController {
+    fn compute(&mut self, ctx: &ControlContext<'_>) -> ControlOutput;
+}
+
+/// The DWA controller.
+#[derive(Debug, Clone)]
+pub struct Dwa {
+    pub params: DwaParams,
+}
+
+struct Rollout {
+    end: VehicleState,
+    static_gap_m: f64,
+    dynamic_gap_m: f64,
+}
+
+impl Dwa {
+    pub fn new(params: DwaParams) -> Self {
+        Self { params }
+    }
+
+    /// Rolls a command out over the horizon and then brakes along the same
+    /// arc; `None` when it hits something.
+    fn rollout(&self, ctx: &ControlContext<'_>, cmd: Command) -> Option<Rollout> {
+        let p = &self.params;
+        let v = ctx.vehicle;
+        let steps = (p.horizon_s / p.rollout_dt_s).ceil() as usize;
+        let mut s = *ctx.state;
+        let mut end = s;
+        let mut static_gap = f64::INFINITY;
+        let mut dynamic_gap = f64::INFINITY;
+        let brake = Command {
+            surge_mps: 0.0,
+            yaw_rate_radps: cmd.yaw_rate_radps,
+        };
+        // Clearances above this change nothing: admissible, full score.
+        let enough_m = v.radius_m + p.static_margin_m + p.static_clearance_cap_m;
+        // Braking from full speed takes about max_surge / max_accel plus the lag.
+        // The braking phase is integrated with twice the step: it only has to show the stop is clear.
+        let brake_dt_s = 2.0 * p.rollout_dt_s;
+        let brake_steps = ((v.max_surge_mps / v.max_surge_accel_mps2
+            + 2.0 * v.surge_time_constant_s)
+            / brake_dt_s)
+            .ceil() as usize;
+        let mut tau = ctx.t_s;
+        for k in 1..=steps + brake_steps {
+            let braking = k > steps;
+            let dt = if braking { brake_dt_s } else { p.rollout_dt_s };
+            s = vehicle::step(v, &s, if braking { brake } else { cmd }, dt);
+            tau += dt;
+            let gap = ctx.field.clearance_at_least_m(s.position(), enough_m) - v.radius_m;
+            if gap < p.static_margin_m {
+                return None;
+            }
+            let mut dyn_gap = f64::INFINITY;
+            for o in ctx.obstacles.iter().filter(|o| o.present(tau)) {
+                let d = (s.position() - o.position_at(tau)).norm() - v.radius_m - o.radius_m;
+                dyn_gap = dyn_gap.min(d);
+            }
+            if dyn_gap <= 0.0 {
+                return None;
+            }
+            if !braking {
+                static_gap = static_gap.min(gap);
+                dynamic_gap = dynamic_gap.min(dyn_gap);
+                end = s;
+            } else if s.surge_mps <= 1e-3 {
+                break;
+            }
+        }
+        Some(Rollout {
+            end,
+            static_gap_m: static_gap,
+            dynamic_gap_m: dynamic_gap,
+        })
+    }
+}
+
+impl LocalController for Dwa {
+    fn compute(&mut self, ctx: &ControlContext<'_>) -> ControlOutput {
+        let p = self.params;
+        let v = ctx.vehicle;
+        let s = ctx.state;
+        let lookahead = ctx.path.lookahead(p.lookahead_m);
+        let goal_distance = (ctx.goal - s.position()).norm();
+        // Slow down for the goal: the speed from which the vehicle stops there.
+        let target_speed = v
+            .max_surge_mps
+            .min((2.0 * v.max_surge_accel_mps2 * goal_distance * 0.5).sqrt());
+
+        let (u_lo, u_hi) = (
+            (s.surge_mps - v.max_surge_accel_mps2 * p.window_s).max(0.0),
+            (s.surge_mps + v.max_surge_accel_mps2 * p.window_s).min(v.max_surge_mps),
+        );
+        let (r_lo, r_hi) = (
+            (s.yaw_rate_radps - v.max_yaw_accel_radps2 * p.window_s).max(-v.max_yaw_rate_radps),
+            (s.yaw_rate_radps + v.max_yaw_accel_radps2 * p.window_s).min(v.max_yaw_rate_radps),
+        );
+        let lerp =
+            |lo: f64, hi: f64, i: u32, n: u32| lo + (hi - lo) * f64::from(i) / f64::from(n - 1);
+
+        let mut best: Option<(f64, Command, f64)> = None;
+        let mut admissible = 0;
+        for i in 0..p.surge_samples {
+            for j in 0..p.yaw_rate_samples {
+                let cmd = Command {
+                    surge_mps: lerp(u_lo, u_hi, i, p.surge_samples),
+                    yaw_rate_radps: lerp(r_lo, r_hi, j, p.yaw_rate_samples),
+                };
+                let Some(r) = self.rollout(ctx, cmd) else {
+                    continue;
+                };
+                admissible += 1;
+                let end = r.end.position();
+                // Pure-pursuit target of the roll-out's end: the look-ahead
+                // distance beyond its own projection on the path.
+                let (lateral, s_end) = ctx.path.project_signed(end);
+                let path_distance = (lateral - ctx.lateral_offset_m).abs();
+                let ahead = (r.end.surge_mps * p.lookahead_time_s)
+                    .clamp(p.min_lookahead_m, p.lookahead_m.max(p.min_lookahead_m));
+                let target = ctx.path.point_at(s_end + ahead)
+                    + ctx.path.normal_at(s_end + ahead) * ctx.lateral_offset_m;
+                let bearing = (target.y - end.y).atan2(target.x - end.x);
+                let heading = if (target - end).norm() < 1e-9 {
+                    1.0
+                } else {
+                    1.0 - wrap_angle(bearing - r.end.heading_rad).abs() / std::f64::consts::PI
+                };
+                // Clearance beyond what is required, saturating at its cap (a
+                // wide berth is not better than enough); a moving obstacle
+                // inside the safety distance costs down to -1.
+                let static_term =
+                    ((r.static_gap_m - p.static_margin_m) / p.static_clearance_cap_m).min(1.0);
+                let dynamic_term = ((r.dynamic_gap_m - p.safety_distance_m)
+                    / p.dynamic_clearance_cap_m)
+                    .clamp(-1.0, 1.0);
+                let clearance = static_term.min(dynamic_term);
+                let speed = 1.0 - (r.end.surge_mps - target_speed).abs() / v.max_surge_mps;
+                let path = 1.0 - path_distance.min(p.path_distance_cap_m) / p.path_distance_cap_m;
+                let score = p.heading_weight * heading
+                    + p.clearance_weight * clearance
+                    + p.speed_weight * speed
+                    + p.path_weight * path;
+                // Strictly greater: ties keep the first sample, so runs are reproducible.
+                if best.is_none_or(|(b, _, _)| score > b) {
+                    best = Some((score, cmd, r.dynamic_gap_m));
+                }
+            }
+        }
+        match best {
+            Some((_, command, gap)) => ControlOutput {
+                command,
+                admissible,
+                chosen_dynamic_gap_m: gap,
+                lookahead,
+            },
+            None => ControlOutput {
+                command: Command {
+                    surge_mps: 0.0,
+                    yaw_rate_radps: 0.0,
+                },
+                admissible: 0,
+                chosen_dynamic_gap_m: f64::INFINITY,
+                lookahead,
+            },
+        }
+    }
+}

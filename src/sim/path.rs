@@ -1,0 +1,241 @@
+//! Following the global path: the vehicle's projection on it (which only
+//! moves forward), the look-ahead point, and distances to the path.
+
+use nalgebra::Point2;
+
+use crate::grid::los::point_segment_distance;
+
+/// How far ahead of the current projection (along the path) the projection
+/// may jump in one update, m. Keeps a path that loops back near itself from
+/// being short-cut.
+const PROJECTION_WINDOW_M: f64 = 3.0;
+
+/// A polyline path with the vehicle's progress along it.
+#[derive(Debug, Clone)]
+pub struct PathTracker {
+    points: Vec<Point2<f64>>,
+    /// Arc length at each point.
+    cumulative_m: Vec<f64>,
+    /// Segment holding the projection.
+    segment: usize,
+    /// Arc length of the projection.
+    progress_m: f64,
+}
+
+impl PathTracker {
+    /// A tracker at the start of `points` (at least one point).
+    pub fn new(points: Vec<Point2<f64>>) -> Self {
+        assert!(!points.is_empty(), "a path has at least one point");
+        let mut cumulative_m = Vec::with_capacity(points.len());
+        let mut total = 0.0;
+        cumulative_m.push(0.0);
+        for w in points.windows(2) {
+            total += (w[1] - w[0]).norm();
+            cumulative_m.push(total);
+        }
+        Self {
+            points,
+            cumulative_m,
+            segment: 0,
+            progress_m: 0.0,
+        }
+    }
+
+    pub fn points(&self) -> &[Point2<f64>] {
+        &self.points
+    }
+
+    pub fn length_m(&self) -> f64 {
+        *self.cumulative_m.last().unwrap_or(&0.0)
+    }
+
+    pub fn progress_m(&self) -> f64 {
+        self.progress_m
+    }
+
+    fn segments_in_window(&self) -> std::ops::Range<usize> {
+        let limit = self.progress_m + PROJECTION_WINDOW_M;
+        let n_seg = self.points.len().saturating_sub(1);
+        let mut end = self.segment;
+        while end < n_seg && self.cumulative_m[end] <= limit {
+            end += 1;
+        }
+        self.segment..end.max(self.segment + 1).min(n_seg.max(self.segment + 1))
+    }
+
+    /// Distance from `p` to the path near and ahead of the projection, and
+    /// the arc length of the nearest point (without moving the projection).
+    pub fn project(&self, p: Point2<f64>) -> (f64, f64) {
+        if self.points.len() < 2 {
+            return ((p - self.points[0]).norm(), 0.0);
+        }
+        let mut best = (f64::INFINITY, self.progress_m);
+        for i in self.segments_in_window() {
+            let (a, b) = (self.points[i], self.points[i + 1]);
+            let ab = b - a;
+            let len2 = ab.norm_squared();
+            let t = if len2 == 0.0 {
+                0.0
+            } else {
+                ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+            };
+            let d = (p - (a + ab * t)).norm();
+            if d < best.0 {
+                best = (
+                    d,
+                    (self.cumulative_m[i] + t * len2.sqrt()).max(self.progress_m),
+                );
+            }
+        }
+        best
+    }
+
+    /// Like [`PathTracker::project`], with the distance signed: positive to
+    /// starboard (the right of the path's direction, `+y` of east-going).
+    pub fn project_signed(&self, p: Point2<f64>) -> (f64, f64) {
+        let (d, s) = self.project(p);
+        let n = self.normal_at(s);
+        let side = (p - self.point_at(s)).dot(&n);
+        (if side < 0.0 { -d } else { d }, s)
+    }
+
+    /// The unit normal to starboard of the path at arc length `s_m`.
+    pub fn normal_at(&self, s_m: f64) -> nalgebra::Vector2<f64> {
+        if self.points.len() < 2 {
+            return nalgebra::Vector2::new(0.0, 1.0);
+        }
+        let s = s_m.clamp(0.0, self.length_m());
+        let i = match self.cumulative_m.binary_search_by(|c| c.total_cmp(&s)) {
+            Ok(i) | Err(i) => i.saturating_sub(1).min(self.points.len() - 2),
+        };
+        let d = self.points[i + 1] - self.points[i];
+        let len = d.norm();
+        if len == 0.0 {
+            return nalgebra::Vector2::new(0.0, 1.0);
+        }
+        nalgebra::Vector2::new(-d.y, d.x) / len
+    }
+
+    /// Moves the projection to the nearest point of the path ahead (never back).
+    pub fn update(&mut self, p: Point2<f64>) {
+        if self.points.len() < 2 {
+            return;
+        }
+        let mut best = (f64::INFINITY, self.segment, self.progress_m);
+        for i in self.segments_in_window() {
+            let (a, b) = (self.points[i], self.points[i + 1]);
+            let ab = b - a;
+            let len2 = ab.norm_squared();
+            let t = if len2 == 0.0 {
+                0.0
+            } else {
+                ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+            };
+            let d = (p - (a + ab * t)).norm();
+            let s = self.cumulative_m[i] + t * len2.sqrt();
+            if d < best.0 - 1e-12 && s >= self.progress_m - 1e-9 {
+                best = (d, i, s);
+            }
+        }
+        if best.0.is_finite() {
+            self.segment = best.1;
+            self.progress_m = best.2;
+        }
+    }
+
+    /// The point `ahead_m` along the path from the projection (the end if past it).
+    pub fn lookahead(&self, ahead_m: f64) -> Point2<f64> {
+        self.point_at(self.progress_m + ahead_m)
+    }
+
+    /// The point at arc length `s_m`, clamped to the path.
+    pub fn point_at(&self, s_m: f64) -> Point2<f64> {
+        let s = s_m.clamp(0.0, self.length_m());
+        let i = match self.cumulative_m.binary_search_by(|c| c.total_cmp(&s)) {
+            Ok(i) => return self.points[i],
+            Err(i) => i.saturating_sub(1),
+        };
+        if i + 1 >= self.points.len() {
+            return self.points[self.points.len() - 1];
+        }
+        let seg = self.cumulative_m[i + 1] - self.cumulative_m[i];
+        let t = if seg > 0.0 {
+            (s - self.cumulative_m[i]) / seg
+        } else {
+            0.0
+        };
+        self.points[i] + (self.points[i + 1] - self.points[i]) * t
+    }
+
+    /// Distance from `p` to the path near and ahead of the projection.
+    pub fn distance_to(&self, p: Point2<f64>) -> f64 {
+        if self.points.len() < 2 {
+            return (p - self.points[0]).norm();
+        }
+        self.segments_in_window()
+            .map(|i| point_segment_distance(p, self.points[i], self.points[i + 1]))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Heading of the segment holding the projection, rad.
+    pub fn heading_rad(&self) -> f64 {
+        if self.points.len() < 2 {
+            return 0.0;
+        }
+        let i = self.segment.min(self.points.len() - 2);
+        let d = self.points[i + 1] - self.points[i];
+        d.y.atan2(d.x)
+    }
+
+    /// The path from the projection to the end: the projection point, then the remaining points.
+    pub fn remaining(&self) -> Vec<Point2<f64>> {
+        let mut out = vec![self.point_at(self.progress_m)];
+        out.extend_from_slice(&self.points[(self.segment + 1).min(self.points.len())..]);
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn l_path() -> PathTracker {
+        PathTracker::new(vec![
+            Point2::new(0.0, 0.0),
+            Point2::new(10.0, 0.0),
+            Point2::new(10.0, 10.0),
+        ])
+    }
+
+    #[test]
+    fn projection_advances_and_lookahead_turns_the_corner() {
+        let mut t = l_path();
+        assert_eq!(t.length_m(), 20.0);
+        t.update(Point2::new(4.0, 0.5));
+        assert!((t.progress_m() - 4.0).abs() < 1e-12);
+        assert!((t.distance_to(Point2::new(4.0, 0.5)) - 0.5).abs() < 1e-12);
+        t.update(Point2::new(6.5, -0.2));
+        let la = t.lookahead(5.0);
+        assert!((la - Point2::new(10.0, 1.5)).norm() < 1e-12, "{la:?}");
+        assert_eq!(t.heading_rad(), 0.0);
+    }
+
+    #[test]
+    fn projection_never_moves_back() {
+        let mut t = l_path();
+        t.update(Point2::new(9.0, 0.0));
+        t.update(Point2::new(1.0, 0.0));
+        assert!((t.progress_m() - 9.0).abs() < 1e-12);
+        assert_eq!(t.lookahead(100.0), Point2::new(10.0, 10.0));
+    }
+
+    #[test]
+    fn remaining_starts_at_the_projection() {
+        let mut t = l_path();
+        t.update(Point2::new(9.5, 0.1));
+        t.update(Point2::new(10.2, 3.0));
+        let r = t.remaining();
+        assert!((r[0] - Point2::new(10.0, 3.0)).norm() < 1e-12);
+        assert_eq!(r.last(), Some(&Point2::new(10.0, 10.0)));
+    }
+}

@@ -1,0 +1,306 @@
+//! Built-in simulation scenarios: the paper's two grids without moving
+//! obstacles, the lateral and head-on encounters of its Fig. 8–9 on the
+//! 30×30 grid (the lateral one with a static obstacle dropped on the path
+//! mid-run), and overtaking and crossings from either side in open water.
+//!
+//! Encounters are built on collision courses by construction: the mission is
+//! first run without the obstacle, and the obstacle is placed so that it
+//! reaches a chosen point of the planned path when the vehicle does.
+
+use std::sync::OnceLock;
+
+use nalgebra::{Point2, Vector2};
+use serde::Serialize;
+
+use super::obstacles::{MovingObstacle, Xy};
+use super::path::PathTracker;
+use super::setup::{SimRequest, StaticEventInput};
+use super::vehicle::VehicleParams;
+use super::Simulation;
+use crate::presets;
+use crate::request::{CellInput, GridInput, Limits};
+
+/// A scenario's name and what it shows.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenarioInfo {
+    pub id: &'static str,
+    pub description: &'static str,
+}
+
+/// Open water, 40×20 m, with a few reefs away from the centre line.
+pub const OPEN_40X20: &[&str] = &[
+    "........................................",
+    "........................................",
+    "...@@..............@@@..................",
+    "...@@..............@@@...........@@.....",
+    "...................................@....",
+    "........................................",
+    "........................................",
+    "........................................",
+    "........................................",
+    "........................................",
+    "........................................",
+    "........................................",
+    "........................................",
+    "........................................",
+    "........................................",
+    ".........@@@...............@@...........",
+    ".........@@@...............@@...........",
+    "........................................",
+    "..................................@@....",
+    "........................................",
+];
+
+const INFO: &[ScenarioInfo] = &[
+    ScenarioInfo { id: "paper-20x20", description: "the 20×20 preset, no moving obstacles (Table I grid)" },
+    ScenarioInfo {
+        id: "paper-30x30",
+        description: "the 30×30 preset, no moving obstacles (the paper's Fig. 7 and Table III)",
+    },
+    ScenarioInfo {
+        id: "paper-30x30-lateral",
+        description: "30×30: an obstacle crosses the path from the side, then a static obstacle drops onto the path (Fig. 8)",
+    },
+    ScenarioInfo {
+        id: "paper-30x30-head-on",
+        description: "30×30: an obstacle comes straight down the path towards the vehicle (Fig. 9)",
+    },
+    ScenarioInfo { id: "overtaking", description: "open water: a slower obstacle ahead on the path, going the same way" },
+    ScenarioInfo { id: "crossing-port", description: "open water: an obstacle crosses the path from port (the left)" },
+    ScenarioInfo {
+        id: "crossing-starboard",
+        description: "open water: an obstacle crosses the path from starboard (the right)",
+    },
+];
+
+/// Every scenario, in a fixed order.
+pub fn list() -> &'static [ScenarioInfo] {
+    INFO
+}
+
+pub fn names() -> Vec<&'static str> {
+    INFO.iter().map(|s| s.id).collect()
+}
+
+/// The scenario's full request body.
+pub fn request(name: &str) -> Option<SimRequest> {
+    static BUILT: OnceLock<Vec<(&'static str, SimRequest)>> = OnceLock::new();
+    let built = BUILT.get_or_init(|| INFO.iter().map(|s| (s.id, build(s.id))).collect());
+    built
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, r)| r.clone())
+}
+
+/// A request on a rows grid with default vehicle and controller.
+pub fn base(rows: &[&str], start: (u32, u32), goal: (u32, u32)) -> SimRequest {
+    SimRequest {
+        grid: Some(GridInput {
+            rows: Some(rows.iter().map(|r| r.to_string()).collect()),
+            ..GridInput::default()
+        }),
+        start: Some(CellInput {
+            x: i64::from(start.0),
+            y: i64::from(start.1),
+        }),
+        goal: Some(CellInput {
+            x: i64::from(goal.0),
+            y: i64::from(goal.1),
+        }),
+        resolution_m: Some(1.0),
+        ..SimRequest::default()
+    }
+}
+
+fn preset_base(name: &str) -> SimRequest {
+    let p = presets::find(name).expect("built-in preset");
+    let mut req = base(p.rows, (p.start.x, p.start.y), (p.goal.x, p.goal.y));
+    // The paper's maps have one-cell passages: a 1 m passage leaves a 0.8 m
+    // hull (the default) 0.1 m a side, too little to steer through, so these
+    // scenarios use a smaller vehicle, 0.5 m across.
+    req.vehicle = Some(VehicleParams {
+        radius_m: PAPER_VEHICLE_RADIUS_M,
+        ..VehicleParams::default()
+    });
+    req
+}
+
+/// Hull radius of the vehicle in the paper-grid scenarios, m.
+pub const PAPER_VEHICLE_RADIUS_M: f64 = 0.25;
+
+/// The obstacle-free run of a request: the planned path and when the
+/// vehicle passes each point. Used to put obstacles on collision courses.
+pub struct Reference {
+    path: PathTracker,
+    samples: Vec<(f64, Point2<f64>)>,
+}
+
+impl Reference {
+    /// Runs the request without moving obstacles.
+    pub fn of(request: &SimRequest) -> Self {
+        let setup = request
+            .clone()
+            .validate(
+                &Limits {
+                    max_cells: u64::MAX,
+                },
+                usize::MAX,
+            )
+            .expect("built-in scenario is valid");
+        let mut sim = Simulation::new(setup);
+        sim.run();
+        let path = PathTracker::new(sim.current_path().to_vec());
+        let samples = sim
+            .trajectory()
+            .iter()
+            .map(|s| (s.t_s, Point2::new(s.x_m, s.y_m)))
+            .collect();
+        Self { path, samples }
+    }
+
+    /// When the vehicle passes nearest to `p`.
+    pub fn time_at(&self, p: Point2<f64>) -> f64 {
+        self.samples
+            .iter()
+            .min_by(|a, b| (a.1 - p).norm().total_cmp(&(b.1 - p).norm()))
+            .map_or(0.0, |s| s.0)
+    }
+
+    /// A point at fraction `f` of the longest straight segment, and that segment's direction.
+    pub fn on_longest_segment(&self, f: f64) -> (Point2<f64>, Vector2<f64>) {
+        let pts = self.path.points();
+        let (i, _) = pts
+            .windows(2)
+            .enumerate()
+            .map(|(i, w)| (i, (w[1] - w[0]).norm()))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("a path of at least two points");
+        let (a, b) = (pts[i], pts[i + 1]);
+        (a + (b - a) * f, (b - a).normalize())
+    }
+}
+
+/// A moving obstacle appearing at time 0.
+pub fn obstacle(
+    id: &str,
+    at: Point2<f64>,
+    velocity: Vector2<f64>,
+    radius_m: f64,
+) -> MovingObstacle {
+    MovingObstacle {
+        id: id.into(),
+        position_m: Xy::from(at),
+        velocity_mps: Xy::from(velocity),
+        radius_m,
+        appear_at_s: 0.0,
+    }
+}
+
+/// An obstacle that crosses the path at `p` (direction `d`) when the vehicle
+/// gets there, coming from the side `side` (+1 starboard, -1 port).
+pub fn crosser(
+    id: &str,
+    r: &Reference,
+    p: Point2<f64>,
+    d: Vector2<f64>,
+    side: f64,
+    speed_mps: f64,
+) -> MovingObstacle {
+    let t = r.time_at(p);
+    // (-d.y, d.x) is d turned towards +y, the vehicle's right in this frame.
+    let n = Vector2::new(-d.y, d.x) * side;
+    obstacle(id, p + n * (speed_mps * t), -n * speed_mps, 0.6)
+}
+
+/// An obstacle coming down the path's direction `d` that reaches `p` when the vehicle does.
+pub fn oncoming(
+    id: &str,
+    r: &Reference,
+    p: Point2<f64>,
+    d: Vector2<f64>,
+    speed_mps: f64,
+) -> MovingObstacle {
+    let t = r.time_at(p);
+    obstacle(id, p + d * (speed_mps * t), -d * speed_mps, 0.6)
+}
+
+fn build(name: &str) -> SimRequest {
+    match name {
+        "paper-20x20" | "paper-30x30" => preset_base(name),
+        "paper-30x30-lateral" => {
+            let mut req = preset_base("paper-30x30");
+            let r = Reference::of(&req);
+            let (p, d) = r.on_longest_segment(0.45);
+            req.obstacles = Some(vec![crosser("fish-1", &r, p, d, -1.0, 0.4)]);
+            // A static block dropped on the path 7 m further on, while the vehicle is 5 m short of it.
+            let s_block = (r.path_progress_of(p) + 7.0).min(r.path.length_m() - 4.0);
+            let q = r.path.point_at(s_block);
+            let at_s = r.time_at(r.path.point_at(s_block - 5.0));
+            let cells = block_cells(&req, q);
+            req.static_events = Some(vec![StaticEventInput { at_s, cells }]);
+            req
+        }
+        "paper-30x30-head-on" => {
+            let mut req = preset_base("paper-30x30");
+            let r = Reference::of(&req);
+            let (p, d) = r.on_longest_segment(0.7);
+            req.obstacles = Some(vec![oncoming("vehicle-2", &r, p, d, 0.3)]);
+            req
+        }
+        "overtaking" => {
+            let mut req = base(OPEN_40X20, (2, 10), (37, 10));
+            let r = Reference::of(&req);
+            let (p, d) = r.on_longest_segment(0.25);
+            req.obstacles = Some(vec![obstacle("slow-1", p, d * 0.3, 0.6)]);
+            req
+        }
+        "crossing-port" | "crossing-starboard" => {
+            let mut req = base(OPEN_40X20, (2, 10), (37, 10));
+            let r = Reference::of(&req);
+            let (p, d) = r.on_longest_segment(0.5);
+            let side = if name == "crossing-port" { -1.0 } else { 1.0 };
+            req.obstacles = Some(vec![crosser("crosser-1", &r, p, d, side, 0.5)]);
+            req
+        }
+        _ => unreachable!("every scenario in INFO is built"),
+    }
+}
+
+impl Reference {
+    fn path_progress_of(&self, p: Point2<f64>) -> f64 {
+        let mut t = self.path.clone();
+        // Walk the projection forward in small steps to reach p.
+        let steps = (t.length_m() / 0.25).ceil() as usize;
+        for k in 0..=steps {
+            let q = t.point_at(k as f64 * 0.25);
+            t.update(q);
+            if (q - p).norm() < 0.26 {
+                return k as f64 * 0.25;
+            }
+        }
+        t.progress_m()
+    }
+}
+
+/// The free cells of the 2×2 block nearest to `q` (a point on the path).
+fn block_cells(req: &SimRequest, q: Point2<f64>) -> Vec<CellInput> {
+    let (x0, y0) = ((q.x - 0.5).floor() as i64, (q.y - 0.5).floor() as i64);
+    let goal = req.goal.expect("scenario has a goal");
+    let rows = req
+        .grid
+        .as_ref()
+        .and_then(|g| g.rows.as_ref())
+        .expect("scenario grid is rows");
+    let mut cells = Vec::new();
+    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+        let (x, y) = (x0 + dx, y0 + dy);
+        let free = rows
+            .get(y as usize)
+            .and_then(|r| r.as_bytes().get(x as usize))
+            .is_some_and(|&b| b == b'.');
+        if free && (x, y) != (goal.x, goal.y) {
+            cells.push(CellInput { x, y });
+        }
+    }
+    cells
+}

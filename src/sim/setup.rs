@@ -1,0 +1,313 @@
+//! The JSON body of a simulation (`POST /api/v1/simulate` and a session's
+//! `start` message) and its validation into a [`SimSetup`], with JSON
+//! pointers to bad fields.
+
+use serde::{Deserialize, Serialize};
+
+use super::dwa::DwaParams;
+use super::obstacles::MovingObstacle;
+use super::vehicle::VehicleParams;
+use super::{SimParams, SimSetup, StaticEvent};
+use crate::request::{
+    check_range, endpoint, CellInput, ErrorKind, GridInput, Limits, OptionsInput, RequestError,
+};
+
+/// Longest simulated mission accepted, s.
+pub const MAX_MISSION_S: f64 = 3600.0;
+/// Most ticks one run may take (`max_time_s / dt_s`).
+pub const MAX_TICKS: f64 = 360_000.0;
+/// Longest obstacle id, bytes.
+pub const MAX_ID_BYTES: usize = 64;
+
+/// Cells blocked at a time, as a client gives them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StaticEventInput {
+    pub at_s: f64,
+    pub cells: Vec<CellInput>,
+}
+
+/// A simulation request: a full setup, or a built-in `scenario` with any of
+/// the other fields overriding it.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimRequest {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grid: Option<GridInput>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<CellInput>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal: Option<CellInput>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution_m: Option<f64>,
+    /// Initial heading; default: along the first segment of the plan.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_heading_rad: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle: Option<VehicleParams>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dwa: Option<DwaParams>,
+    /// Options of the improved-A* plan; `clearance_m` defaults to the hull
+    /// radius plus the DWA static margin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub options: Option<OptionsInput>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacles: Option<Vec<MovingObstacle>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_events: Option<Vec<StaticEventInput>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_time_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal_tolerance_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encounter_horizon_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_every: Option<u32>,
+}
+
+fn invalid(pointer: impl Into<String>, detail: impl Into<String>) -> RequestError {
+    RequestError::new(ErrorKind::InvalidOption, pointer, detail)
+}
+
+/// Checks one moving obstacle (at index `i` of `/obstacles`, or `pointer` itself).
+pub fn validate_obstacle(o: &MovingObstacle, pointer: &str) -> Result<(), RequestError> {
+    if o.id.is_empty() || o.id.len() > MAX_ID_BYTES {
+        return Err(invalid(
+            format!("{pointer}/id"),
+            format!("id must be 1 to {MAX_ID_BYTES} bytes long"),
+        ));
+    }
+    for (field, v) in [
+        ("position_m/x", o.position_m.x),
+        ("position_m/y", o.position_m.y),
+        ("velocity_mps/x", o.velocity_mps.x),
+        ("velocity_mps/y", o.velocity_mps.y),
+    ] {
+        check_range(v, &format!("{pointer}/{field}"), -1.0e6, 1.0e6, true)?;
+    }
+    check_range(
+        o.radius_m,
+        &format!("{pointer}/radius_m"),
+        0.0,
+        1.0e3,
+        false,
+    )?;
+    check_range(
+        o.appear_at_s,
+        &format!("{pointer}/appear_at_s"),
+        0.0,
+        1.0e6,
+        true,
+    )?;
+    Ok(())
+}
+
+impl SimRequest {
+    /// This request on top of a base (the scenario's): present fields win.
+    fn over(self, base: SimRequest) -> SimRequest {
+        SimRequest {
+            scenario: None,
+            grid: self.grid.or(base.grid),
+            start: self.start.or(base.start),
+            goal: self.goal.or(base.goal),
+            resolution_m: self.resolution_m.or(base.resolution_m),
+            start_heading_rad: self.start_heading_rad.or(base.start_heading_rad),
+            vehicle: self.vehicle.or(base.vehicle),
+            dwa: self.dwa.or(base.dwa),
+            options: self.options.or(base.options),
+            obstacles: self.obstacles.or(base.obstacles),
+            static_events: self.static_events.or(base.static_events),
+            dt_s: self.dt_s.or(base.dt_s),
+            max_time_s: self.max_time_s.or(base.max_time_s),
+            goal_tolerance_m: self.goal_tolerance_m.or(base.goal_tolerance_m),
+            encounter_horizon_s: self.encounter_horizon_s.or(base.encounter_horizon_s),
+            sample_every: self.sample_every.or(base.sample_every),
+        }
+    }
+
+    /// Resolves the scenario (if any) and validates every field.
+    pub fn validate(self, limits: &Limits, max_obstacles: usize) -> Result<SimSetup, RequestError> {
+        let request = match self.scenario.clone() {
+            Some(name) => {
+                let base = super::scenarios::request(&name).ok_or_else(|| {
+                    RequestError::new(
+                        ErrorKind::InvalidOption,
+                        "/scenario",
+                        format!(
+                            "no scenario named {name:?}; scenarios are {}",
+                            super::scenarios::names().join(", ")
+                        ),
+                    )
+                })?;
+                self.over(base)
+            }
+            None => self,
+        };
+        let missing = |field: &str| {
+            RequestError::new(
+                ErrorKind::InvalidBody,
+                "",
+                format!("missing field `{field}` (or give a `scenario`)"),
+            )
+        };
+        let grid = request
+            .grid
+            .as_ref()
+            .ok_or_else(|| missing("grid"))?
+            .build(limits)?;
+        let start = endpoint(
+            &grid,
+            request.start.ok_or_else(|| missing("start"))?,
+            "/start",
+        )?;
+        let goal = endpoint(&grid, request.goal.ok_or_else(|| missing("goal"))?, "/goal")?;
+        for (cell, pointer) in [(start, "/start"), (goal, "/goal")] {
+            if !grid.is_free(cell) {
+                return Err(RequestError::new(
+                    ErrorKind::InvalidEndpoint,
+                    pointer,
+                    format!("{} {cell} is on a blocked cell", &pointer[1..]),
+                ));
+            }
+        }
+        let resolution_m = check_range(
+            request.resolution_m.unwrap_or(1.0),
+            "/resolution_m",
+            0.0,
+            1.0e6,
+            false,
+        )?;
+        let start_heading_rad = request
+            .start_heading_rad
+            .map(|h| check_range(h, "/start_heading_rad", -1.0e3, 1.0e3, true))
+            .transpose()?;
+        let vehicle = request.vehicle.unwrap_or_default();
+        vehicle.validate().map_err(|(name, v)| {
+            invalid(
+                format!("/vehicle/{name}"),
+                format!("{name} must be a positive finite number up to 1e4, got {v}"),
+            )
+        })?;
+        let dwa = request.dwa.unwrap_or_default();
+        dwa.validate().map_err(|(name, v)| {
+            invalid(
+                format!("/dwa/{name}"),
+                format!("{name} is out of range: {v}"),
+            )
+        })?;
+        let options_input = request.options.clone().unwrap_or_default();
+        let mut plan_options = options_input.to_options(resolution_m)?;
+        if options_input.clearance_m.is_none() {
+            plan_options.clearance_m = (vehicle.radius_m + dwa.static_margin_m)
+                .min(crate::request::MAX_CLEARANCE_CELLS * resolution_m);
+        }
+        let obstacles = request.obstacles.unwrap_or_default();
+        if obstacles.len() > max_obstacles {
+            return Err(invalid(
+                "/obstacles",
+                format!(
+                    "{} moving obstacles, more than the limit of {max_obstacles}",
+                    obstacles.len()
+                ),
+            ));
+        }
+        for (i, o) in obstacles.iter().enumerate() {
+            validate_obstacle(o, &format!("/obstacles/{i}"))?;
+            if obstacles[..i].iter().any(|p| p.id == o.id) {
+                return Err(invalid(
+                    format!("/obstacles/{i}/id"),
+                    format!("obstacle id {:?} is used twice", o.id),
+                ));
+            }
+        }
+        let mut static_events = Vec::new();
+        for (i, e) in request.static_events.unwrap_or_default().iter().enumerate() {
+            check_range(
+                e.at_s,
+                &format!("/static_events/{i}/at_s"),
+                0.0,
+                MAX_MISSION_S,
+                true,
+            )?;
+            let cells = e
+                .cells
+                .iter()
+                .enumerate()
+                .map(|(j, &c)| endpoint(&grid, c, &format!("/static_events/{i}/cells/{j}")))
+                .collect::<Result<Vec<_>, _>>()?;
+            static_events.push(StaticEvent {
+                at_s: e.at_s,
+                cells,
+            });
+        }
+        let defaults = SimParams::default();
+        let dt_s = check_range(
+            request.dt_s.unwrap_or(defaults.dt_s),
+            "/dt_s",
+            0.01,
+            1.0,
+            true,
+        )?;
+        let max_time_s = check_range(
+            request.max_time_s.unwrap_or(defaults.max_time_s),
+            "/max_time_s",
+            0.0,
+            MAX_MISSION_S,
+            false,
+        )?;
+        if max_time_s / dt_s > MAX_TICKS {
+            return Err(invalid(
+                "/max_time_s",
+                format!("max_time_s / dt_s must be at most {MAX_TICKS} ticks"),
+            ));
+        }
+        let goal_tolerance_m = check_range(
+            request
+                .goal_tolerance_m
+                .unwrap_or(defaults.goal_tolerance_m),
+            "/goal_tolerance_m",
+            0.0,
+            1.0e3,
+            false,
+        )?;
+        let encounter_horizon_s = check_range(
+            request
+                .encounter_horizon_s
+                .unwrap_or(defaults.encounter_horizon_s),
+            "/encounter_horizon_s",
+            0.0,
+            600.0,
+            false,
+        )?;
+        let sample_every = request.sample_every.unwrap_or(defaults.sample_every);
+        if !(1..=100_000).contains(&sample_every) {
+            return Err(invalid(
+                "/sample_every",
+                "sample_every must be within 1..=100000",
+            ));
+        }
+        Ok(SimSetup {
+            grid,
+            start,
+            goal,
+            resolution_m,
+            start_heading_rad,
+            vehicle,
+            dwa,
+            plan_options,
+            obstacles,
+            static_events,
+            params: SimParams {
+                dt_s,
+                max_time_s,
+                goal_tolerance_m,
+                encounter_horizon_s,
+                sample_every,
+            },
+        })
+    }
+}

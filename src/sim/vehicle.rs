@@ -1,0 +1,227 @@
+//! The planar AUV: pose and body velocities, limits, and a first-order lag
+//! between commanded and actual velocities (so tracking curves are real).
+//!
+//! Frame: the grid's world frame in metres, `x` along columns, `y` along
+//! rows (row 0 first); `heading_rad` is measured from `+x` towards `+y`.
+
+use nalgebra::{Point2, Vector2};
+use serde::{Deserialize, Serialize};
+
+/// Vehicle limits and dynamics. Every field has a documented default and can
+/// be overridden per run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VehicleParams {
+    /// Largest forward (surge) speed, m/s.
+    pub max_surge_mps: f64,
+    /// Largest yaw rate magnitude, rad/s.
+    pub max_yaw_rate_radps: f64,
+    /// Largest surge acceleration magnitude, m/s².
+    pub max_surge_accel_mps2: f64,
+    /// Largest yaw acceleration magnitude, rad/s².
+    pub max_yaw_accel_radps2: f64,
+    /// Radius of the hull's enclosing circle, m.
+    pub radius_m: f64,
+    /// Time constant of the surge response to a command, s.
+    pub surge_time_constant_s: f64,
+    /// Time constant of the yaw-rate response to a command, s.
+    pub yaw_time_constant_s: f64,
+}
+
+impl Default for VehicleParams {
+    fn default() -> Self {
+        Self {
+            max_surge_mps: 1.0,
+            max_yaw_rate_radps: 0.5,
+            max_surge_accel_mps2: 0.2,
+            max_yaw_accel_radps2: 0.5,
+            radius_m: 0.4,
+            surge_time_constant_s: 1.0,
+            yaw_time_constant_s: 0.5,
+        }
+    }
+}
+
+impl VehicleParams {
+    /// Names the first parameter that is not a positive finite number.
+    pub fn validate(&self) -> Result<(), (&'static str, f64)> {
+        let fields = [
+            ("max_surge_mps", self.max_surge_mps),
+            ("max_yaw_rate_radps", self.max_yaw_rate_radps),
+            ("max_surge_accel_mps2", self.max_surge_accel_mps2),
+            ("max_yaw_accel_radps2", self.max_yaw_accel_radps2),
+            ("radius_m", self.radius_m),
+            ("surge_time_constant_s", self.surge_time_constant_s),
+            ("yaw_time_constant_s", self.yaw_time_constant_s),
+        ];
+        match fields
+            .into_iter()
+            .find(|(_, v)| !(v.is_finite() && *v > 0.0 && *v <= 1.0e4))
+        {
+            Some(bad) => Err(bad),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Pose and body velocities.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct VehicleState {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub heading_rad: f64,
+    pub surge_mps: f64,
+    pub yaw_rate_radps: f64,
+}
+
+impl VehicleState {
+    pub fn at_rest(position: Point2<f64>, heading_rad: f64) -> Self {
+        Self {
+            x_m: position.x,
+            y_m: position.y,
+            heading_rad,
+            surge_mps: 0.0,
+            yaw_rate_radps: 0.0,
+        }
+    }
+
+    pub fn position(&self) -> Point2<f64> {
+        Point2::new(self.x_m, self.y_m)
+    }
+
+    /// Velocity over ground, m/s.
+    pub fn velocity(&self) -> Vector2<f64> {
+        Vector2::new(self.heading_rad.cos(), self.heading_rad.sin()) * self.surge_mps
+    }
+}
+
+/// A velocity command.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Command {
+    pub surge_mps: f64,
+    pub yaw_rate_radps: f64,
+}
+
+/// Wraps an angle to `(-π, π]`.
+pub fn wrap_angle(a: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let mut r = a % two_pi;
+    if r <= -std::f64::consts::PI {
+        r += two_pi;
+    } else if r > std::f64::consts::PI {
+        r -= two_pi;
+    }
+    r
+}
+
+/// Advances the vehicle by `dt_s` under a command: commands are clamped to
+/// the limits, each velocity approaches its command with a first-order lag
+/// whose rate is clamped to the acceleration limit, then the pose integrates
+/// the new velocities (semi-implicit Euler). Surge is never negative.
+pub fn step(p: &VehicleParams, s: &VehicleState, cmd: Command, dt_s: f64) -> VehicleState {
+    let u_cmd = cmd.surge_mps.clamp(0.0, p.max_surge_mps);
+    let r_cmd = cmd
+        .yaw_rate_radps
+        .clamp(-p.max_yaw_rate_radps, p.max_yaw_rate_radps);
+    let du = ((u_cmd - s.surge_mps) / p.surge_time_constant_s)
+        .clamp(-p.max_surge_accel_mps2, p.max_surge_accel_mps2);
+    let dr = ((r_cmd - s.yaw_rate_radps) / p.yaw_time_constant_s)
+        .clamp(-p.max_yaw_accel_radps2, p.max_yaw_accel_radps2);
+    // The lag must not overshoot its command within one step.
+    let surge = approach(s.surge_mps, u_cmd, du * dt_s).clamp(0.0, p.max_surge_mps);
+    let yaw_rate = approach(s.yaw_rate_radps, r_cmd, dr * dt_s)
+        .clamp(-p.max_yaw_rate_radps, p.max_yaw_rate_radps);
+    let heading = wrap_angle(s.heading_rad + yaw_rate * dt_s);
+    VehicleState {
+        x_m: s.x_m + surge * heading.cos() * dt_s,
+        y_m: s.y_m + surge * heading.sin() * dt_s,
+        heading_rad: heading,
+        surge_mps: surge,
+        yaw_rate_radps: yaw_rate,
+    }
+}
+
+fn approach(value: f64, target: f64, delta: f64) -> f64 {
+    let next = value + delta;
+    if (target - value) * (target - next) < 0.0 {
+        target
+    } else {
+        next
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn accelerates_within_limits_and_lags() {
+        let p = VehicleParams::default();
+        let mut s = VehicleState::at_rest(Point2::new(0.0, 0.0), 0.0);
+        let cmd = Command {
+            surge_mps: 1.0,
+            yaw_rate_radps: 0.0,
+        };
+        let mut prev = s.surge_mps;
+        for _ in 0..100 {
+            s = step(&p, &s, cmd, 0.1);
+            assert!(s.surge_mps - prev <= p.max_surge_accel_mps2 * 0.1 + 1e-12);
+            prev = s.surge_mps;
+        }
+        // 10 s: acceleration-limited for the first seconds, then the lag; close but below 1.
+        assert!(s.surge_mps > 0.9 && s.surge_mps <= 1.0, "{}", s.surge_mps);
+        assert!(s.y_m.abs() < 1e-12 && s.x_m > 5.0);
+    }
+
+    #[test]
+    fn commands_are_clamped() {
+        let p = VehicleParams::default();
+        let mut s = VehicleState::at_rest(Point2::new(0.0, 0.0), 0.0);
+        for _ in 0..400 {
+            s = step(
+                &p,
+                &s,
+                Command {
+                    surge_mps: 5.0,
+                    yaw_rate_radps: -3.0,
+                },
+                0.1,
+            );
+        }
+        assert!(s.surge_mps <= p.max_surge_mps + 1e-12);
+        assert!(s.yaw_rate_radps >= -p.max_yaw_rate_radps - 1e-12);
+        s = step(
+            &p,
+            &s,
+            Command {
+                surge_mps: -1.0,
+                yaw_rate_radps: 0.0,
+            },
+            0.1,
+        );
+        assert!(s.surge_mps >= 0.0);
+    }
+
+    #[test]
+    fn wraps_angles() {
+        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+        assert!(
+            (wrap_angle(-1.5 * std::f64::consts::PI) - 0.5 * std::f64::consts::PI).abs() < 1e-12
+        );
+        assert_eq!(wrap_angle(0.25), 0.25);
+    }
+
+    #[test]
+    fn rejects_bad_parameters() {
+        let p = VehicleParams {
+            radius_m: -1.0,
+            ..VehicleParams::default()
+        };
+        assert_eq!(p.validate(), Err(("radius_m", -1.0)));
+        let p = VehicleParams {
+            max_surge_mps: f64::NAN,
+            ..VehicleParams::default()
+        };
+        assert_eq!(p.validate().unwrap_err().0, "max_surge_mps");
+    }
+}
