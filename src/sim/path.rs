@@ -69,25 +69,8 @@ impl PathTracker {
         if self.points.len() < 2 {
             return ((p - self.points[0]).norm(), 0.0);
         }
-        let mut best = (f64::INFINITY, self.progress_m);
-        for i in self.segments_in_window() {
-            let (a, b) = (self.points[i], self.points[i + 1]);
-            let ab = b - a;
-            let len2 = ab.norm_squared();
-            let t = if len2 == 0.0 {
-                0.0
-            } else {
-                ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
-            };
-            let d = (p - (a + ab * t)).norm();
-            if d < best.0 {
-                best = (
-                    d,
-                    (self.cumulative_m[i] + t * len2.sqrt()).max(self.progress_m),
-                );
-            }
-        }
-        best
+        let (d, s, _) = self.nearest_ahead(p);
+        (d, s)
     }
 
     /// Like [`PathTracker::project`], with the distance signed: positive to
@@ -121,26 +104,36 @@ impl PathTracker {
         if self.points.len() < 2 {
             return;
         }
-        let mut best = (f64::INFINITY, self.segment, self.progress_m);
+        let (_, s, i) = self.nearest_ahead(p);
+        self.segment = i;
+        self.progress_m = s;
+    }
+
+    /// The nearest point of the path within the window, at or ahead of the
+    /// projection: (distance, arc length, segment).
+    fn nearest_ahead(&self, p: Point2<f64>) -> (f64, f64, usize) {
+        let mut best = (f64::INFINITY, self.progress_m, self.segment);
         for i in self.segments_in_window() {
             let (a, b) = (self.points[i], self.points[i + 1]);
             let ab = b - a;
-            let len2 = ab.norm_squared();
-            let t = if len2 == 0.0 {
+            let len = ab.norm();
+            // Points of this segment behind the projection are out of bounds.
+            let t_min = if len == 0.0 {
                 0.0
             } else {
-                ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+                ((self.progress_m - self.cumulative_m[i]) / len).clamp(0.0, 1.0)
+            };
+            let t = if len == 0.0 {
+                0.0
+            } else {
+                ((p - a).dot(&ab) / (len * len)).clamp(t_min, 1.0)
             };
             let d = (p - (a + ab * t)).norm();
-            let s = self.cumulative_m[i] + t * len2.sqrt();
-            if d < best.0 - 1e-12 && s >= self.progress_m - 1e-9 {
-                best = (d, i, s);
+            if d < best.0 - 1e-12 {
+                best = (d, self.cumulative_m[i] + t * len, i);
             }
         }
-        if best.0.is_finite() {
-            self.segment = best.1;
-            self.progress_m = best.2;
-        }
+        best
     }
 
     /// The point `ahead_m` along the path from the projection (the end if past it).
