@@ -129,6 +129,81 @@ paths:
               schema: { $ref: "#/components/schemas/PlanRequest" }
         "404":
           $ref: "#/components/responses/Problem"
+  /api/v1/simulate:
+    post:
+      summary: Run a whole mission offline (improved A* + DWA on the simulated AUV)
+      operationId: simulate
+      description: |
+        Plans the improved-A* path, then follows it with the DWA controller
+        on the vehicle model with a fixed time step until the goal is
+        reached, a collision happens or `max_time_s` passes, as fast as the
+        machine allows. Deterministic: the same body gives the same
+        trajectory. Give a full setup, or `{"scenario": "<id>"}` with any
+        field overriding the scenario's.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/SimRequest" }
+            examples:
+              scenario:
+                summary: A built-in scenario
+                value: { scenario: paper-30x30-lateral }
+              custom:
+                summary: A grid with one crossing obstacle and a static event
+                value:
+                  grid: { rows: ["..........", "..........", "..........", "..........", ".........."] }
+                  start: { x: 0, y: 2 }
+                  goal: { x: 9, y: 2 }
+                  obstacles:
+                    - { id: fish-1, position_m: { x: 5.5, y: 0.2 }, velocity_mps: { x: 0.0, y: 0.3 }, radius_m: 0.3 }
+                  static_events: [{ at_s: 3.0, cells: [{ x: 7, y: 0 }] }]
+                  max_time_s: 120
+                  sample_every: 5
+      responses:
+        "200":
+          description: The mission's trajectory, events and summary.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/SimResponse" }
+        "400":
+          $ref: "#/components/responses/Problem"
+        "413":
+          $ref: "#/components/responses/Problem"
+        "415":
+          $ref: "#/components/responses/Problem"
+        "422":
+          $ref: "#/components/responses/Problem"
+        "503":
+          $ref: "#/components/responses/Problem"
+  /api/v1/scenarios:
+    get:
+      summary: List the built-in simulation scenarios
+      operationId: listScenarios
+      responses:
+        "200":
+          description: The scenarios.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/ScenarioList" }
+  /api/v1/scenarios/{id}:
+    get:
+      summary: A scenario as a ready-to-send simulation request body
+      operationId: getScenario
+      parameters:
+        - name: id
+          in: path
+          required: true
+          schema: { type: string }
+          example: paper-30x30-lateral
+      responses:
+        "200":
+          description: A request for `POST /api/v1/simulate`.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/SimRequest" }
+        "404":
+          $ref: "#/components/responses/Problem"
 components:
   responses:
     Problem:
@@ -143,6 +218,235 @@ components:
             detail: row 1 has 4 cells but row 0 has 5; all rows must have the same length
             pointer: /grid/rows/1
   schemas:
+    Xy:
+      type: object
+      additionalProperties: false
+      required: [x, y]
+      properties:
+        x: { type: number }
+        y: { type: number }
+    VehicleParams:
+      type: object
+      additionalProperties: false
+      description: Planar AUV limits and dynamics; every field optional (defaults shown).
+      properties:
+        max_surge_mps: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 1.0 }
+        max_yaw_rate_radps: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.5 }
+        max_surge_accel_mps2: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.2 }
+        max_yaw_accel_radps2: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.5 }
+        radius_m: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.4 }
+        surge_time_constant_s: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 1.0 }
+        yaw_time_constant_s: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.5 }
+    DwaParams:
+      type: object
+      additionalProperties: false
+      description: DWA controller parameters; every field optional (defaults shown). See the README.
+      properties:
+        horizon_s: { type: number, exclusiveMinimum: 0, maximum: 60, default: 3.0 }
+        rollout_dt_s: { type: number, exclusiveMinimum: 0, maximum: 10, default: 0.2 }
+        window_s: { type: number, exclusiveMinimum: 0, maximum: 60, default: 1.0 }
+        surge_samples: { type: integer, minimum: 2, maximum: 101, default: 7 }
+        yaw_rate_samples: { type: integer, minimum: 2, maximum: 101, default: 15 }
+        lookahead_m: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 2.0 }
+        min_lookahead_m: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.5 }
+        lookahead_time_s: { type: number, exclusiveMinimum: 0, maximum: 1000, default: 2.0 }
+        safety_distance_m: { type: number, minimum: 0, maximum: 10000, default: 0.5 }
+        static_margin_m: { type: number, minimum: 0, maximum: 10000, default: 0.03 }
+        static_clearance_cap_m: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.15 }
+        dynamic_clearance_cap_m: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.3 }
+        path_distance_cap_m: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 1.0 }
+        heading_weight: { type: number, minimum: 0, maximum: 10000, default: 1.0 }
+        clearance_weight: { type: number, minimum: 0, maximum: 10000, default: 0.8 }
+        speed_weight: { type: number, minimum: 0, maximum: 10000, default: 0.8 }
+        path_weight: { type: number, minimum: 0, maximum: 10000, default: 1.0 }
+    MovingObstacle:
+      type: object
+      additionalProperties: false
+      required: [id, position_m, velocity_mps, radius_m]
+      description: A circle moving at constant velocity from `position_m` (its position at `appear_at_s`).
+      properties:
+        id: { type: string, minLength: 1, maxLength: 64 }
+        position_m: { $ref: "#/components/schemas/Xy" }
+        velocity_mps: { $ref: "#/components/schemas/Xy" }
+        radius_m: { type: number, exclusiveMinimum: 0, maximum: 1000 }
+        appear_at_s: { type: number, minimum: 0, default: 0 }
+    StaticEventInput:
+      type: object
+      additionalProperties: false
+      required: [at_s, cells]
+      properties:
+        at_s: { type: number, minimum: 0, maximum: 3600 }
+        cells:
+          type: array
+          items: { $ref: "#/components/schemas/CellInput" }
+    SimRequest:
+      type: object
+      additionalProperties: false
+      description: |
+        A mission: `grid`, `start`, `goal` (as in a plan request) and the
+        optional fields below, or a `scenario` id whose fields any other
+        field given here overrides.
+      properties:
+        scenario: { type: [string, "null"] }
+        grid: { $ref: "#/components/schemas/GridInput" }
+        start: { $ref: "#/components/schemas/CellInput" }
+        goal: { $ref: "#/components/schemas/CellInput" }
+        resolution_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000000, default: 1.0 }
+        start_heading_rad:
+          type: [number, "null"]
+          description: Initial heading (default along the first segment of the plan).
+        vehicle: { $ref: "#/components/schemas/VehicleParams" }
+        dwa: { $ref: "#/components/schemas/DwaParams" }
+        options:
+          description: Options of the improved-A* plan; `clearance_m` defaults to the hull radius plus the static margin.
+          $ref: "#/components/schemas/Options"
+        obstacles:
+          type: [array, "null"]
+          items: { $ref: "#/components/schemas/MovingObstacle" }
+        static_events:
+          type: [array, "null"]
+          items: { $ref: "#/components/schemas/StaticEventInput" }
+        dt_s: { type: [number, "null"], minimum: 0.01, maximum: 1, default: 0.1 }
+        max_time_s: { type: [number, "null"], exclusiveMinimum: 0, maximum: 3600, default: 600 }
+        goal_tolerance_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000, default: 0.5 }
+        encounter_horizon_s: { type: [number, "null"], exclusiveMinimum: 0, maximum: 600, default: 20 }
+        sample_every: { type: [integer, "null"], minimum: 1, maximum: 100000, default: 1 }
+    SimParams:
+      type: object
+      additionalProperties: false
+      required: [dt_s, max_time_s, goal_tolerance_m, encounter_horizon_s, sample_every]
+      properties:
+        dt_s: { type: number }
+        max_time_s: { type: number }
+        goal_tolerance_m: { type: number }
+        encounter_horizon_s: { type: number }
+        sample_every: { type: integer }
+    RunParameters:
+      type: object
+      additionalProperties: false
+      required: [vehicle, dwa, sim, plan_clearance_m]
+      properties:
+        vehicle: { $ref: "#/components/schemas/VehicleParams" }
+        dwa: { $ref: "#/components/schemas/DwaParams" }
+        sim: { $ref: "#/components/schemas/SimParams" }
+        plan_clearance_m: { type: number, minimum: 0 }
+    ControllerMode:
+      type: string
+      enum: [tracking, avoiding, blocked]
+    TrajectorySample:
+      type: object
+      additionalProperties: false
+      required: [t_s, x_m, y_m, heading_rad, surge_mps, yaw_rate_radps, commanded_surge_mps, commanded_yaw_rate_radps, planned_heading_rad, cross_track_error_m, mode]
+      properties:
+        t_s: { type: number, minimum: 0 }
+        x_m: { type: number }
+        y_m: { type: number }
+        heading_rad: { type: number, description: "From +x towards +y (rows grow downwards)." }
+        surge_mps: { type: number, minimum: 0 }
+        yaw_rate_radps: { type: number }
+        commanded_surge_mps: { type: number }
+        commanded_yaw_rate_radps: { type: number }
+        planned_heading_rad: { type: number, description: Heading of the global path segment being followed. }
+        cross_track_error_m: { type: number, minimum: 0 }
+        mode: { $ref: "#/components/schemas/ControllerMode" }
+    Encounter:
+      type: object
+      additionalProperties: false
+      required: [kind, side, cpa_time_s, cpa_distance_m, collision_point_m, t1_s, t2_s]
+      properties:
+        kind: { type: string, enum: [head_on, overtaking, crossing] }
+        side: { type: string, enum: [port, starboard, ahead] }
+        cpa_time_s: { type: number, minimum: 0, description: Time to the closest point of approach. }
+        cpa_distance_m: { type: number, minimum: 0, description: Centre distance at the closest point of approach. }
+        collision_point_m:
+          description: Virtual collision point P where the courses cross (null when they cross behind one of them).
+          oneOf:
+            - $ref: "#/components/schemas/Xy"
+            - type: "null"
+        t1_s: { type: [number, "null"], description: Time the AUV needs to reach P. }
+        t2_s: { type: [number, "null"], description: Time the obstacle needs to reach P. }
+    ReplanInfo:
+      type: object
+      additionalProperties: false
+      required: [path, path_length_m, expanded_nodes, planning_time_ms]
+      properties:
+        path:
+          type: array
+          items: { $ref: "#/components/schemas/Cell" }
+        path_length_m: { type: number, minimum: 0 }
+        expanded_nodes: { type: integer, minimum: 0 }
+        planning_time_ms: { type: number, minimum: 0 }
+    SimEvent:
+      type: object
+      additionalProperties: false
+      required: [t_s, kind, position_m]
+      properties:
+        t_s: { type: number, minimum: 0 }
+        kind:
+          type: string
+          enum: [encounter, avoidance_started, avoidance_cleared, static_added, replanned, replan_failed, obstacle_added, obstacle_removed, goal_reached, collision, timeout, no_path, stopped]
+        obstacle_id: { type: string }
+        encounter: { $ref: "#/components/schemas/Encounter" }
+        cells:
+          type: array
+          items: { $ref: "#/components/schemas/Cell" }
+        replan: { $ref: "#/components/schemas/ReplanInfo" }
+        position_m: { $ref: "#/components/schemas/Xy" }
+        detail: { type: string }
+    SimSummary:
+      type: object
+      additionalProperties: false
+      required: [total_time_s, distance_travelled_m, turning_points, turning_angle_deg, min_clearance_m, min_obstacle_clearance_m, max_cross_track_error_m, encounters, replans, planning_time_ms, expanded_nodes, reached_goal, collided, end_reason]
+      properties:
+        total_time_s: { type: number, minimum: 0 }
+        distance_travelled_m: { type: number, minimum: 0 }
+        turning_points: { type: integer, minimum: 0, description: Of the travelled path, simplified to 0.2 m first. }
+        turning_angle_deg: { type: number, minimum: 0 }
+        min_clearance_m: { type: number, description: Smallest surface gap to any obstacle, static or moving. }
+        min_obstacle_clearance_m: { type: [number, "null"], description: Smallest surface gap to a moving obstacle. }
+        max_cross_track_error_m: { type: number, minimum: 0 }
+        encounters: { type: integer, minimum: 0 }
+        replans: { type: integer, minimum: 0 }
+        planning_time_ms: { type: number, minimum: 0 }
+        expanded_nodes: { type: integer, minimum: 0 }
+        reached_goal: { type: boolean }
+        collided: { type: boolean }
+        end_reason:
+          oneOf:
+            - type: string
+              enum: [goal_reached, collision, timeout, no_path, stopped]
+            - type: "null"
+    SimResponse:
+      type: object
+      additionalProperties: false
+      required: [reached_goal, collided, grid, plan, parameters, trajectory, events, summary]
+      properties:
+        reached_goal: { type: boolean }
+        collided: { type: boolean }
+        grid: { $ref: "#/components/schemas/GridSummary" }
+        plan: { $ref: "#/components/schemas/PlanResult" }
+        parameters: { $ref: "#/components/schemas/RunParameters" }
+        trajectory:
+          type: array
+          items: { $ref: "#/components/schemas/TrajectorySample" }
+        events:
+          type: array
+          items: { $ref: "#/components/schemas/SimEvent" }
+        summary: { $ref: "#/components/schemas/SimSummary" }
+    ScenarioList:
+      type: object
+      additionalProperties: false
+      required: [scenarios]
+      properties:
+        scenarios:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [id, description]
+            properties:
+              id: { type: string }
+              description: { type: string }
     Health:
       type: object
       additionalProperties: false

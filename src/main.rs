@@ -36,6 +36,21 @@ enum Command {
     Scen(ScenArgs),
     /// Print the paper-style comparison table for the built-in presets.
     Paper,
+    /// Run a mission offline (a request file, `-`, or --scenario) and print its summary.
+    Simulate(SimulateArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct SimulateArgs {
+    /// A simulation request JSON file, or `-` for standard input.
+    #[arg(conflicts_with = "scenario")]
+    request: Option<PathBuf>,
+    /// A built-in scenario, e.g. paper-30x30-lateral (`--scenario list` lists them).
+    #[arg(long)]
+    scenario: Option<String>,
+    /// Print the whole response (trajectory, events, summary) as JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -117,6 +132,7 @@ fn main() -> ExitCode {
             print!("{}", paper_table());
             Ok(())
         }
+        Some(Command::Simulate(args)) => simulate(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -365,4 +381,97 @@ fn paper_table() -> String {
         out.push('\n');
     }
     out
+}
+
+fn simulate(args: SimulateArgs) -> Result<(), String> {
+    use auv_planner::sim::{scenarios, setup};
+    let body = match (&args.request, &args.scenario) {
+        (_, Some(name)) if name == "list" => {
+            for s in scenarios::list() {
+                println!("{:<22} {}", s.id, s.description);
+            }
+            return Ok(());
+        }
+        (_, Some(name)) => serde_json::json!({ "scenario": name }).to_string(),
+        (Some(path), None) if path.as_os_str() == "-" => {
+            let mut s = String::new();
+            std::io::stdin()
+                .read_to_string(&mut s)
+                .map_err(|e| format!("cannot read standard input: {e}"))?;
+            s
+        }
+        (Some(path), None) => read_file(path)?,
+        (None, None) => return Err("give a request file (or -) or --scenario NAME".into()),
+    };
+    let limits = Limits {
+        max_cells: u64::MAX,
+    };
+    let started = std::time::Instant::now();
+    let response = setup::simulate_json(body.as_bytes(), &limits, usize::MAX, &Budget::unlimited())
+        .map_err(|e| {
+            if e.pointer.is_empty() {
+                e.detail.clone()
+            } else {
+                format!("{} (at {})", e.detail, e.pointer)
+            }
+        })?;
+    let wall_s = started.elapsed().as_secs_f64();
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&response).map_err(|e| e.to_string())?
+        );
+        return Ok(());
+    }
+    let s = &response.summary;
+    for e in &response.events {
+        let mut line = format!("{:>7.1} s  {:?}", e.t_s, e.kind);
+        if let Some(id) = &e.obstacle_id {
+            line.push_str(&format!("  {id}"));
+        }
+        if let Some(enc) = &e.encounter {
+            line.push_str(&format!(
+                "  {:?} from {:?}, closest {:.2} m in {:.1} s",
+                enc.kind, enc.side, enc.cpa_distance_m, enc.cpa_time_s
+            ));
+        }
+        if let Some(d) = &e.detail {
+            line.push_str(&format!("  ({d})"));
+        }
+        println!("{line}");
+    }
+    println!();
+    let rows: [(&str, String); 12] = [
+        ("Total time (s)", format!("{:.2}", s.total_time_s)),
+        (
+            "Total distance travelled (m)",
+            format!("{:.2}", s.distance_travelled_m),
+        ),
+        ("Traversed nodes", s.expanded_nodes.to_string()),
+        ("Number of turning points", s.turning_points.to_string()),
+        ("Turning angle (deg)", format!("{:.2}", s.turning_angle_deg)),
+        ("Planning time (ms)", format!("{:.3}", s.planning_time_ms)),
+        ("Minimum clearance (m)", format!("{:.2}", s.min_clearance_m)),
+        (
+            "Max cross-track error (m)",
+            format!("{:.2}", s.max_cross_track_error_m),
+        ),
+        ("Encounters", s.encounters.to_string()),
+        ("Replans", s.replans.to_string()),
+        (
+            "Outcome",
+            format!(
+                "{:?}",
+                s.end_reason.unwrap_or(auv_planner::sim::EndReason::Timeout)
+            ),
+        ),
+        (
+            "Simulated / wall time",
+            format!("{:.0}x real time", s.total_time_s / wall_s.max(1e-9)),
+        ),
+    ];
+    for (k, v) in rows {
+        println!("| {k:<30} | {v:>14} |");
+    }
+    Ok(())
 }

@@ -12,6 +12,10 @@ pub const DEFAULT_MAX_BODY_BYTES: usize = 8 * 1024 * 1024;
 pub const DEFAULT_MAX_GRID_CELLS: u64 = 2048 * 2048;
 /// Default planning deadline per request, from arrival to answer.
 pub const DEFAULT_PLAN_DEADLINE_MS: u64 = 5_000;
+/// Default deadline of an offline simulation (`POST /api/v1/simulate`).
+pub const DEFAULT_SIMULATE_DEADLINE_MS: u64 = 30_000;
+/// Default most moving obstacles in one simulation or session.
+pub const DEFAULT_MAX_OBSTACLES: usize = 64;
 
 /// Limits and addresses the server runs with.
 #[derive(Debug, Clone, clap::Args)]
@@ -29,6 +33,12 @@ pub struct Config {
     /// cancelled and the request answered with 503.
     #[arg(long, env = "AUV_PLANNER_PLAN_DEADLINE_MS", default_value_t = DEFAULT_PLAN_DEADLINE_MS)]
     pub plan_deadline_ms: u64,
+    /// Deadline of an offline simulation in milliseconds; past it: 503.
+    #[arg(long, env = "AUV_PLANNER_SIMULATE_DEADLINE_MS", default_value_t = DEFAULT_SIMULATE_DEADLINE_MS)]
+    pub simulate_deadline_ms: u64,
+    /// Most moving obstacles in one simulation or session (more: 422).
+    #[arg(long, env = "AUV_PLANNER_MAX_OBSTACLES", default_value_t = DEFAULT_MAX_OBSTACLES)]
+    pub max_obstacles: usize,
     /// Plans computed at once (CPU-bound, off the async executor); further
     /// requests wait for a slot within their deadline. 0 = number of CPUs.
     #[arg(long, env = "AUV_PLANNER_MAX_CONCURRENT_PLANS", default_value_t = 0)]
@@ -42,6 +52,8 @@ impl Default for Config {
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             max_grid_cells: DEFAULT_MAX_GRID_CELLS,
             plan_deadline_ms: DEFAULT_PLAN_DEADLINE_MS,
+            simulate_deadline_ms: DEFAULT_SIMULATE_DEADLINE_MS,
+            max_obstacles: DEFAULT_MAX_OBSTACLES,
             max_concurrent_plans: 0,
         }
     }
@@ -50,6 +62,10 @@ impl Default for Config {
 impl Config {
     pub fn plan_deadline(&self) -> Duration {
         Duration::from_millis(self.plan_deadline_ms)
+    }
+
+    pub fn simulate_deadline(&self) -> Duration {
+        Duration::from_millis(self.simulate_deadline_ms)
     }
 
     /// The number of plan slots, resolving 0 to the number of CPUs.

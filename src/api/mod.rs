@@ -1,8 +1,8 @@
 //! The HTTP side: the axum router, its handlers (which only translate
 //! between HTTP and the core), problem documents and serving.
 
+mod compute;
 pub mod config;
-mod plan;
 pub mod problem;
 
 use std::future::Future;
@@ -47,7 +47,10 @@ pub fn router(state: Arc<AppState>) -> Router {
     Router::new()
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
-        .route("/api/v1/plan", post(plan::plan))
+        .route("/api/v1/plan", post(compute::plan))
+        .route("/api/v1/simulate", post(compute::simulate))
+        .route("/api/v1/scenarios", get(list_scenarios))
+        .route("/api/v1/scenarios/{id}", get(get_scenario))
         .route("/api/v1/presets", get(list_presets))
         .route("/api/v1/presets/{name}", get(get_preset))
         .fallback(not_found)
@@ -112,6 +115,24 @@ async fn get_preset(Path(name): Path<String>) -> Result<Json<PlanRequest>, Probl
         planners: None,
         options: Default::default(),
     }))
+}
+
+async fn list_scenarios() -> Json<serde_json::Value> {
+    Json(json!({"scenarios": crate::sim::scenarios::list()}))
+}
+
+/// A scenario as a ready-to-send simulation request body.
+async fn get_scenario(
+    Path(id): Path<String>,
+) -> Result<Json<crate::sim::setup::SimRequest>, Problem> {
+    crate::sim::scenarios::request(&id)
+        .map(Json)
+        .ok_or_else(|| {
+            Problem::not_found(format!(
+                "no scenario named {id:?}; scenarios are {}",
+                crate::sim::scenarios::names().join(", ")
+            ))
+        })
 }
 
 async fn not_found(uri: axum::http::Uri) -> Problem {

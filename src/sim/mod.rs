@@ -769,6 +769,17 @@ impl Simulation {
         }
     }
 
+    /// Runs to the end unless the budget (deadline, cancel flag) stops it first.
+    pub fn run_within(&mut self, budget: &Budget) -> Result<(), crate::plan::Stopped> {
+        while self.end.is_none() {
+            for _ in 0..64 {
+                self.step();
+            }
+            budget.check(self.tick)?;
+        }
+        Ok(())
+    }
+
     /// The mission metrics so far.
     pub fn summary(&self) -> SimSummary {
         let simplified = simplify(&self.trail, TRAIL_SIMPLIFY_TOLERANCE_M);

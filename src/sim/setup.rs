@@ -7,9 +7,11 @@ use serde::{Deserialize, Serialize};
 use super::dwa::DwaParams;
 use super::obstacles::MovingObstacle;
 use super::vehicle::VehicleParams;
-use super::{SimParams, SimSetup, StaticEvent};
+use super::{SimEvent, SimParams, SimSetup, SimSummary, Simulation, StaticEvent, TrajectorySample};
+use crate::plan::{Budget, PlanOutcome};
 use crate::request::{
-    check_range, endpoint, CellInput, ErrorKind, GridInput, Limits, OptionsInput, RequestError,
+    check_range, decode_json, endpoint, CellInput, ErrorKind, GridInput, GridSummary, Limits,
+    OptionsInput, RequestError,
 };
 
 /// Longest simulated mission accepted, s.
@@ -310,4 +312,69 @@ impl SimRequest {
             },
         })
     }
+}
+
+/// The parameters a run used, defaults filled in.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunParameters {
+    pub vehicle: VehicleParams,
+    pub dwa: DwaParams,
+    pub sim: SimParams,
+    /// Smoothing clearance of the global plan, m.
+    pub plan_clearance_m: f64,
+}
+
+/// The answer to `POST /api/v1/simulate`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SimResponse {
+    pub reached_goal: bool,
+    pub collided: bool,
+    pub grid: GridSummary,
+    /// The first improved-A* plan (same shape as in `/api/v1/plan`).
+    pub plan: PlanOutcome,
+    pub parameters: RunParameters,
+    pub trajectory: Vec<TrajectorySample>,
+    pub events: Vec<SimEvent>,
+    pub summary: SimSummary,
+}
+
+impl RunParameters {
+    pub fn of(setup: &SimSetup) -> Self {
+        Self {
+            vehicle: setup.vehicle,
+            dwa: setup.dwa,
+            sim: setup.params,
+            plan_clearance_m: setup.plan_options.clearance_m,
+        }
+    }
+}
+
+/// Decodes, validates and runs a simulation request to its end.
+pub fn simulate_json(
+    body: &[u8],
+    limits: &Limits,
+    max_obstacles: usize,
+    budget: &Budget,
+) -> Result<SimResponse, RequestError> {
+    let request: SimRequest = decode_json(body)?;
+    let setup = request.validate(limits, max_obstacles)?;
+    let parameters = RunParameters::of(&setup);
+    let grid = GridSummary {
+        width: setup.grid.width(),
+        height: setup.grid.height(),
+        obstacle_rate: setup.grid.obstacle_rate(),
+    };
+    let mut sim = Simulation::new(setup);
+    sim.run_within(budget)?;
+    let summary = sim.summary();
+    Ok(SimResponse {
+        reached_goal: summary.reached_goal,
+        collided: summary.collided,
+        grid,
+        plan: sim.plan().clone(),
+        parameters,
+        trajectory: sim.trajectory().to_vec(),
+        events: sim.events().to_vec(),
+        summary,
+    })
 }

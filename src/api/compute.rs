@@ -1,10 +1,11 @@
-//! `POST /api/v1/plan`: read the body within its limit, then decode,
-//! validate, plan and encode on the blocking pool, under a deadline.
+//! The CPU-bound routes, `POST /api/v1/plan` and `POST /api/v1/simulate`:
+//! read the body within its limit, then decode, validate, compute and encode
+//! on the blocking pool, one plan slot each, under a deadline.
 
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use axum::body::{to_bytes, Body, Bytes};
 use axum::extract::State;
@@ -37,7 +38,49 @@ pub(super) async fn plan(
     headers: HeaderMap,
     body: Body,
 ) -> Response {
-    match plan_inner(&state, &headers, body).await {
+    let limits = Limits {
+        max_cells: state.config.max_grid_cells,
+    };
+    let deadline = state.config.plan_deadline();
+    respond(
+        compute(&state, &headers, body, deadline, move |bytes, budget| {
+            WORKSPACE.with(|cell| {
+                let mut ws = cell.borrow_mut();
+                let result = request::plan_json(bytes, &limits, &mut ws, budget).map(|response| {
+                    serde_json::to_vec(&response).expect("plan responses serialise")
+                });
+                if ws.capacity_cells() > RETAINED_WORKSPACE_CELLS {
+                    *ws = Workspace::new();
+                }
+                result
+            })
+        })
+        .await,
+    )
+}
+
+pub(super) async fn simulate(
+    State(state): State<Arc<AppState>>,
+    headers: HeaderMap,
+    body: Body,
+) -> Response {
+    let limits = Limits {
+        max_cells: state.config.max_grid_cells,
+    };
+    let max_obstacles = state.config.max_obstacles;
+    let deadline = state.config.simulate_deadline();
+    respond(
+        compute(&state, &headers, body, deadline, move |bytes, budget| {
+            crate::sim::setup::simulate_json(bytes, &limits, max_obstacles, budget).map(
+                |response| serde_json::to_vec(&response).expect("simulation responses serialise"),
+            )
+        })
+        .await,
+    )
+}
+
+fn respond(result: Result<Vec<u8>, Problem>) -> Response {
+    match result {
         Ok(bytes) => {
             let mut r = (StatusCode::OK, bytes).into_response();
             r.headers_mut().insert(
@@ -50,11 +93,22 @@ pub(super) async fn plan(
     }
 }
 
-async fn plan_inner(state: &AppState, headers: &HeaderMap, body: Body) -> Result<Vec<u8>, Problem> {
+/// Reads the body, waits for a slot within the deadline, and runs `work` on
+/// the blocking pool with a budget that stops at the deadline or when the
+/// client goes away.
+async fn compute<F>(
+    state: &AppState,
+    headers: &HeaderMap,
+    body: Body,
+    deadline: Duration,
+    work: F,
+) -> Result<Vec<u8>, Problem>
+where
+    F: FnOnce(&[u8], &Budget) -> Result<Vec<u8>, request::RequestError> + Send + 'static,
+{
     let arrived = Instant::now();
     check_content_type(headers)?;
     let bytes = read_body(headers, body, state.config.max_body_bytes).await?;
-    let deadline = state.config.plan_deadline();
     let permit = tokio::time::timeout(deadline, state.plan_slots.clone().acquire_owned())
         .await
         .map_err(|_| {
@@ -74,27 +128,16 @@ async fn plan_inner(state: &AppState, headers: &HeaderMap, body: Body) -> Result
     let budget = Budget::unlimited()
         .with_deadline(arrived, deadline)
         .with_cancel_flag(cancel);
-    let limits = Limits {
-        max_cells: state.config.max_grid_cells,
-    };
     let joined = tokio::task::spawn_blocking(move || {
         let _permit = permit;
-        WORKSPACE.with(|cell| {
-            let mut ws = cell.borrow_mut();
-            let result = request::plan_json(&bytes, &limits, &mut ws, &budget)
-                .map(|response| serde_json::to_vec(&response).expect("plan responses serialise"));
-            if ws.capacity_cells() > RETAINED_WORKSPACE_CELLS {
-                *ws = Workspace::new();
-            }
-            result
-        })
+        work(&bytes, &budget)
     })
     .await;
     match joined {
         Ok(result) => result.map_err(Problem::from),
         Err(e) => {
-            tracing::error!(error = %e, "planning task failed");
-            Err(Problem::internal("planning failed unexpectedly"))
+            tracing::error!(error = %e, "computation task failed");
+            Err(Problem::internal("the computation failed unexpectedly"))
         }
     }
 }

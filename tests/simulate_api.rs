@@ -1,0 +1,278 @@
+//! `POST /api/v1/simulate` and the scenario routes through the real router,
+//! every reply checked against openapi.yaml.
+
+mod common;
+
+use auv_planner::api::Config;
+use axum::http::{Method, StatusCode};
+use common::{assert_conforms, call, test_config, Reply};
+use serde_json::{json, Value};
+
+async fn simulate_with(config: Config, body: &str) -> Reply {
+    let r = call(config, Method::POST, "/api/v1/simulate", Some(body)).await;
+    assert_conforms("/api/v1/simulate", "post", &r);
+    r
+}
+
+async fn simulate(body: &str) -> Reply {
+    simulate_with(test_config(), body).await
+}
+
+fn assert_problem(r: &Reply, status: StatusCode, slug: &str, pointer: Option<&str>) {
+    assert_eq!(r.status, status, "{:#}", r.body);
+    assert_eq!(r.content_type, "application/problem+json");
+    assert_eq!(
+        r.body["type"],
+        format!("urn:auv-planner:problem:{slug}"),
+        "{:#}",
+        r.body
+    );
+    assert_eq!(
+        r.body.get("pointer").and_then(Value::as_str),
+        pointer,
+        "{:#}",
+        r.body
+    );
+}
+
+#[tokio::test]
+async fn a_scenario_runs_to_the_goal() {
+    let r = simulate(r#"{"scenario": "paper-30x30-lateral"}"#).await;
+    assert_eq!(r.status, StatusCode::OK);
+    let b = &r.body;
+    assert_eq!(b["reached_goal"], true);
+    assert_eq!(b["collided"], false);
+    assert_eq!(b["plan"]["planner"], "improved_astar");
+    assert_eq!(b["plan"]["found"], true);
+    let kinds: Vec<&str> = b["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["kind"].as_str().unwrap())
+        .collect();
+    for k in ["encounter", "static_added", "replanned", "goal_reached"] {
+        assert!(kinds.contains(&k), "no {k} in {kinds:?}");
+    }
+    assert_eq!(kinds.last(), Some(&"goal_reached"));
+    let traj = b["trajectory"].as_array().unwrap();
+    assert!(traj.len() > 100);
+    let times: Vec<f64> = traj.iter().map(|t| t["t_s"].as_f64().unwrap()).collect();
+    assert!(times.windows(2).all(|w| w[1] > w[0]));
+    assert_eq!(b["summary"]["replans"], 1);
+    assert_eq!(b["summary"]["total_time_s"], times[times.len() - 1]);
+    assert_eq!(b["parameters"]["vehicle"]["radius_m"], 0.25);
+}
+
+#[tokio::test]
+async fn a_custom_mission_with_overrides_and_sampling() {
+    let body = json!({
+        "grid": {"rows": ["..........", "..........", "..........", "..........", ".........."]},
+        "start": {"x": 0, "y": 2}, "goal": {"x": 9, "y": 2},
+        "vehicle": {"max_surge_mps": 0.5},
+        "obstacles": [{"id": "fish-1", "position_m": {"x": 5.5, "y": 0.2}, "velocity_mps": {"x": 0.0, "y": 0.3}, "radius_m": 0.3}],
+        "max_time_s": 120, "sample_every": 5
+    });
+    let r = simulate(&body.to_string()).await;
+    assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
+    assert_eq!(r.body["reached_goal"], true);
+    let traj = r.body["trajectory"].as_array().unwrap();
+    // Every 5th tick of 0.1 s, plus the final one.
+    assert!((traj[1]["t_s"].as_f64().unwrap() - 0.5).abs() < 1e-9);
+    assert!(traj
+        .iter()
+        .all(|t| t["surge_mps"].as_f64().unwrap() <= 0.5 + 1e-12));
+    assert_eq!(r.body["parameters"]["vehicle"]["max_surge_mps"], 0.5);
+    // Unset vehicle fields keep their defaults.
+    assert_eq!(r.body["parameters"]["vehicle"]["radius_m"], 0.4);
+}
+
+#[tokio::test]
+async fn bad_simulation_requests_name_the_field() {
+    let grid = r#""grid": {"rows": ["....", "...."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 3, "y": 1}"#;
+    let cases: Vec<(String, StatusCode, &str, &str)> = vec![
+        (
+            r#"{"scenario": "atlantis"}"#.into(),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-option",
+            "/scenario",
+        ),
+        (
+            r#"{"start": {"x": 0, "y": 0}}"#.into(),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-body",
+            "",
+        ),
+        (
+            format!(r#"{{{grid}, "vehicle": {{"radius_m": -1}}}}"#),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-option",
+            "/vehicle/radius_m",
+        ),
+        (
+            format!(r#"{{{grid}, "vehicle": {{"wings": 2}}}}"#),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-body",
+            "/vehicle/wings",
+        ),
+        (
+            format!(r#"{{{grid}, "dwa": {{"surge_samples": 1}}}}"#),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-option",
+            "/dwa/surge_samples",
+        ),
+        (
+            format!(
+                r#"{{{grid}, "obstacles": [{{"id": "a", "position_m": {{"x": 1, "y": 1}}, "velocity_mps": {{"x": 0, "y": 0}}, "radius_m": 0.5}}, {{"id": "a", "position_m": {{"x": 2, "y": 1}}, "velocity_mps": {{"x": 0, "y": 0}}, "radius_m": 0.5}}]}}"#
+            ),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-option",
+            "/obstacles/1/id",
+        ),
+        (
+            format!(
+                r#"{{{grid}, "obstacles": [{{"id": "a", "position_m": {{"x": 1, "y": 1}}, "velocity_mps": {{"x": 0, "y": 0}}, "radius_m": 0}}]}}"#
+            ),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-option",
+            "/obstacles/0/radius_m",
+        ),
+        (
+            format!(
+                r#"{{{grid}, "static_events": [{{"at_s": 1, "cells": [{{"x": 9, "y": 0}}]}}]}}"#
+            ),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-endpoint",
+            "/static_events/0/cells/0",
+        ),
+        (
+            format!(r#"{{{grid}, "max_time_s": 1e6}}"#),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-option",
+            "/max_time_s",
+        ),
+        (
+            format!(r#"{{{grid}, "dt_s": 0}}"#),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-option",
+            "/dt_s",
+        ),
+        (
+            format!(r#"{{{grid}, "sample_every": 0}}"#),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-option",
+            "/sample_every",
+        ),
+        (
+            r#"{"grid": {"rows": ["@..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 3, "y": 0}}"#
+                .into(),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-endpoint",
+            "/start",
+        ),
+        (
+            r#"{"scenario": "#.into(),
+            StatusCode::BAD_REQUEST,
+            "malformed-json",
+            "/scenario",
+        ),
+    ];
+    for (body, status, slug, pointer) in cases {
+        let r = simulate(&body).await;
+        assert_problem(&r, status, slug, Some(pointer));
+    }
+}
+
+#[tokio::test]
+async fn limits_on_obstacles_and_time() {
+    let body = r#"{"scenario": "paper-30x30-lateral", "obstacles": [
+        {"id": "a", "position_m": {"x": 1, "y": 1}, "velocity_mps": {"x": 0, "y": 0}, "radius_m": 0.5},
+        {"id": "b", "position_m": {"x": 2, "y": 1}, "velocity_mps": {"x": 0, "y": 0}, "radius_m": 0.5}]}"#;
+    let r = simulate_with(
+        Config {
+            max_obstacles: 1,
+            ..test_config()
+        },
+        body,
+    )
+    .await;
+    assert_problem(
+        &r,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "invalid-option",
+        Some("/obstacles"),
+    );
+    let r = simulate_with(
+        Config {
+            simulate_deadline_ms: 1,
+            ..test_config()
+        },
+        r#"{"scenario": "paper-30x30-head-on"}"#,
+    )
+    .await;
+    assert_problem(
+        &r,
+        StatusCode::SERVICE_UNAVAILABLE,
+        "deadline-exceeded",
+        None,
+    );
+}
+
+#[tokio::test]
+async fn a_mission_with_no_path_ends_at_once() {
+    let body = r#"{"grid": {"rows": [".@.", ".@.", ".@."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 2, "y": 2}}"#;
+    let r = simulate(body).await;
+    assert_eq!(r.status, StatusCode::OK);
+    assert_eq!(r.body["reached_goal"], false);
+    assert_eq!(r.body["plan"]["found"], false);
+    assert_eq!(r.body["events"][0]["kind"], "no_path");
+    assert_eq!(r.body["summary"]["end_reason"], "no_path");
+}
+
+#[tokio::test]
+async fn scenarios_list_fetch_and_run() {
+    let r = call(test_config(), Method::GET, "/api/v1/scenarios", None).await;
+    assert_eq!(r.status, StatusCode::OK);
+    assert_conforms("/api/v1/scenarios", "get", &r);
+    let ids: Vec<String> = r.body["scenarios"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["id"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(
+        ids,
+        [
+            "paper-20x20",
+            "paper-30x30",
+            "paper-30x30-lateral",
+            "paper-30x30-head-on",
+            "overtaking",
+            "crossing-port",
+            "crossing-starboard"
+        ]
+    );
+    for id in &ids {
+        let r = call(
+            test_config(),
+            Method::GET,
+            &format!("/api/v1/scenarios/{id}"),
+            None,
+        )
+        .await;
+        assert_eq!(r.status, StatusCode::OK);
+        assert_conforms("/api/v1/scenarios/{id}", "get", &r);
+        let run = simulate(&r.body.to_string()).await;
+        assert_eq!(run.status, StatusCode::OK);
+        assert_eq!(run.body["reached_goal"], true, "{id}");
+        assert_eq!(run.body["collided"], false, "{id}");
+    }
+    let r = call(
+        test_config(),
+        Method::GET,
+        "/api/v1/scenarios/atlantis",
+        None,
+    )
+    .await;
+    assert_conforms("/api/v1/scenarios/{id}", "get", &r);
+    assert_problem(&r, StatusCode::NOT_FOUND, "not-found", None);
+}
