@@ -170,7 +170,8 @@ pub(crate) fn nearest_direction(dx: i64, dy: i64) -> usize {
 fn heuristic(h: Heuristic, dx: i64, dy: i64) -> f64 {
     let (ax, ay) = (dx.unsigned_abs() as f64, dy.unsigned_abs() as f64);
     match h {
-        Heuristic::Euclidean => ax.hypot(ay),
+        // Not `hypot`: libm's overflow-safe version costs several times more.
+        Heuristic::Euclidean => (ax * ax + ay * ay).sqrt(),
         Heuristic::Octile => ax.max(ay) + (SQRT_2 - 1.0) * ax.min(ay),
     }
 }

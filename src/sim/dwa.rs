@@ -180,6 +180,7 @@ pub struct Dwa {
 
 struct Rollout {
     end: VehicleState,
+    end_t_s: f64,
     static_gap_m: f64,
     dynamic_gap_m: f64,
 }
@@ -189,60 +190,79 @@ impl Dwa {
         Self { params }
     }
 
-    /// Rolls a command out over the horizon and then brakes along the same
-    /// arc; `None` when it hits something.
+    /// Rolls a command out over the horizon; `None` when it hits something.
     fn rollout(&self, ctx: &ControlContext<'_>, cmd: Command) -> Option<Rollout> {
         let p = &self.params;
         let v = ctx.vehicle;
         let steps = (p.horizon_s / p.rollout_dt_s).ceil() as usize;
         let mut s = *ctx.state;
-        let mut end = s;
         let mut static_gap = f64::INFINITY;
         let mut dynamic_gap = f64::INFINITY;
+        let mut tau = ctx.t_s;
+        for _ in 0..steps {
+            s = vehicle::step(v, &s, cmd, p.rollout_dt_s);
+            tau += p.rollout_dt_s;
+            let (gap, dyn_gap) = self.gaps(ctx, &s, tau)?;
+            static_gap = static_gap.min(gap);
+            dynamic_gap = dynamic_gap.min(dyn_gap);
+        }
+        Some(Rollout {
+            end: s,
+            end_t_s: tau,
+            static_gap_m: static_gap,
+            dynamic_gap_m: dynamic_gap,
+        })
+    }
+
+    /// Static and moving-obstacle gaps at state `s` and time `tau`; `None` on a hit.
+    #[inline]
+    fn gaps(&self, ctx: &ControlContext<'_>, s: &VehicleState, tau: f64) -> Option<(f64, f64)> {
+        let p = &self.params;
+        let v = ctx.vehicle;
+        // Clearances above this change nothing: admissible, full score.
+        let enough_m = v.radius_m + p.static_margin_m + p.static_clearance_cap_m;
+        let gap = ctx.field.clearance_at_least_m(s.position(), enough_m) - v.radius_m;
+        if gap < p.static_margin_m {
+            return None;
+        }
+        let mut dyn_gap = f64::INFINITY;
+        for o in ctx.obstacles.iter().filter(|o| o.present(tau)) {
+            let d = (s.position() - o.position_at(tau)).norm() - v.radius_m - o.radius_m;
+            dyn_gap = dyn_gap.min(d);
+        }
+        if dyn_gap <= 0.0 {
+            return None;
+        }
+        Some((gap, dyn_gap))
+    }
+
+    /// Whether, after a roll-out, braking along the same arc stops the
+    /// vehicle clear of everything (the DWA's "admissible velocities").
+    fn can_stop(&self, ctx: &ControlContext<'_>, r: &Rollout, cmd: Command) -> bool {
+        let p = &self.params;
+        let v = ctx.vehicle;
         let brake = Command {
             surge_mps: 0.0,
             yaw_rate_radps: cmd.yaw_rate_radps,
         };
-        // Clearances above this change nothing: admissible, full score.
-        let enough_m = v.radius_m + p.static_margin_m + p.static_clearance_cap_m;
-        // Braking from full speed takes about max_surge / max_accel plus the lag.
-        // The braking phase is integrated with twice the step: it only has to show the stop is clear.
-        let brake_dt_s = 2.0 * p.rollout_dt_s;
-        let brake_steps = ((v.max_surge_mps / v.max_surge_accel_mps2
-            + 2.0 * v.surge_time_constant_s)
-            / brake_dt_s)
+        // Braking from full speed takes about max_surge / max_accel plus the
+        // lag; twice the roll-out step is fine enough to show the stop is clear.
+        let dt = 2.0 * p.rollout_dt_s;
+        let steps = ((v.max_surge_mps / v.max_surge_accel_mps2 + 2.0 * v.surge_time_constant_s)
+            / dt)
             .ceil() as usize;
-        let mut tau = ctx.t_s;
-        for k in 1..=steps + brake_steps {
-            let braking = k > steps;
-            let dt = if braking { brake_dt_s } else { p.rollout_dt_s };
-            s = vehicle::step(v, &s, if braking { brake } else { cmd }, dt);
-            tau += dt;
-            let gap = ctx.field.clearance_at_least_m(s.position(), enough_m) - v.radius_m;
-            if gap < p.static_margin_m {
-                return None;
-            }
-            let mut dyn_gap = f64::INFINITY;
-            for o in ctx.obstacles.iter().filter(|o| o.present(tau)) {
-                let d = (s.position() - o.position_at(tau)).norm() - v.radius_m - o.radius_m;
-                dyn_gap = dyn_gap.min(d);
-            }
-            if dyn_gap <= 0.0 {
-                return None;
-            }
-            if !braking {
-                static_gap = static_gap.min(gap);
-                dynamic_gap = dynamic_gap.min(dyn_gap);
-                end = s;
-            } else if s.surge_mps <= 1e-3 {
+        let (mut s, mut tau) = (r.end, r.end_t_s);
+        for _ in 0..steps {
+            if s.surge_mps <= 1e-3 {
                 break;
             }
+            s = vehicle::step(v, &s, brake, dt);
+            tau += dt;
+            if self.gaps(ctx, &s, tau).is_none() {
+                return false;
+            }
         }
-        Some(Rollout {
-            end,
-            static_gap_m: static_gap,
-            dynamic_gap_m: dynamic_gap,
-        })
+        true
     }
 }
 
@@ -269,7 +289,8 @@ impl LocalController for Dwa {
         let lerp =
             |lo: f64, hi: f64, i: u32, n: u32| lo + (hi - lo) * f64::from(i) / f64::from(n - 1);
 
-        let mut best: Option<(f64, Command, f64)> = None;
+        let mut candidates: Vec<(f64, Command, Rollout)> =
+            Vec::with_capacity((p.surge_samples * p.yaw_rate_samples) as usize);
         let mut admissible = 0;
         for i in 0..p.surge_samples {
             for j in 0..p.yaw_rate_samples {
@@ -311,12 +332,16 @@ impl LocalController for Dwa {
                     + p.clearance_weight * clearance
                     + p.speed_weight * speed
                     + p.path_weight * path;
-                // Strictly greater: ties keep the first sample, so runs are reproducible.
-                if best.is_none_or(|(b, _, _)| score > b) {
-                    best = Some((score, cmd, r.dynamic_gap_m));
-                }
+                candidates.push((score, cmd, r));
             }
         }
+        // Best first (a stable sort: ties keep sample order, so runs are
+        // reproducible); the braking check runs only until one passes.
+        candidates.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let best = candidates
+            .iter()
+            .find(|(_, cmd, r)| self.can_stop(ctx, r, *cmd))
+            .map(|(score, cmd, r)| (*score, *cmd, r.dynamic_gap_m));
         match best {
             Some((_, command, gap)) => ControlOutput {
                 command,

@@ -25,7 +25,8 @@ pub struct DistanceField {
 fn centre_to_square(stride: usize, c: usize, o: usize) -> f64 {
     let dx = ((c % stride) as f64 - (o % stride) as f64).abs();
     let dy = ((c / stride) as f64 - (o / stride) as f64).abs();
-    (dx - 0.5).max(0.0).hypot((dy - 0.5).max(0.0))
+    let (ex, ey) = ((dx - 0.5).max(0.0), (dy - 0.5).max(0.0));
+    (ex * ex + ey * ey).sqrt()
 }
 
 impl DistanceField {
@@ -112,10 +113,13 @@ impl DistanceField {
         if !(cx >= 0.0 && cy >= 0.0 && cx < f64::from(self.width) && cy < f64::from(self.height)) {
             return 0.0;
         }
-        let (ix, iy) = (cx.floor() as usize + 1, cy.floor() as usize + 1);
+        // The four cells whose centres surround p (padded indices): the
+        // nearest obstacle of p is among theirs (checked against brute force
+        // in the tests).
+        let (ix, iy) = ((cx + 0.5).floor() as usize, (cy + 0.5).floor() as usize);
         let mut best = f64::INFINITY;
-        for oy in [iy - 1, iy, iy + 1] {
-            for ox in [ix - 1, ix, ix + 1] {
+        for oy in [iy, iy + 1] {
+            for ox in [ix, ix + 1] {
                 let o = self.nearest[oy * self.stride + ox] as usize;
                 // Square of padded cell o spans [ox-1, ox] in cell units.
                 let (sx, sy) = (
@@ -124,10 +128,10 @@ impl DistanceField {
                 );
                 let dx = (sx - cx).max(cx - (sx + 1.0)).max(0.0);
                 let dy = (sy - cy).max(cy - (sy + 1.0)).max(0.0);
-                best = best.min(dx.hypot(dy));
+                best = best.min(dx * dx + dy * dy);
             }
         }
-        best * self.resolution_m
+        best.sqrt() * self.resolution_m
     }
 }
 
@@ -161,7 +165,7 @@ mod tests {
         let g = Grid::from_rows(&rows, u64::MAX).unwrap();
         let r = 0.5;
         let f = DistanceField::new(&g, r);
-        for k in 0..500u32 {
+        for k in 0..5000u32 {
             let p = Point2::new(
                 f64::from(k * 37 % 400) / 10.0 * r,
                 f64::from(k * 53 % 300) / 10.0 * r,
