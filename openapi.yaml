@@ -41,7 +41,7 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Ready" }
-              example: { status: ready, plan_slots_free: 2 }
+              example: { status: ready, plan_slots_free: 2, sessions_active: 0, sessions_max: 256 }
   /api/v1/plan:
     post:
       summary: Plan a path with classic and/or improved A*
@@ -176,6 +176,23 @@ paths:
           $ref: "#/components/responses/Problem"
         "503":
           $ref: "#/components/responses/Problem"
+  /api/v1/sessions:
+    get:
+      summary: Open a live mission session (WebSocket)
+      operationId: sessions
+      description: |
+        Upgrades to a WebSocket. Frames are JSON text tagged by `type`:
+        the client sends `ClientMessage`s (`start`, `add_obstacle`,
+        `remove_obstacle`, `add_static`, `pause`, `resume`,
+        `set_time_scale`, `stop`), the server answers with
+        `ServerMessage`s (`session`, `state`, `event`, `summary`, `error`).
+        A bad or out-of-order message gets an `error` frame and the session
+        goes on. See the README for an example session.
+      responses:
+        "101":
+          description: Switching to the WebSocket protocol.
+        "503":
+          $ref: "#/components/responses/Problem"
   /api/v1/scenarios:
     get:
       summary: List the built-in simulation scenarios
@@ -218,6 +235,109 @@ components:
             detail: row 1 has 4 cells but row 0 has 5; all rows must have the same length
             pointer: /grid/rows/1
   schemas:
+    ClientMessage:
+      description: A frame from the client.
+      oneOf:
+        - type: object
+          description: |
+            Start a mission: every field of a `SimRequest`, plus `time_scale`
+            (simulated seconds per wall second; 1 = real time, 0 = as fast as
+            possible; default 1) and `state_every` (send every n-th tick's
+            state; default 1).
+          required: [type]
+          properties:
+            type: { const: start }
+            time_scale: { type: number, minimum: 0, maximum: 1000 }
+            state_every: { type: integer, minimum: 1, maximum: 10000 }
+        - type: object
+          description: A moving obstacle; without `appear_at_s` it is at `position_m` now.
+          required: [type, id, position_m, velocity_mps, radius_m]
+          properties:
+            type: { const: add_obstacle }
+            id: { type: string, minLength: 1, maxLength: 64 }
+            position_m: { $ref: "#/components/schemas/Xy" }
+            velocity_mps: { $ref: "#/components/schemas/Xy" }
+            radius_m: { type: number, exclusiveMinimum: 0 }
+            appear_at_s: { type: number, minimum: 0 }
+        - type: object
+          additionalProperties: false
+          required: [type, id]
+          properties:
+            type: { const: remove_obstacle }
+            id: { type: string }
+        - type: object
+          additionalProperties: false
+          required: [type, cells]
+          properties:
+            type: { const: add_static }
+            cells:
+              type: array
+              items: { $ref: "#/components/schemas/CellInput" }
+        - type: object
+          additionalProperties: false
+          required: [type, time_scale]
+          properties:
+            type: { const: set_time_scale }
+            time_scale: { type: number, minimum: 0, maximum: 1000 }
+        - type: object
+          additionalProperties: false
+          required: [type]
+          properties:
+            type: { enum: [pause, resume, stop] }
+    ObstacleState:
+      type: object
+      additionalProperties: false
+      required: [id, position_m, velocity_mps, radius_m]
+      properties:
+        id: { type: string }
+        position_m: { $ref: "#/components/schemas/Xy" }
+        velocity_mps: { $ref: "#/components/schemas/Xy" }
+        radius_m: { type: number }
+    ServerMessage:
+      description: A frame from the server.
+      oneOf:
+        - type: object
+          additionalProperties: false
+          required: [type, id, grid, plan, parameters, time_scale, state_every]
+          properties:
+            type: { const: session }
+            id: { type: string }
+            grid: { $ref: "#/components/schemas/GridSummary" }
+            plan: { $ref: "#/components/schemas/PlanResult" }
+            parameters: { $ref: "#/components/schemas/RunParameters" }
+            time_scale: { type: number }
+            state_every: { type: integer }
+        - type: object
+          additionalProperties: false
+          required: [type, tick, t_s, vehicle, mode, obstacles]
+          properties:
+            type: { const: state }
+            tick: { type: integer, minimum: 0 }
+            t_s: { type: number, minimum: 0 }
+            vehicle: { $ref: "#/components/schemas/TrajectorySample" }
+            mode: { $ref: "#/components/schemas/ControllerMode" }
+            obstacles:
+              type: array
+              items: { $ref: "#/components/schemas/ObstacleState" }
+        - type: object
+          additionalProperties: false
+          required: [type, event]
+          properties:
+            type: { const: event }
+            event: { $ref: "#/components/schemas/SimEvent" }
+        - type: object
+          additionalProperties: false
+          required: [type, summary]
+          properties:
+            type: { const: summary }
+            summary: { $ref: "#/components/schemas/SimSummary" }
+        - type: object
+          additionalProperties: false
+          required: [type, message]
+          properties:
+            type: { const: error }
+            message: { type: string }
+            pointer: { type: string, description: JSON pointer into the offending message. }
     Xy:
       type: object
       additionalProperties: false
@@ -456,13 +576,15 @@ components:
     Ready:
       type: object
       additionalProperties: false
-      required: [status, plan_slots_free]
+      required: [status, plan_slots_free, sessions_active, sessions_max]
       properties:
         status: { type: string, const: ready }
         plan_slots_free:
           type: integer
           minimum: 0
           description: Plan slots free right now (`--max-concurrent-plans`).
+        sessions_active: { type: integer, minimum: 0 }
+        sessions_max: { type: integer, minimum: 0, description: "`--max-sessions`" }
     CellInput:
       type: object
       additionalProperties: false

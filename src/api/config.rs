@@ -14,6 +14,8 @@ pub const DEFAULT_MAX_GRID_CELLS: u64 = 2048 * 2048;
 pub const DEFAULT_PLAN_DEADLINE_MS: u64 = 5_000;
 /// Default deadline of an offline simulation (`POST /api/v1/simulate`).
 pub const DEFAULT_SIMULATE_DEADLINE_MS: u64 = 30_000;
+/// Default most WebSocket sessions at once.
+pub const DEFAULT_MAX_SESSIONS: usize = 256;
 /// Default most moving obstacles in one simulation or session.
 pub const DEFAULT_MAX_OBSTACLES: usize = 64;
 
@@ -39,6 +41,9 @@ pub struct Config {
     /// Most moving obstacles in one simulation or session (more: 422).
     #[arg(long, env = "AUV_PLANNER_MAX_OBSTACLES", default_value_t = DEFAULT_MAX_OBSTACLES)]
     pub max_obstacles: usize,
+    /// Live WebSocket sessions at once; past it a new connection is refused with 503.
+    #[arg(long, env = "AUV_PLANNER_MAX_SESSIONS", default_value_t = DEFAULT_MAX_SESSIONS)]
+    pub max_sessions: usize,
     /// Plans computed at once (CPU-bound, off the async executor); further
     /// requests wait for a slot within their deadline. 0 = number of CPUs.
     #[arg(long, env = "AUV_PLANNER_MAX_CONCURRENT_PLANS", default_value_t = 0)]
@@ -54,6 +59,7 @@ impl Default for Config {
             plan_deadline_ms: DEFAULT_PLAN_DEADLINE_MS,
             simulate_deadline_ms: DEFAULT_SIMULATE_DEADLINE_MS,
             max_obstacles: DEFAULT_MAX_OBSTACLES,
+            max_sessions: DEFAULT_MAX_SESSIONS,
             max_concurrent_plans: 0,
         }
     }

@@ -4,6 +4,7 @@
 mod compute;
 pub mod config;
 pub mod problem;
+mod sessions;
 
 use std::future::Future;
 use std::sync::Arc;
@@ -30,14 +31,21 @@ pub struct AppState {
     pub config: Config,
     /// One permit per plan computed at once.
     pub plan_slots: Arc<Semaphore>,
+    /// One permit per live WebSocket session.
+    pub session_slots: Arc<Semaphore>,
+    /// Sessions opened so far (for their ids).
+    pub next_session: std::sync::atomic::AtomicU64,
 }
 
 impl AppState {
     pub fn new(config: Config) -> Arc<Self> {
         let slots = config.plan_slots();
+        let sessions = config.max_sessions;
         Arc::new(Self {
             config,
             plan_slots: Arc::new(Semaphore::new(slots)),
+            session_slots: Arc::new(Semaphore::new(sessions)),
+            next_session: std::sync::atomic::AtomicU64::new(0),
         })
     }
 }
@@ -49,6 +57,7 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/readyz", get(readyz))
         .route("/api/v1/plan", post(compute::plan))
         .route("/api/v1/simulate", post(compute::simulate))
+        .route("/api/v1/sessions", get(sessions::sessions))
         .route("/api/v1/scenarios", get(list_scenarios))
         .route("/api/v1/scenarios/{id}", get(get_scenario))
         .route("/api/v1/presets", get(list_presets))
@@ -76,7 +85,12 @@ async fn healthz() -> Json<serde_json::Value> {
 }
 
 async fn readyz(State(state): State<Arc<AppState>>) -> Json<serde_json::Value> {
-    Json(json!({"status": "ready", "plan_slots_free": state.plan_slots.available_permits()}))
+    Json(json!({
+        "status": "ready",
+        "plan_slots_free": state.plan_slots.available_permits(),
+        "sessions_active": state.config.max_sessions - state.session_slots.available_permits(),
+        "sessions_max": state.config.max_sessions,
+    }))
 }
 
 fn preset_summary(p: &Preset) -> serde_json::Value {

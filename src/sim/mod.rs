@@ -8,6 +8,7 @@ pub mod dwa;
 pub mod field;
 pub mod obstacles;
 pub mod path;
+pub mod protocol;
 pub mod scenarios;
 pub mod setup;
 pub mod vehicle;
@@ -158,14 +159,7 @@ pub struct TrajectorySample {
     pub mode: Mode,
 }
 
-/// A moving obstacle's state at one instant.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ObstacleState {
-    pub id: String,
-    pub position_m: Xy,
-    pub velocity_mps: Xy,
-    pub radius_m: f64,
-}
+pub use obstacles::ObstacleStateView as ObstacleState;
 
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -64,6 +64,15 @@ impl MovingObstacle {
     }
 }
 
+/// A moving obstacle's state at one instant, as sent to clients.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObstacleStateView {
+    pub id: String,
+    pub position_m: Xy,
+    pub velocity_mps: Xy,
+    pub radius_m: f64,
+}
+
 /// How two courses meet, by the angle between the velocities.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

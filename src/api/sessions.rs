@@ -1,0 +1,338 @@
+//! `GET /api/v1/sessions`: a WebSocket per live mission. The socket is
+//! split into a writer task fed by a bounded queue and the session loop,
+//! which reads client messages, paces the simulation ticks and queues the
+//! server messages: states may be dropped when the client is slow (the next
+//! one supersedes them), events and the summary are never dropped (the
+//! session waits for room instead), so memory stays bounded either way.
+
+use std::sync::atomic::Ordering;
+use std::sync::Arc;
+use std::time::Duration;
+
+use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
+use axum::extract::State;
+use axum::http::{header, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+use futures_util::{SinkExt, StreamExt};
+use tokio::sync::mpsc;
+use tokio::time::Instant;
+
+use super::{AppState, Problem};
+use crate::request::{endpoint, Limits};
+use crate::sim::protocol::{decode_client, ClientMessage, ServerMessage};
+use crate::sim::setup::RunParameters;
+use crate::sim::Simulation;
+
+/// Frames queued for one client; past this, states are dropped.
+pub const OUTGOING_QUEUE: usize = 256;
+/// At `time_scale` 0 a session computes at most this long before it looks at its socket again.
+const FAST_BATCH: Duration = Duration::from_millis(5);
+
+pub(super) async fn sessions(ws: WebSocketUpgrade, State(state): State<Arc<AppState>>) -> Response {
+    let Ok(permit) = state.session_slots.clone().try_acquire_owned() else {
+        let mut r = Problem::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "too-many-sessions",
+            "Too many sessions",
+            format!(
+                "all {} session slots are in use (--max-sessions); try again when one ends",
+                state.config.max_sessions
+            ),
+        )
+        .into_response();
+        r.headers_mut()
+            .insert(header::RETRY_AFTER, HeaderValue::from_static("5"));
+        return r;
+    };
+    let id = format!(
+        "s-{}",
+        state.next_session.fetch_add(1, Ordering::Relaxed) + 1
+    );
+    ws.on_upgrade(move |socket| async move {
+        tracing::info!(session = %id, "session opened");
+        run(socket, state, id.clone()).await;
+        drop(permit);
+        tracing::info!(session = %id, "session closed");
+    })
+}
+
+/// One session's mutable state.
+struct Live {
+    sim: Simulation,
+    paused: bool,
+    time_scale: f64,
+    state_every: u32,
+    /// Events already sent.
+    events_sent: usize,
+}
+
+struct Session {
+    id: String,
+    state: Arc<AppState>,
+    tx: mpsc::Sender<Message>,
+    live: Option<Live>,
+    next_tick: Instant,
+    dropped_states: u64,
+    /// Tick of the last state queued, so that none is sent twice.
+    last_state_tick: Option<u64>,
+}
+
+/// Why the loop should end.
+struct Closed;
+
+impl Session {
+    async fn send(&self, m: &ServerMessage) -> Result<(), Closed> {
+        self.tx
+            .send(Message::Text(m.to_json().into()))
+            .await
+            .map_err(|_| Closed)
+    }
+
+    fn send_state(&mut self) {
+        let Some(live) = &self.live else { return };
+        let sim = &live.sim;
+        if self.last_state_tick == Some(sim.tick()) {
+            return;
+        }
+        self.last_state_tick = Some(sim.tick());
+        let m = ServerMessage::State {
+            tick: sim.tick(),
+            t_s: sim.t_s(),
+            vehicle: sim.current_sample(),
+            mode: sim.mode(),
+            obstacles: sim.obstacle_states(),
+        };
+        if self.tx.try_send(Message::Text(m.to_json().into())).is_err() {
+            self.dropped_states += 1;
+        }
+    }
+
+    async fn error(&self, message: impl Into<String>) -> Result<(), Closed> {
+        self.send(&ServerMessage::Error {
+            message: message.into(),
+            pointer: None,
+        })
+        .await
+    }
+
+    /// Sends the events not sent yet, and the summary when the mission ended.
+    async fn flush(&mut self) -> Result<(), Closed> {
+        let Some(live) = &mut self.live else {
+            return Ok(());
+        };
+        let new: Vec<_> = live.sim.events()[live.events_sent..].to_vec();
+        live.events_sent += new.len();
+        let finished = live.sim.is_finished().then(|| live.sim.summary());
+        for event in new {
+            self.send(&ServerMessage::Event { event }).await?;
+        }
+        if let Some(summary) = finished {
+            self.send_state();
+            self.send(&ServerMessage::Summary { summary }).await?;
+            if self.dropped_states > 0 {
+                tracing::debug!(session = %self.id, dropped = self.dropped_states, "states dropped for a slow client");
+            }
+            self.live = None;
+        }
+        Ok(())
+    }
+
+    async fn handle(&mut self, text: &str) -> Result<(), Closed> {
+        let message = match decode_client(text) {
+            Ok(m) => m,
+            Err(e) => return self.send(&ServerMessage::error(&e)).await,
+        };
+        let config = &self.state.config;
+        match message {
+            ClientMessage::Start {
+                request,
+                time_scale,
+                state_every,
+            } => {
+                if self.live.is_some() {
+                    return self
+                        .error("a mission is already running in this session; send stop first")
+                        .await;
+                }
+                let limits = Limits {
+                    max_cells: config.max_grid_cells,
+                };
+                let max_obstacles = config.max_obstacles;
+                let built = tokio::task::spawn_blocking(move || {
+                    let setup = request.validate(&limits, max_obstacles)?;
+                    let parameters = RunParameters::of(&setup);
+                    Ok::<_, crate::request::RequestError>((parameters, Simulation::new(setup)))
+                })
+                .await;
+                let (parameters, sim) = match built {
+                    Ok(Ok(pair)) => pair,
+                    Ok(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
+                    Err(_) => return self.error("the mission could not be set up").await,
+                };
+                let grid = crate::request::GridSummary {
+                    width: sim.grid().width(),
+                    height: sim.grid().height(),
+                    obstacle_rate: sim.grid().obstacle_rate(),
+                };
+                self.send(&ServerMessage::Session {
+                    id: self.id.clone(),
+                    grid,
+                    plan: sim.plan().clone(),
+                    parameters,
+                    time_scale,
+                    state_every,
+                })
+                .await?;
+                self.live = Some(Live {
+                    sim,
+                    paused: false,
+                    time_scale,
+                    state_every,
+                    events_sent: 0,
+                });
+                self.last_state_tick = None;
+                self.next_tick = Instant::now();
+                self.send_state();
+                self.flush().await
+            }
+            _ if self.live.is_none() => self.error("no mission is running; send start first").await,
+            ClientMessage::AddObstacle {
+                mut obstacle,
+                appear_now,
+            } => {
+                let live = self.live.as_mut().expect("checked above");
+                if live.sim.obstacle_count() >= config.max_obstacles {
+                    let limit = config.max_obstacles;
+                    return self
+                        .error(format!(
+                            "this session already has {limit} moving obstacles, the limit"
+                        ))
+                        .await;
+                }
+                if appear_now {
+                    obstacle.appear_at_s = live.sim.t_s();
+                }
+                match live.sim.add_obstacle(obstacle) {
+                    Ok(()) => self.flush().await,
+                    Err(e) => self.error(e).await,
+                }
+            }
+            ClientMessage::RemoveObstacle { id } => {
+                let live = self.live.as_mut().expect("checked above");
+                match live.sim.remove_obstacle(&id) {
+                    Ok(()) => self.flush().await,
+                    Err(e) => self.error(e).await,
+                }
+            }
+            ClientMessage::AddStatic { cells } => {
+                let live = self.live.as_mut().expect("checked above");
+                let checked: Result<Vec<_>, _> = cells
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &c)| endpoint(live.sim.grid(), c, &format!("/cells/{i}")))
+                    .collect();
+                match checked {
+                    Ok(cells) => {
+                        live.sim.add_static(cells);
+                        self.flush().await
+                    }
+                    Err(e) => self.send(&ServerMessage::error(&e)).await,
+                }
+            }
+            ClientMessage::Pause => {
+                self.live.as_mut().expect("checked above").paused = true;
+                Ok(())
+            }
+            ClientMessage::Resume => {
+                self.live.as_mut().expect("checked above").paused = false;
+                self.next_tick = Instant::now();
+                Ok(())
+            }
+            ClientMessage::SetTimeScale { time_scale } => {
+                self.live.as_mut().expect("checked above").time_scale = time_scale;
+                self.next_tick = Instant::now();
+                Ok(())
+            }
+            ClientMessage::Stop => {
+                self.live.as_mut().expect("checked above").sim.stop();
+                self.flush().await
+            }
+        }
+    }
+
+    /// Runs the ticks that are due (a batch at time scale 0).
+    async fn advance(&mut self) -> Result<(), Closed> {
+        let started = std::time::Instant::now();
+        loop {
+            let Some(live) = &mut self.live else {
+                return Ok(());
+            };
+            let dt_s = live.sim.sim_params().dt_s;
+            live.sim.step();
+            let send_state = live.sim.tick() % u64::from(live.state_every) == 0;
+            let scale = live.time_scale;
+            if send_state {
+                self.send_state();
+            }
+            // Ends the mission (self.live = None) when it finished.
+            self.flush().await?;
+            if self.live.is_none() || scale > 0.0 || started.elapsed() >= FAST_BATCH {
+                let now = Instant::now();
+                if scale > 0.0 {
+                    self.next_tick += Duration::from_secs_f64(dt_s / scale);
+                    // A session that fell far behind (a stalled host) does not race to catch up.
+                    if self.next_tick + Duration::from_secs(1) < now {
+                        self.next_tick = now;
+                    }
+                } else {
+                    self.next_tick = now;
+                }
+                return Ok(());
+            }
+        }
+    }
+
+    fn ticking(&self) -> bool {
+        self.live.as_ref().is_some_and(|l| !l.paused)
+    }
+}
+
+async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
+    let (mut sink, mut stream) = socket.split();
+    let (tx, mut rx) = mpsc::channel::<Message>(OUTGOING_QUEUE);
+    let writer = tokio::spawn(async move {
+        while let Some(m) = rx.recv().await {
+            if sink.send(m).await.is_err() {
+                break;
+            }
+        }
+        let _ = sink.close().await;
+    });
+    let mut session = Session {
+        id,
+        state,
+        tx,
+        live: None,
+        next_tick: Instant::now(),
+        dropped_states: 0,
+        last_state_tick: None,
+    };
+    loop {
+        let due = session.next_tick;
+        let ticking = session.ticking();
+        let outcome = tokio::select! {
+            incoming = stream.next() => match incoming {
+                None | Some(Err(_)) | Some(Ok(Message::Close(_))) => break,
+                Some(Ok(Message::Text(text))) => session.handle(text.as_str()).await,
+                Some(Ok(Message::Binary(_))) => session.error("binary frames are not understood; send JSON text frames").await,
+                Some(Ok(_)) => Ok(()), // ping and pong are answered by the library
+            },
+            () = tokio::time::sleep_until(due), if ticking => session.advance().await,
+        };
+        if outcome.is_err() {
+            break;
+        }
+    }
+    drop(session);
+    let _ = writer.await;
+}

@@ -1,0 +1,280 @@
+//! Live sessions over a real WebSocket (tokio-tungstenite against the real
+//! server on a loopback port): the protocol, injected obstacles, errors that
+//! leave the session running, disconnects and the session limit.
+
+mod common;
+
+use std::time::Duration;
+
+use auv_planner::api::{serve, AppState, Config};
+use futures_util::{SinkExt, StreamExt};
+use serde_json::{json, Value};
+use tokio::net::TcpListener;
+use tokio_tungstenite::tungstenite::Message;
+
+type Ws =
+    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
+
+/// Every wait in these tests is bounded by this.
+const WAIT: Duration = Duration::from_secs(30);
+
+struct Server {
+    addr: std::net::SocketAddr,
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
+    task: tokio::task::JoinHandle<std::io::Result<()>>,
+}
+
+impl Server {
+    async fn start(config: Config) -> Self {
+        let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let addr = listener.local_addr().unwrap();
+        let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+        let task = tokio::spawn(serve(listener, AppState::new(config), async move {
+            let _ = rx.await;
+        }));
+        Self {
+            addr,
+            stop: Some(tx),
+            task,
+        }
+    }
+
+    async fn connect(&self) -> Ws {
+        let (ws, _) =
+            tokio_tungstenite::connect_async(format!("ws://{}/api/v1/sessions", self.addr))
+                .await
+                .unwrap();
+        ws
+    }
+
+    async fn shutdown(mut self) {
+        let _ = self.stop.take().unwrap().send(());
+        let _ = tokio::time::timeout(WAIT, self.task).await;
+    }
+}
+
+async fn send(ws: &mut Ws, v: Value) {
+    ws.send(Message::Text(v.to_string().into())).await.unwrap();
+}
+
+/// The next text frame as JSON, every server message checked against the protocol schema.
+async fn next(ws: &mut Ws) -> Value {
+    loop {
+        let m = tokio::time::timeout(WAIT, ws.next())
+            .await
+            .expect("a frame in time")
+            .expect("open")
+            .unwrap();
+        if let Message::Text(t) = m {
+            let v: Value = serde_json::from_str(&t).unwrap();
+            common::assert_schema("ServerMessage", &v);
+            return v;
+        }
+    }
+}
+
+/// Reads until a frame of `kind` (returning it and everything before it).
+async fn until(ws: &mut Ws, kind: &str) -> (Value, Vec<Value>) {
+    let mut seen = Vec::new();
+    loop {
+        let v = next(ws).await;
+        if v["type"] == kind {
+            return (v, seen);
+        }
+        seen.push(v);
+    }
+}
+
+#[tokio::test]
+async fn a_live_mission_with_an_injected_obstacle() {
+    let server = Server::start(Config::default()).await;
+    let mut ws = server.connect().await;
+    // Open water, straight path along y = 10.5; fast but not instant, so
+    // the obstacle is injected while the vehicle is still near the start.
+    send(
+        &mut ws,
+        json!({"type": "start", "scenario": "crossing-port", "obstacles": [], "time_scale": 20}),
+    )
+    .await;
+    let session = next(&mut ws).await;
+    assert_eq!(session["type"], "session");
+    assert!(session["id"].as_str().unwrap().starts_with("s-"));
+    assert_eq!(session["plan"]["found"], true);
+    // Wait for a couple of states, then put an obstacle on the path ahead,
+    // coming straight at the vehicle.
+    let first = next(&mut ws).await;
+    assert_eq!(first["type"], "state");
+    let x = first["vehicle"]["x_m"].as_f64().unwrap();
+    send(
+        &mut ws,
+        json!({"type": "add_obstacle", "id": "fish-9", "position_m": {"x": x + 12.0, "y": 10.5},
+               "velocity_mps": {"x": -0.3, "y": 0.0}, "radius_m": 0.5}),
+    )
+    .await;
+    let (summary, seen) = until(&mut ws, "summary").await;
+    let states: Vec<&Value> = seen.iter().filter(|v| v["type"] == "state").collect();
+    assert!(states.len() > 20, "{} states", states.len());
+    let times: Vec<f64> = states.iter().map(|s| s["t_s"].as_f64().unwrap()).collect();
+    assert!(times.windows(2).all(|w| w[1] > w[0]), "states in order");
+    assert!(states.iter().any(|s| s["obstacles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|o| o["id"] == "fish-9")));
+    let events: Vec<&Value> = seen
+        .iter()
+        .filter(|v| v["type"] == "event")
+        .map(|v| &v["event"])
+        .collect();
+    let kinds: Vec<&str> = events.iter().map(|e| e["kind"].as_str().unwrap()).collect();
+    assert!(kinds.contains(&"obstacle_added"), "{kinds:?}");
+    let encounter = events
+        .iter()
+        .find(|e| e["kind"] == "encounter")
+        .expect("an encounter");
+    assert_eq!(encounter["obstacle_id"], "fish-9");
+    assert_eq!(encounter["encounter"]["kind"], "head_on");
+    assert_eq!(kinds.last(), Some(&"goal_reached"));
+    assert_eq!(summary["summary"]["reached_goal"], true);
+    assert_eq!(summary["summary"]["collided"], false);
+    ws.close(None).await.unwrap();
+    server.shutdown().await;
+}
+
+#[tokio::test]
+async fn bad_frames_get_errors_and_the_session_goes_on() {
+    let server = Server::start(Config::default()).await;
+    let mut ws = server.connect().await;
+    for (frame, needle) in [
+        ("this is not json".to_string(), "expected"),
+        (json!({"type": "fly"}).to_string(), "unknown message type"),
+        (
+            json!({"type": "pause"}).to_string(),
+            "no mission is running",
+        ),
+        (
+            json!({"type": "start", "scenario": "atlantis"}).to_string(),
+            "no scenario named",
+        ),
+    ] {
+        ws.send(Message::Text(frame.clone().into())).await.unwrap();
+        let e = next(&mut ws).await;
+        assert_eq!(e["type"], "error", "{frame}");
+        assert!(
+            e["message"].as_str().unwrap().contains(needle),
+            "{frame}: {e}"
+        );
+    }
+    ws.send(Message::Binary(vec![1, 2, 3].into()))
+        .await
+        .unwrap();
+    assert_eq!(next(&mut ws).await["type"], "error");
+    // Still usable: a real start works, and mid-run errors leave it running.
+    send(
+        &mut ws,
+        json!({"type": "start", "scenario": "paper-20x20", "time_scale": 0, "state_every": 10}),
+    )
+    .await;
+    assert_eq!(next(&mut ws).await["type"], "session");
+    send(&mut ws, json!({"type": "start", "scenario": "paper-20x20"})).await;
+    send(
+        &mut ws,
+        json!({"type": "add_static", "cells": [{"x": 99, "y": 0}]}),
+    )
+    .await;
+    let (err, _) = until(&mut ws, "error").await;
+    assert!(
+        err["message"].as_str().unwrap().contains("already running"),
+        "{err}"
+    );
+    let (err, _) = until(&mut ws, "error").await;
+    assert_eq!(err["pointer"], "/cells/0");
+    let (summary, _) = until(&mut ws, "summary").await;
+    assert_eq!(summary["summary"]["reached_goal"], true);
+    server.shutdown().await;
+}
+
+#[tokio::test]
+async fn pause_resume_time_scale_and_stop() {
+    let server = Server::start(Config::default()).await;
+    let mut ws = server.connect().await;
+    send(
+        &mut ws,
+        json!({"type": "start", "scenario": "paper-30x30", "time_scale": 10}),
+    )
+    .await;
+    assert_eq!(next(&mut ws).await["type"], "session");
+    send(&mut ws, json!({"type": "pause"})).await;
+    // Drain what was queued before the pause, then nothing moves.
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let mut last_t = 0.0;
+    while let Ok(Some(Ok(Message::Text(t)))) =
+        tokio::time::timeout(Duration::from_millis(200), ws.next()).await
+    {
+        let v: Value = serde_json::from_str(&t).unwrap();
+        if v["type"] == "state" {
+            last_t = v["t_s"].as_f64().unwrap();
+        }
+    }
+    assert!(
+        tokio::time::timeout(Duration::from_millis(500), ws.next())
+            .await
+            .is_err(),
+        "paused sessions send nothing"
+    );
+    send(&mut ws, json!({"type": "set_time_scale", "time_scale": 0})).await;
+    send(&mut ws, json!({"type": "resume"})).await;
+    let s = next(&mut ws).await;
+    assert_eq!(s["type"], "state");
+    assert!(s["t_s"].as_f64().unwrap() > last_t);
+    send(&mut ws, json!({"type": "stop"})).await;
+    let (summary, seen) = until(&mut ws, "summary").await;
+    let stopped = seen
+        .iter()
+        .any(|v| v["type"] == "event" && v["event"]["kind"] == "stopped");
+    let reached = seen
+        .iter()
+        .any(|v| v["type"] == "event" && v["event"]["kind"] == "goal_reached");
+    assert!(
+        stopped || reached,
+        "the run ends by stop (or had just reached the goal)"
+    );
+    assert!(summary["summary"]["end_reason"].is_string());
+    server.shutdown().await;
+}
+
+#[tokio::test]
+async fn the_session_limit_is_enforced_and_disconnects_free_slots() {
+    let server = Server::start(Config {
+        max_sessions: 1,
+        ..Config::default()
+    })
+    .await;
+    let first = server.connect().await;
+    let url = format!("ws://{}/api/v1/sessions", server.addr);
+    match tokio_tungstenite::connect_async(&url).await {
+        Err(tokio_tungstenite::tungstenite::Error::Http(response)) => {
+            assert_eq!(response.status().as_u16(), 503);
+            let body = String::from_utf8(response.body().clone().unwrap_or_default()).unwrap();
+            assert!(body.contains("session slots are in use"), "{body}");
+        }
+        other => panic!("a second session must be refused, got {other:?}"),
+    }
+    drop(first);
+    // The slot is freed once the server sees the disconnect.
+    let deadline = tokio::time::Instant::now() + WAIT;
+    loop {
+        match tokio_tungstenite::connect_async(&url).await {
+            Ok((mut ws, _)) => {
+                send(&mut ws, json!({"type": "fly"})).await;
+                assert_eq!(next(&mut ws).await["type"], "error");
+                break;
+            }
+            Err(_) if tokio::time::Instant::now() < deadline => {
+                tokio::time::sleep(Duration::from_millis(20)).await
+            }
+            Err(e) => panic!("the slot was never freed: {e}"),
+        }
+    }
+    server.shutdown().await;
+}
