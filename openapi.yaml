@@ -363,7 +363,7 @@ components:
       description: DWA controller parameters; every field optional (defaults shown). See the README.
       properties:
         horizon_s: { type: number, exclusiveMinimum: 0, maximum: 60, default: 3.0 }
-        rollout_dt_s: { type: number, exclusiveMinimum: 0, maximum: 10, default: 0.2 }
+        rollout_dt_s: { type: number, exclusiveMinimum: 0, maximum: 10, default: 0.25 }
         window_s: { type: number, exclusiveMinimum: 0, maximum: 60, default: 1.0 }
         surge_samples: { type: integer, minimum: 2, maximum: 101, default: 7 }
         yaw_rate_samples: { type: integer, minimum: 2, maximum: 101, default: 15 }

@@ -57,7 +57,7 @@ impl Default for DwaParams {
     fn default() -> Self {
         Self {
             horizon_s: 3.0,
-            rollout_dt_s: 0.2,
+            rollout_dt_s: 0.25,
             window_s: 1.0,
             surge_samples: 7,
             yaw_rate_samples: 15,
@@ -305,12 +305,10 @@ impl LocalController for Dwa {
                 let end = r.end.position();
                 // Pure-pursuit target of the roll-out's end: the look-ahead
                 // distance beyond its own projection on the path.
-                let (lateral, s_end) = ctx.path.project_signed(end);
-                let path_distance = (lateral - ctx.lateral_offset_m).abs();
                 let ahead = (r.end.surge_mps * p.lookahead_time_s)
                     .clamp(p.min_lookahead_m, p.lookahead_m.max(p.min_lookahead_m));
-                let target = ctx.path.point_at(s_end + ahead)
-                    + ctx.path.normal_at(s_end + ahead) * ctx.lateral_offset_m;
+                let (lateral, target) = ctx.path.pursuit(end, ahead, ctx.lateral_offset_m);
+                let path_distance = (lateral - ctx.lateral_offset_m).abs();
                 let bearing = (target.y - end.y).atan2(target.x - end.x);
                 let heading = if (target - end).norm() < 1e-9 {
                     1.0

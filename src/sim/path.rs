@@ -20,6 +20,8 @@ pub struct PathTracker {
     segment: usize,
     /// Arc length of the projection.
     progress_m: f64,
+    /// End (exclusive) of the segments within the projection window.
+    window_end: usize,
 }
 
 impl PathTracker {
@@ -33,12 +35,15 @@ impl PathTracker {
             total += (w[1] - w[0]).norm();
             cumulative_m.push(total);
         }
-        Self {
+        let mut t = Self {
             points,
             cumulative_m,
             segment: 0,
             progress_m: 0.0,
-        }
+            window_end: 0,
+        };
+        t.window_end = t.compute_window_end();
+        t
     }
 
     pub fn points(&self) -> &[Point2<f64>] {
@@ -53,14 +58,19 @@ impl PathTracker {
         self.progress_m
     }
 
-    fn segments_in_window(&self) -> std::ops::Range<usize> {
+    fn compute_window_end(&self) -> usize {
         let limit = self.progress_m + PROJECTION_WINDOW_M;
         let n_seg = self.points.len().saturating_sub(1);
         let mut end = self.segment;
         while end < n_seg && self.cumulative_m[end] <= limit {
             end += 1;
         }
-        self.segment..end.max(self.segment + 1).min(n_seg.max(self.segment + 1))
+        end.max(self.segment + 1).min(n_seg.max(self.segment + 1))
+    }
+
+    #[inline]
+    fn segments_in_window(&self) -> std::ops::Range<usize> {
+        self.segment..self.window_end
     }
 
     /// Distance from `p` to the path near and ahead of the projection, and
@@ -80,6 +90,44 @@ impl PathTracker {
         let n = self.normal_at(s);
         let side = (p - self.point_at(s)).dot(&n);
         (if side < 0.0 { -d } else { d }, s)
+    }
+
+    /// Pure pursuit for a point `p` near the path: its signed lateral
+    /// distance (positive to starboard) and the target `ahead_m` beyond its
+    /// projection, shifted `offset_m` to starboard.
+    pub fn pursuit(&self, p: Point2<f64>, ahead_m: f64, offset_m: f64) -> (f64, Point2<f64>) {
+        if self.points.len() < 2 {
+            return ((p - self.points[0]).norm(), self.points[0]);
+        }
+        let (d, s, i) = self.nearest_ahead(p);
+        let normal = |j: usize| {
+            let v = self.points[j + 1] - self.points[j];
+            let len = v.norm();
+            if len == 0.0 {
+                nalgebra::Vector2::new(0.0, 1.0)
+            } else {
+                nalgebra::Vector2::new(-v.y, v.x) / len
+            }
+        };
+        let lateral = if (p - self.points[i]).dot(&normal(i)) < 0.0 {
+            -d
+        } else {
+            d
+        };
+        // Walk forward from the projection's segment to the target's.
+        let target_s = (s + ahead_m).min(self.length_m());
+        let mut j = i;
+        while j + 2 < self.points.len() && self.cumulative_m[j + 1] < target_s {
+            j += 1;
+        }
+        let seg = self.cumulative_m[j + 1] - self.cumulative_m[j];
+        let t = if seg > 0.0 {
+            ((target_s - self.cumulative_m[j]) / seg).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let point = self.points[j] + (self.points[j + 1] - self.points[j]) * t;
+        (lateral, point + normal(j) * offset_m)
     }
 
     /// The unit normal to starboard of the path at arc length `s_m`.
@@ -107,6 +155,7 @@ impl PathTracker {
         let (_, s, i) = self.nearest_ahead(p);
         self.segment = i;
         self.progress_m = s;
+        self.window_end = self.compute_window_end();
     }
 
     /// The nearest point of the path within the window, at or ahead of the

@@ -104,12 +104,17 @@ pub struct Command {
 
 /// Wraps an angle to `(-π, π]`.
 pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let mut r = a % two_pi;
-    if r <= -std::f64::consts::PI {
-        r += two_pi;
-    } else if r > std::f64::consts::PI {
-        r -= two_pi;
+    use std::f64::consts::{PI, TAU};
+    // Headings change by little per step: two comparisons are the common case.
+    let mut r = if (-3.0 * PI..=3.0 * PI).contains(&a) {
+        a
+    } else {
+        a % TAU
+    };
+    if r <= -PI {
+        r += TAU;
+    } else if r > PI {
+        r -= TAU;
     }
     r
 }

@@ -1,0 +1,106 @@
+//! The simulation's speed: one DWA step (default sampling, 10 moving
+//! obstacles) and a whole offline `paper-30x30-lateral` mission.
+//!
+//! Targets: a DWA step well under 1 ms (aim: 100 µs) on one core; an
+//! offline mission at least 1000× faster than real time.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use auv_planner::grid::los::centre;
+use auv_planner::grid::Cell;
+use auv_planner::request::Limits;
+use auv_planner::sim::dwa::{ControlContext, Dwa, DwaParams, LocalController};
+use auv_planner::sim::field::DistanceField;
+use auv_planner::sim::obstacles::{MovingObstacle, Xy};
+use auv_planner::sim::path::PathTracker;
+use auv_planner::sim::scenarios;
+use auv_planner::sim::vehicle::{VehicleParams, VehicleState};
+use auv_planner::sim::Simulation;
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::Point2;
+
+const LIMITS: Limits = Limits {
+    max_cells: u64::MAX,
+};
+
+fn dwa_step(c: &mut Criterion) {
+    let rows: Vec<&str> = scenarios::OPEN_40X20.to_vec();
+    let grid = auv_planner::grid::Grid::from_rows_str(&rows).unwrap();
+    let field = DistanceField::new(&grid, 1.0);
+    let path = PathTracker::new(vec![centre(Cell::new(2, 10)), centre(Cell::new(37, 10))]);
+    let vehicle = VehicleParams::default();
+    let state = VehicleState {
+        x_m: 12.0,
+        y_m: 10.4,
+        heading_rad: 0.05,
+        surge_mps: 0.8,
+        yaw_rate_radps: 0.02,
+    };
+    // Ten obstacles around the vehicle, moving in assorted directions.
+    let obstacles: Vec<MovingObstacle> = (0..10)
+        .map(|i| {
+            let a = f64::from(i) * 0.628;
+            MovingObstacle {
+                id: format!("o{i}"),
+                position_m: Xy {
+                    x: 12.0 + 6.0 * a.cos(),
+                    y: 10.5 + 5.0 * a.sin(),
+                },
+                velocity_mps: Xy {
+                    x: -0.4 * a.sin(),
+                    y: 0.3 * a.cos(),
+                },
+                radius_m: 0.5,
+                appear_at_s: 0.0,
+            }
+        })
+        .collect();
+    let mut dwa = Dwa::new(DwaParams::default());
+    c.bench_function("dwa_step_10_obstacles", |b| {
+        b.iter(|| {
+            let ctx = ControlContext {
+                t_s: 10.0,
+                state: &state,
+                vehicle: &vehicle,
+                field: &field,
+                path: &path,
+                obstacles: &obstacles,
+                goal: Point2::new(37.5, 10.5),
+                lateral_offset_m: 0.0,
+            };
+            black_box(dwa.compute(black_box(&ctx)))
+        })
+    });
+}
+
+fn offline_mission(c: &mut Criterion) {
+    let request = scenarios::request("paper-30x30-lateral").unwrap();
+    // One run outside the timing loop, to report the real-time factor.
+    let started = Instant::now();
+    let mut sim = Simulation::new(request.clone().validate(&LIMITS, 64).unwrap());
+    sim.run();
+    let wall_s = started.elapsed().as_secs_f64();
+    let s = sim.summary();
+    eprintln!(
+        "paper-30x30-lateral: {:.1} s simulated in {:.1} ms ({:.0}x real time), reached goal: {}",
+        s.total_time_s,
+        wall_s * 1e3,
+        s.total_time_s / wall_s,
+        s.reached_goal
+    );
+    let mut group = c.benchmark_group("offline");
+    group.sample_size(20);
+    group.bench_function("paper_30x30_lateral", |b| {
+        b.iter(|| {
+            let mut sim =
+                Simulation::new(black_box(request.clone()).validate(&LIMITS, 64).unwrap());
+            sim.run();
+            black_box(sim.summary())
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, dwa_step, offline_mission);
+criterion_main!(benches);
