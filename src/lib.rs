@@ -3,7 +3,8 @@
 //! Path planning for autonomous underwater vehicles after "Deep-Sea A*+":
 //! classic A* and the paper's improved A* (weighted evaluation `1 − ln P`,
 //! five search directions, no corner cutting, Floyd smoothing) on occupancy
-//! grids, served over a REST API.
+//! grids, and a Dynamic Window Approach controller that follows the plan on
+//! a simulated AUV among moving obstacles; served over REST and WebSocket.
 //!
 //! ## Layout
 //!
@@ -16,11 +17,14 @@
 //! - [`presets`]: built-in maps (the paper-style 20×20 and 30×30 grids).
 //! - [`scen`]: MovingAI `.scen` files and the benchmark runner behind
 //!   `auv-planner scen`.
-//! - [`api`]: the axum router, problem+json errors, configuration and
-//!   `serve`. The only module that knows about HTTP.
+//! - [`sim`]: the mission simulation: vehicle model, distance field, the DWA
+//!   controller, path tracking, moving obstacles and encounter analysis,
+//!   replanning, scenarios, the simulation request and the session protocol.
+//! - [`api`]: the axum router, problem+json errors, configuration, WebSocket
+//!   sessions and `serve`. The only module that knows about HTTP.
 //!
-//! The core (`grid`, `plan`, `request`, `presets`, `scen`) is synchronous,
-//! deterministic and free of HTTP.
+//! The core (`grid`, `plan`, `request`, `presets`, `scen`, `sim`) is
+//! synchronous, deterministic and free of HTTP.
 
 pub mod api;
 pub mod grid;

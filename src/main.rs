@@ -441,7 +441,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         println!("{line}");
     }
     println!();
-    let rows: [(&str, String); 12] = [
+    let rows: [(&str, String); 13] = [
         ("Total time (s)", format!("{:.2}", s.total_time_s)),
         (
             "Total distance travelled (m)",
@@ -464,6 +464,10 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
                 "{:?}",
                 s.end_reason.unwrap_or(auv_planner::sim::EndReason::Timeout)
             ),
+        ),
+        (
+            "Wall time of the request (ms)",
+            format!("{:.1}", wall_s * 1e3),
         ),
         (
             "Simulated / wall time",

@@ -51,7 +51,7 @@ pub const OPEN_40X20: &[&str] = &[
     "........................................",
 ];
 
-const INFO: &[ScenarioInfo] = &[
+const INFO: &[ScenarioInfo; SCENARIOS] = &[
     ScenarioInfo { id: "paper-20x20", description: "the 20×20 preset, no moving obstacles (Table I grid)" },
     ScenarioInfo {
         id: "paper-30x30",
@@ -84,13 +84,14 @@ pub fn names() -> Vec<&'static str> {
 
 /// The scenario's full request body.
 pub fn request(name: &str) -> Option<SimRequest> {
-    static BUILT: OnceLock<Vec<(&'static str, SimRequest)>> = OnceLock::new();
-    let built = BUILT.get_or_init(|| INFO.iter().map(|s| (s.id, build(s.id))).collect());
-    built
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, r)| r.clone())
+    // Built on first use, each on its own: building runs the mission once.
+    static BUILT: [OnceLock<SimRequest>; SCENARIOS] = [const { OnceLock::new() }; SCENARIOS];
+    let i = INFO.iter().position(|s| s.id == name)?;
+    Some(BUILT[i].get_or_init(|| build(INFO[i].id)).clone())
 }
+
+/// Number of built-in scenarios.
+const SCENARIOS: usize = 7;
 
 /// A request on a rows grid with default vehicle and controller.
 pub fn base(rows: &[&str], start: (u32, u32), goal: (u32, u32)) -> SimRequest {
