@@ -278,3 +278,34 @@ async fn the_session_limit_is_enforced_and_disconnects_free_slots() {
     }
     server.shutdown().await;
 }
+
+#[tokio::test]
+async fn a_slow_client_loses_states_but_no_event_and_the_summary() {
+    let server = Server::start(Config::default()).await;
+    let mut ws = server.connect().await;
+    // A slow vehicle that cannot arrive: 3000 ticks, each state listing 32
+    // obstacles (several kB), far more than the queue and socket buffers hold.
+    let obstacles: Vec<Value> = (0..32)
+        .map(|i| json!({"id": format!("far-{i}"), "position_m": {"x": 1000.0 + f64::from(i), "y": 1000.0},
+                        "velocity_mps": {"x": 0.0, "y": 0.0}, "radius_m": 0.5}))
+        .collect();
+    send(
+        &mut ws,
+        json!({"type": "start", "scenario": "paper-30x30", "vehicle": {"max_surge_mps": 0.001, "radius_m": 0.25},
+               "obstacles": obstacles, "max_time_s": 300, "time_scale": 0}),
+    )
+    .await;
+    // Read nothing for a while: the server must neither stall forever nor buffer it all.
+    tokio::time::sleep(Duration::from_secs(3)).await;
+    let (summary, seen) = until(&mut ws, "summary").await;
+    let states = seen.iter().filter(|v| v["type"] == "state").count();
+    assert!(states < 3000, "{states} states: none was dropped");
+    let kinds: Vec<&str> = seen
+        .iter()
+        .filter(|v| v["type"] == "event")
+        .map(|v| v["event"]["kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(kinds, ["timeout"], "every event arrives");
+    assert_eq!(summary["summary"]["end_reason"], "timeout");
+    server.shutdown().await;
+}
