@@ -187,20 +187,34 @@ async fn shutdown_signal() {
     tracing::info!("shutting down");
 }
 
+/// A request error as one line: what is wrong, and where.
+fn describe(e: &request::RequestError) -> String {
+    if e.pointer.is_empty() {
+        e.detail.clone()
+    } else {
+        format!("{} (at {})", e.detail, e.pointer)
+    }
+}
+
+/// A file's text, or standard input for `-`.
+fn read_input(path: &Path) -> Result<String, String> {
+    if path.as_os_str() != "-" {
+        return read_file(path);
+    }
+    let mut s = String::new();
+    std::io::stdin()
+        .read_to_string(&mut s)
+        .map_err(|e| format!("cannot read standard input: {e}"))?;
+    Ok(s)
+}
+
 fn read_file(path: &Path) -> Result<String, String> {
     std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
 }
 
 fn plan(args: PlanArgs) -> Result<(), String> {
     let body = match (&args.request, &args.map, &args.preset) {
-        (Some(path), _, _) if path.as_os_str() == "-" => {
-            let mut s = String::new();
-            std::io::stdin()
-                .read_to_string(&mut s)
-                .map_err(|e| format!("cannot read standard input: {e}"))?;
-            s
-        }
-        (Some(path), _, _) => read_file(path)?,
+        (Some(path), _, _) => read_input(path)?,
         (None, Some(map), _) => {
             let request = PlanRequest {
                 grid: GridInput {
@@ -243,13 +257,7 @@ fn plan(args: PlanArgs) -> Result<(), String> {
         &mut Workspace::new(),
         &Budget::unlimited(),
     )
-    .map_err(|e| {
-        if e.pointer.is_empty() {
-            e.detail.clone()
-        } else {
-            format!("{} (at {})", e.detail, e.pointer)
-        }
-    })?;
+    .map_err(|e| describe(&e))?;
     let json = if args.pretty {
         serde_json::to_string_pretty(&response)
     } else {
@@ -393,14 +401,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
             return Ok(());
         }
         (_, Some(name)) => serde_json::json!({ "scenario": name }).to_string(),
-        (Some(path), None) if path.as_os_str() == "-" => {
-            let mut s = String::new();
-            std::io::stdin()
-                .read_to_string(&mut s)
-                .map_err(|e| format!("cannot read standard input: {e}"))?;
-            s
-        }
-        (Some(path), None) => read_file(path)?,
+        (Some(path), None) => read_input(path)?,
         (None, None) => return Err("give a request file (or -) or --scenario NAME".into()),
     };
     let limits = Limits {
@@ -408,13 +409,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     };
     let started = std::time::Instant::now();
     let response = setup::simulate_json(body.as_bytes(), &limits, usize::MAX, &Budget::unlimited())
-        .map_err(|e| {
-            if e.pointer.is_empty() {
-                e.detail.clone()
-            } else {
-                format!("{} (at {})", e.detail, e.pointer)
-            }
-        })?;
+        .map_err(|e| describe(&e))?;
     let wall_s = started.elapsed().as_secs_f64();
     if args.json {
         println!(

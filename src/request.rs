@@ -120,6 +120,16 @@ pub struct GridSummary {
     pub obstacle_rate: f64,
 }
 
+impl GridSummary {
+    pub fn of(grid: &Grid) -> Self {
+        Self {
+            width: grid.width(),
+            height: grid.height(),
+            obstacle_rate: grid.obstacle_rate(),
+        }
+    }
+}
+
 /// What went wrong with a request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ErrorKind {
@@ -443,11 +453,7 @@ impl ValidatedPlan {
             }
         }
         Ok(PlanResponse {
-            grid: GridSummary {
-                width: self.grid.width(),
-                height: self.grid.height(),
-                obstacle_rate: self.grid.obstacle_rate(),
-            },
+            grid: GridSummary::of(&self.grid),
             results,
         })
     }

@@ -169,11 +169,7 @@ impl Session {
                     Ok(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
                     Err(_) => return self.error("the mission could not be set up").await,
                 };
-                let grid = crate::request::GridSummary {
-                    width: sim.grid().width(),
-                    height: sim.grid().height(),
-                    obstacle_rate: sim.grid().obstacle_rate(),
-                };
+                let grid = crate::request::GridSummary::of(sim.grid());
                 self.send(&ServerMessage::Session {
                     id: self.id.clone(),
                     grid,

@@ -359,11 +359,7 @@ pub fn simulate_json(
     let request: SimRequest = decode_json(body)?;
     let setup = request.validate(limits, max_obstacles)?;
     let parameters = RunParameters::of(&setup);
-    let grid = GridSummary {
-        width: setup.grid.width(),
-        height: setup.grid.height(),
-        obstacle_rate: setup.grid.obstacle_rate(),
-    };
+    let grid = GridSummary::of(&setup.grid);
     let mut sim = Simulation::new(setup);
     sim.run_within(budget)?;
     let summary = sim.summary();
