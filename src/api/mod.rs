@@ -1,6 +1,7 @@
 //! The HTTP side: the axum router, its handlers (which only translate
 //! between HTTP and the core), problem documents and serving.
 
+mod assets;
 mod compute;
 pub mod config;
 pub mod problem;
@@ -53,6 +54,8 @@ impl AppState {
 /// The service's routes.
 pub fn router(state: Arc<AppState>) -> Router {
     Router::new()
+        .route("/", get(assets::index))
+        .route("/static/{name}", get(assets::static_file))
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
         .route("/api/v1/plan", post(compute::plan))

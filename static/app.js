@@ -1,0 +1,568 @@
+// auv-planner mission viewer: draws the grid, both planners' paths and a
+// live DWA session; talks to the REST API and the WebSocket of this server.
+
+const $ = (id) => document.getElementById(id);
+const canvas = $("map");
+const ctx = canvas.getContext("2d");
+
+/** Everything the page shows. */
+const S = {
+  width: 0, height: 0, resolution: 1,
+  blocked: null,          // Uint8Array, 1 = blocked
+  start: null, goal: null, // {x, y} cells
+  scenario: null,         // the loaded scenario body (obstacles, static events...)
+  plan: null,             // the last /plan response
+  view: { scale: 10, ox: 0, oy: 0 },
+  session: null,          // live session state
+  image: null,            // offscreen canvas with one pixel per cell
+};
+
+// ---------- status and errors ----------
+function status(text, isError = false) {
+  const el = $("status");
+  el.textContent = text;
+  el.classList.toggle("error", isError);
+}
+
+/** Turns a failed response into plain words (problem+json detail). */
+async function problemText(res) {
+  try {
+    const p = await res.json();
+    const where = p.pointer ? ` (at ${p.pointer})` : "";
+    return `${p.title || res.statusText}: ${p.detail || ""}${where}`;
+  } catch {
+    return `${res.status} ${res.statusText}`;
+  }
+}
+
+// ---------- grid ----------
+function setGrid(rows, start, goal, resolution = 1) {
+  S.height = rows.length;
+  S.width = rows[0].length;
+  S.resolution = resolution;
+  S.blocked = new Uint8Array(S.width * S.height);
+  rows.forEach((row, y) => {
+    for (let x = 0; x < S.width; x++) S.blocked[y * S.width + x] = "@OTW#".includes(row[x]) ? 1 : 0;
+  });
+  S.start = start; S.goal = goal; S.plan = null;
+  endSession();
+  rebuildImage();
+  fitView();
+  renderMetrics();
+  draw();
+}
+
+function rows() {
+  const out = [];
+  for (let y = 0; y < S.height; y++) {
+    let r = "";
+    for (let x = 0; x < S.width; x++) r += S.blocked[y * S.width + x] ? "@" : ".";
+    out.push(r);
+  }
+  return out;
+}
+
+/** The grid as an image, one pixel per cell: fast for 1024×1024 maps. */
+function rebuildImage() {
+  const img = document.createElement("canvas");
+  img.width = S.width; img.height = S.height;
+  const g = img.getContext("2d");
+  const data = g.createImageData(S.width, S.height);
+  for (let i = 0; i < S.blocked.length; i++) {
+    const v = S.blocked[i] ? [40, 52, 64] : [214, 226, 236];
+    data.data.set([v[0], v[1], v[2], 255], i * 4);
+  }
+  g.putImageData(data, 0, 0);
+  S.image = img;
+}
+
+function setCell(x, y, blocked) {
+  if (x < 0 || y < 0 || x >= S.width || y >= S.height) return;
+  S.blocked[y * S.width + x] = blocked ? 1 : 0;
+  const g = S.image.getContext("2d");
+  g.fillStyle = blocked ? "rgb(40,52,64)" : "rgb(214,226,236)";
+  g.fillRect(x, y, 1, 1);
+}
+
+/** MovingAI .map text to rows. */
+function parseMovingAi(text) {
+  const lines = text.split("\n").map((l) => l.replace(/\r$/, ""));
+  const at = lines.findIndex((l) => l.trim() === "map");
+  if (!lines[0].startsWith("type") || at < 0) throw new Error("not a MovingAI map: the header needs `type`, `height`, `width` and `map` lines");
+  const h = Number((lines.find((l) => l.startsWith("height")) || "").split(/\s+/)[1]);
+  const w = Number((lines.find((l) => l.startsWith("width")) || "").split(/\s+/)[1]);
+  const r = lines.slice(at + 1, at + 1 + h);
+  if (r.length !== h || r.some((row) => row.length !== w)) throw new Error(`the map should have ${h} rows of ${w} cells`);
+  return r;
+}
+
+function firstFree(fromEnd = false) {
+  const n = S.width * S.height;
+  for (let k = 0; k < n; k++) {
+    const i = fromEnd ? n - 1 - k : k;
+    if (!S.blocked[i]) return { x: i % S.width, y: Math.floor(i / S.width) };
+  }
+  return { x: 0, y: 0 };
+}
+
+// ---------- view: zoom, pan, coordinates ----------
+function resize() {
+  const r = canvas.getBoundingClientRect();
+  canvas.width = Math.max(1, Math.round(r.width * devicePixelRatio));
+  canvas.height = Math.max(1, Math.round(r.height * devicePixelRatio));
+  draw();
+}
+
+function fitView() {
+  if (!S.width) return;
+  const s = Math.min(canvas.width / S.width, canvas.height / S.height) * 0.95;
+  S.view = { scale: s, ox: (canvas.width - s * S.width) / 2, oy: (canvas.height - s * S.height) / 2 };
+}
+
+function toCell(ev) {
+  const r = canvas.getBoundingClientRect();
+  const px = (ev.clientX - r.left) * devicePixelRatio, py = (ev.clientY - r.top) * devicePixelRatio;
+  return { x: (px - S.view.ox) / S.view.scale, y: (py - S.view.oy) / S.view.scale };
+}
+
+// ---------- drawing ----------
+const COLORS = { astar: "#f5b700", improved_astar: "#c04cfd", raw: "#5bc0eb", trail: "#3ddc97", obstacle: "#ff5964" };
+
+function polyline(points, color, width, dash = []) {
+  if (points.length < 2) return;
+  ctx.strokeStyle = color; ctx.lineWidth = width / S.view.scale; ctx.setLineDash(dash.map((d) => d / S.view.scale));
+  ctx.beginPath();
+  points.forEach((p, i) => (i ? ctx.lineTo(p.x, p.y) : ctx.moveTo(p.x, p.y)));
+  ctx.stroke();
+  ctx.setLineDash([]);
+}
+
+const centre = (c) => ({ x: c.x + 0.5, y: c.y + 0.5 });
+
+function marker(c, color, label) {
+  const p = centre(c);
+  ctx.fillStyle = color;
+  ctx.beginPath(); ctx.arc(p.x, p.y, Math.max(0.45, 5 / S.view.scale), 0, 2 * Math.PI); ctx.fill();
+  ctx.fillStyle = "#000"; ctx.font = `${Math.max(0.6, 9 / S.view.scale)}px sans-serif`;
+  ctx.textAlign = "center"; ctx.textBaseline = "middle"; ctx.fillText(label, p.x, p.y);
+}
+
+function draw() {
+  ctx.setTransform(1, 0, 0, 1, 0, 0);
+  ctx.fillStyle = "#071018"; ctx.fillRect(0, 0, canvas.width, canvas.height);
+  if (!S.image) return;
+  const v = S.view;
+  ctx.setTransform(v.scale, 0, 0, v.scale, v.ox, v.oy);
+  ctx.imageSmoothingEnabled = false;
+  ctx.drawImage(S.image, 0, 0);
+  const w = 3;
+  if (S.plan) {
+    for (const r of S.plan.results) {
+      if ($("show-raw").checked) polyline(r.raw_path.map(centre), COLORS.raw, 1.5, [4, 3]);
+      polyline(r.path.map(centre), COLORS[r.planner], w);
+    }
+  }
+  const s = S.session;
+  if (s) {
+    const k = 1 / S.resolution; // metres to cells
+    for (const p of s.replans) polyline(p.map(centre), COLORS.improved_astar, 1.5, [2, 2]);
+    polyline(s.trail.map((p) => ({ x: p.x * k, y: p.y * k })), COLORS.trail, 2.5);
+    for (const o of s.obstacles) {
+      const p = { x: o.position_m.x * k, y: o.position_m.y * k };
+      ctx.fillStyle = "rgba(255,89,100,0.75)";
+      ctx.beginPath(); ctx.arc(p.x, p.y, o.radius_m * k, 0, 2 * Math.PI); ctx.fill();
+      polyline([p, { x: p.x + o.velocity_mps.x * k * 3, y: p.y + o.velocity_mps.y * k * 3 }], COLORS.obstacle, 2);
+    }
+    if (s.vehicle) drawVehicle(s.vehicle, s.radius * k, k);
+  }
+  if (S.drag) polyline([S.drag.from, S.drag.to], COLORS.obstacle, 2, [3, 2]);
+  if (S.start) marker(S.start, "#3ddc97", "S");
+  if (S.goal) marker(S.goal, "#ff9f1c", "G");
+}
+
+function drawVehicle(veh, radius, k) {
+  const x = veh.x_m * k, y = veh.y_m * k, h = veh.heading_rad;
+  ctx.strokeStyle = "rgba(61,220,151,0.8)"; ctx.lineWidth = 1.5 / S.view.scale; ctx.setLineDash([3 / S.view.scale, 2 / S.view.scale]);
+  ctx.beginPath(); ctx.arc(x, y, radius, 0, 2 * Math.PI); ctx.stroke(); ctx.setLineDash([]);
+  const L = Math.max(radius * 1.4, 8 / S.view.scale), W = L * 0.5;
+  ctx.save(); ctx.translate(x, y); ctx.rotate(h);
+  ctx.fillStyle = "#ffffff"; ctx.strokeStyle = "#0d1b2a"; ctx.lineWidth = 1 / S.view.scale;
+  ctx.beginPath(); ctx.moveTo(L, 0); ctx.lineTo(-L * 0.7, W); ctx.lineTo(-L * 0.4, 0); ctx.lineTo(-L * 0.7, -W); ctx.closePath();
+  ctx.fill(); ctx.stroke(); ctx.restore();
+}
+
+// ---------- planning ----------
+async function plan() {
+  if (!S.width) return;
+  status("Planning…");
+  const body = {
+    grid: { rows: rows() }, start: S.start, goal: S.goal, resolution_m: S.resolution,
+    options: { allow_corner_cutting: $("corner").checked },
+  };
+  const res = await fetch("/api/v1/plan", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
+  if (!res.ok) { status(await problemText(res), true); return; }
+  S.plan = await res.json();
+  renderMetrics();
+  draw();
+  const found = S.plan.results.every((r) => r.found);
+  status(found ? "Planned with both planners." : "No path between start and goal.", !found);
+}
+
+function renderMetrics() {
+  const tbody = $("metrics").querySelector("tbody");
+  tbody.innerHTML = "";
+  if (!S.plan) return;
+  const [a, b] = ["astar", "improved_astar"].map((k) => S.plan.results.find((r) => r.planner === k));
+  const rowsDef = [
+    ["Expanded nodes", "expanded_nodes", 0],
+    ["Path length (m)", "path_length_m", 2],
+    ["Turning points", "turning_points", 0],
+    ["Turning angle (°)", "turning_angle_deg", 2],
+    ["Planning time (ms)", "planning_time_ms", 3],
+  ];
+  for (const [label, key, d] of rowsDef) {
+    const x = a.metrics[key], y = b.metrics[key];
+    const change = x === 0 ? 0 : ((y - x) / x) * 100;
+    const tr = document.createElement("tr");
+    tr.dataset.metric = key;
+    tr.innerHTML = `<td>${label}</td><td data-planner="astar">${x.toFixed(d)}</td><td data-planner="improved_astar">${y.toFixed(d)}</td>` +
+      `<td class="${change < 0 ? "better" : change > 0 ? "worse" : ""}">${change > 0 ? "+" : ""}${change.toFixed(1)} %</td>`;
+    tbody.appendChild(tr);
+  }
+}
+
+// ---------- simulation over the WebSocket ----------
+function endSession() {
+  const s = S.session;
+  if (s && s.ws && s.ws.readyState <= 1) { s.closing = true; s.ws.close(); }
+  S.session = null;
+  for (const id of ["pause", "stop"]) $(id).disabled = true;
+}
+
+function simulate() {
+  if (!S.width) return;
+  endSession();
+  $("log").innerHTML = ""; $("summary").querySelector("tbody").innerHTML = "";
+  const proto = location.protocol === "https:" ? "wss" : "ws";
+  const ws = new WebSocket(`${proto}://${location.host}/api/v1/sessions`);
+  const s = { ws, trail: [], samples: [], events: [], obstacles: [], replans: [], vehicle: null, radius: 0.4, paused: false, summary: null, closing: false };
+  S.session = s;
+  ws.onopen = () => {
+    const sc = S.scenario || {};
+    const body = {
+      type: "start", grid: { rows: rows() }, start: S.start, goal: S.goal, resolution_m: S.resolution,
+      time_scale: Number($("speed").value),
+    };
+    for (const k of ["vehicle", "dwa", "obstacles", "static_events", "start_heading_rad", "max_time_s"]) if (sc[k] !== undefined) body[k] = sc[k];
+    ws.send(JSON.stringify(body));
+    status("Session started.");
+  };
+  ws.onmessage = (m) => onServerMessage(s, JSON.parse(m.data));
+  ws.onerror = () => {};
+  ws.onclose = (ev) => {
+    if (S.session !== s || s.closing || s.summary) return;
+    const why = ev.reason ? `: ${ev.reason}` : "";
+    status(`The connection to the server was lost${why}. Press Start to run again.`, true);
+    for (const id of ["pause", "stop"]) $(id).disabled = true;
+  };
+  $("pause").disabled = false; $("stop").disabled = false; $("pause").firstChild.textContent = "Pause ";
+}
+
+function logLine(kind, text) {
+  const li = document.createElement("li");
+  li.className = kind; li.textContent = text;
+  $("log").appendChild(li);
+  li.scrollIntoView({ block: "nearest" });
+}
+
+function describeEvent(e) {
+  const t = `${e.t_s.toFixed(1)} s`;
+  switch (e.kind) {
+    case "encounter": {
+      const x = e.encounter;
+      const type = { head_on: "head-on", overtaking: "overtaking", crossing: "crossing (lateral)" }[x.kind];
+      return `${t} encounter with ${e.obstacle_id}: ${type} from ${x.side}, closest ${x.cpa_distance_m.toFixed(2)} m in ${x.cpa_time_s.toFixed(1)} s`;
+    }
+    case "replanned": return `${t} replanned: ${e.detail}`;
+    case "goal_reached": return `${t} goal reached`;
+    case "collision": return `${t} collision: ${e.detail}`;
+    default: return `${t} ${e.kind.replace(/_/g, " ")}${e.obstacle_id ? " " + e.obstacle_id : ""}${e.detail ? " (" + e.detail + ")" : ""}`;
+  }
+}
+
+function onServerMessage(s, m) {
+  if (S.session !== s) return;
+  switch (m.type) {
+    case "session":
+      s.radius = m.parameters.vehicle.radius_m;
+      s.id = m.id;
+      status(`Session ${m.id}: planned ${m.plan.metrics.path_length_m.toFixed(2)} m.`);
+      break;
+    case "state":
+      s.vehicle = m.vehicle; s.obstacles = m.obstacles;
+      s.trail.push({ x: m.vehicle.x_m, y: m.vehicle.y_m });
+      s.samples.push(m.vehicle);
+      $("mode-badge").textContent = `t = ${m.t_s.toFixed(1)} s · ${m.mode} · ${m.vehicle.surge_mps.toFixed(2)} m/s`;
+      scheduleDraw();
+      break;
+    case "event":
+      s.events.push(m.event);
+      if (m.event.replan) s.replans.push(m.event.replan.path);
+      if (m.event.cells) for (const c of m.event.cells) if (m.event.kind === "static_added") setCell(c.x, c.y, true);
+      logLine(m.event.kind, describeEvent(m.event));
+      break;
+    case "summary":
+      s.summary = m.summary;
+      renderSummary(m.summary);
+      for (const id of ["pause", "stop"]) $(id).disabled = true;
+      status(m.summary.reached_goal ? "Goal reached." : `Mission ended: ${m.summary.end_reason}.`, m.summary.collided);
+      scheduleDraw();
+      break;
+    case "error":
+      logLine("error", `error: ${m.message}${m.pointer ? " (at " + m.pointer + ")" : ""}`);
+      status(m.message, true);
+      break;
+  }
+  $("export-json").disabled = $("export-csv").disabled = s.samples.length === 0;
+}
+
+function renderSummary(sum) {
+  const rowsDef = [
+    ["Total time (s)", sum.total_time_s.toFixed(2)],
+    ["Distance travelled (m)", sum.distance_travelled_m.toFixed(2)],
+    ["Expanded nodes", sum.expanded_nodes],
+    ["Turning points", sum.turning_points],
+    ["Turning angle (°)", sum.turning_angle_deg.toFixed(2)],
+    ["Planning time (ms)", sum.planning_time_ms.toFixed(3)],
+    ["Min clearance (m)", sum.min_clearance_m.toFixed(2)],
+    ["Max cross-track error (m)", sum.max_cross_track_error_m.toFixed(2)],
+    ["Encounters", sum.encounters], ["Replans", sum.replans],
+    ["Outcome", sum.end_reason],
+  ];
+  $("summary").querySelector("tbody").innerHTML = rowsDef.map(([k, v]) => `<tr><td>${k}</td><td>${v}</td></tr>`).join("");
+}
+
+function send(msg) {
+  const s = S.session;
+  if (s && s.ws.readyState === 1) s.ws.send(JSON.stringify(msg));
+}
+
+function togglePause() {
+  const s = S.session;
+  if (!s || s.summary) return;
+  s.paused = !s.paused;
+  send({ type: s.paused ? "pause" : "resume" });
+  $("pause").firstChild.textContent = s.paused ? "Resume " : "Pause ";
+}
+
+// ---------- tracking curves ----------
+function plot(id, series, unit) {
+  const c = $(id), g = c.getContext("2d");
+  const r = c.getBoundingClientRect();
+  c.width = Math.round(r.width * devicePixelRatio); c.height = Math.round(r.height * devicePixelRatio);
+  g.fillStyle = "#071018"; g.fillRect(0, 0, c.width, c.height);
+  const s = S.session;
+  if (!s || s.samples.length < 2) return;
+  const t0 = s.samples[0].t_s, t1 = s.samples[s.samples.length - 1].t_s;
+  let lo = Infinity, hi = -Infinity;
+  for (const { get } of series) for (const p of s.samples) { const v = get(p); lo = Math.min(lo, v); hi = Math.max(hi, v); }
+  if (hi - lo < 1e-6) { hi += 0.5; lo -= 0.5; }
+  const X = (t) => 30 + ((t - t0) / Math.max(t1 - t0, 1e-9)) * (c.width - 36), Y = (v) => c.height - 14 - ((v - lo) / (hi - lo)) * (c.height - 24);
+  g.font = `${10 * devicePixelRatio}px sans-serif`; g.fillStyle = "#9fb3c8";
+  g.fillText(`${hi.toFixed(2)} ${unit}`, 2, 12 * devicePixelRatio); g.fillText(`${lo.toFixed(2)}`, 2, c.height - 16);
+  g.fillText(`${t1.toFixed(0)} s`, c.width - 40 * devicePixelRatio, c.height - 2);
+  series.forEach(({ get, color, label }, i) => {
+    g.strokeStyle = color; g.lineWidth = 1.5 * devicePixelRatio; g.beginPath();
+    s.samples.forEach((p, k) => (k ? g.lineTo(X(p.t_s), Y(get(p))) : g.moveTo(X(p.t_s), Y(get(p)))));
+    g.stroke(); g.fillStyle = color; g.fillText(label, 60 * devicePixelRatio + i * 90 * devicePixelRatio, 12 * devicePixelRatio);
+  });
+}
+
+function drawPlots() {
+  plot("heading-plot", [
+    { get: (p) => p.planned_heading_rad, color: COLORS.improved_astar, label: "planned heading" },
+    { get: (p) => p.heading_rad, color: COLORS.trail, label: "actual heading" },
+  ], "rad");
+  plot("speed-plot", [
+    { get: (p) => p.surge_mps, color: COLORS.raw, label: "surge (m/s)" },
+    { get: (p) => p.yaw_rate_radps, color: COLORS.astar, label: "yaw rate (rad/s)" },
+  ], "");
+}
+
+let drawPending = false;
+function scheduleDraw() {
+  if (drawPending) return;
+  drawPending = true;
+  requestAnimationFrame(() => { drawPending = false; draw(); drawPlots(); });
+}
+
+// ---------- export ----------
+function download(name, type, text) {
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(new Blob([text], { type }));
+  a.download = name; a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
+function exportJson() {
+  const s = S.session; if (!s) return;
+  download("mission.json", "application/json", JSON.stringify({ trajectory: s.samples, events: s.events, summary: s.summary }, null, 2));
+}
+
+function exportCsv() {
+  const s = S.session; if (!s) return;
+  const cols = ["t_s", "x_m", "y_m", "heading_rad", "surge_mps", "yaw_rate_radps", "commanded_surge_mps", "commanded_yaw_rate_radps", "planned_heading_rad", "cross_track_error_m", "mode"];
+  const lines = [cols.join(",")].concat(s.samples.map((p) => cols.map((c) => p[c]).join(",")));
+  lines.push("", "event_t_s,kind,obstacle_id,detail");
+  for (const e of s.events) lines.push([e.t_s, e.kind, e.obstacle_id || "", JSON.stringify(e.detail || "")].join(","));
+  download("mission.csv", "text/csv", lines.join("\n"));
+}
+
+// ---------- input ----------
+const mode = () => document.querySelector("input[name=mode]:checked").value;
+
+canvas.addEventListener("mousedown", (ev) => {
+  const c = toCell(ev), cell = { x: Math.floor(c.x), y: Math.floor(c.y) };
+  const inside = cell.x >= 0 && cell.y >= 0 && cell.x < S.width && cell.y < S.height;
+  const m = mode();
+  if (m === "pan") { S.panning = { x: ev.clientX, y: ev.clientY, ox: S.view.ox, oy: S.view.oy }; return; }
+  if (!inside) return;
+  if (m === "start" || m === "goal") { S[m] = cell; S.plan = null; renderMetrics(); draw(); return; }
+  if (m === "paint" || m === "erase") { S.painting = m === "paint"; setCell(cell.x, cell.y, S.painting); S.plan = null; draw(); return; }
+  if (m === "static") {
+    if (!S.session || S.session.summary) { status("Start a simulation first: static obstacles are dropped into a running mission.", true); return; }
+    send({ type: "add_static", cells: [cell] });
+    return;
+  }
+  if (m === "inject") {
+    if (!S.session || S.session.summary) { status("Start a simulation first: moving obstacles join a running mission.", true); return; }
+    S.drag = { from: c, to: c };
+  }
+});
+
+canvas.addEventListener("mousemove", (ev) => {
+  const c = toCell(ev);
+  const cell = { x: Math.floor(c.x), y: Math.floor(c.y) };
+  $("cursor").textContent = cell.x >= 0 && cell.y >= 0 && cell.x < S.width && cell.y < S.height
+    ? `cell (${cell.x}, ${cell.y}) · ${(c.x * S.resolution).toFixed(2)}, ${(c.y * S.resolution).toFixed(2)} m` : "cell –";
+  if (S.panning) {
+    S.view.ox = S.panning.ox + (ev.clientX - S.panning.x) * devicePixelRatio;
+    S.view.oy = S.panning.oy + (ev.clientY - S.panning.y) * devicePixelRatio;
+    draw();
+  } else if (S.painting !== undefined && ev.buttons === 1) {
+    setCell(cell.x, cell.y, S.painting); draw();
+  } else if (S.drag) {
+    S.drag.to = c; draw();
+  }
+});
+
+let obstacleCount = 0;
+window.addEventListener("mouseup", () => {
+  S.panning = null;
+  S.painting = undefined;
+  if (S.drag) {
+    const { from, to } = S.drag;
+    S.drag = null;
+    // 1 cell of drag = 0.25 m/s.
+    const r = S.resolution;
+    send({
+      type: "add_obstacle", id: `user-${++obstacleCount}`,
+      position_m: { x: from.x * r, y: from.y * r },
+      velocity_mps: { x: (to.x - from.x) * 0.25 * r, y: (to.y - from.y) * 0.25 * r },
+      radius_m: 0.5 * r,
+    });
+    draw();
+  }
+});
+
+canvas.addEventListener("wheel", (ev) => {
+  ev.preventDefault();
+  const r = canvas.getBoundingClientRect();
+  const px = (ev.clientX - r.left) * devicePixelRatio, py = (ev.clientY - r.top) * devicePixelRatio;
+  const f = Math.exp(-ev.deltaY * 0.0015);
+  S.view.ox = px - (px - S.view.ox) * f; S.view.oy = py - (py - S.view.oy) * f; S.view.scale *= f;
+  draw();
+}, { passive: false });
+
+document.addEventListener("keydown", (ev) => {
+  if (ev.target.tagName === "INPUT" || ev.target.tagName === "SELECT") return;
+  const key = ev.key.toLowerCase();
+  if (key === "p") plan();
+  else if (key === "s") simulate();
+  else if (key === " ") { ev.preventDefault(); togglePause(); }
+  else if (key === "0") { fitView(); draw(); }
+  else if (key === "+" || key === "=") { S.view.scale *= 1.25; draw(); }
+  else if (key === "-") { S.view.scale /= 1.25; draw(); }
+});
+
+// ---------- loading ----------
+async function loadScenario(id) {
+  status(`Loading ${id}…`);
+  const res = await fetch(`/api/v1/scenarios/${encodeURIComponent(id)}`);
+  if (!res.ok) { status(await problemText(res), true); return; }
+  const body = await res.json();
+  S.scenario = body;
+  setGrid(body.grid.rows, body.start, body.goal, body.resolution_m || 1);
+  status(`Loaded ${id}: ${S.width}×${S.height}.`);
+}
+
+async function loadFile(file) {
+  const text = await file.text();
+  try {
+    if (file.name.endsWith(".map") || text.startsWith("type ")) {
+      const r = parseMovingAi(text);
+      S.scenario = null;
+      setGrid(r, null, null);
+      S.start = firstFree(false); S.goal = firstFree(true);
+      draw();
+      status(`Loaded ${file.name}: ${S.width}×${S.height}. Set start and goal, then plan.`);
+      return;
+    }
+    const body = JSON.parse(text);
+    let r = body.grid && body.grid.rows;
+    if (!r && body.grid && body.grid.movingai) r = parseMovingAi(body.grid.movingai);
+    if (!r && body.grid && body.grid.occupancy) {
+      const o = body.grid.occupancy, th = o.occupied_threshold || 65;
+      r = [];
+      for (let y = 0; y < o.height; y++) {
+        let row = "";
+        for (let x = 0; x < o.width; x++) { const v = o.data[y * o.width + x]; row += (v === -1 ? !o.unknown_is_free : v >= th) ? "@" : "."; }
+        r.push(row);
+      }
+    }
+    if (!r) throw new Error("the JSON has no grid (rows, occupancy or movingai)");
+    S.scenario = body;
+    setGrid(r, body.start, body.goal, body.resolution_m || 1);
+    status(`Loaded ${file.name}.`);
+  } catch (e) {
+    status(`Cannot read ${file.name}: ${e.message}`, true);
+  }
+}
+
+async function init() {
+  window.addEventListener("resize", () => { resize(); drawPlots(); });
+  $("plan").onclick = plan;
+  $("simulate").onclick = simulate;
+  $("pause").onclick = togglePause;
+  $("stop").onclick = () => send({ type: "stop" });
+  $("speed").onchange = () => send({ type: "set_time_scale", time_scale: Number($("speed").value) });
+  $("show-raw").onchange = draw;
+  $("export-json").onclick = exportJson;
+  $("export-csv").onclick = exportCsv;
+  $("load-scenario").onclick = () => loadScenario($("scenario").value);
+  $("file").onchange = (ev) => ev.target.files[0] && loadFile(ev.target.files[0]);
+  resize();
+  try {
+    const res = await fetch("/api/v1/scenarios");
+    if (!res.ok) throw new Error(await problemText(res));
+    const { scenarios } = await res.json();
+    $("scenario").innerHTML = scenarios.map((s) => `<option value="${s.id}" title="${s.description}">${s.id}</option>`).join("");
+    await loadScenario(scenarios[1] ? scenarios[1].id : scenarios[0].id);
+    $("scenario").value = S.scenario ? (scenarios[1] || scenarios[0]).id : "";
+  } catch (e) {
+    status(`Cannot reach the server: ${e.message}`, true);
+  }
+}
+
+window.viewer = { S, plan, simulate, loadScenario, loadFile };
+init();
