@@ -184,9 +184,10 @@ function drawVehicle(veh, radius, k) {
   const x = veh.x_m * k, y = veh.y_m * k, h = veh.heading_rad;
   ctx.strokeStyle = "rgba(61,220,151,0.8)"; ctx.lineWidth = 1.5 / S.view.scale; ctx.setLineDash([3 / S.view.scale, 2 / S.view.scale]);
   ctx.beginPath(); ctx.arc(x, y, radius, 0, 2 * Math.PI); ctx.stroke(); ctx.setLineDash([]);
-  const L = Math.max(radius * 1.4, 8 / S.view.scale), W = L * 0.5;
+  // At least 14 screen pixels long, so the vehicle stays visible when zoomed out.
+  const L = Math.max(radius * 1.4, 14 / S.view.scale), W = L * 0.55;
   ctx.save(); ctx.translate(x, y); ctx.rotate(h);
-  ctx.fillStyle = "#ffffff"; ctx.strokeStyle = "#0d1b2a"; ctx.lineWidth = 1 / S.view.scale;
+  ctx.fillStyle = "#ffffff"; ctx.strokeStyle = "#0d1b2a"; ctx.lineWidth = 2 / S.view.scale;
   ctx.beginPath(); ctx.moveTo(L, 0); ctx.lineTo(-L * 0.7, W); ctx.lineTo(-L * 0.4, 0); ctx.lineTo(-L * 0.7, -W); ctx.closePath();
   ctx.fill(); ctx.stroke(); ctx.restore();
 }
@@ -271,8 +272,10 @@ function simulate() {
 function logLine(kind, text) {
   const li = document.createElement("li");
   li.className = kind; li.textContent = text;
-  $("log").appendChild(li);
-  li.scrollIntoView({ block: "nearest" });
+  const log = $("log");
+  log.appendChild(li);
+  log.scrollTop = log.scrollHeight; // not scrollIntoView: that would scroll the whole panel
+
 }
 
 function describeEvent(e) {
