@@ -165,6 +165,8 @@ function draw() {
   const s = S.session;
   if (s) {
     const k = 1 / S.resolution; // metres to cells
+    // The session's own plan, unless the planners' comparison is shown.
+    if (s.plan && !S.plan) polyline(s.plan.path.map(centre), COLORS.improved_astar, 2);
     for (const p of s.replans) polyline(p.map(centre), COLORS.improved_astar, 1.5, [2, 2]);
     polyline(s.trail.map((p) => ({ x: p.x * k, y: p.y * k })), COLORS.trail, 2.5);
     for (const o of s.obstacles) {
@@ -246,7 +248,7 @@ function simulate() {
   $("log").innerHTML = ""; $("summary").querySelector("tbody").innerHTML = "";
   const proto = location.protocol === "https:" ? "wss" : "ws";
   const ws = new WebSocket(`${proto}://${location.host}/api/v1/sessions`);
-  const s = { ws, trail: [], samples: [], events: [], obstacles: [], replans: [], vehicle: null, radius: 0.4, paused: false, summary: null, closing: false };
+  const s = { ws, plan: null, trail: [], samples: [], events: [], obstacles: [], replans: [], vehicle: null, radius: 0.4, paused: false, summary: null, closing: false };
   S.session = s;
   ws.onopen = () => {
     const sc = S.scenario || {};
@@ -298,6 +300,7 @@ function onServerMessage(s, m) {
   switch (m.type) {
     case "session":
       s.radius = m.parameters.vehicle.radius_m;
+      s.plan = m.plan;
       s.id = m.id;
       status(`Session ${m.id}: planned ${m.plan.metrics.path_length_m.toFixed(2)} m.`);
       break;

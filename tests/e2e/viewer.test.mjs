@@ -1,0 +1,174 @@
+// The mission viewer in a real headless Chromium against the real server on
+// a free loopback port. Screenshots go to test-output/ at the project root.
+//
+//   cargo build && (cd tests/e2e && npm ci && npm test)
+//
+// AUV_PLANNER_BIN selects the server binary (default target/debug/auv-planner);
+// CHROMIUM the browser (default /usr/bin/chromium).
+
+import { test, before, after } from "node:test";
+import assert from "node:assert/strict";
+import { spawn } from "node:child_process";
+import { mkdirSync, writeFileSync } from "node:fs";
+import { dirname, join } from "node:path";
+import { fileURLToPath } from "node:url";
+import { chromium } from "playwright-core";
+
+const root = join(dirname(fileURLToPath(import.meta.url)), "..", "..");
+const out = join(root, "test-output");
+mkdirSync(out, { recursive: true });
+
+let server, base, browser;
+
+/** Starts the server on port 0 and reads the address it bound from its log. */
+function startServer() {
+  const bin = process.env.AUV_PLANNER_BIN || join(root, "target", "debug", "auv-planner");
+  const child = spawn(bin, ["serve", "--addr", "127.0.0.1:0"], { env: { ...process.env, NO_COLOR: "1", RUST_LOG: "info" } });
+  return new Promise((resolve, reject) => {
+    let log = "";
+    const timer = setTimeout(() => reject(new Error(`the server did not start:\n${log}`)), 15000);
+    const onData = (chunk) => {
+      log += chunk.toString();
+      const m = log.replace(/\x1b\[[0-9;]*m/g, "").match(/listening addr=(127\.0\.0\.1:\d+)/);
+      if (m) { clearTimeout(timer); resolve({ child, base: `http://${m[1]}` }); }
+    };
+    child.stdout.on("data", onData);
+    child.stderr.on("data", onData);
+    child.on("exit", (code) => reject(new Error(`the server exited with ${code}:\n${log}`)));
+  });
+}
+
+before(async () => {
+  ({ child: server, base } = await startServer());
+  browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+    args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+      "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+  });
+});
+
+after(async () => {
+  await browser?.close();
+  server?.kill("SIGTERM");
+});
+
+async function openViewer() {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  const errors = [];
+  page.on("pageerror", (e) => errors.push(e.message));
+  await page.goto(base + "/");
+  await page.waitForFunction(() => window.viewer && window.viewer.S.width > 0, null, { timeout: 15000 });
+  return { page, errors };
+}
+
+/** The RGB of the map canvas at a cell centre. */
+async function pixelAtCell(page, x, y) {
+  return page.evaluate(([cx, cy]) => {
+    const { S } = window.viewer;
+    const c = document.getElementById("map");
+    const px = Math.round(S.view.ox + (cx + 0.5) * S.view.scale), py = Math.round(S.view.oy + (cy + 0.5) * S.view.scale);
+    return Array.from(c.getContext("2d").getImageData(px, py, 1, 1).data.slice(0, 3));
+  }, [x, y]);
+}
+
+const near = (rgb, hex) => {
+  const want = [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16));
+  return rgb.every((v, i) => Math.abs(v - want[i]) <= 40);
+};
+
+test("a preset plans and the table shows the REST API's numbers; both paths are drawn", async () => {
+  const { page, errors } = await openViewer();
+  await page.selectOption("#scenario", "paper-30x30");
+  await page.click("#load-scenario");
+  await page.waitForFunction(() => window.viewer.S.scenario && window.viewer.S.width === 30);
+  await page.click("#plan");
+  await page.waitForFunction(() => window.viewer.S.plan);
+  // The same request straight to the API.
+  const body = await page.evaluate(async () => {
+    const { S } = window.viewer;
+    const rows = [];
+    for (let y = 0; y < S.height; y++) { let r = ""; for (let x = 0; x < S.width; x++) r += S.blocked[y * S.width + x] ? "@" : "."; rows.push(r); }
+    return { grid: { rows }, start: S.start, goal: S.goal, resolution_m: S.resolution, options: { allow_corner_cutting: false } };
+  });
+  const res = await fetch(base + "/api/v1/plan", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
+  assert.equal(res.status, 200);
+  const api = await res.json();
+  for (const [key, digits] of [["expanded_nodes", 0], ["path_length_m", 2], ["turning_points", 0], ["turning_angle_deg", 2]]) {
+    for (const r of api.results) {
+      const shown = await page.locator(`#metrics tr[data-metric="${key}"] td[data-planner="${r.planner}"]`).innerText();
+      assert.equal(shown, r.metrics[key].toFixed(digits), `${key} of ${r.planner}`);
+    }
+  }
+  // Pixels on each path's interior cells carry the path's colour.
+  const colours = { astar: "#f5b700", improved_astar: "#c04cfd" };
+  for (const r of api.results) {
+    const raw = r.path.length > 2 ? r.path : r.raw_path;
+    const hits = [];
+    for (const c of r.raw_path.slice(1, -1)) if (near(await pixelAtCell(page, c.x, c.y), colours[r.planner])) hits.push(c);
+    if (r.planner === "astar") assert.ok(hits.length >= r.raw_path.length / 2, `classic A* drawn on ${hits.length} of ${r.raw_path.length} cells`);
+    else {
+      // The smoothed path runs between its waypoints: check the waypoint cells.
+      let drawn = 0;
+      for (const c of raw.slice(1, -1)) if (near(await pixelAtCell(page, c.x, c.y), colours[r.planner])) drawn++;
+      assert.ok(drawn >= 1, "improved A* is drawn at its waypoints");
+    }
+  }
+  await page.screenshot({ path: join(out, "planned.png") });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("a simulation runs to the goal and an obstacle injected by drag produces an encounter", async () => {
+  const { page, errors } = await openViewer();
+  await page.selectOption("#scenario", "crossing-port");
+  await page.click("#load-scenario");
+  await page.waitForFunction(() => window.viewer.S.width === 40);
+  // No scenario obstacle: the encounter must come from the one injected here.
+  await page.evaluate(() => { window.viewer.S.scenario.obstacles = []; });
+  await page.selectOption("#speed", "10");
+  await page.click("#simulate");
+  await page.waitForFunction(() => window.viewer.S.session && window.viewer.S.session.vehicle, null, { timeout: 15000 });
+  // Drag from a point on the path ahead of the vehicle, towards it (head-on).
+  await page.check("input[name=mode][value=inject]");
+  const at = await page.evaluate(() => {
+    const { S } = window.viewer;
+    const c = document.getElementById("map").getBoundingClientRect();
+    const toPx = (x, y) => ({ x: c.left + (S.view.ox + x * S.view.scale) / devicePixelRatio, y: c.top + (S.view.oy + y * S.view.scale) / devicePixelRatio });
+    const vx = S.session.vehicle.x_m;
+    return { from: toPx(vx + 14, 10.5), to: toPx(vx + 12.8, 10.5) };
+  });
+  await page.mouse.move(at.from.x, at.from.y);
+  await page.mouse.down();
+  await page.mouse.move(at.to.x, at.to.y, { steps: 4 });
+  await page.mouse.up();
+  await page.waitForTimeout(1500);
+  await page.screenshot({ path: join(out, "simulating.png") });
+  await page.waitForFunction(() => window.viewer.S.session.summary, null, { timeout: 60000 });
+  const log = await page.locator("#log").innerText();
+  assert.match(log, /encounter with user-1: head-on/);
+  assert.match(log, /goal reached/);
+  assert.equal(await page.evaluate(() => window.viewer.S.session.summary.reached_goal), true);
+  assert.match(await page.locator("#summary").innerText(), /Distance travelled/);
+  await page.screenshot({ path: join(out, "simulated.png") });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("a MovingAI map file loads, and an invalid request shows the server's error", async () => {
+  const { page, errors } = await openViewer();
+  const map = "type octile\nheight 4\nwidth 6\nmap\n......\n.@@@@.\n......\n@@@@..\n";
+  const file = join(out, "small.map");
+  writeFileSync(file, map);
+  await page.setInputFiles("#file", file);
+  await page.waitForFunction(() => window.viewer.S.width === 6 && window.viewer.S.height === 4);
+  assert.match(await page.locator("#status").innerText(), /Loaded small\.map: 6×4/);
+  // Put the goal on a blocked cell: the server refuses with a problem document.
+  await page.evaluate(() => { window.viewer.S.goal = { x: 1, y: 1 }; });
+  await page.click("#plan");
+  await page.waitForFunction(() => document.getElementById("status").classList.contains("error"));
+  const shown = await page.locator("#status").innerText();
+  assert.match(shown, /goal \(1, 1\) is on a blocked cell/);
+  assert.match(shown, /\/goal/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
