@@ -691,6 +691,10 @@ components:
           description: |
             Smoothing shortcuts keep at least this distance from blocked cells,
             metres; at most 32 cells (`32 × resolution_m`).
+        return_expanded:
+          type: [boolean, "null"]
+          default: false
+          description: Also return each planner's expanded cells (`expanded`), e.g. to draw them.
     PlanRequest:
       type: object
       additionalProperties: false
@@ -768,6 +772,10 @@ components:
           description: The cell-by-cell search path; empty when not found.
           items: { $ref: "#/components/schemas/Cell" }
         metrics: { $ref: "#/components/schemas/Metrics" }
+        expanded:
+          type: array
+          description: The cells the search expanded (with `options.return_expanded`; the last pass when improved A* fell back to eight directions).
+          items: { $ref: "#/components/schemas/Cell" }
     PlanResponse:
       type: object
       additionalProperties: false

@@ -102,6 +102,9 @@ pub struct OptionsInput {
     pub min_obstacle_rate: Option<f64>,
     #[serde(default)]
     pub clearance_m: Option<f64>,
+    /// Also return the expanded cells of each planner.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub return_expanded: Option<bool>,
 }
 
 /// The response to a plan request.
@@ -336,6 +339,7 @@ impl OptionsInput {
             heuristic_weight,
             min_obstacle_rate,
             clearance_m,
+            return_expanded: self.return_expanded.unwrap_or(false),
         })
     }
 }

@@ -156,6 +156,14 @@ function draw() {
   ctx.imageSmoothingEnabled = false;
   ctx.drawImage(S.image, 0, 0);
   const w = 3;
+  if (S.plan && $("show-expanded").checked) {
+    // Expanded cells, translucent in each planner's colour (improved on top).
+    for (const r of S.plan.results) {
+      if (!r.expanded) continue;
+      ctx.fillStyle = r.planner === "astar" ? "rgba(245,183,0,0.28)" : "rgba(192,76,253,0.35)";
+      for (const c of r.expanded) ctx.fillRect(c.x, c.y, 1, 1);
+    }
+  }
   if (S.plan) {
     for (const r of S.plan.results) {
       if ($("show-raw").checked) polyline(r.raw_path.map(centre), COLORS.raw, 1.5, [4, 3]);
@@ -200,7 +208,7 @@ async function plan() {
   status("Planning…");
   const body = {
     grid: { rows: rows() }, start: S.start, goal: S.goal, resolution_m: S.resolution,
-    options: { allow_corner_cutting: $("corner").checked },
+    options: { allow_corner_cutting: $("corner").checked, return_expanded: $("show-expanded").checked },
   };
   const res = await fetch("/api/v1/plan", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
   if (!res.ok) { status(await problemText(res), true); return; }
@@ -262,11 +270,21 @@ function simulate() {
   };
   ws.onmessage = (m) => onServerMessage(s, JSON.parse(m.data));
   ws.onerror = () => {};
-  ws.onclose = (ev) => {
+  ws.onclose = async (ev) => {
     if (S.session !== s || s.closing || s.summary) return;
+    for (const id of ["pause", "stop"]) $(id).disabled = true;
+    if (!s.id) {
+      // Refused before it began: say why when the server is full.
+      try {
+        const r = await (await fetch("/readyz")).json();
+        if (r.sessions_active >= r.sessions_max) {
+          status(`The server is running its maximum of ${r.sessions_max} sessions; try again when one ends.`, true);
+          return;
+        }
+      } catch { /* the server is gone: the message below says so */ }
+    }
     const why = ev.reason ? `: ${ev.reason}` : "";
     status(`The connection to the server was lost${why}. Press Start to run again.`, true);
-    for (const id of ["pause", "stop"]) $(id).disabled = true;
   };
   $("pause").disabled = false; $("stop").disabled = false; $("pause").firstChild.textContent = "Pause ";
 }
@@ -546,13 +564,15 @@ async function loadFile(file) {
 }
 
 async function init() {
-  window.addEventListener("resize", () => { resize(); drawPlots(); });
+  window.addEventListener("resize", () => { resize(); fitView(); draw(); drawPlots(); });
   $("plan").onclick = plan;
   $("simulate").onclick = simulate;
   $("pause").onclick = togglePause;
   $("stop").onclick = () => send({ type: "stop" });
   $("speed").onchange = () => send({ type: "set_time_scale", time_scale: Number($("speed").value) });
   $("show-raw").onchange = draw;
+  // The cells come with a plan: plan again when they are asked for.
+  $("show-expanded").onchange = () => (S.plan && $("show-expanded").checked ? plan() : draw());
   $("export-json").onclick = exportJson;
   $("export-csv").onclick = exportCsv;
   $("load-scenario").onclick = () => loadScenario($("scenario").value);

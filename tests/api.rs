@@ -487,3 +487,31 @@ fn the_contract_check_catches_drift() {
             .is_err()
     );
 }
+
+#[tokio::test]
+async fn expanded_cells_on_request() {
+    let body = r#"{"grid": {"rows": ["........", "...@@...", "........"]}, "start": {"x": 0, "y": 1}, "goal": {"x": 7, "y": 1},
+                   "options": {"return_expanded": true}}"#;
+    let r = plan(body).await;
+    assert_eq!(r.status, StatusCode::OK);
+    for res in r.body["results"].as_array().unwrap() {
+        let cells = res["expanded"].as_array().expect("expanded cells");
+        if res["metrics"]["fallback_used"] == false {
+            assert_eq!(
+                cells.len() as u64,
+                res["metrics"]["expanded_nodes"].as_u64().unwrap()
+            );
+        }
+        assert!(
+            cells.contains(&json!({"x": 0, "y": 1})),
+            "the start is expanded"
+        );
+        assert!(
+            !cells.contains(&json!({"x": 3, "y": 1})),
+            "a blocked cell is never expanded"
+        );
+    }
+    // Not asked: not sent.
+    let r = plan(EXAMPLE).await;
+    assert!(r.body["results"][0].get("expanded").is_none());
+}

@@ -173,7 +173,7 @@ impl Session {
                 self.send(&ServerMessage::Session {
                     id: self.id.clone(),
                     grid,
-                    plan: sim.plan().clone(),
+                    plan: Box::new(sim.plan().clone()),
                     parameters,
                     time_scale,
                     state_every,

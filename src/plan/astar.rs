@@ -5,7 +5,8 @@ use std::time::Instant;
 
 use super::search::{search, Moves, SearchParams, Workspace};
 use super::{
-    finish, unreachable, Budget, GlobalPlanner, PlanError, PlanOutcome, PlanProblem, PlannerKind,
+    finish, unreachable, with_expanded, Budget, GlobalPlanner, PlanError, PlanOutcome, PlanProblem,
+    PlannerKind,
 };
 
 /// Classic A*.
@@ -29,7 +30,11 @@ impl GlobalPlanner for AStar {
             .grid
             .obstacle_rate_between(problem.start, problem.goal);
         if !problem.grid.connected(problem.start, problem.goal) {
-            return Ok(unreachable(self.kind(), 1.0, obstacle_rate, started));
+            return Ok(with_expanded(
+                unreachable(self.kind(), 1.0, obstacle_rate, started),
+                problem,
+                ws,
+            ));
         }
         let params = SearchParams {
             heuristic: options.heuristic,
@@ -46,15 +51,19 @@ impl GlobalPlanner for AStar {
             budget,
         )?;
         let smoothing = options.smoothing.unwrap_or(false);
-        Ok(finish(
+        Ok(with_expanded(
+            finish(
+                problem,
+                self.kind(),
+                outcome,
+                smoothing,
+                1.0,
+                obstacle_rate,
+                false,
+                started,
+            ),
             problem,
-            self.kind(),
-            outcome,
-            smoothing,
-            1.0,
-            obstacle_rate,
-            false,
-            started,
+            ws,
         ))
     }
 }

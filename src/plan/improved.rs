@@ -9,7 +9,8 @@ use std::time::Instant;
 
 use super::search::{search, Moves, SearchParams, Workspace};
 use super::{
-    finish, unreachable, Budget, GlobalPlanner, PlanError, PlanOutcome, PlanProblem, PlannerKind,
+    finish, unreachable, with_expanded, Budget, GlobalPlanner, PlanError, PlanOutcome, PlanProblem,
+    PlannerKind,
 };
 
 /// The improved A* of "Deep-Sea A*+".
@@ -41,7 +42,11 @@ impl GlobalPlanner for ImprovedAStar {
             .heuristic_weight
             .unwrap_or_else(|| improved_weight(obstacle_rate, options.min_obstacle_rate));
         if !problem.grid.connected(problem.start, problem.goal) {
-            return Ok(unreachable(self.kind(), weight, obstacle_rate, started));
+            return Ok(with_expanded(
+                unreachable(self.kind(), weight, obstacle_rate, started),
+                problem,
+                ws,
+            ));
         }
         let mut params = SearchParams {
             heuristic: options.heuristic,
@@ -76,15 +81,19 @@ impl GlobalPlanner for ImprovedAStar {
             outcome.expanded += first_expanded;
         }
         let smoothing = options.smoothing.unwrap_or(true);
-        Ok(finish(
+        Ok(with_expanded(
+            finish(
+                problem,
+                self.kind(),
+                outcome,
+                smoothing,
+                weight,
+                obstacle_rate,
+                fallback,
+                started,
+            ),
             problem,
-            self.kind(),
-            outcome,
-            smoothing,
-            weight,
-            obstacle_rate,
-            fallback,
-            started,
+            ws,
         ))
     }
 }

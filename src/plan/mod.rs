@@ -86,6 +86,9 @@ pub struct PlanOptions {
     pub min_obstacle_rate: f64,
     /// Smoothing keeps shortcuts at least this far from blocked cells, in metres.
     pub clearance_m: f64,
+    /// Return the cells the search expanded (of the last pass when improved
+    /// A* fell back to eight directions).
+    pub return_expanded: bool,
 }
 
 impl Default for PlanOptions {
@@ -97,6 +100,7 @@ impl Default for PlanOptions {
             heuristic_weight: None,
             min_obstacle_rate: DEFAULT_MIN_OBSTACLE_RATE,
             clearance_m: 0.0,
+            return_expanded: false,
         }
     }
 }
@@ -257,6 +261,9 @@ pub struct PlanOutcome {
     /// The cell-by-cell search path from start to goal.
     pub raw_path: Vec<Cell>,
     pub metrics: Metrics,
+    /// The expanded cells, when asked for (`return_expanded`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expanded: Option<Vec<Cell>>,
 }
 
 /// A global planner: finds a path on the grid for one query.
@@ -281,6 +288,7 @@ fn unreachable(
 ) -> PlanOutcome {
     PlanOutcome {
         planner,
+        expanded: problem_expanded_none(),
         found: false,
         path: Vec::new(),
         raw_path: Vec::new(),
@@ -331,6 +339,7 @@ fn finish(
     let r = problem.resolution_m;
     PlanOutcome {
         planner,
+        expanded: problem_expanded_none(),
         found: true,
         metrics: Metrics {
             expanded_nodes: outcome.expanded,
@@ -347,6 +356,27 @@ fn finish(
         path,
         raw_path,
     }
+}
+
+/// Filled in by the planner from its workspace when asked for.
+fn problem_expanded_none() -> Option<Vec<Cell>> {
+    None
+}
+
+/// Adds the expanded cells to an outcome when the options ask for them.
+fn with_expanded(
+    mut outcome: PlanOutcome,
+    problem: &PlanProblem<'_>,
+    ws: &Workspace,
+) -> PlanOutcome {
+    if problem.options.return_expanded {
+        outcome.expanded = Some(if outcome.metrics.expanded_nodes == 0 {
+            Vec::new()
+        } else {
+            ws.expanded_cells(problem.grid)
+        });
+    }
+    outcome
 }
 
 fn elapsed_ms(started: Instant) -> f64 {

@@ -119,6 +119,17 @@ impl Workspace {
             + self.open.capacity() * std::mem::size_of::<Entry>()
     }
 
+    /// The cells the last search expanded (closed), in index order.
+    pub fn expanded_cells(&self, grid: &Grid) -> Vec<Cell> {
+        let closed = self.generation * 2 + 1;
+        self.stamp[..grid.padded_len().min(self.stamp.len())]
+            .iter()
+            .enumerate()
+            .filter(|&(_, &s)| s == closed)
+            .map(|(i, _)| grid.cell_at(i))
+            .collect()
+    }
+
     /// Number of cells the buffers are sized for.
     pub fn capacity_cells(&self) -> usize {
         self.stamp.len()
@@ -374,6 +385,7 @@ mod tests {
         assert_eq!(a.path, b.path);
         assert_eq!(a.expanded, b.expanded);
         assert_eq!(ws.retained_bytes(), held);
+        assert_eq!(ws.expanded_cells(&grid).len() as u64, b.expanded);
         assert!((a.cost_cells - 15.0 * SQRT_2).abs() < 1e-9);
     }
 }

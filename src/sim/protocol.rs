@@ -152,7 +152,7 @@ pub enum ServerMessage {
     Session {
         id: String,
         grid: GridSummary,
-        plan: PlanOutcome,
+        plan: Box<PlanOutcome>,
         parameters: RunParameters,
         time_scale: f64,
         state_every: u32,

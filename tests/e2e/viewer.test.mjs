@@ -21,9 +21,9 @@ mkdirSync(out, { recursive: true });
 let server, base, browser;
 
 /** Starts the server on port 0 and reads the address it bound from its log. */
-function startServer() {
+function startServer(extra = []) {
   const bin = process.env.AUV_PLANNER_BIN || join(root, "target", "debug", "auv-planner");
-  const child = spawn(bin, ["serve", "--addr", "127.0.0.1:0"], { env: { ...process.env, NO_COLOR: "1", RUST_LOG: "info" } });
+  const child = spawn(bin, ["serve", "--addr", "127.0.0.1:0", ...extra], { env: { ...process.env, NO_COLOR: "1", RUST_LOG: "info" } });
   return new Promise((resolve, reject) => {
     let log = "";
     const timer = setTimeout(() => reject(new Error(`the server did not start:\n${log}`)), 15000);
@@ -52,11 +52,11 @@ after(async () => {
   server?.kill("SIGTERM");
 });
 
-async function openViewer() {
+async function openViewer(at = base) {
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   const errors = [];
   page.on("pageerror", (e) => errors.push(e.message));
-  await page.goto(base + "/");
+  await page.goto(at + "/");
   await page.waitForFunction(() => window.viewer && window.viewer.S.width > 0, null, { timeout: 15000 });
   return { page, errors };
 }
@@ -171,4 +171,23 @@ test("a MovingAI map file loads, and an invalid request shows the server's error
   assert.match(shown, /\/goal/);
   assert.deepEqual(errors, []);
   await page.close();
+});
+
+test("a full server says so in plain words, and the page still works on a narrow window", async () => {
+  const full = await startServer(["--max-sessions", "0"]);
+  try {
+    const { page, errors } = await openViewer(full.base);
+    await page.click("#simulate");
+    await page.waitForFunction(() => /maximum of 0 sessions/.test(document.getElementById("status").textContent), null, { timeout: 15000 });
+    assert.ok(await page.locator("#status.error").count());
+    await page.setViewportSize({ width: 600, height: 900 });
+    await page.click("#plan");
+    await page.waitForFunction(() => window.viewer.S.plan);
+    assert.ok(await page.locator("#metrics tbody tr").count() >= 5);
+    await page.screenshot({ path: join(out, "narrow.png"), fullPage: true });
+    assert.deepEqual(errors, []);
+    await page.close();
+  } finally {
+    full.child.kill("SIGTERM");
+  }
 });
