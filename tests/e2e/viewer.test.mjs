@@ -191,3 +191,50 @@ test("a full server says so in plain words, and the page still works on a narrow
     full.child.kill("SIGTERM");
   }
 });
+
+test("keyboard planning, exports, and a 1024×1024 map that stays quick to draw", async () => {
+  const { page, errors } = await openViewer();
+  await page.focus("#map");
+  await page.keyboard.press("p");
+  await page.waitForFunction(() => window.viewer.S.plan);
+  // A short run at full speed, then both exports.
+  await page.selectOption("#speed", "0");
+  await page.keyboard.press("s");
+  await page.waitForFunction(() => window.viewer.S.session && window.viewer.S.session.summary, null, { timeout: 60000 });
+  for (const [button, name, check] of [
+    ["#export-json", "mission.json", (t) => { const j = JSON.parse(t); return j.trajectory.length > 10 && j.summary.reached_goal; }],
+    ["#export-csv", "mission.csv", (t) => t.startsWith("t_s,x_m,y_m,heading_rad") && t.includes("goal_reached")],
+  ]) {
+    const [download] = await Promise.all([page.waitForEvent("download"), page.click(button)]);
+    assert.equal(download.suggestedFilename(), name);
+    const path = join(out, name);
+    await download.saveAs(path);
+    const { readFileSync } = await import("node:fs");
+    assert.ok(check(readFileSync(path, "utf8")), `${name} content`);
+  }
+  // A 1024×1024 map from disk: loading and one full redraw.
+  const rows = [];
+  for (let y = 0; y < 1024; y++) {
+    let r = "";
+    for (let x = 0; x < 1024; x++) r += (x * 7 + y * 13) % 17 === 0 ? "@" : ".";
+    rows.push(r);
+  }
+  const file = join(out, "big.json");
+  writeFileSync(file, JSON.stringify({ grid: { rows }, start: { x: 1, y: 1 }, goal: { x: 1020, y: 1020 } }));
+  const loading = Date.now();
+  await page.setInputFiles("#file", file);
+  await page.waitForFunction(() => window.viewer.S.width === 1024, null, { timeout: 30000 });
+  const loadMs = Date.now() - loading;
+  // Zooming redraws the whole map: ten wheel steps, each a full redraw, rendered.
+  await page.mouse.move(400, 400); // over the map
+  const scale = await page.evaluate(() => window.viewer.S.view.scale);
+  const zooming = Date.now();
+  for (let i = 0; i < 10; i++) await page.mouse.wheel(0, -100);
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => r())));
+  const zoomMs = (Date.now() - zooming) / 10;
+  assert.ok((await page.evaluate(() => window.viewer.S.view.scale)) > scale * 2, "the wheel zoomed in");
+  console.log(`1024×1024 map: loaded in ${loadMs} ms, ${zoomMs.toFixed(1)} ms per zoom step`);
+  assert.ok(loadMs < 10000 && zoomMs < 250, `load ${loadMs} ms, zoom step ${zoomMs} ms`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
