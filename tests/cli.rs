@@ -9,6 +9,19 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_auv-planner"))
 }
 
+/// `auv-planner plan -` with this request on standard input.
+fn plan_stdin(request: &[u8]) -> std::process::Output {
+    let mut child = bin()
+        .args(["plan", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(request).unwrap();
+    child.wait_with_output().unwrap()
+}
+
 fn data(name: &str) -> String {
     format!("{}/tests/data/movingai/{name}", env!("CARGO_MANIFEST_DIR"))
 }
@@ -41,19 +54,7 @@ fn plan_from_a_movingai_map() {
 
 #[test]
 fn plan_from_standard_input_matches_the_api_shape() {
-    let mut child = bin()
-        .args(["plan", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(br#"{"grid": {"rows": ["....@", "....."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 4, "y": 1}}"#)
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = plan_stdin(br#"{"grid": {"rows": ["....@", "....."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 4, "y": 1}}"#);
     assert!(out.status.success());
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["results"].as_array().unwrap().len(), 2);
@@ -62,21 +63,9 @@ fn plan_from_standard_input_matches_the_api_shape() {
 
 #[test]
 fn plan_reports_bad_input_with_its_pointer() {
-    let mut child = bin()
-        .args(["plan", "-"])
-        .stdin(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(
-            br#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 9, "y": 0}}"#,
-        )
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = plan_stdin(
+        br#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 9, "y": 0}}"#,
+    );
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
