@@ -142,14 +142,18 @@ async fn list_scenarios() -> Json<serde_json::Value> {
 async fn get_scenario(
     Path(id): Path<String>,
 ) -> Result<Json<crate::sim::setup::SimRequest>, Problem> {
-    crate::sim::scenarios::request(&id)
-        .map(Json)
-        .ok_or_else(|| {
-            Problem::not_found(format!(
-                "no scenario named {id:?}; scenarios are {}",
-                crate::sim::scenarios::names().join(", ")
-            ))
-        })
+    // The first request for a scenario builds it (one obstacle-free run):
+    // CPU work, kept off the async executor.
+    let lookup = id.clone();
+    let found = tokio::task::spawn_blocking(move || crate::sim::scenarios::request(&lookup))
+        .await
+        .map_err(|_| Problem::internal("building the scenario failed"))?;
+    found.map(Json).ok_or_else(|| {
+        Problem::not_found(format!(
+            "no scenario named {id:?}; scenarios are {}",
+            crate::sim::scenarios::names().join(", ")
+        ))
+    })
 }
 
 async fn not_found(uri: axum::http::Uri) -> Problem {
