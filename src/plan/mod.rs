@@ -288,7 +288,8 @@ fn unreachable(
 ) -> PlanOutcome {
     PlanOutcome {
         planner,
-        expanded: problem_expanded_none(),
+        // Filled in by the planner from its workspace when asked for.
+        expanded: None,
         found: false,
         path: Vec::new(),
         raw_path: Vec::new(),
@@ -339,7 +340,7 @@ fn finish(
     let r = problem.resolution_m;
     PlanOutcome {
         planner,
-        expanded: problem_expanded_none(),
+        expanded: None,
         found: true,
         metrics: Metrics {
             expanded_nodes: outcome.expanded,
@@ -356,11 +357,6 @@ fn finish(
         path,
         raw_path,
     }
-}
-
-/// Filled in by the planner from its workspace when asked for.
-fn problem_expanded_none() -> Option<Vec<Cell>> {
-    None
 }
 
 /// Adds the expanded cells to an outcome when the options ask for them.

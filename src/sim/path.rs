@@ -73,23 +73,24 @@ impl PathTracker {
         self.segment..self.window_end
     }
 
-    /// Distance from `p` to the path near and ahead of the projection, and
-    /// the arc length of the nearest point (without moving the projection).
-    pub fn project(&self, p: Point2<f64>) -> (f64, f64) {
-        if self.points.len() < 2 {
-            return ((p - self.points[0]).norm(), 0.0);
+    /// Arc length of the point of the whole path nearest to `p`
+    /// (whatever the projection).
+    pub fn arc_length_of(&self, p: Point2<f64>) -> f64 {
+        let mut best = (f64::INFINITY, 0.0);
+        for (i, w) in self.points.windows(2).enumerate() {
+            let ab = w[1] - w[0];
+            let len = ab.norm();
+            let t = if len == 0.0 {
+                0.0
+            } else {
+                ((p - w[0]).dot(&ab) / (len * len)).clamp(0.0, 1.0)
+            };
+            let d = (p - (w[0] + ab * t)).norm();
+            if d < best.0 {
+                best = (d, self.cumulative_m[i] + t * len);
+            }
         }
-        let (d, s, _) = self.nearest_ahead(p);
-        (d, s)
-    }
-
-    /// Like [`PathTracker::project`], with the distance signed: positive to
-    /// starboard (the right of the path's direction, `+y` of east-going).
-    pub fn project_signed(&self, p: Point2<f64>) -> (f64, f64) {
-        let (d, s) = self.project(p);
-        let n = self.normal_at(s);
-        let side = (p - self.point_at(s)).dot(&n);
-        (if side < 0.0 { -d } else { d }, s)
+        best.1
     }
 
     /// Pure pursuit for a point `p` near the path: its signed lateral
@@ -260,6 +261,13 @@ mod tests {
         let la = t.lookahead(5.0);
         assert!((la - Point2::new(10.0, 1.5)).norm() < 1e-12, "{la:?}");
         assert_eq!(t.heading_rad(), 0.0);
+    }
+
+    #[test]
+    fn arc_length_of_any_point_of_the_path() {
+        let t = l_path();
+        assert!((t.arc_length_of(Point2::new(10.3, 4.0)) - 14.0).abs() < 1e-12);
+        assert!((t.arc_length_of(Point2::new(3.0, -1.0)) - 3.0).abs() < 1e-12);
     }
 
     #[test]

@@ -234,7 +234,7 @@ fn build(name: &str) -> SimRequest {
             let (p, d) = r.on_longest_segment(0.45);
             req.obstacles = Some(vec![crosser("fish-1", &r, p, d, -1.0, 0.4)]);
             // A static block dropped on the path 7 m further on, while the vehicle is 5 m short of it.
-            let s_block = (r.path_progress_of(p) + 7.0).min(r.path.length_m() - 4.0);
+            let s_block = (r.path.arc_length_of(p) + 7.0).min(r.path.length_m() - 4.0);
             let q = r.path.point_at(s_block);
             let at_s = r.time_at(r.path.point_at(s_block - 5.0));
             let cells = block_cells(&req, q);
@@ -264,22 +264,6 @@ fn build(name: &str) -> SimRequest {
             req
         }
         _ => unreachable!("every scenario in INFO is built"),
-    }
-}
-
-impl Reference {
-    fn path_progress_of(&self, p: Point2<f64>) -> f64 {
-        let mut t = self.path.clone();
-        // Walk the projection forward in small steps to reach p.
-        let steps = (t.length_m() / 0.25).ceil() as usize;
-        for k in 0..=steps {
-            let q = t.point_at(k as f64 * 0.25);
-            t.update(q);
-            if (q - p).norm() < 0.26 {
-                return k as f64 * 0.25;
-            }
-        }
-        t.progress_m()
     }
 }
 

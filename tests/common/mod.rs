@@ -3,7 +3,7 @@
 
 #![allow(dead_code)] // each test binary uses a different subset
 
-use std::sync::{Arc, OnceLock};
+use std::sync::OnceLock;
 
 use auv_planner::api::{router, AppState, Config};
 use axum::body::Body;
@@ -124,8 +124,4 @@ pub fn assert_schema(name: &str, value: &Value) {
 
 pub fn test_config() -> Config {
     Config::default()
-}
-
-pub fn shared_state(config: Config) -> Arc<AppState> {
-    AppState::new(config)
 }
