@@ -17,7 +17,7 @@ use crate::plan::{Budget, Workspace};
 use crate::request::{self, Limits};
 
 /// Workspaces up to this many cells stay with their thread between requests
-/// (16 bytes per cell: 16 MiB); larger ones are freed after use.
+/// (12 bytes per cell: 12 MiB); larger ones are freed after use.
 const RETAINED_WORKSPACE_CELLS: usize = 1 << 20;
 
 thread_local! {

@@ -9,6 +9,7 @@
 mod astar;
 mod improved;
 pub mod metrics;
+mod open;
 pub mod search;
 pub mod smoothing;
 

@@ -1,6 +1,7 @@
 //! The grid search shared by both planners: best-first search over the
-//! padded grid with flat per-cell arrays, a binary heap with lazy deletion,
-//! and buffers reused across queries (a generation stamp replaces clearing).
+//! padded grid with flat per-cell arrays, a bucketed open list with lazy
+//! deletion ([`super::open`]), and buffers reused across queries (a
+//! generation stamp replaces clearing).
 //!
 //! A node is expanded at most once: a closed node is never reopened. With
 //! weight 1 and a consistent heuristic (Euclidean and octile both are on this
@@ -8,9 +9,7 @@
 //! search bounded by the size of the start's component instead of
 //! re-expanding without end.
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-
+use super::open::OpenList;
 use super::{Budget, Heuristic, Stopped};
 use crate::grid::{Cell, Grid};
 
@@ -65,45 +64,24 @@ pub struct SearchOutcome {
     pub cost_cells: f64,
 }
 
-#[derive(Debug, Clone, Copy)]
-struct Entry {
-    f: f64,
-    g: f64,
-    index: u32,
-}
+/// Per-cell tag: the query's stamp above [`TAG_STAMP_SHIFT`] (`2·generation`
+/// = seen this query, `2·generation + 1` = closed) and, below it, the
+/// direction in [`DIRECTIONS`] of the step that reached the cell. The tags
+/// are what almost every neighbour test reads, so they are kept apart from
+/// `g` and small (4 bytes: a 512×512 map's tags fit in a core's L2 cache).
+const TAG_STAMP_SHIFT: u32 = 3;
+const TAG_DIRECTION: u32 = (1 << TAG_STAMP_SHIFT) - 1;
+/// Generations before the tags are cleared (the stamp must fit the tag).
+const MAX_GENERATION: u32 = (u32::MAX >> (TAG_STAMP_SHIFT + 1)) - 1;
 
-impl PartialEq for Entry {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Entry {
-    /// Max-heap order: lower `f` first, then larger `g`, then lower index.
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .f
-            .total_cmp(&self.f)
-            .then_with(|| self.g.total_cmp(&other.g))
-            .then_with(|| other.index.cmp(&self.index))
-    }
-}
-
-/// Reusable search buffers: 16 bytes per padded cell (`g` as f64, parent and
-/// stamp as u32) plus the open list.
+/// Reusable search buffers: 12 bytes per padded cell (`g` as `f64`, a `u32`
+/// tag) plus the open list.
 #[derive(Debug, Default)]
 pub struct Workspace {
     g: Vec<f64>,
-    parent: Vec<u32>,
-    /// `2·generation` = seen this query, `2·generation + 1` = closed.
-    stamp: Vec<u32>,
+    tags: Vec<u32>,
     generation: u32,
-    open: BinaryHeap<Entry>,
+    open: OpenList,
 }
 
 impl Workspace {
@@ -113,37 +91,33 @@ impl Workspace {
 
     /// Bytes held by the per-cell buffers and the open list.
     pub fn retained_bytes(&self) -> usize {
-        self.g.capacity() * 8
-            + self.parent.capacity() * 4
-            + self.stamp.capacity() * 4
-            + self.open.capacity() * std::mem::size_of::<Entry>()
+        self.g.capacity() * 8 + self.tags.capacity() * 4 + self.open.retained_bytes()
     }
 
     /// The cells the last search expanded (closed), in index order.
     pub fn expanded_cells(&self, grid: &Grid) -> Vec<Cell> {
         let closed = self.generation * 2 + 1;
-        self.stamp[..grid.padded_len().min(self.stamp.len())]
+        self.tags[..grid.padded_len().min(self.tags.len())]
             .iter()
             .enumerate()
-            .filter(|&(_, &s)| s == closed)
+            .filter(|&(_, &t)| t >> TAG_STAMP_SHIFT == closed)
             .map(|(i, _)| grid.cell_at(i))
             .collect()
     }
 
     /// Number of cells the buffers are sized for.
     pub fn capacity_cells(&self) -> usize {
-        self.stamp.len()
+        self.tags.len()
     }
 
     fn prepare(&mut self, len: usize) {
-        if self.stamp.len() < len {
+        if self.tags.len() < len {
             self.g.resize(len, 0.0);
-            self.parent.resize(len, 0);
-            self.stamp.resize(len, 0);
+            self.tags.resize(len, 0);
         }
         self.open.clear();
-        if self.generation >= (u32::MAX >> 1) - 1 {
-            self.stamp.iter_mut().for_each(|s| *s = 0);
+        if self.generation >= MAX_GENERATION {
+            self.tags.iter_mut().for_each(|t| *t = 0);
             self.generation = 0;
         }
         self.generation += 1;
@@ -187,6 +161,37 @@ fn heuristic(h: Heuristic, dx: i64, dy: i64) -> f64 {
     }
 }
 
+/// Five adjacent directions from bit 0: rotated to start at the first one.
+const FIVE: u8 = 0b1_1111;
+/// The diagonal moves' bits in [`DIRECTIONS`] order.
+const DIAGONALS: u8 = 0b1010_1010;
+
+/// Map coordinates of an in-map padded index (`u32` division is the cheap one).
+#[inline]
+fn coordinates(index: usize, stride: i64) -> (i64, i64) {
+    let (i, s) = (index as u32, stride as u32);
+    (i64::from(i % s) - 1, i64::from(i / s) - 1)
+}
+
+/// The moves out of padded cell `i`, bit `d` for `DIRECTIONS[d]`: into a
+/// free cell, and on a diagonal past free orthogonal cells (one of the two
+/// is enough with corner cutting). Branch-free: the orthogonal neighbours
+/// of diagonal `d` are `d − 1` and `d + 1`, a rotation of the free mask.
+#[inline]
+fn legal_moves(blocked: &[bool], i: usize, offsets: &[isize; 8], corner_cutting: bool) -> u8 {
+    let mut free = 0u8;
+    for (d, &o) in offsets.iter().enumerate() {
+        free |= u8::from(!blocked[i.wrapping_add_signed(o)]) << d;
+    }
+    let (before, after) = (free.rotate_left(1), free.rotate_right(1));
+    let sides = if corner_cutting {
+        before | after
+    } else {
+        before & after
+    };
+    free & (!DIAGONALS | sides)
+}
+
 /// Best-first search from `start` to `goal` (both free, inside the grid).
 pub fn search(
     grid: &Grid,
@@ -197,43 +202,57 @@ pub fn search(
     budget: &Budget,
 ) -> Result<SearchOutcome, Stopped> {
     ws.prepare(grid.padded_len());
+    let seen = ws.generation * 2;
+    let Workspace { g, tags, open, .. } = ws;
+    run(grid, start, goal, params, g, tags, open, seen, budget)
+}
+
+/// The search proper, over either open list. `seen` is this query's stamp.
+#[allow(clippy::too_many_arguments)] // the workspace, taken apart for the borrow checker
+fn run(
+    grid: &Grid,
+    start: Cell,
+    goal: Cell,
+    params: &SearchParams,
+    g_of: &mut [f64],
+    tags: &mut [u32],
+    open: &mut OpenList,
+    seen: u32,
+    budget: &Budget,
+) -> Result<SearchOutcome, Stopped> {
     let blocked = grid.blocked_padded();
     let stride = grid.stride() as i64;
     let offsets: [isize; 8] = DIRECTIONS.map(|(dx, dy)| (dy * stride + dx) as isize);
     let step_cost: [f64; 8] =
         DIRECTIONS.map(|(dx, dy)| if dx != 0 && dy != 0 { SQRT_2 } else { 1.0 });
-    let seen = ws.generation * 2;
     let closed = seen + 1;
     let (gx, gy) = (i64::from(goal.x), i64::from(goal.y));
     let start_i = grid.padded_index(start);
     let goal_i = grid.padded_index(goal);
     let weight = params.weight;
 
-    ws.g[start_i] = 0.0;
-    ws.parent[start_i] = start_i as u32;
-    ws.stamp[start_i] = seen;
+    g_of[start_i] = 0.0;
+    tags[start_i] = seen << TAG_STAMP_SHIFT;
     let h0 = heuristic(
         params.heuristic,
         gx - i64::from(start.x),
         gy - i64::from(start.y),
     );
-    ws.open.push(Entry {
-        f: weight * h0,
-        g: 0.0,
-        index: start_i as u32,
-    });
+    open.push(weight * h0, 0.0, start_i as u32);
     let mut expanded = 0u64;
 
-    while let Some(Entry { g, index, .. }) = ws.open.pop() {
+    while let Some(index) = open.pop() {
         let i = index as usize;
-        if ws.stamp[i] == closed || g > ws.g[i] {
-            continue; // stale entry
+        let tag = &mut tags[i];
+        if *tag >> TAG_STAMP_SHIFT == closed {
+            continue; // stale: a better entry of this node came out first
         }
-        ws.stamp[i] = closed;
+        *tag = closed << TAG_STAMP_SHIFT | (*tag & TAG_DIRECTION);
+        let g = g_of[i];
         expanded += 1;
         if i == goal_i {
             return Ok(SearchOutcome {
-                path: Some(reconstruct(grid, ws, start_i, goal_i)),
+                path: Some(reconstruct(grid, tags, &offsets, start_i, goal_i)),
                 expanded,
                 cost_cells: g,
             });
@@ -241,44 +260,32 @@ pub fn search(
         if expanded % BUDGET_CHECK_EVERY == 0 {
             budget.check(expanded)?;
         }
-        let cell = grid.cell_at(i);
-        let (cx, cy) = (i64::from(cell.x), i64::from(cell.y));
-        let (first, count) = match params.moves {
-            Moves::Eight => (0, 8),
-            Moves::FiveTowardGoal => ((nearest_direction(gx - cx, gy - cy) + 6) % 8, 5),
+        let (cx, cy) = coordinates(i, stride);
+        let directions = match params.moves {
+            Moves::Eight => 0xff,
+            Moves::FiveTowardGoal => {
+                let first = (nearest_direction(gx - cx, gy - cy) + 6) % 8;
+                FIVE.rotate_left(first as u32)
+            }
         };
-        for k in 0..count {
-            let d = (first + k) % 8;
+        let mut moves = legal_moves(blocked, i, &offsets, params.corner_cutting) & directions;
+        while moves != 0 {
+            let d = moves.trailing_zeros() as usize;
+            moves &= moves - 1;
             let n = i.wrapping_add_signed(offsets[d]);
-            if blocked[n] {
-                continue;
-            }
-            let (dx, dy) = DIRECTIONS[d];
-            if dx != 0 && dy != 0 {
-                // The two orthogonal cells the diagonal passes between.
-                let side_a = blocked[i.wrapping_add_signed(offsets[(d + 7) % 8])];
-                let side_b = blocked[i.wrapping_add_signed(offsets[(d + 1) % 8])];
-                if (side_a && side_b) || (!params.corner_cutting && (side_a || side_b)) {
-                    continue;
-                }
-            }
-            let stamp = ws.stamp[n];
+            let stamp = tags[n] >> TAG_STAMP_SHIFT;
             if stamp == closed {
                 continue;
             }
             let ng = g + step_cost[d];
-            if stamp == seen && ng >= ws.g[n] {
+            if stamp == seen && ng >= g_of[n] {
                 continue;
             }
-            ws.g[n] = ng;
-            ws.parent[n] = index;
-            ws.stamp[n] = seen;
+            g_of[n] = ng;
+            tags[n] = seen << TAG_STAMP_SHIFT | d as u32;
+            let (dx, dy) = DIRECTIONS[d];
             let h = heuristic(params.heuristic, gx - (cx + dx), gy - (cy + dy));
-            ws.open.push(Entry {
-                f: ng + weight * h,
-                g: ng,
-                index: n as u32,
-            });
+            open.push(ng + weight * h, ng, n as u32);
         }
     }
     Ok(SearchOutcome {
@@ -288,11 +295,19 @@ pub fn search(
     })
 }
 
-fn reconstruct(grid: &Grid, ws: &Workspace, start_i: usize, goal_i: usize) -> Vec<Cell> {
+/// Walks the recorded directions back from the goal.
+fn reconstruct(
+    grid: &Grid,
+    tags: &[u32],
+    offsets: &[isize; 8],
+    start_i: usize,
+    goal_i: usize,
+) -> Vec<Cell> {
     let mut path = vec![grid.cell_at(goal_i)];
     let mut i = goal_i;
     while i != start_i {
-        i = ws.parent[i] as usize;
+        let d = (tags[i] & TAG_DIRECTION) as usize;
+        i = i.wrapping_add_signed(-offsets[d]);
         path.push(grid.cell_at(i));
     }
     path.reverse();
@@ -323,33 +338,6 @@ mod tests {
         let first = (nearest_direction(10, 0) + 6) % 8;
         let dirs: Vec<_> = (0..5).map(|k| DIRECTIONS[(first + k) % 8]).collect();
         assert_eq!(dirs, [(0, -1), (1, -1), (1, 0), (1, 1), (0, 1)]);
-    }
-
-    #[test]
-    fn heap_order_breaks_ties_by_larger_g_then_lower_index() {
-        let mut h = BinaryHeap::new();
-        h.push(Entry {
-            f: 5.0,
-            g: 1.0,
-            index: 3,
-        });
-        h.push(Entry {
-            f: 5.0,
-            g: 2.0,
-            index: 9,
-        });
-        h.push(Entry {
-            f: 5.0,
-            g: 2.0,
-            index: 4,
-        });
-        h.push(Entry {
-            f: 4.0,
-            g: 0.0,
-            index: 7,
-        });
-        let order: Vec<u32> = std::iter::from_fn(|| h.pop().map(|e| e.index)).collect();
-        assert_eq!(order, [7, 4, 9, 3]);
     }
 
     #[test]

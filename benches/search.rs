@@ -1,0 +1,239 @@
+//! Grid search side by side with the `pathfinding` crate's `astar`, on the
+//! same MovingAI maps and queries: 8-connected, no corner cutting, the
+//! Euclidean heuristic, costs 1 and √2 (as `OrderedFloat<f64>` for the
+//! crate, which needs an `Ord` cost).
+//!
+//! Before timing, every sampled query is checked: our classic A*, the
+//! crate's A* and the scenario file agree on the optimal length.
+//!
+//! Target: classic A* at least 3× faster per query than `pathfinding::astar`
+//! on every map, improved A* faster still. Besides criterion's figures the
+//! bench prints a ratio table from interleaved rounds (best of 5), so that
+//! the machine's noise hits all three alike.
+
+mod common;
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use auv_planner::grid::{Cell, Grid};
+use auv_planner::plan::{
+    AStar, Budget, GlobalPlanner, ImprovedAStar, PlanOptions, PlanProblem, Workspace,
+};
+use auv_planner::scen::{length_tolerance, Scenario};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use ordered_float::OrderedFloat;
+use pathfinding::prelude::astar;
+
+/// Queries per map, spread over the scenario file's length buckets.
+const QUERIES: usize = 60;
+
+const MOVES: [(i32, i32); 8] = [
+    (1, 0),
+    (1, 1),
+    (0, 1),
+    (-1, 1),
+    (-1, 0),
+    (-1, -1),
+    (0, -1),
+    (1, -1),
+];
+
+/// The crate's A* on our grid, written as its documentation shows:
+/// successors as an iterator, no allocation per node on our side.
+fn pathfinding_astar(grid: &Grid, start: Cell, goal: Cell) -> Option<(Vec<(i32, i32)>, f64)> {
+    let blocked = |x: i32, y: i32| grid.is_blocked_xy(i64::from(x), i64::from(y));
+    let goal = (goal.x as i32, goal.y as i32);
+    astar(
+        &(start.x as i32, start.y as i32),
+        |&(x, y)| {
+            MOVES.iter().filter_map(move |&(dx, dy)| {
+                let (nx, ny) = (x + dx, y + dy);
+                if blocked(nx, ny) {
+                    return None;
+                }
+                let diagonal = dx != 0 && dy != 0;
+                if diagonal && (blocked(x + dx, y) || blocked(x, y + dy)) {
+                    return None;
+                }
+                let cost = if diagonal {
+                    std::f64::consts::SQRT_2
+                } else {
+                    1.0
+                };
+                Some(((nx, ny), OrderedFloat(cost)))
+            })
+        },
+        |&(x, y)| {
+            let (dx, dy) = (f64::from(x - goal.0), f64::from(y - goal.1));
+            OrderedFloat((dx * dx + dy * dy).sqrt())
+        },
+        |&p| p == goal,
+    )
+    .map(|(path, cost)| (path, cost.0))
+}
+
+struct Case {
+    label: &'static str,
+    grid: Grid,
+    queries: Vec<Scenario>,
+}
+
+fn cases() -> Vec<Case> {
+    common::MAPS
+        .iter()
+        .map(|&(label, file)| {
+            let (grid, scenarios) = common::load(file);
+            let queries = common::sample(&scenarios, QUERIES);
+            Case {
+                label,
+                grid,
+                queries,
+            }
+        })
+        .collect()
+}
+
+fn problem<'a>(grid: &'a Grid, s: &Scenario, options: &'a PlanOptions) -> PlanProblem<'a> {
+    PlanProblem::new(grid, s.start, s.goal, 1.0, options).expect("scenario endpoints are free")
+}
+
+/// Runs all of a case's queries with one planner; returns a checksum.
+fn run_ours(
+    case: &Case,
+    planner: &dyn GlobalPlanner,
+    ws: &mut Workspace,
+    options: &PlanOptions,
+) -> f64 {
+    let budget = Budget::unlimited();
+    case.queries
+        .iter()
+        .map(|s| {
+            planner
+                .plan(&problem(&case.grid, s, options), ws, &budget)
+                .expect("no budget")
+                .metrics
+                .path_length_m
+        })
+        .sum()
+}
+
+fn run_pathfinding(case: &Case) -> f64 {
+    case.queries
+        .iter()
+        .map(|s| pathfinding_astar(&case.grid, s.start, s.goal).map_or(0.0, |(_, c)| c))
+        .sum()
+}
+
+/// Both A* implementations return the file's optimal length on every query.
+fn check_lengths(case: &Case, ws: &mut Workspace, options: &PlanOptions) {
+    for s in &case.queries {
+        let ours = AStar
+            .plan(&problem(&case.grid, s, options), ws, &Budget::unlimited())
+            .unwrap();
+        let (path, theirs) = pathfinding_astar(&case.grid, s.start, s.goal).unwrap_or_else(|| {
+            panic!(
+                "{}: pathfinding found no path for line {}",
+                case.label, s.line
+            )
+        });
+        let tol = length_tolerance(s.optimal_length);
+        assert!(
+            ours.found && (ours.metrics.raw_path_length_m - s.optimal_length).abs() <= tol,
+            "{} line {}: ours {} vs optimal {}",
+            case.label,
+            s.line,
+            ours.metrics.raw_path_length_m,
+            s.optimal_length
+        );
+        assert!(
+            (theirs - s.optimal_length).abs() <= tol,
+            "{} line {}: pathfinding {theirs} vs optimal {}",
+            case.label,
+            s.line,
+            s.optimal_length
+        );
+        assert_eq!(path.first(), Some(&(s.start.x as i32, s.start.y as i32)));
+    }
+}
+
+fn best_of<F: FnMut() -> f64>(rounds: usize, mut f: F) -> Duration {
+    (0..rounds)
+        .map(|_| {
+            let t = Instant::now();
+            black_box(f());
+            t.elapsed()
+        })
+        .min()
+        .expect("at least one round")
+}
+
+fn side_by_side(cases: &[Case]) {
+    let options = PlanOptions::default();
+    let mut ws = Workspace::new();
+    println!();
+    println!(
+        "side by side, best of 5 interleaved rounds, ms per query ({QUERIES} queries per map):"
+    );
+    println!(
+        "{:<10} {:>12} {:>10} {:>12} {:>9} {:>12}",
+        "map", "pathfinding", "A*", "pf / A*", "improved", "pf / impr."
+    );
+    let mut worst = f64::INFINITY;
+    for case in cases {
+        let (mut pf, mut ours, mut improved) = (Duration::MAX, Duration::MAX, Duration::MAX);
+        for _ in 0..5 {
+            pf = pf.min(best_of(1, || run_pathfinding(case)));
+            ours = ours.min(best_of(1, || run_ours(case, &AStar, &mut ws, &options)));
+            improved = improved.min(best_of(1, || {
+                run_ours(case, &ImprovedAStar, &mut ws, &options)
+            }));
+        }
+        let per = |d: Duration| d.as_secs_f64() * 1e3 / case.queries.len() as f64;
+        let ratio = pf.as_secs_f64() / ours.as_secs_f64();
+        worst = worst.min(ratio);
+        println!(
+            "{:<10} {:>12.3} {:>10.3} {:>11.2}x {:>9.3} {:>11.2}x",
+            case.label,
+            per(pf),
+            per(ours),
+            ratio,
+            per(improved),
+            pf.as_secs_f64() / improved.as_secs_f64()
+        );
+    }
+    println!(
+        "classic A* vs pathfinding::astar, worst map: {worst:.2}x (target >= 3x: {})",
+        if worst >= 3.0 { "met" } else { "NOT met" }
+    );
+    println!();
+}
+
+fn search(c: &mut Criterion) {
+    let cases = cases();
+    let options = PlanOptions::default();
+    let mut ws = Workspace::new();
+    for case in &cases {
+        check_lengths(case, &mut ws, &options);
+    }
+    side_by_side(&cases);
+    for case in &cases {
+        let mut group = c.benchmark_group(format!("search/{}", case.label));
+        group
+            .sample_size(10)
+            .warm_up_time(Duration::from_millis(500))
+            .measurement_time(Duration::from_secs(2))
+            .throughput(Throughput::Elements(case.queries.len() as u64));
+        group.bench_function("pathfinding_astar", |b| b.iter(|| run_pathfinding(case)));
+        group.bench_function("astar", |b| {
+            b.iter(|| run_ours(case, &AStar, &mut ws, &options))
+        });
+        group.bench_function("improved_astar", |b| {
+            b.iter(|| run_ours(case, &ImprovedAStar, &mut ws, &options))
+        });
+        group.finish();
+    }
+}
+
+criterion_group!(benches, search);
+criterion_main!(benches);
