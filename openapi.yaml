@@ -41,7 +41,7 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Ready" }
-              example: { status: ready, plan_slots_free: 2, sessions_active: 0, sessions_max: 256 }
+              example: { status: ready, compute_threads: 2, compute_running: 0, compute_queued: 0, compute_queue_max: 256, sessions_active: 0, sessions_max: 256 }
   /api/v1/plan:
     post:
       summary: Plan a path with classic and/or improved A*
@@ -225,6 +225,10 @@ components:
   responses:
     Problem:
       description: A problem document (RFC 9457).
+      headers:
+        Retry-After:
+          description: Seconds to wait before trying again; on 503 `overloaded` and `too-many-sessions`.
+          schema: { type: integer, minimum: 0 }
       content:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }
@@ -576,13 +580,19 @@ components:
     Ready:
       type: object
       additionalProperties: false
-      required: [status, plan_slots_free, sessions_active, sessions_max]
+      required: [status, compute_threads, compute_running, compute_queued, compute_queue_max, sessions_active, sessions_max]
       properties:
         status: { type: string, const: ready }
-        plan_slots_free:
+        compute_threads:
+          type: integer
+          minimum: 1
+          description: Threads computing plans and simulations (`--max-concurrent-plans`).
+        compute_running: { type: integer, minimum: 0, description: Computations running now. }
+        compute_queued: { type: integer, minimum: 0, description: Computations waiting for a thread. }
+        compute_queue_max:
           type: integer
           minimum: 0
-          description: Plan slots free right now (`--max-concurrent-plans`).
+          description: Most computations that may wait (`--max-queued-plans`); past it, 503.
         sessions_active: { type: integer, minimum: 0 }
         sessions_max: { type: integer, minimum: 0, description: "`--max-sessions`" }
     CellInput:

@@ -29,6 +29,7 @@
 pub mod api;
 pub mod grid;
 pub mod plan;
+pub mod pool;
 pub mod presets;
 pub mod request;
 pub mod scen;

@@ -293,14 +293,14 @@ async fn limits_answer_413_and_422() {
     );
 }
 
-#[tokio::test]
-async fn a_plan_past_its_deadline_is_cancelled_with_503() {
-    // A maze-like grid large enough that A* needs far more than 1 ms.
-    let rows: Vec<String> = (0..600)
+/// A plan request on an `n`×`n` comb of walls, each with one gap: a maze-like
+/// grid on which A* needs many milliseconds.
+fn comb_request(n: usize) -> String {
+    let rows: Vec<String> = (0..n)
         .map(|y| {
-            (0..600)
+            (0..n)
                 .map(|x| {
-                    if y % 4 == 2 && (x + y / 4 * 7) % 600 != 0 {
+                    if y % 4 == 2 && (x + y / 4 * 7) % n != 0 {
                         '@'
                     } else {
                         '.'
@@ -309,9 +309,14 @@ async fn a_plan_past_its_deadline_is_cancelled_with_503() {
                 .collect()
         })
         .collect();
-    let body =
-        json!({"grid": {"rows": rows}, "start": {"x": 0, "y": 0}, "goal": {"x": 599, "y": 599}})
-            .to_string();
+    json!({"grid": {"rows": rows}, "start": {"x": 0, "y": 0}, "goal": {"x": n - 1, "y": n - 1}})
+        .to_string()
+}
+
+#[tokio::test]
+async fn a_plan_past_its_deadline_is_cancelled_with_503() {
+    // Large enough that A* needs far more than 1 ms.
+    let body = comb_request(600);
     let config = Config {
         plan_deadline_ms: 1,
         ..test_config()
@@ -386,7 +391,9 @@ async fn health_and_readiness() {
     .await;
     assert_eq!(r.status, StatusCode::OK);
     assert_conforms("/readyz", "get", &r);
-    assert_eq!(r.body["plan_slots_free"], 3);
+    assert_eq!(r.body["compute_threads"], 3);
+    assert_eq!(r.body["compute_queue_max"], 256);
+    assert_eq!(r.body["compute_queued"], 0);
 }
 
 #[tokio::test]
@@ -456,6 +463,75 @@ async fn plans_over_a_real_socket() {
     );
     let res = client
         .get(format!("http://{addr}/healthz"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(res.status().as_u16(), 200);
+    stop_tx.send(()).unwrap();
+    server.await.unwrap().unwrap();
+}
+
+#[tokio::test]
+async fn work_past_the_queue_is_shed_with_503_and_retry_after() {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
+    let config = Config {
+        max_concurrent_plans: 1,
+        max_queued_plans: 1,
+        ..test_config()
+    };
+    let server = tokio::spawn(auv_planner::api::serve(
+        listener,
+        auv_planner::api::AppState::new(config),
+        async move {
+            let _ = stop_rx.await;
+        },
+    ));
+    let client = reqwest::Client::new();
+    let url = format!("http://{addr}/api/v1/plan");
+    let slow = comb_request(800);
+    // Twelve slow plans at once: one computes, one waits, the rest are shed.
+    let replies = futures_util::future::join_all((0..12).map(|_| {
+        client
+            .post(&url)
+            .header("content-type", "application/json")
+            .body(slow.clone())
+            .send()
+    }))
+    .await;
+    let (mut ok, mut shed) = (0, 0);
+    for reply in replies {
+        let reply = reply.unwrap();
+        match reply.status().as_u16() {
+            200 => ok += 1,
+            503 => {
+                assert_eq!(reply.headers()["retry-after"], "1");
+                assert_eq!(reply.headers()["content-type"], "application/problem+json");
+                let body: Value = reply.json().await.unwrap();
+                assert_eq!(
+                    body["type"], "urn:auv-planner:problem:overloaded",
+                    "{body:#}"
+                );
+                assert_schema("Problem", &body);
+                shed += 1;
+            }
+            other => panic!("unexpected status {other}"),
+        }
+    }
+    assert!(
+        ok >= 1 && shed >= 1 && ok + shed == 12,
+        "{ok} answered, {shed} shed"
+    );
+    assert!(
+        ok <= 6,
+        "the queue holds one: most of a burst of 12 is shed ({ok} answered)"
+    );
+    // After the burst the service answers at once.
+    let res = client
+        .post(&url)
+        .header("content-type", "application/json")
+        .body(EXAMPLE)
         .send()
         .await
         .unwrap();

@@ -1,6 +1,7 @@
 //! The CPU-bound routes, `POST /api/v1/plan` and `POST /api/v1/simulate`:
 //! read the body within its limit, then decode, validate, compute and encode
-//! on the blocking pool, one plan slot each, under a deadline.
+//! on the compute pool under a deadline; a full pool queue is answered at
+//! once with 503 and `Retry-After`.
 
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -93,9 +94,8 @@ fn respond(result: Result<Vec<u8>, Problem>) -> Response {
     }
 }
 
-/// Reads the body, waits for a slot within the deadline, and runs `work` on
-/// the blocking pool with a budget that stops at the deadline or when the
-/// client goes away.
+/// Reads the body and queues `work` on the compute pool with a budget that
+/// stops at the deadline (counted from arrival) or when the client goes away.
 async fn compute<F>(
     state: &AppState,
     headers: &HeaderMap,
@@ -109,35 +109,24 @@ where
     let arrived = Instant::now();
     check_content_type(headers)?;
     let bytes = read_body(headers, body, state.config.max_body_bytes).await?;
-    let permit = tokio::time::timeout(deadline, state.plan_slots.clone().acquire_owned())
-        .await
-        .map_err(|_| {
-            Problem::new(
-                StatusCode::SERVICE_UNAVAILABLE,
-                "deadline-exceeded",
-                "Planning deadline exceeded",
-                format!(
-                    "no planning slot became free within the deadline of {} ms",
-                    deadline.as_millis()
-                ),
-            )
-        })?
-        .map_err(|_| Problem::internal("planning slots closed"))?;
     let cancel = Arc::new(AtomicBool::new(false));
     let _guard = CancelOnDrop(cancel.clone());
     let budget = Budget::unlimited()
         .with_deadline(arrived, deadline)
         .with_cancel_flag(cancel);
-    let joined = tokio::task::spawn_blocking(move || {
-        let _permit = permit;
-        work(&bytes, &budget)
-    })
-    .await;
-    match joined {
+    let answer = state
+        .compute
+        .submit(move || {
+            // The deadline may have passed, or the client gone, in the queue.
+            budget.check(0)?;
+            work(&bytes, &budget)
+        })
+        .map_err(|full| Problem::overloaded(format!("{full}; try again shortly")))?;
+    match answer.await {
         Ok(result) => result.map_err(Problem::from),
-        Err(e) => {
-            tracing::error!(error = %e, "computation task failed");
-            Err(Problem::internal("the computation failed unexpectedly"))
+        Err(lost) => {
+            tracing::error!(error = %lost, "computation lost");
+            Err(Problem::internal(lost.to_string()))
         }
     }
 }

@@ -16,6 +16,8 @@ pub const DEFAULT_PLAN_DEADLINE_MS: u64 = 5_000;
 pub const DEFAULT_SIMULATE_DEADLINE_MS: u64 = 30_000;
 /// Default most WebSocket sessions at once.
 pub const DEFAULT_MAX_SESSIONS: usize = 256;
+/// Default most computations waiting for a compute thread.
+pub const DEFAULT_MAX_QUEUED_PLANS: usize = 256;
 /// Default most moving obstacles in one simulation or session.
 pub const DEFAULT_MAX_OBSTACLES: usize = 64;
 
@@ -44,10 +46,14 @@ pub struct Config {
     /// Live WebSocket sessions at once; past it a new connection is refused with 503.
     #[arg(long, env = "AUV_PLANNER_MAX_SESSIONS", default_value_t = DEFAULT_MAX_SESSIONS)]
     pub max_sessions: usize,
-    /// Plans computed at once (CPU-bound, off the async executor); further
-    /// requests wait for a slot within their deadline. 0 = number of CPUs.
+    /// Compute threads: plans and simulations computed at once (CPU-bound,
+    /// off the async executor). 0 = number of CPUs.
     #[arg(long, env = "AUV_PLANNER_MAX_CONCURRENT_PLANS", default_value_t = 0)]
     pub max_concurrent_plans: usize,
+    /// Computations waiting for a compute thread; past it a request is
+    /// refused at once with 503 and `Retry-After`.
+    #[arg(long, env = "AUV_PLANNER_MAX_QUEUED_PLANS", default_value_t = DEFAULT_MAX_QUEUED_PLANS)]
+    pub max_queued_plans: usize,
 }
 
 impl Default for Config {
@@ -61,6 +67,7 @@ impl Default for Config {
             max_obstacles: DEFAULT_MAX_OBSTACLES,
             max_sessions: DEFAULT_MAX_SESSIONS,
             max_concurrent_plans: 0,
+            max_queued_plans: DEFAULT_MAX_QUEUED_PLANS,
         }
     }
 }
@@ -74,8 +81,8 @@ impl Config {
         Duration::from_millis(self.simulate_deadline_ms)
     }
 
-    /// The number of plan slots, resolving 0 to the number of CPUs.
-    pub fn plan_slots(&self) -> usize {
+    /// The number of compute threads, resolving 0 to the number of CPUs.
+    pub fn compute_threads(&self) -> usize {
         if self.max_concurrent_plans > 0 {
             self.max_concurrent_plans
         } else {

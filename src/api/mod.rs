@@ -23,6 +23,7 @@ use tower_http::trace::TraceLayer;
 pub use config::Config;
 pub use problem::Problem;
 
+use crate::pool::ComputePool;
 use crate::presets::{self, Preset};
 use crate::request::{CellInput, GridInput, PlanRequest};
 
@@ -30,8 +31,8 @@ use crate::request::{CellInput, GridInput, PlanRequest};
 #[derive(Debug)]
 pub struct AppState {
     pub config: Config,
-    /// One permit per plan computed at once.
-    pub plan_slots: Arc<Semaphore>,
+    /// Threads and queue for the CPU-bound work.
+    pub compute: ComputePool,
     /// One permit per live WebSocket session.
     pub session_slots: Arc<Semaphore>,
     /// Sessions opened so far (for their ids).
@@ -40,11 +41,10 @@ pub struct AppState {
 
 impl AppState {
     pub fn new(config: Config) -> Arc<Self> {
-        let slots = config.plan_slots();
         let sessions = config.max_sessions;
         Arc::new(Self {
+            compute: ComputePool::new(config.compute_threads(), config.max_queued_plans),
             config,
-            plan_slots: Arc::new(Semaphore::new(slots)),
             session_slots: Arc::new(Semaphore::new(sessions)),
             next_session: std::sync::atomic::AtomicU64::new(0),
         })
@@ -90,7 +90,10 @@ async fn healthz() -> Json<serde_json::Value> {
 async fn readyz(State(state): State<Arc<AppState>>) -> Json<serde_json::Value> {
     Json(json!({
         "status": "ready",
-        "plan_slots_free": state.plan_slots.available_permits(),
+        "compute_threads": state.compute.workers(),
+        "compute_running": state.compute.running(),
+        "compute_queued": state.compute.queued(),
+        "compute_queue_max": state.compute.capacity(),
         "sessions_active": state.config.max_sessions - state.session_slots.available_permits(),
         "sessions_max": state.config.max_sessions,
     }))
@@ -140,12 +143,16 @@ async fn list_scenarios() -> Json<serde_json::Value> {
 
 /// A scenario as a ready-to-send simulation request body.
 async fn get_scenario(
+    State(state): State<Arc<AppState>>,
     Path(id): Path<String>,
 ) -> Result<Json<crate::sim::setup::SimRequest>, Problem> {
     // The first request for a scenario builds it (one obstacle-free run):
     // CPU work, kept off the async executor.
     let lookup = id.clone();
-    let found = tokio::task::spawn_blocking(move || crate::sim::scenarios::request(&lookup))
+    let found = state
+        .compute
+        .submit(move || crate::sim::scenarios::request(&lookup))
+        .map_err(|full| Problem::overloaded(format!("{full}; try again shortly")))?
         .await
         .map_err(|_| Problem::internal("building the scenario failed"))?;
     found.map(Json).ok_or_else(|| {

@@ -158,12 +158,19 @@ impl Session {
                     max_cells: config.max_grid_cells,
                 };
                 let max_obstacles = config.max_obstacles;
-                let built = tokio::task::spawn_blocking(move || {
+                let submitted = self.state.compute.submit(move || {
                     let setup = request.validate(&limits, max_obstacles)?;
                     let parameters = RunParameters::of(&setup);
                     Ok::<_, crate::request::RequestError>((parameters, Simulation::new(setup)))
-                })
-                .await;
+                });
+                let built = match submitted {
+                    Ok(answer) => answer.await,
+                    Err(full) => {
+                        return self
+                            .error(format!("{full}; send start again shortly"))
+                            .await
+                    }
+                };
                 let (parameters, sim) = match built {
                     Ok(Ok(pair)) => pair,
                     Ok(Err(e)) => return self.send(&ServerMessage::error(&e)).await,

@@ -45,10 +45,8 @@ pub struct Grid {
     /// `(width + 2) * (height + 2)` flags, border cells blocked.
     blocked: Vec<bool>,
     blocked_count: usize,
-    /// Component label per padded cell (0 = blocked), computed on first use.
-    components: OnceLock<Vec<u32>>,
-    /// Summed-area table of blocked cells, `(width + 1) * (height + 1)`, on first use.
-    blocked_prefix: OnceLock<Vec<u32>>,
+    /// 4-connected components of the free cells, computed on first use.
+    components: OnceLock<components::Components>,
 }
 
 impl Grid {
@@ -75,7 +73,6 @@ impl Grid {
             blocked: padded,
             blocked_count,
             components: OnceLock::new(),
-            blocked_prefix: OnceLock::new(),
         }
     }
 
@@ -125,7 +122,7 @@ impl Grid {
     }
 
     /// Marks a cell blocked or free. Cells outside the map are ignored.
-    /// Derived data (components, prefix sums) is recomputed on next use.
+    /// Derived data (the components) is recomputed on next use.
     pub fn set_blocked(&mut self, cell: Cell, blocked: bool) {
         if !self.contains(i64::from(cell.x), i64::from(cell.y)) {
             return;
@@ -139,7 +136,6 @@ impl Grid {
                 self.blocked_count -= 1;
             }
             self.components = OnceLock::new();
-            self.blocked_prefix = OnceLock::new();
         }
     }
 
@@ -154,26 +150,19 @@ impl Grid {
     pub fn obstacle_rate_between(&self, a: Cell, b: Cell) -> f64 {
         let (x0, x1) = (a.x.min(b.x) as usize, a.x.max(b.x) as usize + 1);
         let (y0, y1) = (a.y.min(b.y) as usize, a.y.max(b.y) as usize + 1);
-        let w = self.width as usize + 1;
-        let s = self.blocked_prefix.get_or_init(|| self.build_prefix());
-        let count =
-            i64::from(s[y1 * w + x1]) - i64::from(s[y0 * w + x1]) - i64::from(s[y1 * w + x0])
-                + i64::from(s[y0 * w + x0]);
+        // A direct count: a byte sum the compiler vectorises, cheaper than
+        // building a summed-area table for the one or two queries a grid
+        // usually serves (a 512×512 rectangle takes tens of microseconds).
+        let count: usize = (y0..y1)
+            .map(|y| {
+                let row = (y + 1) * self.stride + 1;
+                self.blocked[row + x0..row + x1]
+                    .iter()
+                    .map(|&b| usize::from(b))
+                    .sum::<usize>()
+            })
+            .sum();
         count as f64 / ((x1 - x0) * (y1 - y0)) as f64
-    }
-
-    fn build_prefix(&self) -> Vec<u32> {
-        let (w, h) = (self.width as usize, self.height as usize);
-        let mut s = vec![0u32; (w + 1) * (h + 1)];
-        for y in 0..h {
-            let mut row_sum = 0u32;
-            let src = (y + 1) * self.stride + 1;
-            for x in 0..w {
-                row_sum += u32::from(self.blocked[src + x]);
-                s[(y + 1) * (w + 1) + x + 1] = s[y * (w + 1) + x + 1] + row_sum;
-            }
-        }
-        s
     }
 
     /// Whether a path between the two cells can exist: both free and in the
@@ -184,8 +173,10 @@ impl Grid {
         if !self.is_free(a) || !self.is_free(b) {
             return false;
         }
-        let labels = self.components.get_or_init(|| components::label(self));
-        labels[self.padded_index(a)] == labels[self.padded_index(b)]
+        let components = self
+            .components
+            .get_or_init(|| components::Components::label(self));
+        components.of(a) == components.of(b)
     }
 
     /// Index of a cell in the padded layout. The cell must be inside the map.

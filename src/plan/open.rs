@@ -56,8 +56,9 @@ impl Entry {
 
 #[inline]
 fn bucket_of(f: f64) -> u64 {
-    // Saturating: an infinite or huge key lands in the last bucket there is.
-    (f * (1.0 / BUCKET_WIDTH)) as u64
+    // Through i64, a single instruction (u64 needs a range fix-up); keys
+    // are non-negative and far below 2⁵⁷, and a cast saturates anyway.
+    (f * (1.0 / BUCKET_WIDTH)) as i64 as u64
 }
 
 #[derive(Debug)]

@@ -153,7 +153,8 @@ pub(crate) fn nearest_direction(dx: i64, dy: i64) -> usize {
 
 #[inline]
 fn heuristic(h: Heuristic, dx: i64, dy: i64) -> f64 {
-    let (ax, ay) = (dx.unsigned_abs() as f64, dy.unsigned_abs() as f64);
+    // i64 → f64 is one instruction; u64 → f64 is several.
+    let (ax, ay) = ((dx as f64).abs(), (dy as f64).abs());
     match h {
         // Not `hypot`: libm's overflow-safe version costs several times more.
         Heuristic::Euclidean => (ax * ax + ay * ay).sqrt(),
@@ -177,11 +178,20 @@ fn coordinates(index: usize, stride: i64) -> (i64, i64) {
 /// free cell, and on a diagonal past free orthogonal cells (one of the two
 /// is enough with corner cutting). Branch-free: the orthogonal neighbours
 /// of diagonal `d` are `d − 1` and `d + 1`, a rotation of the free mask.
+/// The three rows around `i` are read as slices (the blocked border keeps
+/// them in range for any in-map cell).
 #[inline]
-fn legal_moves(blocked: &[bool], i: usize, offsets: &[isize; 8], corner_cutting: bool) -> u8 {
+fn legal_moves(blocked: &[bool], i: usize, stride: usize, corner_cutting: bool) -> u8 {
+    let up = &blocked[i - stride - 1..i - stride + 2];
+    let mid = &blocked[i - 1..i + 2];
+    let down = &blocked[i + stride - 1..i + stride + 2];
+    // DIRECTIONS order: E, SE, S, SW, W, NW, N, NE.
+    let around = [
+        mid[2], down[2], down[1], down[0], mid[0], up[0], up[1], up[2],
+    ];
     let mut free = 0u8;
-    for (d, &o) in offsets.iter().enumerate() {
-        free |= u8::from(!blocked[i.wrapping_add_signed(o)]) << d;
+    for (d, &b) in around.iter().enumerate() {
+        free |= u8::from(!b) << d;
     }
     let (before, after) = (free.rotate_left(1), free.rotate_right(1));
     let sides = if corner_cutting {
@@ -268,7 +278,8 @@ fn run(
                 FIVE.rotate_left(first as u32)
             }
         };
-        let mut moves = legal_moves(blocked, i, &offsets, params.corner_cutting) & directions;
+        let mut moves =
+            legal_moves(blocked, i, stride as usize, params.corner_cutting) & directions;
         while moves != 0 {
             let d = moves.trailing_zeros() as usize;
             moves &= moves - 1;
