@@ -503,8 +503,10 @@ async fn sessions(addr: SocketAddr, server: Option<&Server>, args: &Args) -> boo
     println!("| sessions | opened | summaries | errors | states | missing states | lag p50 ms | lag p99 ms | lag max ms | server RSS MiB | per session KiB | target |");
     println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|");
     let mut best_met = 0;
+    // Resident memory before any session; levels run in ascending order, so
+    // memory freed by one level is reused by the next.
+    let idle = server.and_then(Server::memory).map(|(rss, _)| rss);
     for &n in &args.sessions {
-        let idle = server.and_then(Server::memory).map(|(rss, _)| rss);
         // Starts spread over one second, as missions would be.
         let tasks: Vec<_> = (0..n)
             .map(|i| {

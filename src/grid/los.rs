@@ -32,8 +32,8 @@ pub fn cells_visible(grid: &Grid, a: Cell, b: Cell, clearance_cells: f64) -> boo
 pub fn segment_clear(grid: &Grid, p0: Point2<f64>, p1: Point2<f64>, clearance_cells: f64) -> bool {
     let (xmin, xmax) = (p0.x.min(p1.x), p0.x.max(p1.x));
     let reach = clearance_cells.max(0.0);
-    let c_first = (xmin - reach - EPS).floor() as i64;
-    let c_last = (xmax + reach + EPS).floor() as i64;
+    let c_first = floor_i64(xmin - reach - EPS);
+    let c_last = floor_i64(xmax + reach + EPS);
     // Walk from p0's end, so that a segment blocked near p0 fails at once.
     let leftwards = p1.x < p0.x;
     for k in 0..=(c_last - c_first) {
@@ -46,8 +46,8 @@ pub fn segment_clear(grid: &Grid, p0: Point2<f64>, p1: Point2<f64>, clearance_ce
         }
         let (ya, yb) = y_range(p0, p1, lo, hi);
         let (ylo, yhi) = (ya - reach, yb + reach);
-        let r_first = (ylo - EPS).ceil() as i64 - 1;
-        let r_last = (yhi + EPS).floor() as i64;
+        let r_first = -floor_i64(-(ylo - EPS)) - 1;
+        let r_last = floor_i64(yhi + EPS);
         let upwards = p1.y < p0.y;
         for m in 0..=(r_last - r_first).max(-1) {
             let r = if upwards { r_last - m } else { r_first + m };
@@ -65,6 +65,14 @@ pub fn segment_clear(grid: &Grid, p0: Point2<f64>, p1: Point2<f64>, clearance_ce
         }
     }
     true
+}
+
+/// `⌊x⌋` for map coordinates, inline: the baseline x86-64 target has no
+/// rounding instruction and `f64::floor` becomes a library call there.
+#[inline]
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64; // truncates toward zero
+    t - i64::from((t as f64) > x)
 }
 
 /// The segment's `y` range over `x ∈ [lo, hi]` (its whole `y` range when vertical).
@@ -155,6 +163,26 @@ fn segment_square_distance(p0: Point2<f64>, p1: Point2<f64>, c: i64, r: i64) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn inline_floor_matches_the_library() {
+        for x in [
+            -3.5,
+            -3.0,
+            -2.999,
+            -0.5,
+            -1e-12,
+            0.0,
+            1e-12,
+            0.5,
+            2.0,
+            2.0000001,
+            1023.999_999,
+        ] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+            assert_eq!(-floor_i64(-x), x.ceil() as i64, "ceil {x}");
+        }
+    }
 
     fn grid(rows: &[&str]) -> Grid {
         Grid::from_rows_str(rows).unwrap()

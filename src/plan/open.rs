@@ -23,6 +23,8 @@ use std::collections::BinaryHeap;
 pub(crate) const BUCKET_WIDTH: f64 = 1.0 / 64.0;
 /// Buckets on the ring: 4 cells of `f`, more than the `2√2` A* needs.
 pub(crate) const RING: u64 = 256;
+/// Words of the occupied-slot bitmap.
+const WORDS: usize = RING as usize / 64;
 
 /// An entry packed into one integer, smallest first: the exact `f` (a
 /// non-negative `f64`, whose bits order as the numbers do), then the larger
@@ -73,6 +75,8 @@ pub(crate) struct OpenList {
     ring: Vec<Vec<Reverse<Entry>>>,
     /// Entries on the ring, outside the current bucket.
     on_ring: usize,
+    /// Bit `s` set: ring slot `s` holds entries.
+    occupied: [u64; WORDS],
     /// Keys beyond the ring.
     far: BinaryHeap<Reverse<Entry>>,
     /// Cleared and not pushed to since: the next push sets the current bucket.
@@ -86,6 +90,7 @@ impl Default for OpenList {
             current: BinaryHeap::new(),
             ring: (0..RING).map(|_| Vec::new()).collect(),
             on_ring: 0,
+            occupied: [0; WORDS],
             far: BinaryHeap::new(),
             fresh: true,
         }
@@ -97,6 +102,7 @@ impl OpenList {
         self.current.clear();
         self.ring.iter_mut().for_each(Vec::clear);
         self.on_ring = 0;
+        self.occupied = [0; WORDS];
         self.far.clear();
         self.fresh = true;
     }
@@ -122,7 +128,9 @@ impl OpenList {
         if b <= self.current_bucket {
             self.current.push(Reverse(entry));
         } else if b - self.current_bucket < RING {
-            self.ring[(b % RING) as usize].push(Reverse(entry));
+            let slot = (b % RING) as usize;
+            self.ring[slot].push(Reverse(entry));
+            self.occupied[slot / 64] |= 1 << (slot % 64);
             self.on_ring += 1;
         } else {
             self.far.push(Reverse(entry));
@@ -140,43 +148,64 @@ impl OpenList {
     /// Moves to the next non-empty bucket; `false` when the list is empty.
     #[cold]
     fn advance(&mut self) -> bool {
-        if self.on_ring == 0 {
-            let Some(&Reverse(least)) = self.far.peek() else {
-                return false;
-            };
-            // Nothing on the ring: jump to the least far key's bucket.
-            self.current_bucket = least.bucket() - 1;
+        // Ring entries all come before far ones (a far key was at least a
+        // whole ring ahead when it was pushed).
+        self.current_bucket = if self.on_ring > 0 {
+            let from = (self.current_bucket % RING) as usize;
+            let slot = self.next_occupied(from);
+            let ahead = (slot + RING as usize - from) % RING as usize;
+            self.current_bucket + ahead as u64
+        } else {
+            match self.far.peek() {
+                Some(&Reverse(least)) => least.bucket(),
+                None => return false,
+            }
+        };
+        // Far keys that the ring now reaches move onto it.
+        while let Some(&Reverse(e)) = self.far.peek() {
+            let b = e.bucket();
+            if b - self.current_bucket >= RING {
+                break;
+            }
+            self.far.pop();
+            self.place(e, b);
         }
-        loop {
-            self.current_bucket += 1;
-            // The bucket RING − 1 ahead just came onto the ring.
-            while let Some(&Reverse(e)) = self.far.peek() {
-                let b = e.bucket();
-                if b - self.current_bucket >= RING {
-                    break;
-                }
-                self.far.pop();
-                self.place(e, b);
-            }
-            let slot = (self.current_bucket % RING) as usize;
-            if !self.ring[slot].is_empty() {
-                let bucket = std::mem::take(&mut self.ring[slot]);
-                self.on_ring -= bucket.len();
-                if self.current.is_empty() {
-                    // The bucket becomes the heap (heapified in place) and
-                    // the old heap's allocation goes back to the slot.
-                    let spare = std::mem::replace(&mut self.current, BinaryHeap::from(bucket));
-                    self.ring[slot] = spare.into_vec();
-                } else {
-                    let mut bucket = bucket;
-                    self.current.extend(bucket.drain(..));
-                    self.ring[slot] = bucket;
-                }
-            }
-            if !self.current.is_empty() {
-                return true;
+        let slot = (self.current_bucket % RING) as usize;
+        if !self.ring[slot].is_empty() {
+            self.occupied[slot / 64] &= !(1 << (slot % 64));
+            let bucket = std::mem::take(&mut self.ring[slot]);
+            self.on_ring -= bucket.len();
+            if self.current.is_empty() {
+                // The bucket becomes the heap (heapified in place) and the
+                // old heap's allocation goes back to the slot.
+                let spare = std::mem::replace(&mut self.current, BinaryHeap::from(bucket));
+                self.ring[slot] = spare.into_vec();
+            } else {
+                let mut bucket = bucket;
+                self.current.extend(bucket.drain(..));
+                self.ring[slot] = bucket;
             }
         }
+        debug_assert!(!self.current.is_empty());
+        true
+    }
+
+    /// The first occupied slot after `from`, going round the ring; some
+    /// slot must be occupied.
+    #[inline]
+    fn next_occupied(&self, from: usize) -> usize {
+        let mut slot = (from + 1) % RING as usize;
+        // WORDS + 1 steps: the first word may be visited again for the
+        // slots below `from + 1` once the ring has wrapped.
+        for _ in 0..=WORDS {
+            let (word, bit) = (slot / 64, slot % 64);
+            let bits = self.occupied[word] >> bit;
+            if bits != 0 {
+                return slot + bits.trailing_zeros() as usize;
+            }
+            slot = (word + 1) * 64 % RING as usize;
+        }
+        unreachable!("on_ring > 0 but no slot is occupied")
     }
 
     /// Bytes held by its buffers.
