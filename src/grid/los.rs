@@ -177,7 +177,7 @@ mod tests {
             0.5,
             2.0,
             2.0000001,
-            1023.999_999,
+            1_023.999_999,
         ] {
             assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
             assert_eq!(-floor_i64(-x), x.ceil() as i64, "ceil {x}");
