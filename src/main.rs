@@ -121,6 +121,29 @@ fn parse_planner(s: &str) -> Result<PlannerKind, String> {
     }
 }
 
+/// Writes to standard output; a closed pipe (`| head`) ends the program
+/// quietly instead of panicking as `print!` does.
+macro_rules! out {
+    ($($arg:tt)*) => { emit(format_args!($($arg)*)) };
+}
+
+/// [`out!`] with a newline.
+macro_rules! outln {
+    () => { emit(format_args!("\n")) };
+    ($($arg:tt)*) => { emit(format_args!("{}\n", format_args!($($arg)*))) };
+}
+
+fn emit(args: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    if let Err(e) = std::io::stdout().lock().write_fmt(args) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("auv-planner: cannot write the output: {e}");
+        std::process::exit(1);
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -129,7 +152,7 @@ fn main() -> ExitCode {
         Some(Command::Plan(args)) => plan(args),
         Some(Command::Scen(args)) => run_scen(args),
         Some(Command::Paper) => {
-            print!("{}", paper_table());
+            out!("{}", paper_table());
             Ok(())
         }
         Some(Command::Simulate(args)) => simulate(args),
@@ -264,7 +287,7 @@ fn plan(args: PlanArgs) -> Result<(), String> {
         serde_json::to_string(&response)
     }
     .map_err(|e| e.to_string())?;
-    println!("{json}");
+    outln!("{json}");
     Ok(())
 }
 
@@ -298,12 +321,12 @@ fn run_scen(args: ScenArgs) -> Result<(), String> {
         }
     });
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?
         );
     } else {
-        print!("{summary}");
+        out!("{summary}");
     }
     if summary.mismatches.is_empty() {
         Ok(())
@@ -396,7 +419,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
     let body = match (&args.request, &args.scenario) {
         (_, Some(name)) if name == "list" => {
             for s in scenarios::list() {
-                println!("{:<22} {}", s.id, s.description);
+                outln!("{:<22} {}", s.id, s.description);
             }
             return Ok(());
         }
@@ -412,7 +435,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         .map_err(|e| describe(&e))?;
     let wall_s = started.elapsed().as_secs_f64();
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string(&response).map_err(|e| e.to_string())?
         );
@@ -433,9 +456,9 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         if let Some(d) = &e.detail {
             line.push_str(&format!("  ({d})"));
         }
-        println!("{line}");
+        outln!("{line}");
     }
-    println!();
+    outln!();
     let rows: [(&str, String); 13] = [
         ("Total time (s)", format!("{:.2}", s.total_time_s)),
         (
@@ -470,7 +493,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         ),
     ];
     for (k, v) in rows {
-        println!("| {k:<30} | {v:>14} |");
+        outln!("| {k:<30} | {v:>14} |");
     }
     Ok(())
 }

@@ -309,3 +309,62 @@ async fn a_slow_client_loses_states_but_no_event_and_the_summary() {
     assert_eq!(summary["summary"]["end_reason"], "timeout");
     server.shutdown().await;
 }
+
+#[tokio::test]
+async fn a_flooding_client_is_warned_then_disconnected() {
+    let server = Server::start(Config {
+        max_messages_per_s: 5,
+        ..Config::default()
+    })
+    .await;
+    let mut ws = server.connect().await;
+    // Twenty messages at once: the burst of five is handled (each answered:
+    // no mission yet), the sixth gets one warning, the rest are ignored.
+    for _ in 0..20 {
+        send(&mut ws, json!({"type": "pause"})).await;
+    }
+    let mut errors = Vec::new();
+    for _ in 0..6 {
+        let v = next(&mut ws).await;
+        assert_eq!(v["type"], "error");
+        errors.push(v["message"].as_str().unwrap().to_string());
+    }
+    assert!(
+        errors[..5].iter().all(|m| m.contains("no mission")),
+        "{errors:?}"
+    );
+    assert!(errors[5].contains("at most 5 per second"), "{errors:?}");
+    // Once the rate drops the session works as before.
+    tokio::time::sleep(Duration::from_millis(1200)).await;
+    send(
+        &mut ws,
+        json!({"type": "start", "scenario": "overtaking", "time_scale": 0, "state_every": 50}),
+    )
+    .await;
+    assert_eq!(next(&mut ws).await["type"], "session");
+    let (summary, _) = until(&mut ws, "summary").await;
+    assert_eq!(summary["summary"]["reached_goal"], true);
+    // A flood of ten seconds' worth is cut off with close code 1008.
+    for _ in 0..80 {
+        if ws
+            .send(Message::Text(r#"{"type": "pause"}"#.into()))
+            .await
+            .is_err()
+        {
+            break;
+        }
+    }
+    let close = loop {
+        match tokio::time::timeout(WAIT, ws.next())
+            .await
+            .expect("a frame in time")
+        {
+            Some(Ok(Message::Close(frame))) => break frame.expect("a close code"),
+            Some(Ok(_)) => continue,
+            other => panic!("expected a close frame, got {other:?}"),
+        }
+    };
+    assert_eq!(u16::from(close.code), 1008);
+    assert!(close.reason.contains("rate"), "{}", close.reason);
+    server.shutdown().await;
+}

@@ -18,6 +18,12 @@ pub const DEFAULT_SIMULATE_DEADLINE_MS: u64 = 30_000;
 pub const DEFAULT_MAX_SESSIONS: usize = 256;
 /// Default most computations waiting for a compute thread.
 pub const DEFAULT_MAX_QUEUED_PLANS: usize = 256;
+/// Default most client messages per second per session.
+pub const DEFAULT_MAX_MESSAGES_PER_S: u32 = 50;
+/// Default frames queued for one session's client before states are dropped.
+pub const DEFAULT_SESSION_QUEUE_FRAMES: usize = 256;
+/// Default time in-flight work and live sessions get to finish at shutdown.
+pub const DEFAULT_DRAIN_TIMEOUT_MS: u64 = 10_000;
 /// Default most moving obstacles in one simulation or session.
 pub const DEFAULT_MAX_OBSTACLES: usize = 64;
 
@@ -54,6 +60,19 @@ pub struct Config {
     /// refused at once with 503 and `Retry-After`.
     #[arg(long, env = "AUV_PLANNER_MAX_QUEUED_PLANS", default_value_t = DEFAULT_MAX_QUEUED_PLANS)]
     pub max_queued_plans: usize,
+    /// Client messages per second per session (bursts up to as many); past
+    /// it a message is ignored with an `error` frame, and a client that
+    /// keeps flooding is disconnected (close code 1008).
+    #[arg(long, env = "AUV_PLANNER_MAX_MESSAGES_PER_S", default_value_t = DEFAULT_MAX_MESSAGES_PER_S)]
+    pub max_messages_per_s: u32,
+    /// Frames queued for one session's client; past it states are dropped
+    /// (the next one supersedes them), events and the summary wait.
+    #[arg(long, env = "AUV_PLANNER_SESSION_QUEUE_FRAMES", default_value_t = DEFAULT_SESSION_QUEUE_FRAMES)]
+    pub session_queue_frames: usize,
+    /// On SIGTERM or Ctrl-C: how long in-flight requests and live sessions
+    /// get to finish, in milliseconds.
+    #[arg(long, env = "AUV_PLANNER_DRAIN_TIMEOUT_MS", default_value_t = DEFAULT_DRAIN_TIMEOUT_MS)]
+    pub drain_timeout_ms: u64,
 }
 
 impl Default for Config {
@@ -68,6 +87,9 @@ impl Default for Config {
             max_sessions: DEFAULT_MAX_SESSIONS,
             max_concurrent_plans: 0,
             max_queued_plans: DEFAULT_MAX_QUEUED_PLANS,
+            max_messages_per_s: DEFAULT_MAX_MESSAGES_PER_S,
+            session_queue_frames: DEFAULT_SESSION_QUEUE_FRAMES,
+            drain_timeout_ms: DEFAULT_DRAIN_TIMEOUT_MS,
         }
     }
 }
@@ -75,6 +97,10 @@ impl Default for Config {
 impl Config {
     pub fn plan_deadline(&self) -> Duration {
         Duration::from_millis(self.plan_deadline_ms)
+    }
+
+    pub fn drain_timeout(&self) -> Duration {
+        Duration::from_millis(self.drain_timeout_ms)
     }
 
     pub fn simulate_deadline(&self) -> Duration {

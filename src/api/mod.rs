@@ -37,6 +37,8 @@ pub struct AppState {
     pub session_slots: Arc<Semaphore>,
     /// Sessions opened so far (for their ids).
     pub next_session: std::sync::atomic::AtomicU64,
+    /// Turns `true` when the server begins to shut down.
+    pub shutdown: tokio::sync::watch::Sender<bool>,
 }
 
 impl AppState {
@@ -47,7 +49,13 @@ impl AppState {
             config,
             session_slots: Arc::new(Semaphore::new(sessions)),
             next_session: std::sync::atomic::AtomicU64::new(0),
+            shutdown: tokio::sync::watch::Sender::new(false),
         })
+    }
+
+    /// Live WebSocket sessions.
+    pub fn sessions_active(&self) -> usize {
+        self.config.max_sessions - self.session_slots.available_permits()
     }
 }
 
@@ -71,16 +79,59 @@ pub fn router(state: Arc<AppState>) -> Router {
         .with_state(state)
 }
 
-/// Serves the router on `listener` until `shutdown` completes, then lets
-/// in-flight requests finish.
+/// Serves the router on `listener` until `shutdown` completes. Then it stops
+/// accepting connections, lets in-flight requests finish and tells every
+/// live session to end (each sends its summary and a close frame, code
+/// 1001), all within `--drain-timeout-ms`; work still running past it is
+/// abandoned with a warning.
 pub async fn serve(
     listener: TcpListener,
     state: Arc<AppState>,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    axum::serve(listener, router(state))
-        .with_graceful_shutdown(shutdown)
-        .await
+    let signal_state = state.clone();
+    let server = axum::serve(listener, router(state.clone())).with_graceful_shutdown(async move {
+        shutdown.await;
+        tracing::info!("shutting down: no new connections; draining");
+        signal_state.shutdown.send_replace(true);
+    });
+    let mut stopping = state.shutdown.subscribe();
+    let server = std::future::IntoFuture::into_future(server);
+    tokio::pin!(server);
+    // Until the signal the server runs unbounded; after it, within the drain time.
+    let deadline = tokio::select! {
+        result = &mut server => {
+            result?;
+            tokio::time::Instant::now() + state.config.drain_timeout()
+        }
+        () = until_shutdown(&mut stopping) => {
+            let deadline = tokio::time::Instant::now() + state.config.drain_timeout();
+            match tokio::time::timeout_at(deadline, &mut server).await {
+                Ok(result) => result?,
+                Err(_) => tracing::warn!("drain timeout: abandoning in-flight requests"),
+            }
+            deadline
+        }
+    };
+    // Upgraded WebSocket connections outlive the HTTP server; wait for them.
+    while state.sessions_active() > 0 {
+        if tokio::time::Instant::now() >= deadline {
+            tracing::warn!(
+                sessions = state.sessions_active(),
+                "drain timeout: abandoning live sessions"
+            );
+            break;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+    }
+    tracing::info!("stopped");
+    Ok(())
+}
+
+/// Completes once the server begins to shut down.
+pub(crate) async fn until_shutdown(shutdown: &mut tokio::sync::watch::Receiver<bool>) {
+    // An error means the sender is gone, i.e. the server too.
+    let _ = shutdown.wait_for(|stopping| *stopping).await;
 }
 
 async fn healthz() -> Json<serde_json::Value> {
@@ -94,7 +145,7 @@ async fn readyz(State(state): State<Arc<AppState>>) -> Json<serde_json::Value> {
         "compute_running": state.compute.running(),
         "compute_queued": state.compute.queued(),
         "compute_queue_max": state.compute.capacity(),
-        "sessions_active": state.config.max_sessions - state.session_slots.available_permits(),
+        "sessions_active": state.sessions_active(),
         "sessions_max": state.config.max_sessions,
     }))
 }

@@ -9,7 +9,7 @@ use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::time::Duration;
 
-use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
+use axum::extract::ws::{close_code, CloseFrame, Message, WebSocket, WebSocketUpgrade};
 use axum::extract::State;
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
@@ -17,18 +17,26 @@ use futures_util::{SinkExt, StreamExt};
 use tokio::sync::mpsc;
 use tokio::time::Instant;
 
-use super::{AppState, Problem};
+use super::{until_shutdown, AppState, Problem};
 use crate::request::{endpoint, Limits};
 use crate::sim::protocol::{decode_client, ClientMessage, ServerMessage};
 use crate::sim::setup::RunParameters;
 use crate::sim::Simulation;
 
-/// Frames queued for one client; past this, states are dropped.
-pub const OUTGOING_QUEUE: usize = 256;
 /// At `time_scale` 0 a session computes at most this long before it looks at its socket again.
 const FAST_BATCH: Duration = Duration::from_millis(5);
 
 pub(super) async fn sessions(ws: WebSocketUpgrade, State(state): State<Arc<AppState>>) -> Response {
+    if *state.shutdown.borrow() {
+        return Problem::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "shutting-down",
+            "Shutting down",
+            "the server is shutting down and takes no new sessions",
+        )
+        .retry_after(5)
+        .into_response();
+    }
     let Ok(permit) = state.session_slots.clone().try_acquire_owned() else {
         let mut r = Problem::new(
             StatusCode::SERVICE_UNAVAILABLE,
@@ -79,6 +87,55 @@ struct Session {
 
 /// Why the loop should end.
 struct Closed;
+
+/// A token bucket over client messages: `rate` per second, bursts of `rate`.
+struct RateLimit {
+    rate: f64,
+    tokens: f64,
+    last: Instant,
+    /// Messages refused since the last one allowed.
+    refused: u32,
+}
+
+enum Admit {
+    Yes,
+    /// Over the limit: tell the client once, then ignore quietly.
+    Warn,
+    Ignore,
+    /// Flooding: ten seconds' worth refused in a row.
+    Disconnect,
+}
+
+impl RateLimit {
+    fn new(per_s: u32) -> Self {
+        let rate = f64::from(per_s.max(1));
+        Self {
+            rate,
+            tokens: rate,
+            last: Instant::now(),
+            refused: 0,
+        }
+    }
+
+    fn admit(&mut self) -> Admit {
+        let now = Instant::now();
+        self.tokens = (self.tokens + (now - self.last).as_secs_f64() * self.rate).min(self.rate);
+        self.last = now;
+        if self.tokens >= 1.0 {
+            self.tokens -= 1.0;
+            self.refused = 0;
+            return Admit::Yes;
+        }
+        self.refused += 1;
+        if f64::from(self.refused) >= 10.0 * self.rate {
+            Admit::Disconnect
+        } else if self.refused == 1 {
+            Admit::Warn
+        } else {
+            Admit::Ignore
+        }
+    }
+}
 
 impl Session {
     async fn send(&self, m: &ServerMessage) -> Result<(), Closed> {
@@ -263,6 +320,23 @@ impl Session {
         }
     }
 
+    /// The server is shutting down: ends the mission (its summary goes out)
+    /// and says goodbye with close code 1001.
+    async fn shut_down(&mut self) {
+        if let Some(live) = &mut self.live {
+            live.sim.stop();
+        }
+        if self.flush().await.is_ok() {
+            let _ = self
+                .tx
+                .send(Message::Close(Some(CloseFrame {
+                    code: close_code::AWAY,
+                    reason: "the server is shutting down".into(),
+                })))
+                .await;
+        }
+    }
+
     /// Runs the ticks that are due (a batch at time scale 0).
     async fn advance(&mut self) -> Result<(), Closed> {
         let started = std::time::Instant::now();
@@ -302,15 +376,18 @@ impl Session {
 
 async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
     let (mut sink, mut stream) = socket.split();
-    let (tx, mut rx) = mpsc::channel::<Message>(OUTGOING_QUEUE);
+    let (tx, mut rx) = mpsc::channel::<Message>(state.config.session_queue_frames.max(1));
     let writer = tokio::spawn(async move {
         while let Some(m) = rx.recv().await {
-            if sink.send(m).await.is_err() {
+            let closing = matches!(m, Message::Close(_));
+            if sink.send(m).await.is_err() || closing {
                 break;
             }
         }
         let _ = sink.close().await;
     });
+    let mut limit = RateLimit::new(state.config.max_messages_per_s);
+    let mut shutdown = state.shutdown.subscribe();
     let mut session = Session {
         id,
         state,
@@ -326,11 +403,31 @@ async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
         let outcome = tokio::select! {
             incoming = stream.next() => match incoming {
                 None | Some(Err(_)) | Some(Ok(Message::Close(_))) => break,
-                Some(Ok(Message::Text(text))) => session.handle(text.as_str()).await,
-                Some(Ok(Message::Binary(_))) => session.error("binary frames are not understood; send JSON text frames").await,
+                Some(Ok(m @ (Message::Text(_) | Message::Binary(_)))) => match limit.admit() {
+                    Admit::Yes => match m {
+                        Message::Text(text) => session.handle(text.as_str()).await,
+                        _ => session.error("binary frames are not understood; send JSON text frames").await,
+                    },
+                    Admit::Warn => {
+                        let per_s = session.state.config.max_messages_per_s;
+                        session.error(format!("too many messages: at most {per_s} per second; this one and the next are ignored until the rate drops")).await
+                    }
+                    Admit::Ignore => Ok(()),
+                    Admit::Disconnect => {
+                        let _ = session.tx.send(Message::Close(Some(CloseFrame {
+                            code: close_code::POLICY,
+                            reason: "message rate limit exceeded".into(),
+                        }))).await;
+                        break;
+                    }
+                },
                 Some(Ok(_)) => Ok(()), // ping and pong are answered by the library
             },
             () = tokio::time::sleep_until(due), if ticking => session.advance().await,
+            () = until_shutdown(&mut shutdown) => {
+                session.shut_down().await;
+                break;
+            }
         };
         if outcome.is_err() {
             break;
