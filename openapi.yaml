@@ -15,10 +15,19 @@ info:
     Errors are `application/problem+json` (RFC 9457) with a `pointer`
     (RFC 6901) to the offending request field. "No path" is not an error: it
     is a `200` with `found: false`.
+
+    Authentication is optional: when the server is started with a token
+    (`AUV_PLANNER_TOKEN` or `--token-file`), every `/api/` route needs
+    `Authorization: Bearer <token>`; a browser's WebSocket may instead offer
+    the subprotocols `auv-planner` and `auv-planner.bearer.<token>`. The
+    probes, the viewer and `/metrics` stay open.
   license:
     name: MIT
 servers:
   - url: http://127.0.0.1:8080
+security:
+  - {}
+  - bearer: []
 paths:
   /healthz:
     get:
@@ -68,6 +77,8 @@ paths:
                   planners: [improved_astar]
                   options: { smoothing: true, clearance_m: 0.0 }
       responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
         "200":
           description: One result per requested planner, in request order.
           content:
@@ -106,6 +117,8 @@ paths:
       summary: List the built-in preset scenarios
       operationId: listPresets
       responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
         "200":
           description: The presets.
           content:
@@ -122,6 +135,8 @@ paths:
           schema: { type: string }
           example: paper-30x30
       responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
         "200":
           description: A plan request for `POST /api/v1/plan`.
           content:
@@ -161,6 +176,8 @@ paths:
                   max_time_s: 120
                   sample_every: 5
       responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
         "200":
           description: The mission's trajectory, events and summary.
           content:
@@ -189,6 +206,8 @@ paths:
         A bad or out-of-order message gets an `error` frame and the session
         goes on. See the README for an example session.
       responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
         "101":
           description: Switching to the WebSocket protocol.
         "503":
@@ -198,6 +217,8 @@ paths:
       summary: List the built-in simulation scenarios
       operationId: listScenarios
       responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
         "200":
           description: The scenarios.
           content:
@@ -214,6 +235,8 @@ paths:
           schema: { type: string }
           example: paper-30x30-lateral
       responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
         "200":
           description: A request for `POST /api/v1/simulate`.
           content:
@@ -222,7 +245,20 @@ paths:
         "404":
           $ref: "#/components/responses/Problem"
 components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+      description: Only when the server has a token configured.
   responses:
+    Unauthorized:
+      description: The server has a token and the request did not carry it (problem type `unauthorized`).
+      headers:
+        WWW-Authenticate:
+          schema: { type: string, const: 'Bearer realm="auv-planner"' }
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
     Problem:
       description: A problem document (RFC 9457).
       headers:

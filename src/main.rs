@@ -167,6 +167,8 @@ fn main() -> ExitCode {
 }
 
 fn serve(config: Config) -> Result<(), String> {
+    let config = config.resolve_token()?;
+    api::auth::cors(&config.cors_origins)?;
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()
@@ -180,7 +182,12 @@ fn serve(config: Config) -> Result<(), String> {
             .await
             .map_err(|e| format!("cannot listen on {}: {e}", config.addr))?;
         let addr = listener.local_addr().map_err(|e| e.to_string())?;
-        tracing::info!(%addr, "auv-planner listening");
+        tracing::info!(
+            %addr,
+            authentication = config.token.is_some(),
+            cors_origins = config.cors_origins.len(),
+            "auv-planner listening"
+        );
         api::serve(listener, AppState::new(config), shutdown_signal())
             .await
             .map_err(|e| e.to_string())

@@ -202,6 +202,46 @@ function drawVehicle(veh, radius, k) {
   ctx.fill(); ctx.stroke(); ctx.restore();
 }
 
+// ---------- the API, with the token when the server wants one ----------
+// A server started with a token answers /api/ requests without it with 401;
+// the viewer then asks for the token once, keeps it for this tab only
+// (sessionStorage) and sends it as a bearer header, and on the WebSocket as
+// the subprotocol `auv-planner.bearer.<token>` (browsers cannot set headers
+// on a WebSocket).
+const TOKEN_KEY = "auv-planner-token";
+
+function askToken(why) {
+  const dialog = $("token-dialog");
+  $("token-why").textContent = why;
+  $("token").value = "";
+  return new Promise((resolve) => {
+    dialog.onclose = () => {
+      const token = dialog.returnValue === "ok" ? $("token").value.trim() : "";
+      if (token) sessionStorage.setItem(TOKEN_KEY, token);
+      resolve(token);
+    };
+    dialog.showModal();
+  });
+}
+
+async function api(url, options = {}) {
+  for (let attempt = 0; ; attempt++) {
+    const token = sessionStorage.getItem(TOKEN_KEY);
+    const headers = { ...(options.headers || {}) };
+    if (token) headers.authorization = `Bearer ${token}`;
+    const res = await fetch(url, { ...options, headers });
+    if (res.status !== 401 || attempt >= 3) return res;
+    sessionStorage.removeItem(TOKEN_KEY);
+    const why = token ? "The server refused that token. Enter it again." : "Enter the access token you were given for this planning service.";
+    if (!(await askToken(why))) return res;
+  }
+}
+
+function sessionProtocols() {
+  const token = sessionStorage.getItem(TOKEN_KEY);
+  return token ? ["auv-planner", `auv-planner.bearer.${token}`] : [];
+}
+
 // ---------- planning ----------
 async function plan() {
   if (!S.width) return;
@@ -210,7 +250,7 @@ async function plan() {
     grid: { rows: rows() }, start: S.start, goal: S.goal, resolution_m: S.resolution,
     options: { allow_corner_cutting: $("corner").checked, return_expanded: $("show-expanded").checked },
   };
-  const res = await fetch("/api/v1/plan", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
+  const res = await api("/api/v1/plan", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
   if (!res.ok) { status(await problemText(res), true); return; }
   S.plan = await res.json();
   renderMetrics();
@@ -255,7 +295,7 @@ function simulate() {
   endSession();
   $("log").innerHTML = ""; $("summary").querySelector("tbody").innerHTML = "";
   const proto = location.protocol === "https:" ? "wss" : "ws";
-  const ws = new WebSocket(`${proto}://${location.host}/api/v1/sessions`);
+  const ws = new WebSocket(`${proto}://${location.host}/api/v1/sessions`, sessionProtocols());
   const s = { ws, plan: null, trail: [], samples: [], events: [], obstacles: [], replans: [], vehicle: null, radius: 0.4, paused: false, summary: null, closing: false };
   S.session = s;
   ws.onopen = () => {
@@ -274,8 +314,12 @@ function simulate() {
     if (S.session !== s || s.closing || s.summary) return;
     for (const id of ["pause", "stop"]) $(id).disabled = true;
     if (!s.id) {
-      // Refused before it began: say why when the server is full.
+      // Refused before it began: say why when the token is wrong or the server is full.
       try {
+        if ((await api("/api/v1/presets")).ok && sessionProtocols().length && !s.retried) {
+          status("The server needs the token for sessions too; it is set now. Press Start again.", true);
+          return;
+        }
         const r = await (await fetch("/readyz")).json();
         if (r.sessions_active >= r.sessions_max) {
           status(`The server is running its maximum of ${r.sessions_max} sessions; try again when one ends.`, true);
@@ -522,7 +566,7 @@ document.addEventListener("keydown", (ev) => {
 // ---------- loading ----------
 async function loadScenario(id) {
   status(`Loading ${id}…`);
-  const res = await fetch(`/api/v1/scenarios/${encodeURIComponent(id)}`);
+  const res = await api(`/api/v1/scenarios/${encodeURIComponent(id)}`);
   if (!res.ok) { status(await problemText(res), true); return; }
   const body = await res.json();
   S.scenario = body;
@@ -579,7 +623,7 @@ async function init() {
   $("file").onchange = (ev) => ev.target.files[0] && loadFile(ev.target.files[0]);
   resize();
   try {
-    const res = await fetch("/api/v1/scenarios");
+    const res = await api("/api/v1/scenarios");
     if (!res.ok) throw new Error(await problemText(res));
     const { scenarios } = await res.json();
     $("scenario").innerHTML = scenarios.map((s) => `<option value="${s.id}" title="${s.description}">${s.id}</option>`).join("");

@@ -27,12 +27,41 @@ pub const DEFAULT_DRAIN_TIMEOUT_MS: u64 = 10_000;
 /// Default most moving obstacles in one simulation or session.
 pub const DEFAULT_MAX_OBSTACLES: usize = 64;
 
+/// A value that never appears in logs or debug output.
+#[derive(Clone, Default, PartialEq, Eq)]
+pub struct Secret(pub String);
+
+impl std::fmt::Debug for Secret {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Secret(***)")
+    }
+}
+
+impl std::str::FromStr for Secret {
+    type Err = std::convert::Infallible;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Ok(Self(s.to_string()))
+    }
+}
+
 /// Limits and addresses the server runs with.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Config {
     /// Address to listen on.
     #[arg(long, env = "AUV_PLANNER_ADDR", default_value = DEFAULT_ADDR)]
     pub addr: SocketAddr,
+    /// Bearer token every `/api/` route and the WebSocket require (unset:
+    /// no authentication). Prefer the environment or --token-file to a flag,
+    /// which other users of the machine can see.
+    #[arg(long, env = "AUV_PLANNER_TOKEN", hide_env_values = true)]
+    pub token: Option<Secret>,
+    /// A file holding the bearer token (surrounding whitespace ignored).
+    #[arg(long, env = "AUV_PLANNER_TOKEN_FILE", conflicts_with = "token")]
+    pub token_file: Option<std::path::PathBuf>,
+    /// Origins allowed to call the API from a browser on another origin
+    /// (CORS), comma-separated, e.g. `https://ops.example.org`. Empty: none.
+    #[arg(long, env = "AUV_PLANNER_CORS_ORIGINS", value_delimiter = ',')]
+    pub cors_origins: Vec<String>,
     /// Largest accepted request body, in bytes (larger: 413).
     #[arg(long, env = "AUV_PLANNER_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES)]
     pub max_body_bytes: usize,
@@ -79,6 +108,9 @@ impl Default for Config {
     fn default() -> Self {
         Self {
             addr: DEFAULT_ADDR.parse().expect("valid default address"),
+            token: None,
+            token_file: None,
+            cors_origins: Vec::new(),
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             max_grid_cells: DEFAULT_MAX_GRID_CELLS,
             plan_deadline_ms: DEFAULT_PLAN_DEADLINE_MS,
@@ -95,6 +127,20 @@ impl Default for Config {
 }
 
 impl Config {
+    /// Reads `--token-file` into `token`; an empty token is an error (it
+    /// would let anyone in while looking configured).
+    pub fn resolve_token(mut self) -> Result<Self, String> {
+        if let Some(path) = &self.token_file {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| format!("cannot read the token file {}: {e}", path.display()))?;
+            self.token = Some(Secret(text.trim().to_string()));
+        }
+        if self.token.as_ref().is_some_and(|t| t.0.trim().is_empty()) {
+            return Err("the token is empty; unset it to run without authentication".into());
+        }
+        Ok(self)
+    }
+
     pub fn plan_deadline(&self) -> Duration {
         Duration::from_millis(self.plan_deadline_ms)
     }

@@ -2,6 +2,7 @@
 //! between HTTP and the core), problem documents and serving.
 
 mod assets;
+pub mod auth;
 mod compute;
 pub mod config;
 pub mod problem;
@@ -59,13 +60,10 @@ impl AppState {
     }
 }
 
-/// The service's routes.
+/// The service's routes: `/api/` behind the token (when one is set), the
+/// page, its assets and the probes open.
 pub fn router(state: Arc<AppState>) -> Router {
-    Router::new()
-        .route("/", get(assets::index))
-        .route("/static/{name}", get(assets::static_file))
-        .route("/healthz", get(healthz))
-        .route("/readyz", get(readyz))
+    let api = Router::new()
         .route("/api/v1/plan", post(compute::plan))
         .route("/api/v1/simulate", post(compute::simulate))
         .route("/api/v1/sessions", get(sessions::sessions))
@@ -73,10 +71,28 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/api/v1/scenarios/{id}", get(get_scenario))
         .route("/api/v1/presets", get(list_presets))
         .route("/api/v1/presets/{name}", get(get_preset))
+        .route_layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            auth::require_token,
+        ));
+    let cors = auth::cors(&state.config.cors_origins).unwrap_or_else(|e| {
+        tracing::error!(error = %e, "CORS stays closed");
+        None
+    });
+    let app = Router::new()
+        .route("/", get(assets::index))
+        .route("/static/{name}", get(assets::static_file))
+        .route("/healthz", get(healthz))
+        .route("/readyz", get(readyz))
+        .merge(api)
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
         .layer(TraceLayer::new_for_http())
-        .with_state(state)
+        .with_state(state);
+    match cors {
+        Some(layer) => app.layer(layer),
+        None => app,
+    }
 }
 
 /// Serves the router on `listener` until `shutdown` completes. Then it stops

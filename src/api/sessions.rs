@@ -56,12 +56,14 @@ pub(super) async fn sessions(ws: WebSocketUpgrade, State(state): State<Arc<AppSt
         "s-{}",
         state.next_session.fetch_add(1, Ordering::Relaxed) + 1
     );
-    ws.on_upgrade(move |socket| async move {
-        tracing::info!(session = %id, "session opened");
-        run(socket, state, id.clone()).await;
-        drop(permit);
-        tracing::info!(session = %id, "session closed");
-    })
+    // A browser that sends its token as a subprotocol must get one back.
+    ws.protocols([super::auth::SUBPROTOCOL])
+        .on_upgrade(move |socket| async move {
+            tracing::info!(session = %id, "session opened");
+            run(socket, state, id.clone()).await;
+            drop(permit);
+            tracing::info!(session = %id, "session closed");
+        })
 }
 
 /// One session's mutable state.

@@ -192,6 +192,36 @@ test("a full server says so in plain words, and the page still works on a narrow
   }
 });
 
+test("a server with a token: the page asks for it once, then plans and runs a live session", async () => {
+  const secured = await startServer(["--token", "e2e-s3cret"]);
+  try {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+    const errors = [];
+    page.on("pageerror", (e) => errors.push(e.message));
+    await page.goto(secured.base + "/");
+    // The scenario list is refused with 401: the token dialog opens.
+    await page.waitForSelector("#token-dialog[open]", { timeout: 15000 });
+    await page.fill("#token", "wrong");
+    await page.click("#token-ok");
+    await page.waitForFunction(() => /refused that token/.test(document.getElementById("token-why").textContent), null, { timeout: 15000 });
+    await page.fill("#token", "e2e-s3cret");
+    await page.click("#token-ok");
+    await page.waitForFunction(() => window.viewer && window.viewer.S.width > 0, null, { timeout: 15000 });
+    await page.click("#plan");
+    await page.waitForFunction(() => window.viewer.S.plan);
+    // The session carries the token as a subprotocol and runs to its summary.
+    await page.selectOption("#speed", "0");
+    await page.click("#simulate");
+    await page.waitForFunction(() => window.viewer.S.session && window.viewer.S.session.summary, null, { timeout: 60000 });
+    assert.equal(await page.evaluate(() => window.viewer.S.session.ws.protocol), "auv-planner");
+    assert.equal(await page.locator("#token-dialog[open]").count(), 0);
+    assert.deepEqual(errors, []);
+    await page.close();
+  } finally {
+    secured.child.kill("SIGTERM");
+  }
+});
+
 test("keyboard planning, exports, and a 1024×1024 map that stays quick to draw", async () => {
   const { page, errors } = await openViewer();
   await page.focus("#map");

@@ -1,0 +1,152 @@
+//! Optional bearer-token authentication for `/api/` routes and the
+//! WebSocket, and the CORS policy.
+//!
+//! HTTP clients send `Authorization: Bearer <token>`. Browsers cannot set
+//! headers on a WebSocket, so the session route also accepts the token as a
+//! WebSocket subprotocol: the client offers `auv-planner` and
+//! `auv-planner.bearer.<token>`, and the server answers with `auv-planner`
+//! (a token to be used this way must consist of characters allowed in a
+//! subprotocol name: letters, digits and `!#$%&'*+-.^_`|~`). Tokens are
+//! compared in constant time.
+
+use std::sync::Arc;
+
+use axum::extract::{Request, State};
+use axum::http::{header, HeaderMap, HeaderValue, Method, StatusCode};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use tower_http::cors::{AllowOrigin, CorsLayer};
+
+use super::{AppState, Problem};
+
+/// The subprotocol a browser session offers, and the server selects.
+pub const SUBPROTOCOL: &str = "auv-planner";
+/// Prefix of the subprotocol that carries the token.
+pub const TOKEN_SUBPROTOCOL_PREFIX: &str = "auv-planner.bearer.";
+
+/// Equal in time independent of where the inputs differ.
+fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
+    // Length is not secret (a token's length is in its configuration
+    // anyway); the content comparison touches every byte.
+    if a.len() != b.len() {
+        return false;
+    }
+    a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+}
+
+/// Whether the request carries `token`, as a bearer header or a session subprotocol.
+fn presents(headers: &HeaderMap, token: &str) -> bool {
+    let bearer = headers
+        .get_all(header::AUTHORIZATION)
+        .iter()
+        .filter_map(|v| v.to_str().ok())
+        .filter_map(|v| {
+            let (scheme, rest) = v.trim().split_once(' ')?;
+            scheme.eq_ignore_ascii_case("bearer").then(|| rest.trim())
+        })
+        .any(|given| constant_time_eq(given.as_bytes(), token.as_bytes()));
+    let subprotocol = headers
+        .get_all(header::SEC_WEBSOCKET_PROTOCOL)
+        .iter()
+        .filter_map(|v| v.to_str().ok())
+        .flat_map(|v| v.split(','))
+        .filter_map(|p| p.trim().strip_prefix(TOKEN_SUBPROTOCOL_PREFIX))
+        .any(|given| constant_time_eq(given.as_bytes(), token.as_bytes()));
+    bearer || subprotocol
+}
+
+/// Refuses `/api/` requests without the configured token (401).
+pub(super) async fn require_token(
+    State(state): State<Arc<AppState>>,
+    request: Request,
+    next: Next,
+) -> Response {
+    let Some(token) = &state.config.token else {
+        return next.run(request).await;
+    };
+    // CORS preflights carry no credentials by design.
+    if request.method() == Method::OPTIONS || presents(request.headers(), &token.0) {
+        return next.run(request).await;
+    }
+    let mut response = Problem::new(
+        StatusCode::UNAUTHORIZED,
+        "unauthorized",
+        "Unauthorized",
+        "this server requires a token: send `Authorization: Bearer <token>` \
+         (or, for a browser session, the subprotocol `auv-planner.bearer.<token>`)",
+    )
+    .into_response();
+    response.headers_mut().insert(
+        header::WWW_AUTHENTICATE,
+        HeaderValue::from_static("Bearer realm=\"auv-planner\""),
+    );
+    response
+}
+
+/// The CORS layer for the configured origins; `None` keeps CORS closed.
+pub fn cors(origins: &[String]) -> Result<Option<CorsLayer>, String> {
+    let origins: Vec<HeaderValue> = origins
+        .iter()
+        .map(|o| o.trim())
+        .filter(|o| !o.is_empty())
+        .map(|o| HeaderValue::from_str(o).map_err(|_| format!("not a valid CORS origin: {o:?}")))
+        .collect::<Result<_, _>>()?;
+    if origins.is_empty() {
+        return Ok(None);
+    }
+    Ok(Some(
+        CorsLayer::new()
+            .allow_origin(AllowOrigin::list(origins))
+            .allow_methods([Method::GET, Method::POST])
+            .allow_headers([header::CONTENT_TYPE, header::AUTHORIZATION])
+            .expose_headers([
+                header::RETRY_AFTER,
+                header::HeaderName::from_static("x-request-id"),
+            ]),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tokens_compare_exactly() {
+        assert!(constant_time_eq(b"s3cret", b"s3cret"));
+        assert!(!constant_time_eq(b"s3cret", b"s3creT"));
+        assert!(!constant_time_eq(b"s3cret", b"s3cre"));
+        assert!(!constant_time_eq(b"", b"x"));
+    }
+
+    #[test]
+    fn a_token_comes_as_a_bearer_header_or_a_subprotocol() {
+        let mut h = HeaderMap::new();
+        assert!(!presents(&h, "tok"));
+        h.insert(
+            header::AUTHORIZATION,
+            HeaderValue::from_static("Bearer tok"),
+        );
+        assert!(presents(&h, "tok"));
+        h.insert(
+            header::AUTHORIZATION,
+            HeaderValue::from_static("bearer  tok "),
+        );
+        assert!(presents(&h, "tok"));
+        h.insert(header::AUTHORIZATION, HeaderValue::from_static("Basic tok"));
+        assert!(!presents(&h, "tok"));
+        h.insert(
+            header::SEC_WEBSOCKET_PROTOCOL,
+            HeaderValue::from_static("auv-planner, auv-planner.bearer.tok"),
+        );
+        assert!(presents(&h, "tok"));
+        assert!(!presents(&h, "to"));
+    }
+
+    #[test]
+    fn cors_is_closed_unless_origins_are_listed() {
+        assert!(cors(&[]).unwrap().is_none());
+        assert!(cors(&[" ".into()]).unwrap().is_none());
+        assert!(cors(&["https://ops.example.org".into()]).unwrap().is_some());
+        assert!(cors(&["bad\norigin".into()]).is_err());
+    }
+}

@@ -1,0 +1,219 @@
+//! Optional bearer-token authentication and the CORS policy, over a real
+//! socket: `/api/` and the WebSocket need the token when one is set, the
+//! probes and the page never do; CORS is closed unless origins are listed.
+
+mod common;
+
+use auv_planner::api::config::Secret;
+use auv_planner::api::{serve, AppState, Config};
+use serde_json::Value;
+use tokio_tungstenite::tungstenite::client::IntoClientRequest;
+use tokio_tungstenite::tungstenite::http::HeaderValue;
+
+const TOKEN: &str = "s3cret-Token_42";
+const EXAMPLE: &str = r#"{"grid": {"rows": ["....@", "....."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 4, "y": 1}}"#;
+
+struct Server {
+    addr: std::net::SocketAddr,
+    stop: tokio::sync::oneshot::Sender<()>,
+    task: tokio::task::JoinHandle<std::io::Result<()>>,
+}
+
+async fn start(config: Config) -> Server {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let (stop, rx) = tokio::sync::oneshot::channel::<()>();
+    let task = tokio::spawn(serve(listener, AppState::new(config), async move {
+        let _ = rx.await;
+    }));
+    Server { addr, stop, task }
+}
+
+impl Server {
+    async fn stop(self) {
+        let _ = self.stop.send(());
+        self.task.await.unwrap().unwrap();
+    }
+}
+
+fn with_token() -> Config {
+    Config {
+        token: Some(Secret(TOKEN.into())),
+        ..Config::default()
+    }
+}
+
+async fn plan(addr: std::net::SocketAddr, auth: Option<&str>) -> reqwest::Response {
+    let mut req = reqwest::Client::new()
+        .post(format!("http://{addr}/api/v1/plan"))
+        .header("content-type", "application/json")
+        .body(EXAMPLE);
+    if let Some(a) = auth {
+        req = req.header("authorization", a);
+    }
+    req.send().await.unwrap()
+}
+
+#[tokio::test]
+async fn api_routes_need_the_token_and_probes_do_not() {
+    let server = start(with_token()).await;
+    let addr = server.addr;
+    for auth in [
+        None,
+        Some("Bearer wrong"),
+        Some("Basic czNjcmV0"),
+        Some("Bearer s3cret-Token_4"),
+    ] {
+        let res = plan(addr, auth).await;
+        assert_eq!(res.status().as_u16(), 401, "{auth:?}");
+        assert_eq!(
+            res.headers()["www-authenticate"],
+            "Bearer realm=\"auv-planner\""
+        );
+        assert_eq!(res.headers()["content-type"], "application/problem+json");
+        let body: Value = res.json().await.unwrap();
+        assert_eq!(body["type"], "urn:auv-planner:problem:unauthorized");
+        common::assert_schema("Problem", &body);
+    }
+    let res = plan(addr, Some(&format!("Bearer {TOKEN}"))).await;
+    assert_eq!(res.status().as_u16(), 200);
+    let res = reqwest::get(format!("http://{addr}/api/v1/presets"))
+        .await
+        .unwrap();
+    assert_eq!(res.status().as_u16(), 401);
+    for open in ["/healthz", "/readyz", "/", "/static/app.js"] {
+        let res = reqwest::get(format!("http://{addr}{open}")).await.unwrap();
+        assert_eq!(res.status().as_u16(), 200, "{open}");
+    }
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn sessions_take_the_token_as_a_header_or_a_subprotocol() {
+    let server = start(with_token()).await;
+    let url = format!("ws://{}/api/v1/sessions", server.addr);
+    // No token: the handshake is refused with 401.
+    match tokio_tungstenite::connect_async(&url).await {
+        Err(tokio_tungstenite::tungstenite::Error::Http(res)) => {
+            assert_eq!(res.status().as_u16(), 401)
+        }
+        other => panic!("expected 401, got {:?}", other.map(|(_, r)| r.status())),
+    }
+    // A wrong subprotocol token: refused too.
+    let mut req = url.as_str().into_client_request().unwrap();
+    req.headers_mut().insert(
+        "sec-websocket-protocol",
+        HeaderValue::from_static("auv-planner, auv-planner.bearer.nope"),
+    );
+    assert!(tokio_tungstenite::connect_async(req).await.is_err());
+    // The bearer header (scripts).
+    let mut req = url.as_str().into_client_request().unwrap();
+    req.headers_mut().insert(
+        "authorization",
+        HeaderValue::from_str(&format!("Bearer {TOKEN}")).unwrap(),
+    );
+    let (ws, res) = tokio_tungstenite::connect_async(req).await.unwrap();
+    assert_eq!(res.status().as_u16(), 101);
+    drop(ws);
+    // The subprotocol (browsers): the server answers with `auv-planner`.
+    let mut req = url.as_str().into_client_request().unwrap();
+    req.headers_mut().insert(
+        "sec-websocket-protocol",
+        HeaderValue::from_str(&format!("auv-planner, auv-planner.bearer.{TOKEN}")).unwrap(),
+    );
+    let (ws, res) = tokio_tungstenite::connect_async(req).await.unwrap();
+    assert_eq!(res.headers()["sec-websocket-protocol"], "auv-planner");
+    drop(ws);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn without_a_token_everything_is_open() {
+    let server = start(Config::default()).await;
+    assert_eq!(plan(server.addr, None).await.status().as_u16(), 200);
+    server.stop().await;
+}
+
+#[test]
+fn the_token_can_come_from_a_file_and_must_not_be_empty() {
+    let dir = std::env::temp_dir().join(format!("auv-planner-token-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("token");
+    std::fs::write(&file, format!("  {TOKEN}\n")).unwrap();
+    let config = Config {
+        token_file: Some(file.clone()),
+        ..Config::default()
+    }
+    .resolve_token()
+    .unwrap();
+    assert_eq!(config.token, Some(Secret(TOKEN.into())));
+    assert!(
+        !format!("{config:?}").contains(TOKEN),
+        "the token never shows in debug output"
+    );
+    std::fs::write(&file, "\n").unwrap();
+    let err = Config {
+        token_file: Some(file.clone()),
+        ..Config::default()
+    }
+    .resolve_token()
+    .unwrap_err();
+    assert!(err.contains("empty"), "{err}");
+    let err = Config {
+        token_file: Some(dir.join("missing")),
+        ..Config::default()
+    }
+    .resolve_token()
+    .unwrap_err();
+    assert!(err.contains("cannot read the token file"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[tokio::test]
+async fn cors_is_closed_by_default_and_follows_the_allow_list() {
+    let client = reqwest::Client::new();
+    let preflight = |addr: std::net::SocketAddr, origin: &'static str| {
+        client
+            .request(
+                reqwest::Method::OPTIONS,
+                format!("http://{addr}/api/v1/plan"),
+            )
+            .header("origin", origin)
+            .header("access-control-request-method", "POST")
+            .header(
+                "access-control-request-headers",
+                "content-type, authorization",
+            )
+            .send()
+    };
+    let closed = start(Config::default()).await;
+    let res = preflight(closed.addr, "https://ops.example.org")
+        .await
+        .unwrap();
+    assert!(res.headers().get("access-control-allow-origin").is_none());
+    closed.stop().await;
+
+    let open = start(Config {
+        cors_origins: vec!["https://ops.example.org".into()],
+        ..with_token()
+    })
+    .await;
+    let res = preflight(open.addr, "https://ops.example.org")
+        .await
+        .unwrap();
+    assert_eq!(res.status().as_u16(), 200);
+    assert_eq!(
+        res.headers()["access-control-allow-origin"],
+        "https://ops.example.org"
+    );
+    let allowed = res.headers()["access-control-allow-headers"]
+        .to_str()
+        .unwrap()
+        .to_lowercase();
+    assert!(allowed.contains("authorization"), "{allowed}");
+    let res = preflight(open.addr, "https://elsewhere.example.com")
+        .await
+        .unwrap();
+    assert!(res.headers().get("access-control-allow-origin").is_none());
+    open.stop().await;
+}
