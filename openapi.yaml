@@ -51,6 +51,25 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/Ready" }
               example: { status: ready, compute_threads: 2, compute_running: 0, compute_queued: 0, compute_queue_max: 256, sessions_active: 0, sessions_max: 256 }
+  /metrics:
+    get:
+      summary: Prometheus metrics
+      description: |
+        OpenMetrics text: `auv_planner_http_requests_total` (by route, method
+        and status), `auv_planner_http_request_duration_seconds` (histogram,
+        by route), `auv_planner_plans_total` (by planner and `found`),
+        `auv_planner_plan_expanded_nodes` (histogram, by planner),
+        `auv_planner_shed_total` (by reason: `overloaded`,
+        `too_many_sessions`, `rate_limited`), and the gauges
+        `auv_planner_sessions_active`, `auv_planner_compute_running` and
+        `auv_planner_compute_queued`. Open even when a token is set.
+      operationId: metrics
+      responses:
+        "200":
+          description: The metrics.
+          content:
+            application/openmetrics-text:
+              schema: { type: string }
   /api/v1/plan:
     post:
       summary: Plan a path with classic and/or improved A*
@@ -853,9 +872,12 @@ components:
           items: { $ref: "#/components/schemas/PresetSummary" }
     Problem:
       type: object
-      required: [type, title, status, detail]
+      required: [type, title, status, detail, request_id]
       additionalProperties: false
       properties:
+        request_id:
+          type: string
+          description: The request's id, also in the `X-Request-Id` response header (a client's own id is kept when it is at most 64 letters, digits or `-_.:`). Quote it when reporting a problem.
         type:
           type: string
           description: "`urn:auv-planner:problem:<kind>`; the kinds are listed in the README."

@@ -148,3 +148,50 @@ async fn sigterm_drains_plans_and_sessions_then_exits_zero() {
     assert!(status.success(), "exit status {status}");
     assert!(std::net::TcpStream::connect(&addr).is_err());
 }
+
+#[tokio::test]
+async fn json_logs_carry_the_request_id() {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let addr = format!("127.0.0.1:{port}");
+    let child = Command::new(env!("CARGO_BIN_EXE_auv-planner"))
+        .args(["serve", "--addr", &addr, "--log-format", "json"])
+        .env("RUST_LOG", "debug")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    while std::net::TcpStream::connect(&addr).is_err() {
+        assert!(started.elapsed() < WAIT, "the server did not start");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let res = reqwest::Client::new()
+        .get(format!("http://{addr}/api/v1/presets"))
+        .header("x-request-id", "trace-me-7")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(res.headers()["x-request-id"], "trace-me-7");
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    let lines: Vec<Value> = String::from_utf8(out.stderr)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON ({e}): {l}")))
+        .collect();
+    let request = lines
+        .iter()
+        .find(|l| l["span"]["id"] == "trace-me-7")
+        .unwrap_or_else(|| panic!("no log line in the request span:\n{lines:#?}"));
+    assert_eq!(request["span"]["route"], "/api/v1/presets");
+    assert_eq!(request["fields"]["status"], 200);
+    assert!(lines.iter().any(|l| l["fields"]["message"] == "stopped"));
+}

@@ -43,11 +43,13 @@ pub(super) async fn plan(
         max_cells: state.config.max_grid_cells,
     };
     let deadline = state.config.plan_deadline();
+    let observed = state.clone();
     respond(
         compute(&state, &headers, body, deadline, move |bytes, budget| {
             WORKSPACE.with(|cell| {
                 let mut ws = cell.borrow_mut();
                 let result = request::plan_json(bytes, &limits, &mut ws, budget).map(|response| {
+                    observed.metrics.record_plans(&response.results);
                     serde_json::to_vec(&response).expect("plan responses serialise")
                 });
                 if ws.capacity_cells() > RETAINED_WORKSPACE_CELLS {
@@ -121,7 +123,10 @@ where
             budget.check(0)?;
             work(&bytes, &budget)
         })
-        .map_err(|full| Problem::overloaded(format!("{full}; try again shortly")))?;
+        .map_err(|full| {
+            state.metrics.record_shed(super::observe::Shed::Overloaded);
+            Problem::overloaded(format!("{full}; try again shortly"))
+        })?;
     match answer.await {
         Ok(result) => result.map_err(Problem::from),
         Err(lost) => {

@@ -44,6 +44,17 @@ impl std::str::FromStr for Secret {
     }
 }
 
+/// How the server writes its log lines (to stderr).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum LogFormat {
+    /// Human-readable lines.
+    #[default]
+    Text,
+    /// One JSON object per line, with the request span's fields (`id`,
+    /// `method`, `route`), for log collectors.
+    Json,
+}
+
 /// Limits and addresses the server runs with.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Config {
@@ -58,6 +69,9 @@ pub struct Config {
     /// A file holding the bearer token (surrounding whitespace ignored).
     #[arg(long, env = "AUV_PLANNER_TOKEN_FILE", conflicts_with = "token")]
     pub token_file: Option<std::path::PathBuf>,
+    /// Log format; the level comes from `RUST_LOG` (default `info`).
+    #[arg(long, env = "AUV_PLANNER_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
+    pub log_format: LogFormat,
     /// Origins allowed to call the API from a browser on another origin
     /// (CORS), comma-separated, e.g. `https://ops.example.org`. Empty: none.
     #[arg(long, env = "AUV_PLANNER_CORS_ORIGINS", value_delimiter = ',')]
@@ -111,6 +125,7 @@ impl Default for Config {
             token: None,
             token_file: None,
             cors_origins: Vec::new(),
+            log_format: LogFormat::Text,
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             max_grid_cells: DEFAULT_MAX_GRID_CELLS,
             plan_deadline_ms: DEFAULT_PLAN_DEADLINE_MS,

@@ -5,6 +5,7 @@ mod assets;
 pub mod auth;
 mod compute;
 pub mod config;
+pub mod observe;
 pub mod problem;
 mod sessions;
 
@@ -19,7 +20,6 @@ use axum::{Json, Router};
 use serde_json::json;
 use tokio::net::TcpListener;
 use tokio::sync::Semaphore;
-use tower_http::trace::TraceLayer;
 
 pub use config::Config;
 pub use problem::Problem;
@@ -40,6 +40,8 @@ pub struct AppState {
     pub next_session: std::sync::atomic::AtomicU64,
     /// Turns `true` when the server begins to shut down.
     pub shutdown: tokio::sync::watch::Sender<bool>,
+    /// What `/metrics` reports.
+    pub metrics: observe::Metrics,
 }
 
 impl AppState {
@@ -51,6 +53,7 @@ impl AppState {
             session_slots: Arc::new(Semaphore::new(sessions)),
             next_session: std::sync::atomic::AtomicU64::new(0),
             shutdown: tokio::sync::watch::Sender::new(false),
+            metrics: observe::Metrics::default(),
         })
     }
 
@@ -84,10 +87,14 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/static/{name}", get(assets::static_file))
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
+        .route("/metrics", get(observe::metrics))
         .merge(api)
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
-        .layer(TraceLayer::new_for_http())
+        .layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            observe::observe,
+        ))
         .with_state(state);
     match cors {
         Some(layer) => app.layer(layer),
@@ -219,7 +226,10 @@ async fn get_scenario(
     let found = state
         .compute
         .submit(move || crate::sim::scenarios::request(&lookup))
-        .map_err(|full| Problem::overloaded(format!("{full}; try again shortly")))?
+        .map_err(|full| {
+            state.metrics.record_shed(observe::Shed::Overloaded);
+            Problem::overloaded(format!("{full}; try again shortly"))
+        })?
         .await
         .map_err(|_| Problem::internal("building the scenario failed"))?;
     found.map(Json).ok_or_else(|| {

@@ -38,6 +38,9 @@ pub(super) async fn sessions(ws: WebSocketUpgrade, State(state): State<Arc<AppSt
         .into_response();
     }
     let Ok(permit) = state.session_slots.clone().try_acquire_owned() else {
+        state
+            .metrics
+            .record_shed(super::observe::Shed::TooManySessions);
         let mut r = Problem::new(
             StatusCode::SERVICE_UNAVAILABLE,
             "too-many-sessions",
@@ -411,10 +414,14 @@ async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
                         _ => session.error("binary frames are not understood; send JSON text frames").await,
                     },
                     Admit::Warn => {
+                        session.state.metrics.record_shed(super::observe::Shed::RateLimited);
                         let per_s = session.state.config.max_messages_per_s;
                         session.error(format!("too many messages: at most {per_s} per second; this one and the next are ignored until the rate drops")).await
                     }
-                    Admit::Ignore => Ok(()),
+                    Admit::Ignore => {
+                        session.state.metrics.record_shed(super::observe::Shed::RateLimited);
+                        Ok(())
+                    }
                     Admit::Disconnect => {
                         let _ = session.tx.send(Message::Close(Some(CloseFrame {
                             code: close_code::POLICY,
