@@ -38,6 +38,19 @@ enum Command {
     Paper,
     /// Run a mission offline (a request file, `-`, or --scenario) and print its summary.
     Simulate(SimulateArgs),
+    /// Exit 0 when the server answers `GET /healthz` with 200 (a container
+    /// health check that needs no shell or curl).
+    Probe(ProbeArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct ProbeArgs {
+    /// The server's address; 0.0.0.0 or :: means this host.
+    #[arg(long, env = "AUV_PLANNER_ADDR", default_value = api::config::DEFAULT_ADDR)]
+    addr: std::net::SocketAddr,
+    /// Give up after this many milliseconds.
+    #[arg(long, default_value_t = 2000)]
+    timeout_ms: u64,
 }
 
 #[derive(Debug, clap::Args)]
@@ -156,6 +169,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         Some(Command::Simulate(args)) => simulate(args),
+        Some(Command::Probe(args)) => probe(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -174,6 +188,7 @@ fn serve(config: Config) -> Result<(), String> {
     match config.log_format {
         api::config::LogFormat::Text => tracing_subscriber::fmt()
             .with_writer(std::io::stderr)
+            .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
             .with_env_filter(filter)
             .init(),
         api::config::LogFormat::Json => tracing_subscriber::fmt()
@@ -201,6 +216,42 @@ fn serve(config: Config) -> Result<(), String> {
             .await
             .map_err(|e| e.to_string())
     })
+}
+
+/// `GET /healthz` over a plain socket: 200 or an error saying what happened.
+fn probe(args: &ProbeArgs) -> Result<(), String> {
+    use std::io::{Read, Write};
+    let mut addr = args.addr;
+    if addr.ip().is_unspecified() {
+        addr.set_ip(if addr.is_ipv4() {
+            std::net::Ipv4Addr::LOCALHOST.into()
+        } else {
+            std::net::Ipv6Addr::LOCALHOST.into()
+        });
+    }
+    let timeout = std::time::Duration::from_millis(args.timeout_ms.max(1));
+    let mut stream = std::net::TcpStream::connect_timeout(&addr, timeout)
+        .map_err(|e| format!("cannot connect to {addr}: {e}"))?;
+    stream
+        .set_read_timeout(Some(timeout))
+        .and_then(|()| stream.set_write_timeout(Some(timeout)))
+        .and_then(|()| {
+            stream.write_all(
+                format!("GET /healthz HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n")
+                    .as_bytes(),
+            )
+        })
+        .map_err(|e| format!("cannot send to {addr}: {e}"))?;
+    let mut head = [0u8; 12];
+    stream
+        .read_exact(&mut head)
+        .map_err(|e| format!("no answer from {addr}: {e}"))?;
+    let status = String::from_utf8_lossy(&head[9..12]).to_string();
+    if status == "200" {
+        Ok(())
+    } else {
+        Err(format!("{addr} answered /healthz with status {status}"))
+    }
 }
 
 /// Completes on Ctrl-C or SIGTERM.
