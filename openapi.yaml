@@ -223,12 +223,22 @@ paths:
         `set_time_scale`, `stop`), the server answers with
         `ServerMessage`s (`session`, `state`, `event`, `summary`, `error`).
         A bad or out-of-order message gets an `error` frame and the session
-        goes on. See the README for an example session.
+        goes on. See the README for an example session. A plain HTTP
+        request without the WebSocket handshake headers is answered with
+        426 Upgrade Required (400 for a malformed handshake, such as an
+        unsupported `Sec-WebSocket-Version`). OpenAPI cannot describe the
+        frames themselves; `ClientMessage` and `ServerMessage` below are their
+        schemas, and the project's tests check every server frame against
+        them.
       responses:
         "401":
           $ref: "#/components/responses/Unauthorized"
         "101":
           description: Switching to the WebSocket protocol.
+        "400":
+          $ref: "#/components/responses/Problem"
+        "426":
+          $ref: "#/components/responses/Problem"
         "503":
           $ref: "#/components/responses/Problem"
   /api/v1/scenarios:
@@ -467,18 +477,23 @@ components:
         field given here overrides.
       properties:
         scenario: { type: [string, "null"] }
-        grid: { $ref: "#/components/schemas/GridInput" }
-        start: { $ref: "#/components/schemas/CellInput" }
-        goal: { $ref: "#/components/schemas/CellInput" }
+        grid:
+          oneOf: [{ $ref: "#/components/schemas/GridInput" }, { type: "null" }]
+        start:
+          oneOf: [{ $ref: "#/components/schemas/CellInput" }, { type: "null" }]
+        goal:
+          oneOf: [{ $ref: "#/components/schemas/CellInput" }, { type: "null" }]
         resolution_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000000, default: 1.0 }
         start_heading_rad:
           type: [number, "null"]
           description: Initial heading (default along the first segment of the plan).
-        vehicle: { $ref: "#/components/schemas/VehicleParams" }
-        dwa: { $ref: "#/components/schemas/DwaParams" }
+        vehicle:
+          oneOf: [{ $ref: "#/components/schemas/VehicleParams" }, { type: "null" }]
+        dwa:
+          oneOf: [{ $ref: "#/components/schemas/DwaParams" }, { type: "null" }]
         options:
           description: Options of the improved-A* plan; `clearance_m` defaults to the hull radius plus the static margin.
-          $ref: "#/components/schemas/Options"
+          oneOf: [{ $ref: "#/components/schemas/Options" }, { type: "null" }]
         obstacles:
           type: [array, "null"]
           items: { $ref: "#/components/schemas/MovingObstacle" }

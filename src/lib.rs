@@ -28,6 +28,7 @@
 
 pub mod api;
 pub mod grid;
+pub(crate) mod objects;
 pub mod plan;
 pub mod pool;
 pub mod presets;

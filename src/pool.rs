@@ -181,6 +181,13 @@ mod tests {
         let lost = pool.submit(|| -> u32 { panic!("boom") }).unwrap();
         assert_eq!(lost.await, Err(Lost));
         assert_eq!(pool.submit(|| 5).unwrap().await, Ok(5));
+        // The thread counts the job finished just after its answer is sent.
+        for _ in 0..10_000 {
+            if pool.running() == 0 {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_micros(100));
+        }
         assert_eq!(pool.running(), 0);
     }
 }

@@ -22,8 +22,11 @@ pub const MAX_HEURISTIC_WEIGHT: f64 = 1000.0;
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanRequest {
+    #[serde(deserialize_with = "crate::objects::one")]
     pub grid: GridInput,
+    #[serde(deserialize_with = "crate::objects::one")]
     pub start: CellInput,
+    #[serde(deserialize_with = "crate::objects::one")]
     pub goal: CellInput,
     /// Cell side in metres (default 1).
     #[serde(default = "default_resolution_m")]
@@ -31,7 +34,7 @@ pub struct PlanRequest {
     /// Planners to run, in this order (default: both).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub planners: Option<Vec<PlannerKind>>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::objects::one")]
     pub options: OptionsInput,
 }
 
@@ -64,7 +67,11 @@ pub struct GridInput {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rows: Option<Vec<String>>,
     /// A ROS `nav_msgs/OccupancyGrid`-style grid.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::objects::optional"
+    )]
     pub occupancy: Option<OccupancyInput>,
     /// The text of a MovingAI `.map` file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -194,6 +201,15 @@ pub struct Limits {
 /// Decodes a JSON body into a type, classifying the error (syntax → malformed,
 /// shape → invalid body) and pointing at the field serde stopped on.
 pub fn decode_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, RequestError> {
+    // A request is an object; serde would also take an array of its fields.
+    let first = bytes.iter().find(|b| !b.is_ascii_whitespace());
+    if first == Some(&b'[') {
+        return Err(RequestError::new(
+            ErrorKind::InvalidBody,
+            "",
+            "the request must be a JSON object, not an array",
+        ));
+    }
     let mut de = serde_json::Deserializer::from_slice(bytes);
     let result = serde_path_to_error::deserialize(&mut de);
     if let Ok(value) = result {

@@ -276,3 +276,30 @@ async fn scenarios_list_fetch_and_run() {
     assert_conforms("/api/v1/scenarios/{id}", "get", &r);
     assert_problem(&r, StatusCode::NOT_FOUND, "not-found", None);
 }
+
+/// Found by contract fuzzing: a vehicle that can hardly brake (a surge lag
+/// of 9999 s) made each tick's braking check follow 40 000 steps, and a
+/// 600 s mission ran for minutes. The check is bounded now: the mission
+/// runs to its time limit and is answered well within the deadline.
+#[tokio::test]
+async fn a_vehicle_that_cannot_brake_does_not_stall_the_simulation() {
+    let body = r#"{"grid": {"rows": ["..........", "..........", "..........", "..........", ".........."]},
+        "start": {"x": 0, "y": 2}, "goal": {"x": 9, "y": 2}, "max_time_s": 600,
+        "vehicle": {"surge_time_constant_s": 9999, "max_surge_accel_mps2": 0.0001}}"#;
+    let r = simulate_with(
+        Config {
+            simulate_deadline_ms: 20_000,
+            ..test_config()
+        },
+        body,
+    )
+    .await;
+    assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
+    assert_conforms("/api/v1/simulate", "post", &r);
+    assert_eq!(r.body["reached_goal"], false);
+    assert!(
+        (r.body["summary"]["total_time_s"].as_f64().unwrap() - 600.0).abs() < 0.2,
+        "{:#}",
+        r.body["summary"]
+    );
+}

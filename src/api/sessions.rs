@@ -9,6 +9,7 @@ use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::time::Duration;
 
+use axum::extract::ws::rejection::WebSocketUpgradeRejection;
 use axum::extract::ws::{close_code, CloseFrame, Message, WebSocket, WebSocketUpgrade};
 use axum::extract::State;
 use axum::http::{header, HeaderValue, StatusCode};
@@ -26,7 +27,14 @@ use crate::sim::Simulation;
 /// At `time_scale` 0 a session computes at most this long before it looks at its socket again.
 const FAST_BATCH: Duration = Duration::from_millis(5);
 
-pub(super) async fn sessions(ws: WebSocketUpgrade, State(state): State<Arc<AppState>>) -> Response {
+pub(super) async fn sessions(
+    ws: Result<WebSocketUpgrade, WebSocketUpgradeRejection>,
+    State(state): State<Arc<AppState>>,
+) -> Response {
+    let ws = match ws {
+        Ok(ws) => ws,
+        Err(rejection) => return not_a_websocket(&rejection),
+    };
     if *state.shutdown.borrow() {
         return Problem::new(
             StatusCode::SERVICE_UNAVAILABLE,
@@ -67,6 +75,44 @@ pub(super) async fn sessions(ws: WebSocketUpgrade, State(state): State<Arc<AppSt
             drop(permit);
             tracing::info!(session = %id, "session closed");
         })
+}
+
+/// A request to the session route that is not a WebSocket handshake.
+fn not_a_websocket(rejection: &WebSocketUpgradeRejection) -> Response {
+    let status = rejection.status();
+    let (status, slug, title) = if status == StatusCode::UPGRADE_REQUIRED
+        || matches!(
+            rejection,
+            WebSocketUpgradeRejection::InvalidConnectionHeader(_)
+                | WebSocketUpgradeRejection::InvalidUpgradeHeader(_)
+        ) {
+        (
+            StatusCode::UPGRADE_REQUIRED,
+            "upgrade-required",
+            "WebSocket upgrade required",
+        )
+    } else {
+        (
+            StatusCode::BAD_REQUEST,
+            "bad-handshake",
+            "Bad WebSocket handshake",
+        )
+    };
+    let mut r = Problem::new(
+        status,
+        slug,
+        title,
+        format!(
+            "{}: this route is a WebSocket; open it with a WebSocket client (see the README)",
+            rejection.body_text()
+        ),
+    )
+    .into_response();
+    if status == StatusCode::UPGRADE_REQUIRED {
+        r.headers_mut()
+            .insert(header::UPGRADE, HeaderValue::from_static("websocket"));
+    }
+    r
 }
 
 /// One session's mutable state.

@@ -185,6 +185,9 @@ struct Rollout {
     dynamic_gap_m: f64,
 }
 
+/// Longest braking manoeuvre the admissibility check follows, in seconds.
+pub const MAX_BRAKE_S: f64 = 120.0;
+
 impl Dwa {
     pub fn new(params: DwaParams) -> Self {
         Self { params }
@@ -248,7 +251,11 @@ impl Dwa {
         // Braking from full speed takes about max_surge / max_accel plus the
         // lag; twice the roll-out step is fine enough to show the stop is clear.
         let dt = 2.0 * p.rollout_dt_s;
+        // Bounded: a vehicle that needs longer than MAX_BRAKE_S to stop (a
+        // huge lag or a tiny deceleration) is checked over that long, so
+        // that no parameter can make one tick arbitrarily expensive.
         let steps = ((v.max_surge_mps / v.max_surge_accel_mps2 + 2.0 * v.surge_time_constant_s)
+            .min(MAX_BRAKE_S)
             / dt)
             .ceil() as usize;
         let (mut s, mut tau) = (r.end, r.end_t_s);

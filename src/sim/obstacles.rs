@@ -41,7 +41,9 @@ impl From<Vector2<f64>> for Xy {
 #[serde(deny_unknown_fields)]
 pub struct MovingObstacle {
     pub id: String,
+    #[serde(deserialize_with = "crate::objects::one")]
     pub position_m: Xy,
+    #[serde(deserialize_with = "crate::objects::one")]
     pub velocity_mps: Xy,
     pub radius_m: f64,
     #[serde(default)]
@@ -68,7 +70,9 @@ impl MovingObstacle {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObstacleStateView {
     pub id: String,
+    #[serde(deserialize_with = "crate::objects::one")]
     pub position_m: Xy,
+    #[serde(deserialize_with = "crate::objects::one")]
     pub velocity_mps: Xy,
     pub radius_m: f64,
 }

@@ -26,6 +26,7 @@ pub const MAX_ID_BYTES: usize = 64;
 #[serde(deny_unknown_fields)]
 pub struct StaticEventInput {
     pub at_s: f64,
+    #[serde(deserialize_with = "crate::objects::list")]
     pub cells: Vec<CellInput>,
 }
 
@@ -36,28 +37,60 @@ pub struct StaticEventInput {
 pub struct SimRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scenario: Option<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::objects::optional"
+    )]
     pub grid: Option<GridInput>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::objects::optional"
+    )]
     pub start: Option<CellInput>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::objects::optional"
+    )]
     pub goal: Option<CellInput>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution_m: Option<f64>,
     /// Initial heading; default: along the first segment of the plan.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_heading_rad: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::objects::optional"
+    )]
     pub vehicle: Option<VehicleParams>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::objects::optional"
+    )]
     pub dwa: Option<DwaParams>,
     /// Options of the improved-A* plan; `clearance_m` defaults to the hull
     /// radius plus the DWA static margin.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::objects::optional"
+    )]
     pub options: Option<OptionsInput>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::objects::optional_list"
+    )]
     pub obstacles: Option<Vec<MovingObstacle>>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::objects::optional_list"
+    )]
     pub static_events: Option<Vec<StaticEventInput>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dt_s: Option<f64>,
