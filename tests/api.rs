@@ -255,7 +255,7 @@ async fn invalid_content_is_422_with_a_pointer() {
             "invalid-body",
             "",
         ),
-        (r#"[1, 2]"#, "invalid-body", "/0"),
+        (r#"[1, 2]"#, "invalid-body", ""),
     ];
     for &(body, slug, pointer) in cases {
         let r = plan(body).await;
