@@ -161,23 +161,21 @@ async fn abuser(addr: String, stop: Arc<AtomicBool>, tally: Arc<Tally>) {
             1 => ("{\"grid\": {\"rows\": ".to_string(), 400),
             _ => (r#"{"grid": {"rows": ["..", "..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}}"#.to_string(), 422),
         };
-        match client
+        // The server may close the connection on an oversized body it
+        // refused, so a transport error is no fault here.
+        if let Ok(r) = client
             .post(&url)
             .header("content-type", "application/json")
             .body(body)
             .send()
             .await
         {
-            Ok(r) => {
-                let status = r.status().as_u16();
-                tally.status(status);
-                assert!(
-                    status == expected || status == 503,
-                    "expected {expected}, got {status}"
-                );
-            }
-            // The server may close the connection on an oversized body it refused.
-            Err(_) => {}
+            let status = r.status().as_u16();
+            tally.status(status);
+            assert!(
+                status == expected || status == 503,
+                "expected {expected}, got {status}"
+            );
         }
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
