@@ -5,7 +5,7 @@ mod common;
 
 use auv_planner::api::Config;
 use axum::http::{Method, StatusCode};
-use common::{assert_conforms, assert_schema, call, test_config, Reply};
+use common::{assert_conforms, assert_schema, call, comb_request, test_config, Reply};
 use serde_json::{json, Value};
 
 const EXAMPLE: &str = r#"{"grid": {"rows": ["....@", "....."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 4, "y": 1}}"#;
@@ -291,26 +291,6 @@ async fn limits_answer_413_and_422() {
         "grid-too-large",
         Some("/grid/rows"),
     );
-}
-
-/// A plan request on an `n`×`n` comb of walls, each with one gap: a maze-like
-/// grid on which A* needs many milliseconds.
-fn comb_request(n: usize) -> String {
-    let rows: Vec<String> = (0..n)
-        .map(|y| {
-            (0..n)
-                .map(|x| {
-                    if y % 4 == 2 && (x + y / 4 * 7) % n != 0 {
-                        '@'
-                    } else {
-                        '.'
-                    }
-                })
-                .collect()
-        })
-        .collect();
-    json!({"grid": {"rows": rows}, "start": {"x": 0, "y": 0}, "goal": {"x": n - 1, "y": n - 1}})
-        .to_string()
 }
 
 #[tokio::test]

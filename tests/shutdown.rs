@@ -15,46 +15,11 @@ use tokio_tungstenite::tungstenite::Message;
 
 const WAIT: Duration = Duration::from_secs(30);
 
-/// A plan request on which the planners need most of a second.
-fn slow_plan() -> String {
-    let n = 2000;
-    let rows: Vec<String> = (0..n)
-        .map(|y| {
-            (0..n)
-                .map(|x| {
-                    if y % 4 == 2 && (x + y / 4 * 7) % n != 0 {
-                        '@'
-                    } else {
-                        '.'
-                    }
-                })
-                .collect()
-        })
-        .collect();
-    json!({"grid": {"rows": rows}, "start": {"x": 0, "y": 0}, "goal": {"x": n - 1, "y": n - 1}})
-        .to_string()
-}
-
 #[tokio::test]
 async fn sigterm_drains_plans_and_sessions_then_exits_zero() {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
-    let addr = format!("127.0.0.1:{port}");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_auv-planner"))
-        .args(["serve", "--addr", &addr, "--drain-timeout-ms", "20000"])
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let (mut child, addr) =
+        common::spawn_server(&["--drain-timeout-ms", "20000"], "warn", Stdio::null());
     let started = Instant::now();
-    while std::net::TcpStream::connect(&addr).is_err() {
-        assert!(started.elapsed() < WAIT, "the server did not start");
-        std::thread::sleep(Duration::from_millis(20));
-    }
 
     // A live mission in real time (it would last a minute).
     let (mut ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/api/v1/sessions"))
@@ -80,7 +45,8 @@ async fn sigterm_drains_plans_and_sessions_then_exits_zero() {
     }
 
     // A plan in flight when the signal arrives.
-    let body = slow_plan();
+    // A plan request on which the planners need most of a second.
+    let body = common::comb_request(2000);
     let url = format!("http://{addr}/api/v1/plan");
     let plan = tokio::spawn(async move {
         reqwest::Client::new()
@@ -151,24 +117,7 @@ async fn sigterm_drains_plans_and_sessions_then_exits_zero() {
 
 #[tokio::test]
 async fn json_logs_carry_the_request_id() {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
-    let addr = format!("127.0.0.1:{port}");
-    let child = Command::new(env!("CARGO_BIN_EXE_auv-planner"))
-        .args(["serve", "--addr", &addr, "--log-format", "json"])
-        .env("RUST_LOG", "debug")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let started = Instant::now();
-    while std::net::TcpStream::connect(&addr).is_err() {
-        assert!(started.elapsed() < WAIT, "the server did not start");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let (child, addr) = common::spawn_server(&["--log-format", "json"], "debug", Stdio::piped());
     let res = reqwest::Client::new()
         .get(format!("http://{addr}/api/v1/presets"))
         .header("x-request-id", "trace-me-7")

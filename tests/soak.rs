@@ -10,7 +10,9 @@
 //! Ignored by `cargo test` (it takes a minute); `.ci/run` runs it:
 //!   AUV_PLANNER_BIN=target/release/auv-planner cargo test --release --test soak -- --ignored --nocapture
 
-use std::process::{Child, Command, Stdio};
+mod common;
+
+use std::process::{Child, Stdio};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -37,35 +39,9 @@ impl Drop for Server {
 }
 
 fn start() -> Server {
-    let bin = std::env::var("AUV_PLANNER_BIN")
-        .unwrap_or_else(|_| env!("CARGO_BIN_EXE_auv-planner").to_string());
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
-    let addr = format!("127.0.0.1:{port}");
-    let child = Command::new(bin)
-        .args([
-            "serve",
-            "--addr",
-            &addr,
-            "--max-sessions",
-            &(SESSIONS + 20).to_string(),
-        ])
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::null())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .unwrap();
-    let t = Instant::now();
-    while std::net::TcpStream::connect(&addr).is_err() {
-        assert!(
-            t.elapsed() < Duration::from_secs(20),
-            "the server did not start"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let max_sessions = (SESSIONS + 20).to_string();
+    let (child, addr) =
+        common::spawn_server(&["--max-sessions", &max_sessions], "warn", Stdio::inherit());
     Server { child, addr }
 }
 

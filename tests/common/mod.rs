@@ -122,6 +122,61 @@ pub fn assert_schema(name: &str, value: &Value) {
     assert!(errors.is_empty(), "{name}: {errors:#?}");
 }
 
+/// A plan request on an `n`×`n` comb of walls, each with one gap: a maze-like
+/// grid on which A* needs many milliseconds.
+pub fn comb_request(n: usize) -> String {
+    let rows: Vec<String> = (0..n)
+        .map(|y| {
+            (0..n)
+                .map(|x| {
+                    if y % 4 == 2 && (x + y / 4 * 7) % n != 0 {
+                        '@'
+                    } else {
+                        '.'
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    serde_json::json!({"grid": {"rows": rows}, "start": {"x": 0, "y": 0}, "goal": {"x": n - 1, "y": n - 1}})
+        .to_string()
+}
+
+/// Starts the real binary as `serve` on a free loopback port with `args`
+/// and the `RUST_LOG` level, stdout discarded and stderr as given; returns
+/// once it accepts connections.
+pub fn spawn_server(
+    args: &[&str],
+    log: &str,
+    stderr: std::process::Stdio,
+) -> (std::process::Child, String) {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let addr = format!("127.0.0.1:{port}");
+    let bin = std::env::var("AUV_PLANNER_BIN")
+        .unwrap_or_else(|_| env!("CARGO_BIN_EXE_auv-planner").to_string());
+    let child = std::process::Command::new(bin)
+        .args(["serve", "--addr", &addr])
+        .args(args)
+        .env("RUST_LOG", log)
+        .stdout(std::process::Stdio::null())
+        .stderr(stderr)
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while std::net::TcpStream::connect(&addr).is_err() {
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(30),
+            "the server did not start"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    (child, addr)
+}
+
 pub fn test_config() -> Config {
     Config::default()
 }
