@@ -492,7 +492,12 @@ components:
         dwa:
           oneOf: [{ $ref: "#/components/schemas/DwaParams" }, { type: "null" }]
         options:
-          description: Options of the improved-A* plan; `clearance_m` defaults to the hull radius plus the static margin.
+          description: |
+            Options of the improved-A* plan. The plan is always for the
+            vehicle's hull (`vehicle.radius_m`; `vehicle_radius_m` here is
+            refused), `safety_margin_m` defaults to 0.1 m,
+            `clearance_weight` to 2 and `clearance_m` to the hull radius
+            plus the static margin.
           oneOf: [{ $ref: "#/components/schemas/Options" }, { type: "null" }]
         obstacles:
           type: [array, "null"]
@@ -505,28 +510,47 @@ components:
         goal_tolerance_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000, default: 0.5 }
         encounter_horizon_s: { type: [number, "null"], exclusiveMinimum: 0, maximum: 600, default: 20 }
         sample_every: { type: [integer, "null"], minimum: 1, maximum: 100000, default: 1 }
+        stall_time_s:
+          type: [number, "null"]
+          exclusiveMinimum: 0
+          maximum: 3600
+          default: 15
+          description: The vehicle has stalled when its progress along the path stays under `stall_progress_m` for this long.
+        stall_progress_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000, default: 0.5, description: Progress along the path that counts as moving on. }
+        max_recoveries:
+          type: [integer, "null"]
+          minimum: 0
+          maximum: 20
+          default: 3
+          description: Recoveries (replan around the stalled area, turn in place) before the run ends `stalled`.
     SimParams:
       type: object
       additionalProperties: false
-      required: [dt_s, max_time_s, goal_tolerance_m, encounter_horizon_s, sample_every]
+      required: [dt_s, max_time_s, goal_tolerance_m, encounter_horizon_s, sample_every, stall_time_s, stall_progress_m, max_recoveries]
       properties:
         dt_s: { type: number }
         max_time_s: { type: number }
         goal_tolerance_m: { type: number }
         encounter_horizon_s: { type: number }
         sample_every: { type: integer }
+        stall_time_s: { type: number }
+        stall_progress_m: { type: number }
+        max_recoveries: { type: integer, minimum: 0 }
     RunParameters:
       type: object
       additionalProperties: false
-      required: [vehicle, dwa, sim, plan_clearance_m]
+      required: [vehicle, dwa, sim, plan_clearance_m, plan_required_clearance_m, plan_safety_margin_m, plan_clearance_weight]
       properties:
         vehicle: { $ref: "#/components/schemas/VehicleParams" }
         dwa: { $ref: "#/components/schemas/DwaParams" }
         sim: { $ref: "#/components/schemas/SimParams" }
-        plan_clearance_m: { type: number, minimum: 0 }
+        plan_clearance_m: { type: number, minimum: 0, description: Smoothing clearance of the plan. }
+        plan_required_clearance_m: { type: number, minimum: 0, description: "Clearance the plan keeps for the hull: the vehicle's radius plus the safety margin." }
+        plan_safety_margin_m: { type: number, minimum: 0 }
+        plan_clearance_weight: { type: number, minimum: 0, description: Soft clearance cost weight of the plan. }
     ControllerMode:
       type: string
-      enum: [tracking, avoiding, blocked]
+      enum: [tracking, avoiding, blocked, recovering]
     TrajectorySample:
       type: object
       additionalProperties: false
@@ -578,19 +602,20 @@ components:
         t_s: { type: number, minimum: 0 }
         kind:
           type: string
-          enum: [encounter, avoidance_started, avoidance_cleared, static_added, replanned, replan_failed, obstacle_added, obstacle_removed, goal_reached, collision, timeout, no_path, stopped]
+          enum: [encounter, avoidance_started, avoidance_cleared, static_added, replanned, replan_failed, obstacle_added, obstacle_removed, goal_reached, collision, timeout, no_path, stalled, recovery_started, stopped]
         obstacle_id: { type: string }
         encounter: { $ref: "#/components/schemas/Encounter" }
         cells:
           type: array
           items: { $ref: "#/components/schemas/Cell" }
         replan: { $ref: "#/components/schemas/ReplanInfo" }
+        no_path: { $ref: "#/components/schemas/NoPath" }
         position_m: { $ref: "#/components/schemas/Xy" }
         detail: { type: string }
     SimSummary:
       type: object
       additionalProperties: false
-      required: [total_time_s, distance_travelled_m, turning_points, turning_angle_deg, min_clearance_m, min_obstacle_clearance_m, max_cross_track_error_m, encounters, replans, planning_time_ms, expanded_nodes, reached_goal, collided, end_reason]
+      required: [total_time_s, distance_travelled_m, turning_points, turning_angle_deg, min_clearance_m, min_obstacle_clearance_m, max_cross_track_error_m, encounters, replans, stalls, planning_time_ms, expanded_nodes, reached_goal, collided, end_reason]
       properties:
         total_time_s: { type: number, minimum: 0 }
         distance_travelled_m: { type: number, minimum: 0 }
@@ -601,6 +626,7 @@ components:
         max_cross_track_error_m: { type: number, minimum: 0 }
         encounters: { type: integer, minimum: 0 }
         replans: { type: integer, minimum: 0 }
+        stalls: { type: integer, minimum: 0, description: Times the vehicle stalled (no progress for `stall_time_s`). }
         planning_time_ms: { type: number, minimum: 0 }
         expanded_nodes: { type: integer, minimum: 0 }
         reached_goal: { type: boolean }
@@ -608,7 +634,7 @@ components:
         end_reason:
           oneOf:
             - type: string
-              enum: [goal_reached, collision, timeout, no_path, stopped]
+              enum: [goal_reached, collision, timeout, no_path, stalled, stopped]
             - type: "null"
     SimResponse:
       type: object
@@ -775,6 +801,38 @@ components:
           type: [boolean, "null"]
           default: false
           description: Also return each planner's expanded cells (`expanded`), e.g. to draw them.
+        vehicle_radius_m:
+          type: [number, "null"]
+          minimum: 0
+          default: 0
+          description: |
+            Plan for a round hull of this radius, metres (0: the paper's point
+            robot). A cell is then traversable when the exact clearance of its
+            centre (distance to the nearest blocked cell, the map's edge
+            counting as blocked) is at least `vehicle_radius_m +
+            safety_margin_m`, and a step when the whole segment between the
+            centres keeps it; corner cutting does not apply. Radius plus
+            margin at most 32 cells.
+        safety_margin_m:
+          type: [number, "null"]
+          minimum: 0
+          default: 0
+          description: Clearance kept beyond the hull's radius, metres.
+        clearance_weight:
+          type: [number, "null"]
+          minimum: 0
+          maximum: 100
+          default: 0
+          description: |
+            Soft clearance cost (0: off): a step of length `l` costs
+            `l·(1 + (p(a) + p(b))/2)`, `p(c) = weight·max(0, 1 − (d(c) −
+            required)/clearance_decay_m)` with `d(c)` the clearance of the
+            cell's centre. Classic A* stays optimal for this cost.
+        clearance_decay_m:
+          type: [number, "null"]
+          exclusiveMinimum: 0
+          default: 1.0
+          description: Clearance beyond the required one over which the soft cost falls to zero, metres.
     PlanRequest:
       type: object
       additionalProperties: false
@@ -822,6 +880,7 @@ components:
         - heuristic_weight
         - obstacle_rate
         - fallback_used
+        - min_clearance_m
       properties:
         expanded_nodes:
           type: integer
@@ -836,6 +895,10 @@ components:
         heuristic_weight: { type: number, minimum: 0, description: "`w` in `f = g + w·h` (1 for classic A*)." }
         obstacle_rate: { type: number, minimum: 0, maximum: 1, description: "Obstacle rate `P` of the rectangle spanned by start and goal." }
         fallback_used: { type: boolean, description: Improved A* had to search again with eight directions. }
+        min_clearance_m:
+          type: [number, "null"]
+          minimum: 0
+          description: Smallest distance from the returned path to a blocked cell or the map's edge (null without a path).
     PlanResult:
       type: object
       additionalProperties: false
@@ -856,6 +919,26 @@ components:
           type: array
           description: The cells the search expanded (with `options.return_expanded`; the last pass when improved A* fell back to eight directions).
           items: { $ref: "#/components/schemas/Cell" }
+        no_path: { $ref: "#/components/schemas/NoPath" }
+    NoPath:
+      type: object
+      additionalProperties: false
+      description: Why nothing was found (only with `found` false).
+      required: [reason, required_clearance_m, best_clearance_m, narrowest, detail]
+      properties:
+        reason:
+          type: string
+          enum: [unreachable, too_narrow]
+          description: "`unreachable`: not even a point gets from start to goal; `too_narrow`: a point does, but every route is narrower than the hull needs."
+        required_clearance_m: { type: number, minimum: 0, description: The hull's radius plus the safety margin. }
+        best_clearance_m:
+          type: [number, "null"]
+          minimum: 0
+          description: Clearance of the widest point route (the largest any route keeps along its whole length); null when unreachable.
+        narrowest:
+          description: Where that widest route is narrowest.
+          oneOf: [{ $ref: "#/components/schemas/Cell" }, { type: "null" }]
+        detail: { type: string }
     PlanResponse:
       type: object
       additionalProperties: false

@@ -20,6 +20,8 @@
 //! - [`sim`]: the mission simulation: vehicle model, distance field, the DWA
 //!   controller, path tracking, moving obstacles and encounter analysis,
 //!   replanning, scenarios, the simulation request and the session protocol.
+//! - [`suite`]: generated mission suites (cluttered maps from a fixed seed)
+//!   and their rates, behind `auv-planner evaluate`.
 //! - [`api`]: the axum router, problem+json errors, configuration, WebSocket
 //!   sessions and `serve`. The only module that knows about HTTP.
 //!
@@ -35,3 +37,4 @@ pub mod presets;
 pub mod request;
 pub mod scen;
 pub mod sim;
+pub mod suite;

@@ -38,9 +38,48 @@ enum Command {
     Paper,
     /// Run a mission offline (a request file, `-`, or --scenario) and print its summary.
     Simulate(SimulateArgs),
+    /// Run a generated mission suite (fixed seed) and print reach rate,
+    /// collisions, stalls, no-path answers and mean mission time.
+    Evaluate(EvaluateArgs),
     /// Exit 0 when the server answers `GET /healthz` with 200 (a container
     /// health check that needs no shell or curl).
     Probe(ProbeArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct EvaluateArgs {
+    /// Seed of the suite: the same seed gives the same missions.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Number of missions.
+    #[arg(long, default_value_t = 40)]
+    count: usize,
+    /// Map kinds, taken in turn: cells, rectangles, rooms, movingai.
+    #[arg(long, value_delimiter = ',', default_value = "cells,rectangles,rooms")]
+    kinds: Vec<String>,
+    /// Map side, cells.
+    #[arg(long, default_value_t = 40)]
+    size: u32,
+    /// Cell sides in metres, taken in turn.
+    #[arg(long, value_delimiter = ',', default_value = "1.0")]
+    resolution_m: Vec<f64>,
+    /// Moving obstacles per mission, crossing the line from start to goal.
+    #[arg(long, default_value_t = 0)]
+    obstacles: u32,
+    /// MovingAI `.map` files to crop for `movingai` missions.
+    #[arg(long = "movingai")]
+    movingai: Vec<PathBuf>,
+    /// A JSON file with the settings to evaluate: any fields of a
+    /// simulation request but grid, start, goal and resolution (vehicle,
+    /// dwa, options, stall_time_s...).
+    #[arg(long)]
+    settings: Option<PathBuf>,
+    /// Worker threads (0: one per CPU).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Print the report, with every mission's result, as JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -169,6 +208,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         Some(Command::Simulate(args)) => simulate(args),
+        Some(Command::Evaluate(args)) => evaluate(args),
         Some(Command::Probe(args)) => probe(&args),
     };
     match result {
@@ -479,6 +519,83 @@ fn paper_table() -> String {
         out.push('\n');
     }
     out
+}
+
+fn evaluate(args: EvaluateArgs) -> Result<(), String> {
+    use auv_planner::suite;
+    let kinds = args
+        .kinds
+        .iter()
+        .map(|k| {
+            suite::MapKind::parse(k).ok_or_else(|| {
+                format!("unknown map kind {k:?}: use cells, rectangles, rooms or movingai")
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if let Some(bad) = args
+        .resolution_m
+        .iter()
+        .find(|r| !(r.is_finite() && **r > 0.0))
+    {
+        return Err(format!("--resolution-m must be positive, got {bad}"));
+    }
+    let movingai = args
+        .movingai
+        .iter()
+        .map(|p| {
+            auv_planner::grid::Grid::from_movingai(&read_file(p)?, u64::MAX)
+                .map_err(|e| format!("{}: {e}", p.display()))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let settings: auv_planner::sim::setup::SimRequest = match &args.settings {
+        Some(path) => {
+            request::decode_json(read_input(path)?.as_bytes()).map_err(|e| describe(&e))?
+        }
+        None => Default::default(),
+    };
+    if settings.grid.is_some() || settings.start.is_some() || settings.goal.is_some() {
+        return Err(
+            "the settings file may not give grid, start or goal: the suite makes them".into(),
+        );
+    }
+    let config = suite::SuiteConfig {
+        seed: args.seed,
+        count: args.count,
+        kinds,
+        size: args.size,
+        resolutions_m: args.resolution_m,
+        obstacles: args.obstacles,
+        movingai,
+        settings,
+    };
+    let missions = suite::generate(&config)?;
+    let threads = if args.threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        args.threads
+    };
+    let total = missions.len();
+    let interactive = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let progress = move |done: usize| {
+        if interactive {
+            eprint!("\rmission {done}/{total}");
+            if done == total {
+                eprintln!();
+            }
+        }
+    };
+    let results =
+        suite::run(&missions, &config.settings, threads, &progress).map_err(|e| describe(&e))?;
+    let report = suite::SuiteReport::of(config.seed, results);
+    if args.json {
+        outln!(
+            "{}",
+            serde_json::to_string(&report).map_err(|e| e.to_string())?
+        );
+    } else {
+        out!("{report}");
+    }
+    Ok(())
 }
 
 fn simulate(args: SimulateArgs) -> Result<(), String> {

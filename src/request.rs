@@ -112,7 +112,22 @@ pub struct OptionsInput {
     /// Also return the expanded cells of each planner.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub return_expanded: Option<bool>,
+    /// Plan for a round hull of this radius, m (default 0: a point).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle_radius_m: Option<f64>,
+    /// Clearance beyond the hull's radius, m (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safety_margin_m: Option<f64>,
+    /// Soft clearance cost weight (default 0: off).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance_weight: Option<f64>,
+    /// Distance over which the soft cost falls to zero, m (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance_decay_m: Option<f64>,
 }
+
+/// Largest soft clearance cost weight.
+pub const MAX_CLEARANCE_WEIGHT: f64 = 100.0;
 
 /// The response to a plan request.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -348,7 +363,50 @@ impl OptionsInput {
             })
             .transpose()?
             .unwrap_or(0.0);
+        let max_m = MAX_CLEARANCE_CELLS * resolution_m;
+        let metres = |value: Option<f64>, name: &str, default: f64, lo_inclusive: bool| {
+            value
+                .map(|v| check_range(v, &format!("/options/{name}"), 0.0, max_m, lo_inclusive))
+                .transpose()
+                .map(|v| v.unwrap_or(default))
+        };
+        let vehicle_radius_m = metres(self.vehicle_radius_m, "vehicle_radius_m", 0.0, true)?;
+        let safety_margin_m = metres(self.safety_margin_m, "safety_margin_m", 0.0, true)?;
+        if vehicle_radius_m + safety_margin_m > max_m {
+            return Err(RequestError::new(
+                ErrorKind::InvalidOption,
+                "/options/safety_margin_m",
+                format!(
+                    "vehicle_radius_m + safety_margin_m must be at most {MAX_CLEARANCE_CELLS} \
+                     cells ({max_m} m at this resolution), got {}",
+                    vehicle_radius_m + safety_margin_m
+                ),
+            ));
+        }
+        let clearance_weight = self
+            .clearance_weight
+            .map(|w| {
+                check_range(
+                    w,
+                    "/options/clearance_weight",
+                    0.0,
+                    MAX_CLEARANCE_WEIGHT,
+                    true,
+                )
+            })
+            .transpose()?
+            .unwrap_or(0.0);
+        let clearance_decay_m = metres(
+            self.clearance_decay_m,
+            "clearance_decay_m",
+            crate::plan::DEFAULT_CLEARANCE_DECAY_M.min(max_m),
+            false,
+        )?;
         Ok(PlanOptions {
+            vehicle_radius_m,
+            safety_margin_m,
+            clearance_weight,
+            clearance_decay_m,
             heuristic: self.heuristic.unwrap_or_default(),
             allow_corner_cutting: self.allow_corner_cutting.unwrap_or(false),
             smoothing: self.smoothing,

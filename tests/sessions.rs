@@ -283,7 +283,8 @@ async fn the_session_limit_is_enforced_and_disconnects_free_slots() {
 async fn a_slow_client_loses_states_but_no_event_and_the_summary() {
     let server = Server::start(Config::default()).await;
     let mut ws = server.connect().await;
-    // A slow vehicle that cannot arrive: 3000 ticks, each state listing 32
+    // A slow vehicle that cannot arrive (and, with a long stall time, is
+    // not declared stalled): 3000 ticks, each state listing 32
     // obstacles (several kB), far more than the queue and socket buffers hold.
     let obstacles: Vec<Value> = (0..32)
         .map(|i| json!({"id": format!("far-{i}"), "position_m": {"x": 1000.0 + f64::from(i), "y": 1000.0},
@@ -292,7 +293,7 @@ async fn a_slow_client_loses_states_but_no_event_and_the_summary() {
     send(
         &mut ws,
         json!({"type": "start", "scenario": "paper-30x30", "vehicle": {"max_surge_mps": 0.001, "radius_m": 0.25},
-               "obstacles": obstacles, "max_time_s": 300, "time_scale": 0}),
+               "obstacles": obstacles, "max_time_s": 300, "stall_time_s": 1000, "time_scale": 0}),
     )
     .await;
     // Read nothing for a while: the server must neither stall forever nor buffer it all.

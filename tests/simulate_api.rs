@@ -284,7 +284,7 @@ async fn scenarios_list_fetch_and_run() {
 #[tokio::test]
 async fn a_vehicle_that_cannot_brake_does_not_stall_the_simulation() {
     let body = r#"{"grid": {"rows": ["..........", "..........", "..........", "..........", ".........."]},
-        "start": {"x": 0, "y": 2}, "goal": {"x": 9, "y": 2}, "max_time_s": 600,
+        "start": {"x": 0, "y": 2}, "goal": {"x": 9, "y": 2}, "max_time_s": 600, "stall_time_s": 3600,
         "vehicle": {"surge_time_constant_s": 9999, "max_surge_accel_mps2": 0.0001}}"#;
     let r = simulate_with(
         Config {

@@ -73,9 +73,12 @@ fn without_moving_obstacles_the_vehicle_tracks_the_plan() {
         let s = sim.summary();
         assert_safe_arrival(name, &s);
         assert_eq!(s.encounters, 0);
-        // Starting along the first segment, there is no initial turn.
+        // Starting along the first segment, there is no initial turn. The
+        // hull-aware plan (with its soft clearance cost) turns more sharply
+        // around blocks than the point plan did; the vehicle cuts those
+        // turns by up to about 0.6 m.
         assert!(
-            s.max_cross_track_error_m <= 0.5,
+            s.max_cross_track_error_m <= 0.65,
             "{name}: {}",
             s.max_cross_track_error_m
         );

@@ -9,6 +9,10 @@
 
 use super::{Cell, Grid};
 
+/// Bits of the north-west and north-east moves in a move mask.
+const NW: usize = 5;
+const NE: usize = 7;
+
 /// A horizontal run of free cells `x0..x1` in one row.
 #[derive(Debug, Clone, Copy)]
 struct Run {
@@ -28,8 +32,16 @@ pub(super) struct Components {
 
 impl Components {
     pub(super) fn label(grid: &Grid) -> Self {
+        Self::label_with(grid, grid.blocked_padded(), None)
+    }
+
+    /// Components of the cells not in `blocked` (padded like the grid's).
+    /// With `moves` (a legal-move mask per padded cell, bits in
+    /// [`crate::plan::search::DIRECTIONS`] order), a diagonal move between
+    /// two runs that do not touch joins them too: a hull may pass a
+    /// diagonal whose orthogonal cells it cannot stand on.
+    pub(super) fn label_with(grid: &Grid, blocked: &[bool], moves: Option<&[u8]>) -> Self {
         let (w, h) = (grid.width() as usize, grid.height() as usize);
-        let blocked = grid.blocked_padded();
         let stride = grid.stride();
         let mut runs: Vec<Run> = Vec::new();
         let mut row_start = Vec::with_capacity(h + 1);
@@ -66,6 +78,24 @@ impl Components {
                     while k < above.end && runs[k].x0 < runs[r].x1 {
                         union(&mut parent, k as u32, r as u32);
                         k += 1;
+                    }
+                }
+                if let Some(moves) = moves {
+                    // Diagonals up from a run's two ends (NW from its first
+                    // cell, NE from its last) into runs that do not overlap it.
+                    for r in first..runs.len() {
+                        let (x0, x1) = (runs[r].x0 as usize, runs[r].x1 as usize);
+                        let row = (y + 1) * stride + 1;
+                        for (x, d, ux) in [(x0, NW, x0.wrapping_sub(1)), (x1 - 1, NE, x1)] {
+                            if ux < w && moves[row + x] & (1 << d) != 0 {
+                                let above = &runs[row_start[y - 1] as usize..first];
+                                let i = above.partition_point(|a| (a.x1 as usize) <= ux);
+                                if above.get(i).is_some_and(|a| a.x0 as usize <= ux) {
+                                    let k = row_start[y - 1] as usize + i;
+                                    union(&mut parent, k as u32, r as u32);
+                                }
+                            }
+                        }
                     }
                 }
             }

@@ -67,6 +67,32 @@ pub fn segment_clear(grid: &Grid, p0: Point2<f64>, p1: Point2<f64>, clearance_ce
     true
 }
 
+/// The distance from the segment `p0`–`p1` (cell units) to the nearest
+/// blocked in-map square, or `reach` if none is closer. Visits only the
+/// cells within `reach` of the segment, column by column.
+pub fn segment_blocked_distance(grid: &Grid, p0: Point2<f64>, p1: Point2<f64>, reach: f64) -> f64 {
+    let mut best = reach.max(0.0);
+    let (xmin, xmax) = (p0.x.min(p1.x), p0.x.max(p1.x));
+    let c_first = floor_i64(xmin - best - EPS).max(0);
+    let c_last = floor_i64(xmax + best + EPS).min(i64::from(grid.width()) - 1);
+    for c in c_first..=c_last {
+        let lo = xmin.max(c as f64 - best);
+        let hi = xmax.min(c as f64 + 1.0 + best);
+        if lo > hi + EPS {
+            continue;
+        }
+        let (ya, yb) = y_range(p0, p1, lo, hi);
+        let r_first = (-floor_i64(-(ya - best - EPS)) - 1).max(0);
+        let r_last = floor_i64(yb + best + EPS).min(i64::from(grid.height()) - 1);
+        for r in r_first..=r_last {
+            if grid.is_blocked_xy(c, r) {
+                best = best.min(segment_square_distance(p0, p1, c, r));
+            }
+        }
+    }
+    best
+}
+
 /// `⌊x⌋` for map coordinates, inline: the baseline x86-64 target has no
 /// rounding instruction and `f64::floor` becomes a library call there.
 #[inline]

@@ -6,11 +6,14 @@
 //! ("padded" layout), so that a search never needs a bounds check: every
 //! neighbour of an in-map cell has a valid index, and the border is blocked.
 
+pub mod clearance;
 mod components;
+pub mod field;
+pub mod hull;
 pub mod los;
 mod parse;
 
-use std::sync::OnceLock;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use serde::{Deserialize, Serialize};
 
@@ -47,6 +50,36 @@ pub struct Grid {
     blocked_count: usize,
     /// 4-connected components of the free cells, computed on first use.
     components: OnceLock<components::Components>,
+    /// Configuration spaces of the hull radii planned for, built on first use.
+    hulls: HullCache,
+}
+
+/// How many hull radii a grid keeps configuration spaces for (a session
+/// plans for one; a client comparing vehicles for a few).
+const HULL_CACHE: usize = 4;
+
+/// The grid's configuration spaces by hull radius, most recent last.
+#[derive(Default)]
+struct HullCache(Mutex<Vec<Arc<hull::HullMap>>>);
+
+impl Clone for HullCache {
+    fn clone(&self) -> Self {
+        Self(Mutex::new(self.lock().clone()))
+    }
+}
+
+impl std::fmt::Debug for HullCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let radii: Vec<f64> = self.lock().iter().map(|h| h.radius_cells()).collect();
+        f.debug_tuple("HullCache").field(&radii).finish()
+    }
+}
+
+impl HullCache {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<Arc<hull::HullMap>>> {
+        // A panic while building a map leaves the cache as it was: usable.
+        self.0.lock().unwrap_or_else(|e| e.into_inner())
+    }
 }
 
 impl Grid {
@@ -73,6 +106,7 @@ impl Grid {
             blocked: padded,
             blocked_count,
             components: OnceLock::new(),
+            hulls: HullCache::default(),
         }
     }
 
@@ -136,7 +170,29 @@ impl Grid {
                 self.blocked_count -= 1;
             }
             self.components = OnceLock::new();
+            self.hulls = HullCache::default();
         }
+    }
+
+    /// The configuration space of a hull of `radius_cells` (cells), built
+    /// on first use and kept for the most recent few radii. The lock is
+    /// held while building, so concurrent users of one grid build it once.
+    pub fn hull(&self, radius_cells: f64) -> Arc<hull::HullMap> {
+        let mut cache = self.hulls.lock();
+        if let Some(i) = cache
+            .iter()
+            .position(|h| h.radius_cells().to_bits() == radius_cells.to_bits())
+        {
+            let map = cache.remove(i);
+            cache.push(Arc::clone(&map));
+            return map;
+        }
+        let map = Arc::new(hull::HullMap::new(self, radius_cells));
+        if cache.len() == HULL_CACHE {
+            cache.remove(0);
+        }
+        cache.push(Arc::clone(&map));
+        map
     }
 
     /// Blocked cells / all cells of the whole map.

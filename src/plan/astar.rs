@@ -3,10 +3,10 @@
 
 use std::time::Instant;
 
-use super::search::{search, Moves, SearchParams, Workspace};
+use super::search::{search_on, Moves, SearchParams, Workspace};
 use super::{
     finish, unreachable, with_expanded, Budget, GlobalPlanner, PlanError, PlanOutcome, PlanProblem,
-    PlannerKind,
+    PlannerKind, Setting,
 };
 
 /// Classic A*.
@@ -29,9 +29,10 @@ impl GlobalPlanner for AStar {
         let obstacle_rate = problem
             .grid
             .obstacle_rate_between(problem.start, problem.goal);
-        if !problem.grid.connected(problem.start, problem.goal) {
+        let setting = Setting::of(problem);
+        if !setting.reachable(problem) {
             return Ok(with_expanded(
-                unreachable(self.kind(), 1.0, obstacle_rate, started),
+                unreachable(problem, self.kind(), 1.0, obstacle_rate, started),
                 problem,
                 ws,
             ));
@@ -42,8 +43,9 @@ impl GlobalPlanner for AStar {
             corner_cutting: options.allow_corner_cutting,
             moves: Moves::Eight,
         };
-        let outcome = search(
+        let outcome = search_on(
             problem.grid,
+            setting.terrain(),
             problem.start,
             problem.goal,
             &params,

@@ -7,10 +7,10 @@
 
 use std::time::Instant;
 
-use super::search::{search, Moves, SearchParams, Workspace};
+use super::search::{search_on, Moves, SearchParams, Workspace};
 use super::{
     finish, unreachable, with_expanded, Budget, GlobalPlanner, PlanError, PlanOutcome, PlanProblem,
-    PlannerKind,
+    PlannerKind, Setting,
 };
 
 /// The improved A* of "Deep-Sea A*+".
@@ -41,9 +41,10 @@ impl GlobalPlanner for ImprovedAStar {
         let weight = options
             .heuristic_weight
             .unwrap_or_else(|| improved_weight(obstacle_rate, options.min_obstacle_rate));
-        if !problem.grid.connected(problem.start, problem.goal) {
+        let setting = Setting::of(problem);
+        if !setting.reachable(problem) {
             return Ok(with_expanded(
-                unreachable(self.kind(), weight, obstacle_rate, started),
+                unreachable(problem, self.kind(), weight, obstacle_rate, started),
                 problem,
                 ws,
             ));
@@ -54,8 +55,9 @@ impl GlobalPlanner for ImprovedAStar {
             corner_cutting: false,
             moves: Moves::FiveTowardGoal,
         };
-        let mut outcome = search(
+        let mut outcome = search_on(
             problem.grid,
+            setting.terrain(),
             problem.start,
             problem.goal,
             &params,
@@ -69,8 +71,9 @@ impl GlobalPlanner for ImprovedAStar {
             fallback = true;
             params.moves = Moves::Eight;
             let first_expanded = outcome.expanded;
-            outcome = search(
+            outcome = search_on(
                 problem.grid,
+                setting.terrain(),
                 problem.start,
                 problem.goal,
                 &params,

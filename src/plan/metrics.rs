@@ -33,6 +33,9 @@ pub struct Metrics {
     pub obstacle_rate: f64,
     /// Whether improved A* had to fall back to eight directions.
     pub fallback_used: bool,
+    /// The smallest clearance along the returned path (distance to the
+    /// nearest blocked cell or the map's edge), m; `null` without a path.
+    pub min_clearance_m: Option<f64>,
 }
 
 /// Length of a cell path between cell centres, in cells.

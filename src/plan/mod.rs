@@ -22,13 +22,17 @@ use serde::{Deserialize, Serialize};
 pub use astar::AStar;
 pub use improved::{improved_weight, ImprovedAStar};
 pub use metrics::Metrics;
-pub use search::Workspace;
+pub use search::{SoftCost, Terrain, Workspace};
 
+use crate::grid::hull::{widest_route, HullMap};
 use crate::grid::{Cell, Grid};
 
 /// Default lower clamp of the obstacle rate `P` in `w = 1 − ln P`
 /// (`w ≤ 1 + ln 20 ≈ 4.0`).
 pub const DEFAULT_MIN_OBSTACLE_RATE: f64 = 0.05;
+
+/// Default distance over which the soft clearance cost falls to zero, m.
+pub const DEFAULT_CLEARANCE_DECAY_M: f64 = 1.0;
 
 /// The planners this crate provides.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -90,6 +94,25 @@ pub struct PlanOptions {
     /// Return the cells the search expanded (of the last pass when improved
     /// A* fell back to eight directions).
     pub return_expanded: bool,
+    /// Plan for a round hull of this radius, m (0: the paper's point robot).
+    pub vehicle_radius_m: f64,
+    /// Clearance kept beyond the hull's radius, m.
+    pub safety_margin_m: f64,
+    /// Soft clearance cost: extra cost per metre of path at the required
+    /// clearance, falling linearly to zero `clearance_decay_m` further out
+    /// (0: off).
+    pub clearance_weight: f64,
+    /// Distance beyond the required clearance over which the soft cost
+    /// falls to zero, m.
+    pub clearance_decay_m: f64,
+}
+
+impl PlanOptions {
+    /// The clearance every cell and step of a path keeps, m: the hull's
+    /// radius plus the safety margin.
+    pub fn required_clearance_m(&self) -> f64 {
+        self.vehicle_radius_m + self.safety_margin_m
+    }
 }
 
 impl Default for PlanOptions {
@@ -102,6 +125,10 @@ impl Default for PlanOptions {
             min_obstacle_rate: DEFAULT_MIN_OBSTACLE_RATE,
             clearance_m: 0.0,
             return_expanded: false,
+            vehicle_radius_m: 0.0,
+            safety_margin_m: 0.0,
+            clearance_weight: 0.0,
+            clearance_decay_m: DEFAULT_CLEARANCE_DECAY_M,
         }
     }
 }
@@ -265,6 +292,72 @@ pub struct PlanOutcome {
     /// The expanded cells, when asked for (`return_expanded`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub expanded: Option<Vec<Cell>>,
+    /// Why nothing was found (only when `found` is false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub no_path: Option<NoPath>,
+}
+
+/// Why a planner found no path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NoPathReason {
+    /// Not even a point can get from start to goal: they are in different
+    /// parts of the map.
+    Unreachable,
+    /// A point could get there, but every route is narrower than the hull
+    /// needs (or the hull does not fit at the start or the goal).
+    TooNarrow,
+}
+
+/// The explanation of a `found: false` result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NoPath {
+    pub reason: NoPathReason,
+    /// Clearance the hull needs: its radius plus the safety margin, m.
+    pub required_clearance_m: f64,
+    /// The clearance of the widest point route (the largest that some route
+    /// keeps along its whole length), m; `null` when `unreachable`.
+    pub best_clearance_m: Option<f64>,
+    /// Where that widest route is narrowest; `null` when `unreachable`.
+    pub narrowest: Option<Cell>,
+    /// The same, in words.
+    pub detail: String,
+}
+
+impl NoPath {
+    /// Explains why no path joins `start` and `goal` for the options' hull.
+    pub fn explain(problem: &PlanProblem<'_>) -> Self {
+        let r = problem.resolution_m;
+        let required_m = problem.options.required_clearance_m();
+        let point = problem.grid.hull(0.0);
+        match widest_route(problem.grid, &point, problem.start, problem.goal) {
+            None => Self {
+                reason: NoPathReason::Unreachable,
+                required_clearance_m: required_m,
+                best_clearance_m: None,
+                narrowest: None,
+                detail: format!(
+                    "the goal {} is not reachable from the start {}: obstacles separate them",
+                    problem.goal, problem.start
+                ),
+            },
+            Some((best_cells, at)) => {
+                let best_m = best_cells * r;
+                Self {
+                    reason: NoPathReason::TooNarrow,
+                    required_clearance_m: required_m,
+                    best_clearance_m: Some(best_m),
+                    narrowest: Some(at),
+                    detail: format!(
+                        "too narrow for the hull: it needs {required_m:.2} m of clearance \
+                         (radius {:.2} m + margin {:.2} m), but the widest route keeps only \
+                         {best_m:.2} m, at cell {at}",
+                        problem.options.vehicle_radius_m, problem.options.safety_margin_m
+                    ),
+                }
+            }
+        }
+    }
 }
 
 /// A global planner: finds a path on the grid for one query.
@@ -280,8 +373,61 @@ pub trait GlobalPlanner: Send + Sync {
     ) -> Result<PlanOutcome, PlanError>;
 }
 
-/// The result for a goal in another component: found nothing, expanded nothing.
+/// What one query plans on: the hull's configuration space (when it has a
+/// hull) and the soft clearance cost (when asked for).
+pub(crate) struct Setting {
+    hull: Option<Arc<HullMap>>,
+    /// The map whose centre clearances the soft cost reads.
+    soft: Option<Arc<HullMap>>,
+    required_cells: f64,
+    weight: f64,
+    decay_cells: f64,
+}
+
+impl Setting {
+    pub(crate) fn of(problem: &PlanProblem<'_>) -> Self {
+        let options = problem.options;
+        let r = problem.resolution_m;
+        let required_cells = options.required_clearance_m() / r;
+        let hull = (required_cells > 0.0).then(|| problem.grid.hull(required_cells));
+        let soft = (options.clearance_weight > 0.0).then(|| match &hull {
+            Some(h) => Arc::clone(h),
+            None => problem.grid.hull(0.0),
+        });
+        Self {
+            hull,
+            soft,
+            required_cells,
+            weight: options.clearance_weight,
+            decay_cells: options.clearance_decay_m / r,
+        }
+    }
+
+    pub(crate) fn terrain(&self) -> Terrain<'_> {
+        Terrain {
+            hull: self.hull.as_deref(),
+            soft: self.soft.as_deref().map(|map| SoftCost {
+                clearance_cells: map.clearance_padded(),
+                required_cells: self.required_cells,
+                weight: self.weight,
+                decay_cells: self.decay_cells,
+            }),
+        }
+    }
+
+    /// Whether the hull (or the point) can get from start to goal at all.
+    pub(crate) fn reachable(&self, problem: &PlanProblem<'_>) -> bool {
+        match &self.hull {
+            Some(h) => h.connected(problem.grid, problem.start, problem.goal),
+            None => problem.grid.connected(problem.start, problem.goal),
+        }
+    }
+}
+
+/// The result for a goal the hull cannot reach: found nothing, expanded
+/// nothing, and why.
 fn unreachable(
+    problem: &PlanProblem<'_>,
     planner: PlannerKind,
     weight: f64,
     obstacle_rate: f64,
@@ -294,6 +440,7 @@ fn unreachable(
         found: false,
         path: Vec::new(),
         raw_path: Vec::new(),
+        no_path: Some(NoPath::explain(problem)),
         metrics: Metrics {
             expanded_nodes: 0,
             raw_path_length_m: 0.0,
@@ -305,6 +452,7 @@ fn unreachable(
             heuristic_weight: weight,
             obstacle_rate,
             fallback_used: false,
+            min_clearance_m: None,
         },
     }
 }
@@ -322,27 +470,33 @@ fn finish(
     started: Instant,
 ) -> PlanOutcome {
     let Some(raw_path) = outcome.path else {
-        let mut none = unreachable(planner, weight, obstacle_rate, started);
+        let mut none = unreachable(problem, planner, weight, obstacle_rate, started);
         none.metrics.expanded_nodes = outcome.expanded;
         none.metrics.fallback_used = fallback_used;
         return none;
     };
+    let r = problem.resolution_m;
     let path = if smoothing {
-        smoothing::smooth(
-            problem.grid,
-            &raw_path,
-            problem.options.clearance_m / problem.resolution_m,
-        )
+        // Shortcuts keep the hull's clearance, or the asked-for one if larger.
+        let clearance_cells = (problem
+            .options
+            .clearance_m
+            .max(problem.options.required_clearance_m()))
+            / r;
+        smoothing::smooth(problem.grid, &raw_path, clearance_cells)
     } else {
         raw_path.clone()
     };
+    let centres: Vec<_> = path.iter().map(|&c| crate::grid::los::centre(c)).collect();
+    let min_clearance_m =
+        crate::grid::clearance::polyline_clearance_cells(problem.grid, &centres).map(|c| c * r);
     let planning_time_ms = elapsed_ms(started);
     let (turning_points, turning_angle_rad) = metrics::turning(&path);
-    let r = problem.resolution_m;
     PlanOutcome {
         planner,
         expanded: None,
         found: true,
+        no_path: None,
         metrics: Metrics {
             expanded_nodes: outcome.expanded,
             raw_path_length_m: metrics::path_length_cells(&raw_path) * r,
@@ -354,6 +508,7 @@ fn finish(
             heuristic_weight: weight,
             obstacle_rate,
             fallback_used,
+            min_clearance_m,
         },
         path,
         raw_path,

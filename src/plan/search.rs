@@ -11,6 +11,7 @@
 
 use super::open::OpenList;
 use super::{Budget, Heuristic, Stopped};
+use crate::grid::hull::HullMap;
 use crate::grid::{Cell, Grid};
 
 const SQRT_2: f64 = std::f64::consts::SQRT_2;
@@ -202,6 +203,94 @@ fn legal_moves(blocked: &[bool], i: usize, stride: usize, corner_cutting: bool) 
     free & (!DIAGONALS | sides)
 }
 
+/// Where a search may go and what a step costs, beyond the grid itself.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Terrain<'a> {
+    /// Plan for a hull: moves from its configuration space, not the grid's
+    /// free cells (corner cutting does not apply).
+    pub hull: Option<&'a HullMap>,
+    /// A soft clearance cost on top of the step length.
+    pub soft: Option<SoftCost<'a>>,
+}
+
+/// A step cost that grows near obstacles, in the spirit of Nav2's inflation
+/// layer: a step of length `l` between cells `a` and `b` costs
+/// `l · (1 + (p(a) + p(b)) / 2)` with `p(c) = weight · max(0, 1 − (d(c) − required) / decay)`,
+/// `d(c)` the exact clearance of `c`'s centre. Every step costs at least its
+/// length, so the Euclidean and octile heuristics stay consistent and A*
+/// stays optimal for this cost.
+#[derive(Debug, Clone, Copy)]
+pub struct SoftCost<'a> {
+    /// Exact centre clearance per padded cell, cells.
+    pub clearance_cells: &'a [f32],
+    /// Clearance at which the cost is largest (the hull's requirement), cells.
+    pub required_cells: f64,
+    /// Extra cost per unit length at the required clearance.
+    pub weight: f64,
+    /// Clearance beyond the required one over which the cost falls to zero, cells.
+    pub decay_cells: f64,
+}
+
+impl SoftCost<'_> {
+    /// The extra cost factor of one cell.
+    #[inline]
+    pub fn penalty(&self, padded: usize) -> f64 {
+        let d = f64::from(self.clearance_cells[padded]);
+        self.weight * (1.0 - (d - self.required_cells) / self.decay_cells).clamp(0.0, 1.0)
+    }
+}
+
+/// Legal moves out of a padded cell.
+trait MoveRule {
+    fn moves(&self, i: usize) -> u8;
+}
+
+/// The point robot's moves: into free cells, corners per the option.
+struct PointMoves<'a> {
+    blocked: &'a [bool],
+    stride: usize,
+    corner_cutting: bool,
+}
+
+impl MoveRule for PointMoves<'_> {
+    #[inline]
+    fn moves(&self, i: usize) -> u8 {
+        legal_moves(self.blocked, i, self.stride, self.corner_cutting)
+    }
+}
+
+/// Precomputed moves (a hull's configuration space).
+struct MaskMoves<'a>(&'a [u8]);
+
+impl MoveRule for MaskMoves<'_> {
+    #[inline]
+    fn moves(&self, i: usize) -> u8 {
+        self.0[i]
+    }
+}
+
+/// The cost of one step.
+trait StepCost {
+    fn cost(&self, from: usize, to: usize, length: f64) -> f64;
+}
+
+/// The step's length.
+struct Length;
+
+impl StepCost for Length {
+    #[inline]
+    fn cost(&self, _: usize, _: usize, length: f64) -> f64 {
+        length
+    }
+}
+
+impl StepCost for SoftCost<'_> {
+    #[inline]
+    fn cost(&self, from: usize, to: usize, length: f64) -> f64 {
+        length * (1.0 + 0.5 * (self.penalty(from) + self.penalty(to)))
+    }
+}
+
 /// Best-first search from `start` to `goal` (both free, inside the grid).
 pub fn search(
     grid: &Grid,
@@ -211,29 +300,91 @@ pub fn search(
     ws: &mut Workspace,
     budget: &Budget,
 ) -> Result<SearchOutcome, Stopped> {
+    search_on(grid, Terrain::default(), start, goal, params, ws, budget)
+}
+
+/// [`search`] on a terrain: a hull's configuration space and/or a soft
+/// clearance cost (start and goal must be traversable for the hull).
+pub fn search_on(
+    grid: &Grid,
+    terrain: Terrain<'_>,
+    start: Cell,
+    goal: Cell,
+    params: &SearchParams,
+    ws: &mut Workspace,
+    budget: &Budget,
+) -> Result<SearchOutcome, Stopped> {
     ws.prepare(grid.padded_len());
     let seen = ws.generation * 2;
     let Workspace { g, tags, open, .. } = ws;
-    run(grid, start, goal, params, g, tags, open, seen, budget)
+    let buffers = Buffers {
+        g,
+        tags,
+        open,
+        seen,
+    };
+    let point = PointMoves {
+        blocked: grid.blocked_padded(),
+        stride: grid.stride(),
+        corner_cutting: params.corner_cutting,
+    };
+    // One monomorphised search per combination: the point robot's loop
+    // stays exactly as fast as before.
+    match (terrain.hull, terrain.soft) {
+        (None, None) => run(grid, start, goal, params, &point, &Length, buffers, budget),
+        (None, Some(soft)) => run(grid, start, goal, params, &point, &soft, buffers, budget),
+        (Some(h), None) => run(
+            grid,
+            start,
+            goal,
+            params,
+            &MaskMoves(h.moves()),
+            &Length,
+            buffers,
+            budget,
+        ),
+        (Some(h), Some(soft)) => run(
+            grid,
+            start,
+            goal,
+            params,
+            &MaskMoves(h.moves()),
+            &soft,
+            buffers,
+            budget,
+        ),
+    }
 }
 
-/// The search proper, over either open list. `seen` is this query's stamp.
-#[allow(clippy::too_many_arguments)] // the workspace, taken apart for the borrow checker
-fn run(
+/// The workspace taken apart for the borrow checker, with this query's stamp.
+struct Buffers<'a> {
+    g: &'a mut [f64],
+    tags: &'a mut [u32],
+    open: &'a mut OpenList,
+    seen: u32,
+}
+
+/// The search proper.
+#[allow(clippy::too_many_arguments)] // one private call site per terrain
+fn run<M: MoveRule, C: StepCost>(
     grid: &Grid,
     start: Cell,
     goal: Cell,
     params: &SearchParams,
-    g_of: &mut [f64],
-    tags: &mut [u32],
-    open: &mut OpenList,
-    seen: u32,
+    rule: &M,
+    cost: &C,
+    buffers: Buffers<'_>,
     budget: &Budget,
 ) -> Result<SearchOutcome, Stopped> {
-    let blocked = grid.blocked_padded();
+    let Buffers {
+        g: g_of,
+        tags,
+        open,
+        seen,
+    } = buffers;
     let stride = grid.stride() as i64;
     let offsets: [isize; 8] = DIRECTIONS.map(|(dx, dy)| (dy * stride + dx) as isize);
-    let step_cost: [f64; 8] =
+    let step_length: [f64; 8] =
         DIRECTIONS.map(|(dx, dy)| if dx != 0 && dy != 0 { SQRT_2 } else { 1.0 });
     let closed = seen + 1;
     let (gx, gy) = (i64::from(goal.x), i64::from(goal.y));
@@ -278,8 +429,7 @@ fn run(
                 FIVE.rotate_left(first as u32)
             }
         };
-        let mut moves =
-            legal_moves(blocked, i, stride as usize, params.corner_cutting) & directions;
+        let mut moves = rule.moves(i) & directions;
         while moves != 0 {
             let d = moves.trailing_zeros() as usize;
             moves &= moves - 1;
@@ -288,7 +438,7 @@ fn run(
             if stamp == closed {
                 continue;
             }
-            let ng = g + step_cost[d];
+            let ng = g + cost.cost(i, n, step_length[d]);
             if stamp == seen && ng >= g_of[n] {
                 continue;
             }

@@ -140,6 +140,8 @@ pub enum Mode {
     Avoiding,
     /// No admissible command: stopping in place.
     Blocked,
+    /// Recovering from a stall: turning in place towards a new path.
+    Recovering,
 }
 
 /// Everything the controller sees at one tick.
@@ -237,6 +239,13 @@ impl Dwa {
             return None;
         }
         Some((gap, dyn_gap))
+    }
+
+    /// Whether a command is admissible: its roll-out hits nothing and the
+    /// vehicle can still stop clear after it.
+    pub fn admissible(&self, ctx: &ControlContext<'_>, cmd: Command) -> bool {
+        self.rollout(ctx, cmd)
+            .is_some_and(|r| self.can_stop(ctx, &r, cmd))
     }
 
     /// Whether, after a roll-out, braking along the same arc stops the

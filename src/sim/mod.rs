@@ -5,7 +5,8 @@
 //! setup gives the same trajectory bit for bit.
 
 pub mod dwa;
-pub mod field;
+/// The distance field lives with the grid (the planners use it too).
+pub use crate::grid::field;
 pub mod obstacles;
 pub mod path;
 pub mod protocol;
@@ -44,7 +45,30 @@ pub struct SimParams {
     pub encounter_horizon_s: f64,
     /// Keep every n-th tick in the trajectory (the last one always).
     pub sample_every: u32,
+    /// The vehicle has stalled when it has not made `stall_progress_m` of
+    /// progress along the path within this time, s.
+    pub stall_time_s: f64,
+    /// Progress along the path that counts as moving on, m.
+    pub stall_progress_m: f64,
+    /// Recoveries (replan around the stalled area, turn in place) tried
+    /// before the run ends `stalled`.
+    pub max_recoveries: u32,
 }
+
+/// Default [`SimParams::stall_time_s`], s.
+pub const DEFAULT_STALL_TIME_S: f64 = 15.0;
+/// Default [`SimParams::stall_progress_m`], m.
+pub const DEFAULT_STALL_PROGRESS_M: f64 = 0.5;
+/// Default [`SimParams::max_recoveries`].
+pub const DEFAULT_MAX_RECOVERIES: u32 = 3;
+/// Default clearance a simulated vehicle's plan keeps beyond its hull, m.
+pub const DEFAULT_SAFETY_MARGIN_M: f64 = 0.1;
+/// Default soft clearance cost of a simulated vehicle's plan.
+pub const DEFAULT_CLEARANCE_WEIGHT: f64 = 2.0;
+/// Cells around a stall point the recovery plan avoids, m (radius).
+pub const STALL_AREA_RADIUS_M: f64 = 1.0;
+/// Heading error below which the turn in place of a recovery ends, rad.
+pub const RECOVERY_ALIGNED_RAD: f64 = 0.15;
 
 impl Default for SimParams {
     fn default() -> Self {
@@ -54,6 +78,9 @@ impl Default for SimParams {
             goal_tolerance_m: 0.5,
             encounter_horizon_s: 20.0,
             sample_every: 1,
+            stall_time_s: DEFAULT_STALL_TIME_S,
+            stall_progress_m: DEFAULT_STALL_PROGRESS_M,
+            max_recoveries: DEFAULT_MAX_RECOVERIES,
         }
     }
 }
@@ -107,6 +134,10 @@ pub enum EventKind {
     Timeout,
     /// The first plan found no path: the mission cannot start.
     NoPath,
+    /// No progress along the path for `stall_time_s`.
+    Stalled,
+    /// A recovery began: a replan around the stalled area, then a turn in place.
+    RecoveryStarted,
     /// The client stopped the run.
     Stopped,
 }
@@ -125,6 +156,9 @@ pub struct SimEvent {
     /// For `replanned`: the new global plan.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub replan: Option<ReplanInfo>,
+    /// For `no_path` (and a failed recovery): why no path exists.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub no_path: Option<crate::plan::NoPath>,
     /// The vehicle's position when it happened.
     pub position_m: Xy,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -169,6 +203,8 @@ pub enum EndReason {
     Collision,
     Timeout,
     NoPath,
+    /// Stalled, and every recovery failed.
+    Stalled,
     Stopped,
 }
 
@@ -188,6 +224,8 @@ pub struct SimSummary {
     pub max_cross_track_error_m: f64,
     pub encounters: u32,
     pub replans: u32,
+    /// Times the vehicle stalled (each followed by a recovery while attempts remain).
+    pub stalls: u32,
     /// Planning time of the first plan and every replan, ms.
     pub planning_time_ms: f64,
     /// Nodes expanded by the first plan and every replan.
@@ -240,6 +278,14 @@ pub struct Simulation {
     planning_time_ms: f64,
     expanded_nodes: u64,
     workspace: Workspace,
+    /// Progress along the current path at the last time it grew by
+    /// `stall_progress_m`, and that time.
+    progress_mark: (f64, f64),
+    stalls: u32,
+    /// Cells the recovery plans keep out of (the stalled areas so far).
+    stall_cells: Vec<Cell>,
+    /// Turning in place towards the new path after a recovery replan.
+    recovering: bool,
 }
 
 impl Simulation {
@@ -316,14 +362,22 @@ impl Simulation {
             grid,
             resolution_m,
             plan_options,
+            progress_mark: (0.0, 0.0),
+            stalls: 0,
+            stall_cells: Vec::new(),
+            recovering: false,
         };
         sim.record_sample();
         if !sim.plan.found {
-            sim.finish(
-                EventKind::NoPath,
-                EndReason::NoPath,
-                Some("no path from start to goal".into()),
+            let no_path = sim.plan.no_path.clone();
+            let detail = no_path.as_ref().map_or_else(
+                || "no path from start to goal".to_string(),
+                |n| n.detail.clone(),
             );
+            sim.finish(EventKind::NoPath, EndReason::NoPath, Some(detail));
+            if let Some(ev) = sim.events.last_mut() {
+                ev.no_path = no_path;
+            }
         }
         sim
     }
@@ -431,6 +485,7 @@ impl Simulation {
             encounter: None,
             cells: None,
             replan: None,
+            no_path: None,
             position_m: self.state.position().into(),
             detail: None,
         });
@@ -523,7 +578,7 @@ impl Simulation {
         }
         self.field = DistanceField::new(&self.grid, self.resolution_m);
         if self.path_blocked(&added) {
-            self.replan(added);
+            self.replan(added, &[]);
         }
     }
 
@@ -539,30 +594,55 @@ impl Simulation {
         })
     }
 
-    fn replan(&mut self, cells: Vec<Cell>) {
-        let pos = self.state.position() / self.resolution_m;
-        let here = Cell::new(pos.x.max(0.0) as u32, pos.y.max(0.0) as u32);
-        let from = std::iter::once(here)
-            .chain(
-                crate::plan::search::DIRECTIONS
-                    .iter()
-                    .filter_map(|&(dx, dy)| {
-                        let (x, y) = (i64::from(here.x) + dx, i64::from(here.y) + dy);
-                        self.grid
-                            .contains(x, y)
-                            .then(|| Cell::new(x as u32, y as u32))
-                    }),
-            )
-            .find(|&c| self.grid.is_free(c));
-        let outcome = from.and_then(|start| {
-            let problem = PlanProblem::new(
-                &self.grid,
-                start,
-                self.goal_cell,
-                self.resolution_m,
-                &self.plan_options,
-            )
-            .ok()?;
+    /// The cell a replan starts from: the vehicle's own cell or the nearest
+    /// one around it the hull may stand on.
+    fn replan_start(&self, grid: &Grid) -> Option<Cell> {
+        let r = self.resolution_m;
+        let pos = self.state.position();
+        let hull = grid.hull(self.plan_options.required_clearance_m() / r);
+        let (cx, cy) = ((pos.x / r).floor() as i64, (pos.y / r).floor() as i64);
+        let mut best: Option<(f64, Cell)> = None;
+        for y in cy - 2..=cy + 2 {
+            for x in cx - 2..=cx + 2 {
+                if !grid.contains(x, y) {
+                    continue;
+                }
+                let c = Cell::new(x as u32, y as u32);
+                if !hull.traversable(grid, c) {
+                    continue;
+                }
+                let d = (centre(c) * r - pos).norm();
+                if best.is_none_or(|(b, _)| d < b) {
+                    best = Some((d, c));
+                }
+            }
+        }
+        best.map(|(_, c)| c)
+    }
+
+    /// Plans from the vehicle to the goal, keeping out of `avoid` (cells
+    /// away from the vehicle and the goal), and follows the new path.
+    /// `cells` are the static cells that caused it, for the event.
+    fn replan(&mut self, cells: Vec<Cell>, avoid: &[Cell]) -> bool {
+        let r = self.resolution_m;
+        let penalised;
+        let grid = if avoid.is_empty() {
+            &self.grid
+        } else {
+            let mut g = self.grid.clone();
+            let pos = self.state.position();
+            for &c in avoid {
+                let keep = (centre(c) * r - pos).norm() < 1.5 * r || c == self.goal_cell;
+                if !keep {
+                    g.set_blocked(c, true);
+                }
+            }
+            penalised = g;
+            &penalised
+        };
+        let outcome = self.replan_start(grid).and_then(|start| {
+            let problem =
+                PlanProblem::new(grid, start, self.goal_cell, r, &self.plan_options).ok()?;
             ImprovedAStar
                 .plan(&problem, &mut self.workspace, &Budget::unlimited())
                 .ok()
@@ -572,15 +652,20 @@ impl Simulation {
                 self.replans += 1;
                 self.planning_time_ms += plan.metrics.planning_time_ms;
                 self.expanded_nodes += plan.metrics.expanded_nodes;
-                let r = self.resolution_m;
                 self.tracker = PathTracker::new(plan.path.iter().map(|&c| centre(c) * r).collect());
+                self.progress_mark = (0.0, self.t_s);
                 let ev = self.event(EventKind::Replanned);
                 ev.cells = Some(cells);
                 ev.detail = Some(format!(
-                    "new path of {:.2} m with {} waypoints, {} nodes expanded",
+                    "new path of {:.2} m with {} waypoints, {} nodes expanded{}",
                     plan.metrics.path_length_m,
                     plan.path.len(),
-                    plan.metrics.expanded_nodes
+                    plan.metrics.expanded_nodes,
+                    if avoid.is_empty() {
+                        String::new()
+                    } else {
+                        format!(", avoiding {} cells where the vehicle stalled", avoid.len())
+                    }
                 ));
                 ev.replan = Some(ReplanInfo {
                     path: plan.path,
@@ -588,12 +673,104 @@ impl Simulation {
                     expanded_nodes: plan.metrics.expanded_nodes,
                     planning_time_ms: plan.metrics.planning_time_ms,
                 });
+                true
             }
-            _ => {
+            other => {
+                let no_path = other.and_then(|p| p.no_path);
                 let ev = self.event(EventKind::ReplanFailed);
                 ev.cells = Some(cells);
-                ev.detail = Some("no path from the vehicle's cell to the goal".into());
+                ev.detail = Some(no_path.as_ref().map_or_else(
+                    || "no path from the vehicle's cell to the goal".to_string(),
+                    |n| format!("no path from the vehicle's cell to the goal: {}", n.detail),
+                ));
+                ev.no_path = no_path;
+                false
             }
+        }
+    }
+
+    /// No progress for `stall_time_s`: report it, then recover (replan
+    /// around the stalled area and turn in place towards the new path)
+    /// while attempts remain, or end the run `stalled`.
+    fn on_stall(&mut self) {
+        self.stalls += 1;
+        let p = self.params;
+        let detail = format!(
+            "less than {} m of progress along the path in {} s",
+            p.stall_progress_m, p.stall_time_s
+        );
+        if self.stalls > p.max_recoveries {
+            let detail = format!(
+                "{detail}; {} recover{} did not help",
+                p.max_recoveries,
+                if p.max_recoveries == 1 { "y" } else { "ies" }
+            );
+            self.finish(EventKind::Stalled, EndReason::Stalled, Some(detail));
+            return;
+        }
+        self.event(EventKind::Stalled).detail = Some(detail);
+        self.event(EventKind::RecoveryStarted).detail = Some(format!(
+            "recovery {} of {}: replanning around the stalled area, then turning in place",
+            self.stalls, p.max_recoveries
+        ));
+        // The stalled area: the cells around the stretch of path just ahead,
+        // where the vehicle could not get through.
+        let r = self.resolution_m;
+        let ahead = self
+            .tracker
+            .point_at(self.tracker.progress_m() + self.vehicle.radius_m + STALL_AREA_RADIUS_M);
+        let reach = STALL_AREA_RADIUS_M / r;
+        let (ax, ay) = (ahead.x / r, ahead.y / r);
+        for y in (ay - reach).floor() as i64..=(ay + reach).floor() as i64 {
+            for x in (ax - reach).floor() as i64..=(ax + reach).floor() as i64 {
+                if !self.grid.contains(x, y) {
+                    continue;
+                }
+                let c = Cell::new(x as u32, y as u32);
+                let d = (centre(c) - Point2::new(ax, ay)).norm();
+                if d <= reach && !self.stall_cells.contains(&c) {
+                    self.stall_cells.push(c);
+                }
+            }
+        }
+        let avoid = std::mem::take(&mut self.stall_cells);
+        let replanned = self.replan(Vec::new(), &avoid) || self.replan(Vec::new(), &[]);
+        self.stall_cells = avoid;
+        self.recovering = replanned;
+        self.progress_mark = (self.tracker.progress_m(), self.t_s);
+    }
+
+    /// The turn in place of a recovery: towards the new path, surge 0, as
+    /// long as the controller finds the turn safe.
+    fn recovery_command(&mut self) -> Option<Command> {
+        let target = self.tracker.lookahead(self.vehicle.radius_m + 0.5);
+        let pos = self.state.position();
+        let error = vehicle::wrap_angle(
+            (target.y - pos.y).atan2(target.x - pos.x) - self.state.heading_rad,
+        );
+        if error.abs() < RECOVERY_ALIGNED_RAD || (target - pos).norm() < 1e-6 {
+            self.recovering = false;
+            return None;
+        }
+        let v = &self.vehicle;
+        let turn = Command {
+            surge_mps: 0.0,
+            yaw_rate_radps: (2.0 * error).clamp(-v.max_yaw_rate_radps, v.max_yaw_rate_radps),
+        };
+        let ctx = ControlContext {
+            t_s: self.t_s,
+            state: &self.state,
+            vehicle: &self.vehicle,
+            field: &self.field,
+            path: &self.tracker,
+            obstacles: &self.obstacles,
+            goal: self.goal,
+            lateral_offset_m: 0.0,
+        };
+        if self.controller.admissible(&ctx, turn) {
+            Some(turn)
+        } else {
+            Some(Command::default())
         }
     }
 
@@ -687,7 +864,19 @@ impl Simulation {
         }
         self.update_encounters();
         self.tracker.update(self.state.position());
-        let out = {
+        let recovery = if self.recovering {
+            self.recovery_command()
+        } else {
+            None
+        };
+        let out = if let Some(command) = recovery {
+            dwa::ControlOutput {
+                command,
+                admissible: 1,
+                chosen_dynamic_gap_m: f64::INFINITY,
+                lookahead: self.tracker.lookahead(0.0),
+            }
+        } else {
             let ctx = ControlContext {
                 t_s: self.t_s,
                 state: &self.state,
@@ -706,7 +895,9 @@ impl Simulation {
             self.controller.compute(&ctx)
         };
         self.command = out.command;
-        self.mode = if out.admissible == 0 {
+        self.mode = if recovery.is_some() {
+            Mode::Recovering
+        } else if out.admissible == 0 {
             Mode::Blocked
         } else if self.active_encounters.is_empty() {
             Mode::Tracking
@@ -753,6 +944,13 @@ impl Simulation {
                 EndReason::Timeout,
                 Some(format!("{} s elapsed", self.params.max_time_s)),
             );
+        } else {
+            let progress = self.tracker.progress_m();
+            if progress >= self.progress_mark.0 + self.params.stall_progress_m {
+                self.progress_mark = (progress, self.t_s);
+            } else if self.t_s - self.progress_mark.1 >= self.params.stall_time_s - 1e-9 {
+                self.on_stall();
+            }
         }
     }
 
@@ -795,6 +993,7 @@ impl Simulation {
             max_cross_track_error_m: self.max_cte_m,
             encounters: self.encounters,
             replans: self.replans,
+            stalls: self.stalls,
             planning_time_ms: self.planning_time_ms,
             expanded_nodes: self.expanded_nodes,
             reached_goal: self.end == Some(EndReason::GoalReached),

@@ -18,6 +18,8 @@ use crate::request::{
 pub const MAX_MISSION_S: f64 = 3600.0;
 /// Most ticks one run may take (`max_time_s / dt_s`).
 pub const MAX_TICKS: f64 = 360_000.0;
+/// Most recoveries one run may try (each replans once or twice).
+pub const MAX_RECOVERIES: u32 = 20;
 /// Longest obstacle id, bytes.
 pub const MAX_ID_BYTES: usize = 64;
 
@@ -102,6 +104,14 @@ pub struct SimRequest {
     pub encounter_horizon_s: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sample_every: Option<u32>,
+    /// Stall when progress along the path stays under `stall_progress_m` this long, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stall_time_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stall_progress_m: Option<f64>,
+    /// Recoveries tried before the run ends `stalled`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_recoveries: Option<u32>,
 }
 
 fn invalid(pointer: impl Into<String>, detail: impl Into<String>) -> RequestError {
@@ -161,6 +171,9 @@ impl SimRequest {
             goal_tolerance_m: self.goal_tolerance_m.or(base.goal_tolerance_m),
             encounter_horizon_s: self.encounter_horizon_s.or(base.encounter_horizon_s),
             sample_every: self.sample_every.or(base.sample_every),
+            stall_time_s: self.stall_time_s.or(base.stall_time_s),
+            stall_progress_m: self.stall_progress_m.or(base.stall_progress_m),
+            max_recoveries: self.max_recoveries.or(base.max_recoveries),
         }
     }
 
@@ -235,7 +248,32 @@ impl SimRequest {
             )
         })?;
         let options_input = request.options.clone().unwrap_or_default();
+        if options_input.vehicle_radius_m.is_some() {
+            return Err(invalid(
+                "/options/vehicle_radius_m",
+                "a simulation plans for its vehicle's own hull: set /vehicle/radius_m instead",
+            ));
+        }
         let mut plan_options = options_input.to_options(resolution_m)?;
+        plan_options.vehicle_radius_m = vehicle.radius_m;
+        if options_input.safety_margin_m.is_none() {
+            plan_options.safety_margin_m = super::DEFAULT_SAFETY_MARGIN_M;
+        }
+        if options_input.clearance_weight.is_none() {
+            plan_options.clearance_weight = super::DEFAULT_CLEARANCE_WEIGHT;
+        }
+        let max_m = crate::request::MAX_CLEARANCE_CELLS * resolution_m;
+        if plan_options.required_clearance_m() > max_m {
+            return Err(invalid(
+                "/vehicle/radius_m",
+                format!(
+                    "the hull's radius plus the safety margin ({} m) must be at most {} cells \
+                     ({max_m} m at this resolution)",
+                    plan_options.required_clearance_m(),
+                    crate::request::MAX_CLEARANCE_CELLS
+                ),
+            ));
+        }
         if options_input.clearance_m.is_none() {
             plan_options.clearance_m = (vehicle.radius_m + dwa.static_margin_m)
                 .min(crate::request::MAX_CLEARANCE_CELLS * resolution_m);
@@ -325,6 +363,29 @@ impl SimRequest {
                 "sample_every must be within 1..=100000",
             ));
         }
+        let stall_time_s = check_range(
+            request.stall_time_s.unwrap_or(defaults.stall_time_s),
+            "/stall_time_s",
+            0.0,
+            MAX_MISSION_S,
+            false,
+        )?;
+        let stall_progress_m = check_range(
+            request
+                .stall_progress_m
+                .unwrap_or(defaults.stall_progress_m),
+            "/stall_progress_m",
+            0.0,
+            1.0e3,
+            false,
+        )?;
+        let max_recoveries = request.max_recoveries.unwrap_or(defaults.max_recoveries);
+        if max_recoveries > MAX_RECOVERIES {
+            return Err(invalid(
+                "/max_recoveries",
+                format!("max_recoveries must be within 0..={MAX_RECOVERIES}"),
+            ));
+        }
         Ok(SimSetup {
             grid,
             start,
@@ -342,6 +403,9 @@ impl SimRequest {
                 goal_tolerance_m,
                 encounter_horizon_s,
                 sample_every,
+                stall_time_s,
+                stall_progress_m,
+                max_recoveries,
             },
         })
     }
@@ -355,6 +419,10 @@ pub struct RunParameters {
     pub sim: SimParams,
     /// Smoothing clearance of the global plan, m.
     pub plan_clearance_m: f64,
+    /// Clearance the plan keeps for the hull (radius + safety margin), m.
+    pub plan_required_clearance_m: f64,
+    pub plan_safety_margin_m: f64,
+    pub plan_clearance_weight: f64,
 }
 
 /// The answer to `POST /api/v1/simulate`.
@@ -378,6 +446,9 @@ impl RunParameters {
             dwa: setup.dwa,
             sim: setup.params,
             plan_clearance_m: setup.plan_options.clearance_m,
+            plan_required_clearance_m: setup.plan_options.required_clearance_m(),
+            plan_safety_margin_m: setup.plan_options.safety_margin_m,
+            plan_clearance_weight: setup.plan_options.clearance_weight,
         }
     }
 }

@@ -1,0 +1,315 @@
+//! The grid as a vehicle with a round hull sees it: its configuration space.
+//!
+//! A hull of radius `R` (the vehicle's radius plus a safety margin, in
+//! cells) may stand on a cell when the exact clearance of the cell's centre
+//! (distance to the nearest blocked square, the map's outside counting as
+//! blocked) is at least `R`, and may move between two neighbouring cells
+//! when the whole segment between their centres keeps that clearance.
+//!
+//! The segment rule needs no sampling. Along an orthogonal step between two
+//! centres, the distance to any grid-aligned square is smallest at one of
+//! the ends, so the step keeps `R` when both cells do. Along a diagonal
+//! step, the distance to a square is smallest inside the segment only for
+//! the squares on the anti-diagonal through the shared corner: the two
+//! orthogonal cells (distance 0: never cut a corner) and, beyond them, cells
+//! `k` steps further out at distance `k·√2`. So a diagonal keeps `R` when
+//! both ends do and no blocked square of that anti-diagonal lies within `R`
+//! of the corner.
+
+use super::components::Components;
+use super::field::DistanceField;
+use super::{Cell, Grid};
+
+/// The 8 moves, as in the planners: E, SE, S, SW, W, NW, N, NE.
+const DIRECTIONS: [(i64, i64); 8] = [
+    (1, 0),
+    (1, 1),
+    (0, 1),
+    (-1, 1),
+    (-1, 0),
+    (-1, -1),
+    (0, -1),
+    (1, -1),
+];
+
+/// The configuration space of one hull radius on one grid.
+#[derive(Debug, Clone)]
+pub struct HullMap {
+    radius_cells: f64,
+    /// Padded like the grid: `true` where the hull cannot stand.
+    blocked: Vec<bool>,
+    /// Legal moves per padded cell, bit `d` for `DIRECTIONS[d]`.
+    moves: Vec<u8>,
+    /// Exact clearance of each padded cell's centre, cells (0 where blocked).
+    clearance_cells: Vec<f32>,
+    traversable: usize,
+    components: Components,
+}
+
+impl HullMap {
+    /// The configuration space of a hull of `radius_cells` (0 is a point:
+    /// every free cell, no corner cutting).
+    pub fn new(grid: &Grid, radius_cells: f64) -> Self {
+        let field = DistanceField::new(grid, 1.0);
+        let stride = grid.stride();
+        let len = grid.padded_len();
+        let (w, h) = (grid.width(), grid.height());
+        let mut clearance_cells = vec![0.0f32; len];
+        let mut blocked = vec![true; len];
+        let mut traversable = 0;
+        for y in 0..h {
+            for x in 0..w {
+                let cell = Cell::new(x, y);
+                if !grid.is_free(cell) {
+                    continue;
+                }
+                let c = field.centre_clearance_m(cell);
+                let i = grid.padded_index(cell);
+                clearance_cells[i] = c as f32;
+                if c >= radius_cells {
+                    blocked[i] = false;
+                    traversable += 1;
+                }
+            }
+        }
+        let mut moves = vec![0u8; len];
+        for y in 0..i64::from(h) {
+            for x in 0..i64::from(w) {
+                let i = (y as usize + 1) * stride + x as usize + 1;
+                if blocked[i] {
+                    continue;
+                }
+                let mut mask = 0u8;
+                for (d, &(dx, dy)) in DIRECTIONS.iter().enumerate() {
+                    let n = ((y + dy + 1) as usize) * stride + (x + dx + 1) as usize;
+                    if blocked[n] {
+                        continue;
+                    }
+                    let ok = if dx == 0 || dy == 0 {
+                        true
+                    } else {
+                        // Both orthogonal cells clear enough: the
+                        // anti-diagonal squares are then farther than `R`
+                        // from the corner too (k·√2 > (k − ½)·√2 ≥ R).
+                        let o1 = (y as usize + 1) * stride + (x + dx + 1) as usize;
+                        let o2 = ((y + dy + 1) as usize) * stride + x as usize + 1;
+                        (!blocked[o1] && !blocked[o2])
+                            || diagonal_keeps(grid, x, y, dx, dy, radius_cells)
+                    };
+                    mask |= u8::from(ok) << d;
+                }
+                moves[i] = mask;
+            }
+        }
+        let components = Components::label_with(grid, &blocked, Some(&moves));
+        Self {
+            radius_cells,
+            blocked,
+            moves,
+            clearance_cells,
+            traversable,
+            components,
+        }
+    }
+
+    /// The hull radius this map was built for, cells.
+    pub fn radius_cells(&self) -> f64 {
+        self.radius_cells
+    }
+
+    /// Whether the hull may stand on the cell (inside the map, clear enough).
+    pub fn traversable(&self, grid: &Grid, cell: Cell) -> bool {
+        grid.contains(i64::from(cell.x), i64::from(cell.y))
+            && !self.blocked[grid.padded_index(cell)]
+    }
+
+    /// Number of cells the hull may stand on.
+    pub fn traversable_count(&self) -> usize {
+        self.traversable
+    }
+
+    /// Whether the hull can get from `a` to `b`.
+    pub fn connected(&self, grid: &Grid, a: Cell, b: Cell) -> bool {
+        if !self.traversable(grid, a) || !self.traversable(grid, b) {
+            return false;
+        }
+        self.components.of(a) == self.components.of(b)
+    }
+
+    /// Exact clearance of a cell's centre, cells (0 on a blocked cell).
+    pub fn centre_clearance_cells(&self, grid: &Grid, cell: Cell) -> f64 {
+        f64::from(self.clearance_cells[grid.padded_index(cell)])
+    }
+
+    /// The free cells the hull cannot stand on (the inflation band), in
+    /// row-major order.
+    pub fn band(&self, grid: &Grid) -> Vec<Cell> {
+        (0..grid.height())
+            .flat_map(|y| (0..grid.width()).map(move |x| Cell::new(x, y)))
+            .filter(|&c| grid.is_free(c) && self.blocked[grid.padded_index(c)])
+            .collect()
+    }
+
+    #[inline]
+    pub(crate) fn moves(&self) -> &[u8] {
+        &self.moves
+    }
+
+    #[inline]
+    pub(crate) fn clearance_padded(&self) -> &[f32] {
+        &self.clearance_cells
+    }
+
+    /// Bytes held.
+    pub fn retained_bytes(&self) -> usize {
+        self.blocked.capacity() + self.moves.capacity() + self.clearance_cells.capacity() * 4
+    }
+}
+
+/// Whether the diagonal step from `(x, y)` by `(dx, dy)` keeps `radius`
+/// cells from every blocked square on the anti-diagonal through the shared
+/// corner (both ends are known to be clear enough).
+fn diagonal_keeps(grid: &Grid, x: i64, y: i64, dx: i64, dy: i64, radius: f64) -> bool {
+    // The two orthogonal cells, then outwards along the anti-diagonal:
+    // from (x+dx, y) by (dx, -dy), and from (x, y+dy) by (-dx, dy).
+    for (ox, oy, sx, sy) in [(x + dx, y, dx, -dy), (x, y + dy, -dx, dy)] {
+        let mut k = 0i64;
+        loop {
+            let distance = std::f64::consts::SQRT_2 * k as f64;
+            if distance >= radius && k > 0 {
+                break;
+            }
+            if grid.is_blocked_xy(ox + k * sx, oy + k * sy) {
+                return false;
+            }
+            k += 1;
+        }
+    }
+    true
+}
+
+/// The widest route's clearance between two free cells for a point that
+/// never cuts corners: the largest `c` such that some 8-connected path
+/// keeps clearance `c` along its whole length (cells), and where that
+/// route is narrowest. `None` when no point path joins them.
+///
+/// A bottleneck ("widest path") Dijkstra over the exact clearance of the
+/// cells and of the diagonal steps.
+pub fn widest_route(grid: &Grid, hull: &HullMap, a: Cell, b: Cell) -> Option<(f64, Cell)> {
+    use std::collections::BinaryHeap;
+    if !grid.connected(a, b) {
+        return None;
+    }
+    let stride = grid.stride() as i64;
+    let clearance = hull.clearance_padded();
+    let blocked = grid.blocked_padded();
+    let len = grid.padded_len();
+    // Best bottleneck found so far per cell, as f32 bits (non-negative
+    // floats order as their bits do), and where it is narrowest.
+    let mut best = vec![-1.0f32; len];
+    let mut narrowest = vec![u32::MAX; len];
+    let mut done = vec![false; len];
+    let (ai, bi) = (grid.padded_index(a), grid.padded_index(b));
+    best[ai] = clearance[ai];
+    narrowest[ai] = ai as u32;
+    let mut heap = BinaryHeap::new();
+    heap.push((clearance[ai].to_bits(), ai as u32));
+    while let Some((bits, i)) = heap.pop() {
+        let i = i as usize;
+        if done[i] {
+            continue;
+        }
+        done[i] = true;
+        let here = f32::from_bits(bits);
+        if i == bi {
+            return Some((f64::from(here), grid.cell_at(narrowest[i] as usize)));
+        }
+        let (x, y) = ((i as i64 % stride) - 1, (i as i64 / stride) - 1);
+        for &(dx, dy) in &DIRECTIONS {
+            let n = ((y + dy + 1) * stride + x + dx + 1) as usize;
+            if blocked[n] || done[n] {
+                continue;
+            }
+            let mut edge = clearance[n].min(here);
+            if dx != 0 && dy != 0 {
+                edge = edge.min(diagonal_clearance(grid, x, y, dx, dy, f64::from(edge)) as f32);
+            }
+            if edge > best[n] {
+                best[n] = edge;
+                // The step's own limit is its far cell, or the corner when
+                // the diagonal is narrower than both ends.
+                narrowest[n] = if edge < here { n as u32 } else { narrowest[i] };
+                heap.push((edge.to_bits(), n as u32));
+            }
+        }
+    }
+    None
+}
+
+/// The clearance the anti-diagonal squares leave a diagonal step, capped
+/// at `cap` (the step's ends already limit it to that).
+fn diagonal_clearance(grid: &Grid, x: i64, y: i64, dx: i64, dy: i64, cap: f64) -> f64 {
+    let mut result = cap;
+    for (ox, oy, sx, sy) in [(x + dx, y, dx, -dy), (x, y + dy, -dx, dy)] {
+        let mut k = 0i64;
+        while (std::f64::consts::SQRT_2 * k as f64) < result {
+            if grid.is_blocked_xy(ox + k * sx, oy + k * sy) {
+                result = std::f64::consts::SQRT_2 * k as f64;
+                break;
+            }
+            k += 1;
+        }
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_cell_door_admits_half_a_cell_only() {
+        // A wall with a one-cell door at x = 2.
+        let g = Grid::from_rows_str(&[
+            ".....", ".....", ".....", "@@.@@", ".....", ".....", ".....",
+        ])
+        .unwrap();
+        let (a, b) = (Cell::new(2, 1), Cell::new(2, 5));
+        assert!(HullMap::new(&g, 0.5).connected(&g, a, b));
+        assert!(!HullMap::new(&g, 0.51).connected(&g, a, b));
+        let hull = HullMap::new(&g, 0.51);
+        let (width, at) = widest_route(&g, &hull, a, b).unwrap();
+        assert!((width - 0.5).abs() < 1e-6, "{width}");
+        // The narrowest place is the door.
+        assert_eq!(at, Cell::new(2, 3));
+    }
+
+    #[test]
+    fn diagonal_gap_between_two_blocks() {
+        // Blocks at (0, 0) and (2, 2) leave a √2-wide diagonal gap through (1, 1).
+        let g = Grid::from_rows_str(&["@..", "...", "..@"]).unwrap();
+        // (1, 1)'s centre is √0.5 from both corners.
+        let hull = HullMap::new(&g, 0.7);
+        assert!(hull.traversable(&g, Cell::new(1, 1)));
+        let hull = HullMap::new(&g, 0.71);
+        assert!(!hull.traversable(&g, Cell::new(1, 1)));
+    }
+
+    #[test]
+    fn diagonal_past_far_squares() {
+        // The diagonal (1,1)→(2,2) passes the corner (2,2); blocked (3,0) is
+        // one anti-diagonal step beyond (2,1), √2 from that corner.
+        let rows = [".......", ".......", ".......", ".......", "......."];
+        let mut g = Grid::from_rows_str(&rows).unwrap();
+        g.set_blocked(Cell::new(3, 0), true);
+        let moves_of = |h: &HullMap, c: Cell| h.moves()[g.padded_index(c)];
+        // Radius 0.5: every cell here has 0.5 (the map edge at least), and
+        // the SE diagonal from (1, 1) is clear.
+        let h = HullMap::new(&g, 0.5);
+        assert_ne!(moves_of(&h, Cell::new(1, 1)) & 0b10, 0);
+        assert!(diagonal_keeps(&g, 1, 1, 1, 1, 1.4));
+        assert!(!diagonal_keeps(&g, 1, 1, 1, 1, 1.42));
+        assert_ne!(moves_of(&HullMap::new(&g, 1.4), Cell::new(1, 1)) & 0b10, 0);
+        assert_eq!(moves_of(&HullMap::new(&g, 1.42), Cell::new(1, 1)) & 0b10, 0);
+    }
+}
