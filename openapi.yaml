@@ -496,7 +496,7 @@ components:
             Options of the improved-A* plan. The plan is always for the
             vehicle's hull (`vehicle.radius_m`; `vehicle_radius_m` here is
             refused), `safety_margin_m` defaults to 0.1 m,
-            `clearance_weight` to 2 and `clearance_m` to the hull radius
+            `clearance_weight` to 5 and `clearance_m` to the hull radius
             plus the static margin.
           oneOf: [{ $ref: "#/components/schemas/Options" }, { type: "null" }]
         obstacles:

@@ -64,7 +64,7 @@ pub const DEFAULT_MAX_RECOVERIES: u32 = 3;
 /// Default clearance a simulated vehicle's plan keeps beyond its hull, m.
 pub const DEFAULT_SAFETY_MARGIN_M: f64 = 0.1;
 /// Default soft clearance cost of a simulated vehicle's plan.
-pub const DEFAULT_CLEARANCE_WEIGHT: f64 = 2.0;
+pub const DEFAULT_CLEARANCE_WEIGHT: f64 = 5.0;
 /// Cells around a stall point the recovery plan avoids, m (radius).
 pub const STALL_AREA_RADIUS_M: f64 = 1.0;
 /// Heading error below which the turn in place of a recovery ends, rad.

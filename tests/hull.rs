@@ -1,0 +1,302 @@
+//! Planning for a hull, checked against a brute-force configuration space
+//! and a Dijkstra written here: which cells and steps a hull may use, the
+//! optimal cost with the soft clearance cost, and "no path" explained.
+
+use std::collections::BinaryHeap;
+
+use auv_planner::grid::{Cell, Grid};
+use auv_planner::plan::{AStar, GlobalPlanner, NoPathReason, PlanOptions, PlanProblem, Workspace};
+use auv_planner::plan::{Budget, ImprovedAStar};
+use auv_planner::request::{plan_json, Limits};
+
+fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed
+        .wrapping_mul(6_364_136_223_846_793_005)
+        .wrapping_add(1_442_695_040_888_963_407);
+    (*seed >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Blocked squares and the map's outside, brute force.
+struct Oracle {
+    w: i64,
+    h: i64,
+    blocked: Vec<(f64, f64)>,
+}
+
+impl Oracle {
+    fn new(g: &Grid) -> Self {
+        let mut blocked = Vec::new();
+        for y in 0..g.height() {
+            for x in 0..g.width() {
+                if !g.is_free(Cell::new(x, y)) {
+                    blocked.push((f64::from(x), f64::from(y)));
+                }
+            }
+        }
+        Self {
+            w: i64::from(g.width()),
+            h: i64::from(g.height()),
+            blocked,
+        }
+    }
+
+    fn point(&self, px: f64, py: f64) -> f64 {
+        let edge = px.min(py).min(self.w as f64 - px).min(self.h as f64 - py);
+        self.blocked
+            .iter()
+            .map(|&(x, y)| {
+                let dx = (x - px).max(px - (x + 1.0)).max(0.0);
+                let dy = (y - py).max(py - (y + 1.0)).max(0.0);
+                dx.hypot(dy)
+            })
+            .fold(edge, f64::min)
+    }
+
+    /// Smallest clearance along a segment, by dense sampling (1/400 cell)
+    /// — enough to tell the thresholds the tests use apart.
+    fn segment(&self, a: (f64, f64), b: (f64, f64)) -> f64 {
+        (0..=400)
+            .map(|k| {
+                let t = f64::from(k) / 400.0;
+                self.point(a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Dijkstra over the hull's moves, costs as documented for the soft cost.
+fn dijkstra(
+    g: &Grid,
+    o: &Oracle,
+    start: Cell,
+    goal: Cell,
+    req: f64,
+    weight: f64,
+    decay: f64,
+) -> Option<f64> {
+    let (w, h) = (g.width() as i64, g.height() as i64);
+    let centre = |i: i64| ((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
+    let clear: Vec<f64> = (0..w * h)
+        .map(|i| {
+            let c = Cell::new((i % w) as u32, (i / w) as u32);
+            if g.is_free(c) {
+                let (x, y) = centre(i);
+                o.point(x, y)
+            } else {
+                -1.0
+            }
+        })
+        .collect();
+    let pen = |i: i64| weight * (1.0 - (clear[i as usize] - req) / decay).clamp(0.0, 1.0);
+    let mut dist = vec![f64::INFINITY; (w * h) as usize];
+    let s = i64::from(start.y) * w + i64::from(start.x);
+    let t = i64::from(goal.y) * w + i64::from(goal.x);
+    if clear[s as usize] < req || clear[t as usize] < req {
+        return None;
+    }
+    dist[s as usize] = 0.0;
+    let mut heap = BinaryHeap::from([(std::cmp::Reverse(0u64), s)]);
+    while let Some((std::cmp::Reverse(bits), i)) = heap.pop() {
+        let d = f64::from_bits(bits);
+        if d > dist[i as usize] {
+            continue;
+        }
+        if i == t {
+            return Some(d);
+        }
+        let (x, y) = (i % w, i / w);
+        for (dx, dy) in [
+            (1, 0),
+            (1, 1),
+            (0, 1),
+            (-1, 1),
+            (-1, 0),
+            (-1, -1),
+            (0, -1),
+            (1, -1),
+        ] {
+            let (nx, ny) = (x + dx, y + dy);
+            if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                continue;
+            }
+            let n = ny * w + nx;
+            if clear[n as usize] < req {
+                continue;
+            }
+            if dx != 0 && dy != 0 && o.segment(centre(i), centre(n)) < req - 1e-9 {
+                continue;
+            }
+            let len = if dx != 0 && dy != 0 {
+                std::f64::consts::SQRT_2
+            } else {
+                1.0
+            };
+            let nd = d + len * (1.0 + 0.5 * (pen(i) + pen(n)));
+            if nd < dist[n as usize] {
+                dist[n as usize] = nd;
+                heap.push((std::cmp::Reverse(nd.to_bits()), n));
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn classic_astar_with_a_hull_and_soft_cost_matches_dijkstra() {
+    let mut seed = 99u64;
+    let mut checked = (0, 0);
+    for case in 0..40 {
+        let (w, h) = (18 + case % 7, 14 + case % 5);
+        let rate = 0.08 + 0.02 * f64::from(case % 6);
+        let blocked: Vec<bool> = (0..w * h).map(|_| lcg(&mut seed) < rate).collect();
+        let mut g = Grid::from_blocked(w, h, &blocked);
+        let (start, goal) = (Cell::new(2, 2), Cell::new(w - 3, h - 3));
+        for c in [start, goal] {
+            g.set_blocked(c, false);
+        }
+        let o = Oracle::new(&g);
+        let radius = [0.3, 0.5, 0.62, 0.75, 1.1][case as usize % 5];
+        let (weight, decay) = if case % 2 == 0 {
+            (0.0, 1.0)
+        } else {
+            (3.0, 1.5)
+        };
+        let options = PlanOptions {
+            vehicle_radius_m: radius,
+            clearance_weight: weight,
+            clearance_decay_m: decay,
+            smoothing: Some(false),
+            ..PlanOptions::default()
+        };
+        let problem = PlanProblem::new(&g, start, goal, 1.0, &options).unwrap();
+        let out = AStar
+            .plan(&problem, &mut Workspace::new(), &Budget::unlimited())
+            .unwrap();
+        let expected = dijkstra(&g, &o, start, goal, radius, weight, decay);
+        assert_eq!(
+            out.found,
+            expected.is_some(),
+            "case {case}: {:?}",
+            out.no_path
+        );
+        let Some(best) = expected else {
+            assert_eq!(
+                out.metrics.expanded_nodes, 0,
+                "no path is answered without a search"
+            );
+            assert!(out.no_path.is_some());
+            checked.1 += 1;
+            continue;
+        };
+        // Recompute the found path's cost and check each of its steps.
+        let mut cost = 0.0;
+        for s in out.raw_path.windows(2) {
+            let (a, b) = (
+                (f64::from(s[0].x) + 0.5, f64::from(s[0].y) + 0.5),
+                (f64::from(s[1].x) + 0.5, f64::from(s[1].y) + 0.5),
+            );
+            assert!(
+                o.segment(a, b) >= radius - 1e-9,
+                "case {case}: step {s:?} too close"
+            );
+            let p = |q: (f64, f64)| {
+                weight * (1.0 - (o.point(q.0, q.1) - radius) / decay).clamp(0.0, 1.0)
+            };
+            let len = (b.0 - a.0).hypot(b.1 - a.1);
+            cost += len * (1.0 + 0.5 * (p(a) + p(b)));
+        }
+        assert!(
+            (cost - best).abs() < 1e-6,
+            "case {case}: A* cost {cost}, Dijkstra {best}"
+        );
+        let min = out.metrics.min_clearance_m.unwrap();
+        assert!(min >= radius - 1e-9, "case {case}: min clearance {min}");
+        checked.0 += 1;
+    }
+    // Both kinds of answer were exercised.
+    assert!(checked.0 >= 10 && checked.1 >= 3, "{checked:?}");
+}
+
+#[test]
+fn a_door_too_narrow_for_the_hull_is_explained() {
+    // One-cell door at x = 3 in a wall: a point passes, a 0.45 m hull with
+    // a 0.1 m margin does not (the door keeps 0.5 m).
+    let body = r#"{"grid": {"rows": [".......", ".......", ".......", "@@@.@@@", ".......", ".......", "......."]},
+        "start": {"x": 3, "y": 1}, "goal": {"x": 3, "y": 5},
+        "options": {"vehicle_radius_m": 0.45, "safety_margin_m": 0.1}}"#;
+    let r = plan_json(
+        body.as_bytes(),
+        &Limits { max_cells: 1 << 20 },
+        &mut Workspace::new(),
+        &Budget::unlimited(),
+    )
+    .unwrap();
+    for result in &r.results {
+        assert!(!result.found);
+        assert_eq!(result.metrics.expanded_nodes, 0);
+        let why = result.no_path.as_ref().unwrap();
+        assert_eq!(why.reason, NoPathReason::TooNarrow);
+        assert!((why.required_clearance_m - 0.55).abs() < 1e-12);
+        assert!(
+            (why.best_clearance_m.unwrap() - 0.5).abs() < 1e-6,
+            "{why:?}"
+        );
+        assert_eq!(why.narrowest, Some(Cell::new(3, 3)));
+    }
+    // At 0.5 m the door admits the hull, both planners find it, and the
+    // path keeps exactly 0.5 m.
+    let body = body.replace("0.45", "0.4");
+    let r = plan_json(
+        body.as_bytes(),
+        &Limits { max_cells: 1 << 20 },
+        &mut Workspace::new(),
+        &Budget::unlimited(),
+    )
+    .unwrap();
+    for result in &r.results {
+        assert!(result.found && result.no_path.is_none());
+        assert!((result.metrics.min_clearance_m.unwrap() - 0.5).abs() < 1e-9);
+    }
+    // A wall with no door at all: unreachable, for a point too.
+    let body = body.replace("@@@.@@@", "@@@@@@@");
+    let r = plan_json(
+        body.as_bytes(),
+        &Limits { max_cells: 1 << 20 },
+        &mut Workspace::new(),
+        &Budget::unlimited(),
+    )
+    .unwrap();
+    let why = r.results[1].no_path.as_ref().unwrap();
+    assert_eq!(
+        (why.reason, why.best_clearance_m),
+        (NoPathReason::Unreachable, None)
+    );
+}
+
+#[test]
+fn smoothed_hull_paths_keep_their_clearance() {
+    let g = Grid::from_rows_str(auv_planner::presets::find("paper-30x30").unwrap().rows).unwrap();
+    let (start, goal) = (Cell::new(1, 1), Cell::new(28, 28));
+    for radius in [0.0, 0.3, 0.5, 0.7] {
+        let options = PlanOptions {
+            vehicle_radius_m: radius,
+            ..PlanOptions::default()
+        };
+        let problem = PlanProblem::new(&g, start, goal, 1.0, &options).unwrap();
+        let out = ImprovedAStar
+            .plan(&problem, &mut Workspace::new(), &Budget::unlimited())
+            .unwrap();
+        // The paper's map has routes for hulls up to 0.5 m.
+        assert_eq!(out.found, radius <= 0.5, "radius {radius}");
+        if out.found {
+            let o = Oracle::new(&g);
+            for s in out.path.windows(2) {
+                let c = |c: Cell| (f64::from(c.x) + 0.5, f64::from(c.y) + 0.5);
+                assert!(
+                    o.segment(c(s[0]), c(s[1])) >= radius - 1e-9,
+                    "r {radius}: {s:?}"
+                );
+            }
+        }
+    }
+}
