@@ -52,10 +52,13 @@ pub const OPEN_40X20: &[&str] = &[
 ];
 
 const INFO: &[ScenarioInfo; SCENARIOS] = &[
-    ScenarioInfo { id: "paper-20x20", description: "the 20×20 preset, no moving obstacles (Table I grid)" },
+    ScenarioInfo {
+        id: "paper-20x20",
+        description: "the 20×20 preset, no moving obstacles (Table I grid); a vehicle of 0.25 m radius, for the one-cell passages",
+    },
     ScenarioInfo {
         id: "paper-30x30",
-        description: "the 30×30 preset, no moving obstacles (the paper's Fig. 7 and Table III)",
+        description: "the 30×30 preset, no moving obstacles (the paper's Fig. 7 and Table III); a vehicle of 0.25 m radius, for the one-cell passages",
     },
     ScenarioInfo {
         id: "paper-30x30-lateral",
