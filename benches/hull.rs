@@ -1,0 +1,78 @@
+//! Planning for the hull against planning for a point, on the 512² MovingAI
+//! maps of `tests/data/movingai`: classic A* with the default vehicle's
+//! radius (0.4 m) plus the simulations' 0.1 m margin, 60 queries a map.
+//! "warm" reuses the grid's configuration space (as a session's replans
+//! and repeated queries on one map do); "cold" builds it per query, as a
+//! single REST request on a new map does.
+//!
+//! ```sh
+//! cargo bench --bench hull
+//! ```
+
+mod common;
+
+use std::hint::black_box;
+
+use auv_planner::grid::Grid;
+use auv_planner::plan::{AStar, Budget, GlobalPlanner, PlanOptions, PlanProblem, Workspace};
+use criterion::{criterion_group, criterion_main, Criterion};
+
+const MAPS: [&str; 3] = ["den520d.map", "random512-20-0.map", "8room_000.map"];
+
+fn queries(grid: &Grid, file: &str) -> Vec<(auv_planner::grid::Cell, auv_planner::grid::Cell)> {
+    let (_, scenarios) = common::load(file);
+    let hull = grid.hull(0.5);
+    common::sample(&scenarios, 400)
+        .into_iter()
+        .map(|s| (s.start, s.goal))
+        // Queries the hull can fly too, so both plan the same kind of work.
+        .filter(|&(a, b)| hull.connected(grid, a, b))
+        .take(60)
+        .collect()
+}
+
+fn run(
+    grid: &Grid,
+    qs: &[(auv_planner::grid::Cell, auv_planner::grid::Cell)],
+    options: &PlanOptions,
+    ws: &mut Workspace,
+) -> f64 {
+    let mut total = 0.0;
+    for &(a, b) in qs {
+        let p = PlanProblem::new(grid, a, b, 1.0, options).expect("free endpoints");
+        let out = AStar.plan(&p, ws, &Budget::unlimited()).expect("no budget");
+        total += out.metrics.raw_path_length_m;
+    }
+    total
+}
+
+fn hull_vs_point(c: &mut Criterion) {
+    let mut group = c.benchmark_group("hull_vs_point");
+    group.sample_size(10);
+    let point = PlanOptions::default();
+    let hull = PlanOptions {
+        vehicle_radius_m: 0.4,
+        safety_margin_m: 0.1,
+        ..PlanOptions::default()
+    };
+    for file in MAPS {
+        let (grid, _) = common::load(file);
+        let qs = queries(&grid, file);
+        let mut ws = Workspace::new();
+        group.bench_function(format!("{file}/point"), |b| {
+            b.iter(|| black_box(run(&grid, &qs, &point, &mut ws)))
+        });
+        group.bench_function(format!("{file}/hull_warm"), |b| {
+            b.iter(|| black_box(run(&grid, &qs, &hull, &mut ws)))
+        });
+        group.bench_function(format!("{file}/hull_build"), |b| {
+            b.iter(|| {
+                black_box(auv_planner::grid::hull::HullMap::new(&grid, 0.5).traversable_count())
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, hull_vs_point);
+criterion_main!(benches);
