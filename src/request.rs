@@ -350,19 +350,7 @@ impl OptionsInput {
             .map(|p| check_range(p, "/options/min_obstacle_rate", 0.0, 1.0, false))
             .transpose()?
             .unwrap_or(DEFAULT_MIN_OBSTACLE_RATE);
-        let clearance_m = self
-            .clearance_m
-            .map(|c| {
-                check_range(
-                    c,
-                    "/options/clearance_m",
-                    0.0,
-                    MAX_CLEARANCE_CELLS * resolution_m,
-                    true,
-                )
-            })
-            .transpose()?
-            .unwrap_or(0.0);
+        // Distances in metres, bounded by 32 cells at this resolution.
         let max_m = MAX_CLEARANCE_CELLS * resolution_m;
         let metres = |value: Option<f64>, name: &str, default: f64, lo_inclusive: bool| {
             value
@@ -370,6 +358,7 @@ impl OptionsInput {
                 .transpose()
                 .map(|v| v.unwrap_or(default))
         };
+        let clearance_m = metres(self.clearance_m, "clearance_m", 0.0, true)?;
         let vehicle_radius_m = metres(self.vehicle_radius_m, "vehicle_radius_m", 0.0, true)?;
         let safety_margin_m = metres(self.safety_margin_m, "safety_margin_m", 0.0, true)?;
         if vehicle_radius_m + safety_margin_m > max_m {

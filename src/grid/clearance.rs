@@ -1,4 +1,4 @@
-//! Exact clearance of points and polylines on the grid, computed locally
+//! Exact clearance of polylines (and points) on the grid, computed locally
 //! (no distance field): what a path's `min_clearance_m` is made of.
 //!
 //! Coordinates are in cell units, as in [`super::los`]. The clearance of a
@@ -9,53 +9,6 @@ use nalgebra::Point2;
 
 use super::los::segment_blocked_distance;
 use super::Grid;
-
-/// The clearance of `p`, or `cap` if that is smaller. Looks only at the
-/// squares within `cap` of `p`, nearest rows first.
-pub fn point_clearance_capped(grid: &Grid, p: Point2<f64>, cap: f64) -> f64 {
-    let (w, h) = (f64::from(grid.width()), f64::from(grid.height()));
-    let edge = p.x.min(p.y).min(w - p.x).min(h - p.y);
-    let mut best = cap.min(edge).max(0.0);
-    if best == 0.0 {
-        return 0.0;
-    }
-    let py = p.y.floor() as i64;
-    let axis = |lo: f64, v: f64| (lo - v).max(v - (lo + 1.0)).max(0.0);
-    // Rows by increasing distance from p: py, py-1, py+1, py-2, ...
-    let mut k = 0i64;
-    loop {
-        let mut any = false;
-        let rows = if k == 0 { [py, py] } else { [py - k, py + k] };
-        for (n, row) in rows.into_iter().enumerate() {
-            if k == 0 && n == 1 {
-                continue;
-            }
-            let dy = axis(row as f64, p.y);
-            if dy >= best {
-                continue;
-            }
-            any = true;
-            if row < 0 || row >= i64::from(grid.height()) {
-                continue;
-            }
-            let reach = (best * best - dy * dy).sqrt();
-            let (c0, c1) = (
-                ((p.x - reach).floor() as i64).max(0),
-                ((p.x + reach).floor() as i64).min(i64::from(grid.width()) - 1),
-            );
-            for col in c0..=c1 {
-                if grid.is_blocked_xy(col, row) {
-                    let dx = axis(col as f64, p.x);
-                    best = best.min(dx.hypot(dy));
-                }
-            }
-        }
-        if !any && k > 0 {
-            return best;
-        }
-        k += 1;
-    }
-}
 
 /// The smallest clearance along a polyline (cell units); `None` without
 /// points. Exact: the distance to the map's edge is concave along a
@@ -73,7 +26,7 @@ pub fn polyline_clearance_cells(grid: &Grid, points: &[Point2<f64>]) -> Option<f
     loop {
         let mut best = cap;
         if let [p] = points {
-            best = point_clearance_capped(grid, *p, cap);
+            best = segment_blocked_distance(grid, *p, *p, cap);
         }
         for seg in points.windows(2) {
             best = segment_blocked_distance(grid, seg[0], seg[1], best);
@@ -107,9 +60,11 @@ mod tests {
                 f64::from(k * 53 % 250) / 10.0,
             );
             let exact = f.clearance_m(p);
-            let got = point_clearance_capped(&g, p, 100.0);
+            let got = polyline_clearance_cells(&g, &[p]).unwrap();
             assert!((got - exact).abs() < 1e-9, "{p:?}: {got} vs {exact}");
-            let capped = point_clearance_capped(&g, p, 0.3);
+            // Capped: no more than the cap, and the edge counted apart.
+            let edge = p.x.min(p.y).min(31.0 - p.x).min(25.0 - p.y);
+            let capped = segment_blocked_distance(&g, p, p, 0.3).min(edge);
             assert!((capped - exact.min(0.3)).abs() < 1e-9, "{p:?}: {capped}");
         }
         // A segment's minimum: between two blocks one cell apart, the

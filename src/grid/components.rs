@@ -37,7 +37,7 @@ impl Components {
 
     /// Components of the cells not in `blocked` (padded like the grid's).
     /// With `moves` (a legal-move mask per padded cell, bits in
-    /// [`crate::plan::search::DIRECTIONS`] order), a diagonal move between
+    /// [`super::DIRECTIONS`] order), a diagonal move between
     /// two runs that do not touch joins them too: a hull may pass a
     /// diagonal whose orthogonal cells it cannot stand on.
     pub(super) fn label_with(grid: &Grid, blocked: &[bool], moves: Option<&[u8]>) -> Self {

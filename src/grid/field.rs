@@ -111,11 +111,6 @@ impl DistanceField {
         self.clearance_m(crate::grid::los::centre(cell) * self.resolution_m)
     }
 
-    /// Cell side, m.
-    pub fn resolution_m(&self) -> f64 {
-        self.resolution_m
-    }
-
     /// Distance in metres from a world point to the nearest blocked cell or
     /// the map's edge; 0 inside a blocked cell or outside the map.
     pub fn clearance_m(&self, p: Point2<f64>) -> f64 {

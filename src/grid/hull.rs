@@ -18,19 +18,7 @@
 
 use super::components::Components;
 use super::field::DistanceField;
-use super::{Cell, Grid};
-
-/// The 8 moves, as in the planners: E, SE, S, SW, W, NW, N, NE.
-const DIRECTIONS: [(i64, i64); 8] = [
-    (1, 0),
-    (1, 1),
-    (0, 1),
-    (-1, 1),
-    (-1, 0),
-    (-1, -1),
-    (0, -1),
-    (1, -1),
-];
+use super::{Cell, Grid, DIRECTIONS};
 
 /// The configuration space of one hull radius on one grid.
 #[derive(Debug, Clone)]
@@ -136,20 +124,6 @@ impl HullMap {
         self.components.of(a) == self.components.of(b)
     }
 
-    /// Exact clearance of a cell's centre, cells (0 on a blocked cell).
-    pub fn centre_clearance_cells(&self, grid: &Grid, cell: Cell) -> f64 {
-        f64::from(self.clearance_cells[grid.padded_index(cell)])
-    }
-
-    /// The free cells the hull cannot stand on (the inflation band), in
-    /// row-major order.
-    pub fn band(&self, grid: &Grid) -> Vec<Cell> {
-        (0..grid.height())
-            .flat_map(|y| (0..grid.width()).map(move |x| Cell::new(x, y)))
-            .filter(|&c| grid.is_free(c) && self.blocked[grid.padded_index(c)])
-            .collect()
-    }
-
     #[inline]
     pub(crate) fn moves(&self) -> &[u8] {
         &self.moves
@@ -159,33 +133,17 @@ impl HullMap {
     pub(crate) fn clearance_padded(&self) -> &[f32] {
         &self.clearance_cells
     }
-
-    /// Bytes held.
-    pub fn retained_bytes(&self) -> usize {
-        self.blocked.capacity() + self.moves.capacity() + self.clearance_cells.capacity() * 4
-    }
 }
 
 /// Whether the diagonal step from `(x, y)` by `(dx, dy)` keeps `radius`
 /// cells from every blocked square on the anti-diagonal through the shared
-/// corner (both ends are known to be clear enough).
+/// corner (both ends are known to be clear enough). A point (radius 0)
+/// never passes a blocked orthogonal cell: no corner cutting.
 fn diagonal_keeps(grid: &Grid, x: i64, y: i64, dx: i64, dy: i64, radius: f64) -> bool {
-    // The two orthogonal cells, then outwards along the anti-diagonal:
-    // from (x+dx, y) by (dx, -dy), and from (x, y+dy) by (-dx, dy).
-    for (ox, oy, sx, sy) in [(x + dx, y, dx, -dy), (x, y + dy, -dx, dy)] {
-        let mut k = 0i64;
-        loop {
-            let distance = std::f64::consts::SQRT_2 * k as f64;
-            if distance >= radius && k > 0 {
-                break;
-            }
-            if grid.is_blocked_xy(ox + k * sx, oy + k * sy) {
-                return false;
-            }
-            k += 1;
-        }
+    if radius == 0.0 {
+        return !grid.is_blocked_xy(x + dx, y) && !grid.is_blocked_xy(x, y + dy);
     }
-    true
+    diagonal_clearance(grid, x, y, dx, dy, radius) >= radius
 }
 
 /// The widest route's clearance between two free cells for a point that
@@ -247,7 +205,10 @@ pub fn widest_route(grid: &Grid, hull: &HullMap, a: Cell, b: Cell) -> Option<(f6
 }
 
 /// The clearance the anti-diagonal squares leave a diagonal step, capped
-/// at `cap` (the step's ends already limit it to that).
+/// at `cap` (the step's ends already limit it to that): the two orthogonal
+/// cells (distance 0), then outwards along the anti-diagonal from
+/// `(x+dx, y)` by `(dx, -dy)` and from `(x, y+dy)` by `(-dx, dy)`, the
+/// `k`-th cell `k·√2` from the corner.
 fn diagonal_clearance(grid: &Grid, x: i64, y: i64, dx: i64, dy: i64, cap: f64) -> f64 {
     let mut result = cap;
     for (ox, oy, sx, sy) in [(x + dx, y, dx, -dy), (x, y + dy, -dx, dy)] {

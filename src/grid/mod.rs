@@ -19,6 +19,20 @@ use serde::{Deserialize, Serialize};
 
 pub use parse::{GridError, OccupancyOptions, DEFAULT_OCCUPIED_THRESHOLD};
 
+/// The 8 moves in circular order, so that `d ± 1` are the adjacent bearings:
+/// E, SE, S, SW, W, NW, N, NE (y grows downwards, row 0 first). Bit `d` of
+/// a move mask stands for `DIRECTIONS[d]`.
+pub(crate) const DIRECTIONS: [(i64, i64); 8] = [
+    (1, 0),
+    (1, 1),
+    (0, 1),
+    (-1, 1),
+    (-1, 0),
+    (-1, -1),
+    (0, -1),
+    (1, -1),
+];
+
 /// A grid cell: `x` is the column (0 = left), `y` the row (0 = first input row).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Cell {

@@ -43,6 +43,12 @@ pub fn path_length_cells(path: &[Cell]) -> f64 {
     polyline_length(&points(path))
 }
 
+/// The smallest clearance along a cell path between cell centres (to a
+/// blocked cell or the map's edge), in cells; `None` for an empty path.
+pub fn path_clearance_cells(grid: &crate::grid::Grid, path: &[Cell]) -> Option<f64> {
+    crate::grid::clearance::polyline_clearance_cells(grid, &points(path))
+}
+
 /// Turning points and total absolute heading change (radians) of a cell path.
 pub fn turning(path: &[Cell]) -> (u32, f64) {
     polyline_turning(&points(path))

@@ -487,9 +487,7 @@ fn finish(
     } else {
         raw_path.clone()
     };
-    let centres: Vec<_> = path.iter().map(|&c| crate::grid::los::centre(c)).collect();
-    let min_clearance_m =
-        crate::grid::clearance::polyline_clearance_cells(problem.grid, &centres).map(|c| c * r);
+    let min_clearance_m = metrics::path_clearance_cells(problem.grid, &path).map(|c| c * r);
     let planning_time_ms = elapsed_ms(started);
     let (turning_points, turning_angle_rad) = metrics::turning(&path);
     PlanOutcome {

@@ -20,18 +20,7 @@ const TAN_22_5: f64 = 0.414_213_562_373_095_03;
 /// How many expansions pass between two budget checks.
 const BUDGET_CHECK_EVERY: u64 = 1024;
 
-/// The 8 moves in circular order, so that `d ± 1` are the adjacent bearings:
-/// E, SE, S, SW, W, NW, N, NE (y grows downwards, row 0 first).
-pub(crate) const DIRECTIONS: [(i64, i64); 8] = [
-    (1, 0),
-    (1, 1),
-    (0, 1),
-    (-1, 1),
-    (-1, 0),
-    (-1, -1),
-    (0, -1),
-    (1, -1),
-];
+pub(crate) use crate::grid::DIRECTIONS;
 
 /// Which neighbours a node expands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
