@@ -326,6 +326,20 @@ fn describe(e: &request::RequestError) -> String {
     }
 }
 
+/// `done/total what` over the same line of a terminal's standard error.
+fn progress_line(what: &str, done: usize, total: usize) {
+    eprint!("\r{done}/{total} {what}");
+    if done == total {
+        eprintln!();
+    }
+    let _ = std::io::stderr().flush();
+}
+
+/// A MovingAI `.map` file as a grid.
+fn read_movingai(path: &Path) -> Result<Grid, String> {
+    Grid::from_movingai(&read_file(path)?, u64::MAX).map_err(|e| format!("{}: {e}", path.display()))
+}
+
 /// A file's text, or standard input for `-`.
 fn read_input(path: &Path) -> Result<String, String> {
     if path.as_os_str() != "-" {
@@ -399,8 +413,7 @@ fn plan(args: PlanArgs) -> Result<(), String> {
 }
 
 fn run_scen(args: ScenArgs) -> Result<(), String> {
-    let grid = Grid::from_movingai(&read_file(&args.map)?, u64::MAX)
-        .map_err(|e| format!("{}: {e}", args.map.display()))?;
+    let grid = read_movingai(&args.map)?;
     let all = scen::parse(&read_file(&args.scen)?)
         .map_err(|e| format!("{}: {e}", args.scen.display()))?;
     scen::check_against(&grid, &all).map_err(|e| format!("{}: {e}", args.scen.display()))?;
@@ -420,11 +433,7 @@ fn run_scen(args: ScenArgs) -> Result<(), String> {
     let show_progress = std::io::stderr().is_terminal();
     let summary = scen::run(&name, &grid, &chosen, &options, |done, total| {
         if show_progress && (done % 100 == 0 || done == total) {
-            eprint!("\r{done}/{total} scenarios");
-            if done == total {
-                eprintln!();
-            }
-            let _ = std::io::stderr().flush();
+            progress_line("scenarios", done, total);
         }
     });
     if args.json {
@@ -542,10 +551,7 @@ fn evaluate(args: EvaluateArgs) -> Result<(), String> {
     let movingai = args
         .movingai
         .iter()
-        .map(|p| {
-            auv_planner::grid::Grid::from_movingai(&read_file(p)?, u64::MAX)
-                .map_err(|e| format!("{}: {e}", p.display()))
-        })
+        .map(|p| read_movingai(p))
         .collect::<Result<Vec<_>, _>>()?;
     let settings: auv_planner::sim::setup::SimRequest = match &args.settings {
         Some(path) => {
@@ -575,13 +581,10 @@ fn evaluate(args: EvaluateArgs) -> Result<(), String> {
         args.threads
     };
     let total = missions.len();
-    let interactive = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let interactive = std::io::stderr().is_terminal();
     let progress = move |done: usize| {
         if interactive {
-            eprint!("\rmission {done}/{total}");
-            if done == total {
-                eprintln!();
-            }
+            progress_line("missions", done, total);
         }
     };
     let results =

@@ -395,44 +395,92 @@ pub fn run(
 ) -> Result<Vec<MissionResult>, RequestError> {
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
-    let mut results: Vec<Option<Result<MissionResult, RequestError>>> =
-        (0..missions.len()).map(|_| None).collect();
-    let slots: Vec<std::sync::Mutex<&mut Option<_>>> =
-        results.iter_mut().map(std::sync::Mutex::new).collect();
-    std::thread::scope(|scope| {
-        for _ in 0..threads.max(1) {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(m) = missions.get(i) else { break };
-                let r = run_mission(m, settings);
-                **slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-            });
-        }
+    // Each thread takes the next mission and keeps its own results.
+    let mut ran: Vec<(usize, Result<MissionResult, RequestError>)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads.max(1))
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut mine = Vec::new();
+                    while let Some(m) = missions.get(next.fetch_add(1, Ordering::Relaxed)) {
+                        mine.push((m.index, run_mission(m, settings)));
+                        progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                    }
+                    mine
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().expect("a mission thread panicked"))
+            .collect()
     });
-    drop(slots);
-    results
-        .into_iter()
-        .map(|r| r.expect("every mission ran"))
-        .collect()
+    ran.sort_by_key(|(index, _)| *index);
+    ran.into_iter().map(|(_, r)| r).collect()
+}
+
+/// How a set of missions ended.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Counts {
+    pub missions: usize,
+    pub reached: usize,
+    pub collisions: usize,
+    pub no_path: usize,
+    /// Missions that ended `stalled` (every recovery failed).
+    pub ended_stalled: usize,
+    pub timeouts: usize,
+}
+
+impl Counts {
+    fn of<'a>(results: impl Iterator<Item = &'a MissionResult>) -> Self {
+        let mut c = Self {
+            missions: 0,
+            reached: 0,
+            collisions: 0,
+            no_path: 0,
+            ended_stalled: 0,
+            timeouts: 0,
+        };
+        for r in results {
+            c.missions += 1;
+            c.collisions += usize::from(r.collided);
+            match r.end_reason {
+                EndReason::GoalReached => c.reached += 1,
+                EndReason::NoPath => c.no_path += 1,
+                EndReason::Stalled => c.ended_stalled += 1,
+                EndReason::Timeout => c.timeouts += 1,
+                EndReason::Collision | EndReason::Stopped => {}
+            }
+        }
+        c
+    }
+
+    /// One row of the report's table.
+    fn row(&self, f: &mut fmt::Formatter<'_>, label: &str) -> fmt::Result {
+        writeln!(
+            f,
+            "| {:<10} | {:>8} | {:>7} | {:>10} | {:>7} | {:>7} | {:>7} |",
+            label,
+            self.missions,
+            self.reached,
+            self.collisions,
+            self.no_path,
+            self.ended_stalled,
+            self.timeouts
+        )
+    }
 }
 
 /// The suite's rates.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SuiteReport {
     pub seed: u64,
-    pub missions: usize,
-    pub reached: usize,
+    #[serde(flatten)]
+    pub all: Counts,
     pub reach_rate: f64,
-    pub collisions: usize,
     /// Missions that stalled at least once.
     pub missions_with_stalls: usize,
     /// Stalls over all missions.
     pub stalls: u32,
-    /// Missions that ended `stalled` (every recovery failed).
-    pub ended_stalled: usize,
-    pub no_path: usize,
-    pub timeouts: usize,
     /// Mean mission time of the missions that reached the goal, s.
     pub mean_time_s: Option<f64>,
     pub by_kind: Vec<KindReport>,
@@ -443,18 +491,13 @@ pub struct SuiteReport {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct KindReport {
     pub kind: MapKind,
-    pub missions: usize,
-    pub reached: usize,
-    pub collisions: usize,
-    pub no_path: usize,
-    pub ended_stalled: usize,
-    pub timeouts: usize,
+    #[serde(flatten)]
+    pub counts: Counts,
 }
 
 impl SuiteReport {
     pub fn of(seed: u64, results: Vec<MissionResult>) -> Self {
-        let count = |f: &dyn Fn(&MissionResult) -> bool| results.iter().filter(|r| f(r)).count();
-        let reached = count(&|r| r.end_reason == EndReason::GoalReached);
+        let all = Counts::of(results.iter());
         let times: Vec<f64> = results
             .iter()
             .filter(|r| r.end_reason == EndReason::GoalReached)
@@ -468,36 +511,21 @@ impl SuiteReport {
         }
         let by_kind = kinds
             .into_iter()
-            .map(|kind| {
-                let of = |f: &dyn Fn(&MissionResult) -> bool| {
-                    results.iter().filter(|r| r.kind == kind && f(r)).count()
-                };
-                KindReport {
-                    kind,
-                    missions: of(&|_| true),
-                    reached: of(&|r| r.end_reason == EndReason::GoalReached),
-                    collisions: of(&|r| r.collided),
-                    no_path: of(&|r| r.end_reason == EndReason::NoPath),
-                    ended_stalled: of(&|r| r.end_reason == EndReason::Stalled),
-                    timeouts: of(&|r| r.end_reason == EndReason::Timeout),
-                }
+            .map(|kind| KindReport {
+                kind,
+                counts: Counts::of(results.iter().filter(|r| r.kind == kind)),
             })
             .collect();
         Self {
             seed,
-            missions: results.len(),
-            reached,
-            reach_rate: if results.is_empty() {
+            reach_rate: if all.missions == 0 {
                 0.0
             } else {
-                reached as f64 / results.len() as f64
+                all.reached as f64 / all.missions as f64
             },
-            collisions: count(&|r| r.collided),
-            missions_with_stalls: count(&|r| r.stalls > 0),
+            all,
+            missions_with_stalls: results.iter().filter(|r| r.stalls > 0).count(),
             stalls: results.iter().map(|r| r.stalls).sum(),
-            ended_stalled: count(&|r| r.end_reason == EndReason::Stalled),
-            no_path: count(&|r| r.end_reason == EndReason::NoPath),
-            timeouts: count(&|r| r.end_reason == EndReason::Timeout),
             mean_time_s: (!times.is_empty())
                 .then(|| times.iter().sum::<f64>() / times.len() as f64),
             by_kind,
@@ -508,7 +536,7 @@ impl SuiteReport {
 
 impl fmt::Display for SuiteReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "{} missions, seed {}", self.missions, self.seed)?;
+        writeln!(f, "{} missions, seed {}", self.all.missions, self.seed)?;
         writeln!(f)?;
         writeln!(
             f,
@@ -521,29 +549,9 @@ impl fmt::Display for SuiteReport {
             "", "", "", "", "", "", ""
         )?;
         for k in &self.by_kind {
-            writeln!(
-                f,
-                "| {:<10} | {:>8} | {:>7} | {:>10} | {:>7} | {:>7} | {:>7} |",
-                k.kind.as_str(),
-                k.missions,
-                k.reached,
-                k.collisions,
-                k.no_path,
-                k.ended_stalled,
-                k.timeouts
-            )?;
+            k.counts.row(f, k.kind.as_str())?;
         }
-        writeln!(
-            f,
-            "| {:<10} | {:>8} | {:>7} | {:>10} | {:>7} | {:>7} | {:>7} |",
-            "all",
-            self.missions,
-            self.reached,
-            self.collisions,
-            self.no_path,
-            self.ended_stalled,
-            self.timeouts
-        )?;
+        self.all.row(f, "all")?;
         writeln!(f)?;
         writeln!(f, "reach rate          {:.1} %", 100.0 * self.reach_rate)?;
         writeln!(

@@ -7,7 +7,18 @@ use std::collections::BinaryHeap;
 use auv_planner::grid::{Cell, Grid};
 use auv_planner::plan::{AStar, GlobalPlanner, NoPathReason, PlanOptions, PlanProblem, Workspace};
 use auv_planner::plan::{Budget, ImprovedAStar};
-use auv_planner::request::{plan_json, Limits};
+use auv_planner::request::{plan_json, Limits, PlanResponse};
+
+/// Plans a request body through the same decoder and validation as the API.
+fn plan(body: &str) -> PlanResponse {
+    plan_json(
+        body.as_bytes(),
+        &Limits { max_cells: 1 << 20 },
+        &mut Workspace::new(),
+        &Budget::unlimited(),
+    )
+    .unwrap()
+}
 
 fn lcg(seed: &mut u64) -> f64 {
     *seed = seed
@@ -224,13 +235,7 @@ fn a_door_too_narrow_for_the_hull_is_explained() {
     let body = r#"{"grid": {"rows": [".......", ".......", ".......", "@@@.@@@", ".......", ".......", "......."]},
         "start": {"x": 3, "y": 1}, "goal": {"x": 3, "y": 5},
         "options": {"vehicle_radius_m": 0.45, "safety_margin_m": 0.1}}"#;
-    let r = plan_json(
-        body.as_bytes(),
-        &Limits { max_cells: 1 << 20 },
-        &mut Workspace::new(),
-        &Budget::unlimited(),
-    )
-    .unwrap();
+    let r = plan(body);
     for result in &r.results {
         assert!(!result.found);
         assert_eq!(result.metrics.expanded_nodes, 0);
@@ -246,26 +251,14 @@ fn a_door_too_narrow_for_the_hull_is_explained() {
     // At 0.5 m the door admits the hull, both planners find it, and the
     // path keeps exactly 0.5 m.
     let body = body.replace("0.45", "0.4");
-    let r = plan_json(
-        body.as_bytes(),
-        &Limits { max_cells: 1 << 20 },
-        &mut Workspace::new(),
-        &Budget::unlimited(),
-    )
-    .unwrap();
+    let r = plan(&body);
     for result in &r.results {
         assert!(result.found && result.no_path.is_none());
         assert!((result.metrics.min_clearance_m.unwrap() - 0.5).abs() < 1e-9);
     }
     // A wall with no door at all: unreachable, for a point too.
     let body = body.replace("@@@.@@@", "@@@@@@@");
-    let r = plan_json(
-        body.as_bytes(),
-        &Limits { max_cells: 1 << 20 },
-        &mut Workspace::new(),
-        &Budget::unlimited(),
-    )
-    .unwrap();
+    let r = plan(&body);
     let why = r.results[1].no_path.as_ref().unwrap();
     assert_eq!(
         (why.reason, why.best_clearance_m),
