@@ -740,40 +740,6 @@ impl Simulation {
         self.progress_mark = (self.tracker.progress_m(), self.t_s);
     }
 
-    /// The turn in place of a recovery: towards the new path, surge 0, as
-    /// long as the controller finds the turn safe.
-    fn recovery_command(&mut self) -> Option<Command> {
-        let target = self.tracker.lookahead(self.vehicle.radius_m + 0.5);
-        let pos = self.state.position();
-        let error = vehicle::wrap_angle(
-            (target.y - pos.y).atan2(target.x - pos.x) - self.state.heading_rad,
-        );
-        if error.abs() < RECOVERY_ALIGNED_RAD || (target - pos).norm() < 1e-6 {
-            self.recovering = false;
-            return None;
-        }
-        let v = &self.vehicle;
-        let turn = Command {
-            surge_mps: 0.0,
-            yaw_rate_radps: (2.0 * error).clamp(-v.max_yaw_rate_radps, v.max_yaw_rate_radps),
-        };
-        let ctx = ControlContext {
-            t_s: self.t_s,
-            state: &self.state,
-            vehicle: &self.vehicle,
-            field: &self.field,
-            path: &self.tracker,
-            obstacles: &self.obstacles,
-            goal: self.goal,
-            lateral_offset_m: 0.0,
-        };
-        if self.controller.admissible(&ctx, turn) {
-            Some(turn)
-        } else {
-            Some(Command::default())
-        }
-    }
-
     fn update_encounters(&mut self) {
         let (p_a, v_a, heading) = (
             self.state.position(),
@@ -864,36 +830,37 @@ impl Simulation {
         }
         self.update_encounters();
         self.tracker.update(self.state.position());
+        let ctx = ControlContext {
+            t_s: self.t_s,
+            state: &self.state,
+            vehicle: &self.vehicle,
+            field: &self.field,
+            path: &self.tracker,
+            obstacles: &self.obstacles,
+            goal: self.goal,
+            lateral_offset_m: self
+                .active_encounters
+                .iter()
+                .map(|a| a.offset_m)
+                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                .unwrap_or(0.0),
+        };
         let recovery = if self.recovering {
-            self.recovery_command()
+            recovery_turn(&ctx, &self.controller)
         } else {
             None
         };
-        let out = if let Some(command) = recovery {
-            dwa::ControlOutput {
+        let out = match recovery {
+            Some(command) => dwa::ControlOutput {
                 command,
                 admissible: 1,
                 chosen_dynamic_gap_m: f64::INFINITY,
-                lookahead: self.tracker.lookahead(0.0),
-            }
-        } else {
-            let ctx = ControlContext {
-                t_s: self.t_s,
-                state: &self.state,
-                vehicle: &self.vehicle,
-                field: &self.field,
-                path: &self.tracker,
-                obstacles: &self.obstacles,
-                goal: self.goal,
-                lateral_offset_m: self
-                    .active_encounters
-                    .iter()
-                    .map(|a| a.offset_m)
-                    .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-                    .unwrap_or(0.0),
-            };
-            self.controller.compute(&ctx)
+                lookahead: ctx.path.lookahead(0.0),
+            },
+            None => self.controller.compute(&ctx),
         };
+        // A recovery's turn ends once the vehicle faces the new path.
+        self.recovering &= recovery.is_some();
         self.command = out.command;
         self.mode = if recovery.is_some() {
             Mode::Recovering
@@ -1000,6 +967,29 @@ impl Simulation {
             collided: self.end == Some(EndReason::Collision),
             end_reason: self.end,
         }
+    }
+}
+
+/// The turn in place of a recovery: towards the path, surge 0, while the
+/// controller finds the turn admissible (else stand still); `None` once the
+/// vehicle faces the path.
+fn recovery_turn(ctx: &ControlContext<'_>, controller: &Dwa) -> Option<Command> {
+    let target = ctx.path.lookahead(ctx.vehicle.radius_m + 0.5);
+    let pos = ctx.state.position();
+    let error =
+        vehicle::wrap_angle((target.y - pos.y).atan2(target.x - pos.x) - ctx.state.heading_rad);
+    if error.abs() < RECOVERY_ALIGNED_RAD || (target - pos).norm() < 1e-6 {
+        return None;
+    }
+    let v = ctx.vehicle;
+    let turn = Command {
+        surge_mps: 0.0,
+        yaw_rate_radps: (2.0 * error).clamp(-v.max_yaw_rate_radps, v.max_yaw_rate_radps),
+    };
+    if controller.admissible(ctx, turn) {
+        Some(turn)
+    } else {
+        Some(Command::default())
     }
 }
 
