@@ -152,7 +152,9 @@ fn diagonal_keeps(grid: &Grid, x: i64, y: i64, dx: i64, dy: i64, radius: f64) ->
 /// route is narrowest. `None` when no point path joins them.
 ///
 /// A bottleneck ("widest path") Dijkstra over the exact clearance of the
-/// cells and of the diagonal steps.
+/// cells and of the diagonal steps. `hull` may be the configuration space
+/// of any radius on this grid: only its centre clearances (kept for every
+/// free cell) are read.
 pub fn widest_route(grid: &Grid, hull: &HullMap, a: Cell, b: Cell) -> Option<(f64, Cell)> {
     use std::collections::BinaryHeap;
     if !grid.connected(a, b) {

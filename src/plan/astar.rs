@@ -32,7 +32,14 @@ impl GlobalPlanner for AStar {
         let setting = Setting::of(problem);
         if !setting.reachable(problem) {
             return Ok(with_expanded(
-                unreachable(problem, self.kind(), 1.0, obstacle_rate, started),
+                unreachable(
+                    problem,
+                    setting.hull(),
+                    self.kind(),
+                    1.0,
+                    obstacle_rate,
+                    started,
+                ),
                 problem,
                 ws,
             ));

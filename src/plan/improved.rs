@@ -44,7 +44,14 @@ impl GlobalPlanner for ImprovedAStar {
         let setting = Setting::of(problem);
         if !setting.reachable(problem) {
             return Ok(with_expanded(
-                unreachable(problem, self.kind(), weight, obstacle_rate, started),
+                unreachable(
+                    problem,
+                    setting.hull(),
+                    self.kind(),
+                    weight,
+                    obstacle_rate,
+                    started,
+                ),
                 problem,
                 ws,
             ));

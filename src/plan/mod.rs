@@ -326,11 +326,26 @@ pub struct NoPath {
 
 impl NoPath {
     /// Explains why no path joins `start` and `goal` for the options' hull.
-    pub fn explain(problem: &PlanProblem<'_>) -> Self {
+    /// `hull` is a configuration space already built for this grid (any
+    /// radius: every one holds the centre clearances of all free cells);
+    /// without one, the point's is built when the explanation needs it.
+    pub fn explain(problem: &PlanProblem<'_>, hull: Option<&HullMap>) -> Self {
         let r = problem.resolution_m;
         let required_m = problem.options.required_clearance_m();
-        let point = problem.grid.hull(0.0);
-        match widest_route(problem.grid, &point, problem.start, problem.goal) {
+        let widest = if problem.grid.connected(problem.start, problem.goal) {
+            let built;
+            let map = match hull {
+                Some(h) => h,
+                None => {
+                    built = problem.grid.hull(0.0);
+                    &built
+                }
+            };
+            widest_route(problem.grid, map, problem.start, problem.goal)
+        } else {
+            None
+        };
+        match widest {
             None => Self {
                 reason: NoPathReason::Unreachable,
                 required_clearance_m: required_m,
@@ -415,6 +430,11 @@ impl Setting {
         }
     }
 
+    /// The hull's configuration space, when planning for a hull.
+    pub(crate) fn hull(&self) -> Option<&HullMap> {
+        self.hull.as_deref()
+    }
+
     /// Whether the hull (or the point) can get from start to goal at all.
     pub(crate) fn reachable(&self, problem: &PlanProblem<'_>) -> bool {
         match &self.hull {
@@ -425,9 +445,10 @@ impl Setting {
 }
 
 /// The result for a goal the hull cannot reach: found nothing, expanded
-/// nothing, and why.
+/// nothing, and why (`hull`: the configuration space planned on, if any).
 fn unreachable(
     problem: &PlanProblem<'_>,
+    hull: Option<&HullMap>,
     planner: PlannerKind,
     weight: f64,
     obstacle_rate: f64,
@@ -440,7 +461,7 @@ fn unreachable(
         found: false,
         path: Vec::new(),
         raw_path: Vec::new(),
-        no_path: Some(NoPath::explain(problem)),
+        no_path: Some(NoPath::explain(problem, hull)),
         metrics: Metrics {
             expanded_nodes: 0,
             raw_path_length_m: 0.0,
@@ -470,7 +491,7 @@ fn finish(
     started: Instant,
 ) -> PlanOutcome {
     let Some(raw_path) = outcome.path else {
-        let mut none = unreachable(problem, planner, weight, obstacle_rate, started);
+        let mut none = unreachable(problem, None, planner, weight, obstacle_rate, started);
         none.metrics.expanded_nodes = outcome.expanded;
         none.metrics.fallback_used = fallback_used;
         return none;
