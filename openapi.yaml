@@ -441,13 +441,37 @@ components:
         lookahead_time_s: { type: number, exclusiveMinimum: 0, maximum: 1000, default: 2.0 }
         safety_distance_m: { type: number, minimum: 0, maximum: 10000, default: 0.5 }
         static_margin_m: { type: number, minimum: 0, maximum: 10000, default: 0.03 }
-        static_clearance_cap_m: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.15 }
+        static_clearance_cap_m:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 10000
+          default: 0.15
+          description: Static gaps beyond the margin above this score full clearance, m; where the global path itself passes closer, its own gap (less the margin) is the cap.
         dynamic_clearance_cap_m: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.3 }
         path_distance_cap_m: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 1.0 }
         heading_weight: { type: number, minimum: 0, maximum: 10000, default: 1.0 }
         clearance_weight: { type: number, minimum: 0, maximum: 10000, default: 0.8 }
         speed_weight: { type: number, minimum: 0, maximum: 10000, default: 0.8 }
         path_weight: { type: number, minimum: 0, maximum: 10000, default: 1.0 }
+        progress_weight:
+          type: number
+          minimum: 0
+          maximum: 10000
+          default: 1.0
+          description: Weight of the progress a roll-out makes along the global path (how far its end's projection is ahead of the vehicle's, saturating at `progress_cap_m`).
+        progress_cap_m: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.5, description: "Progress along the path above this scores full, m." }
+        corner_cut_m:
+          type: number
+          exclusiveMinimum: 0
+          maximum: 10000
+          default: 0.3
+          description: The speed target at each corner of the path is the speed whose turning circle at the largest yaw rate cuts the corner by this much, m (braking towards it at half the deceleration).
+        stop_dwell_s:
+          type: number
+          minimum: 0
+          maximum: 60
+          default: 5.0
+          description: A stop is safe only if no moving obstacle reaches the stopped vehicle within this long after it, s.
     MovingObstacle:
       type: object
       additionalProperties: false
@@ -551,6 +575,12 @@ components:
     ControllerMode:
       type: string
       enum: [tracking, avoiding, blocked, recovering]
+      description: >-
+        `tracking` the global path; `avoiding` a moving obstacle on a
+        collision course; `blocked`, no admissible command (braking along the
+        last arc, or moving away from an obstacle that would reach the
+        vehicle anyway); `recovering` from a stall (turning in place towards
+        a new path).
     TrajectorySample:
       type: object
       additionalProperties: false

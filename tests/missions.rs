@@ -103,23 +103,30 @@ fn classify(m: &Mission) -> Class {
     }
 }
 
-#[test]
-fn generated_missions_reach_the_goal_or_say_why_not() {
+/// The suite: 200 missions, seed 2026, the four kinds at 1 m and 0.5 m
+/// cells, with `obstacles` moving obstacles each.
+fn suite_config(obstacles: u32) -> SuiteConfig {
     let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/movingai");
     let movingai = ["Berlin_0_256.map", "den520d.map"]
         .map(|f| {
             Grid::from_movingai(&std::fs::read_to_string(data.join(f)).unwrap(), u64::MAX).unwrap()
         })
         .to_vec();
-    let config = SuiteConfig {
+    SuiteConfig {
         seed: 2026,
         count: 200,
         kinds: MapKind::ALL.to_vec(),
         size: 40,
         resolutions_m: vec![1.0, 0.5],
+        obstacles,
         movingai,
         ..SuiteConfig::default()
-    };
+    }
+}
+
+#[test]
+fn generated_missions_reach_the_goal_or_say_why_not() {
+    let config = suite_config(0);
     let missions = suite::generate(&config).unwrap();
     assert_eq!(missions.len(), 200);
     let results = suite::run(&missions, &config.settings, 2, &|_| {}).unwrap();
@@ -149,6 +156,24 @@ fn generated_missions_reach_the_goal_or_say_why_not() {
         "feasible with {SPARE_M} m to spare: {reached} of {} reach the goal",
         feasible.len()
     );
+    for ((m, class), r) in missions.iter().zip(&classes).zip(&results) {
+        if (*class == Class::Feasible && r.end_reason != EndReason::GoalReached) || r.collided {
+            eprintln!(
+                "  {class:?} mission {} ({:?}, {} m cells, start {:?}, goal {:?}): {:?} after {:.1} s, {} stalls",
+                m.index, m.kind, m.resolution_m, m.start, m.goal, r.end_reason, r.total_time_s, r.stalls
+            );
+            // MISSIONS_DUMP_DIR=dir writes each such mission as a simulation
+            // request, to replay with `auv-planner simulate FILE --json`.
+            if let Ok(dir) = std::env::var("MISSIONS_DUMP_DIR") {
+                let req = m.request(&config.settings);
+                std::fs::write(
+                    format!("{dir}/mission-{}.json", m.index),
+                    serde_json::to_string(&req).unwrap(),
+                )
+                .unwrap();
+            }
+        }
+    }
 
     for ((m, class), r) in missions.iter().zip(&classes).zip(&results) {
         // Never a collision, whatever the map.
@@ -192,5 +217,31 @@ fn generated_missions_reach_the_goal_or_say_why_not() {
 }
 
 /// Share of the oracle-feasible missions that must reach the goal, %
-/// (measured: 100 of 109, the rest end `stalled` after their recoveries).
-const MIN_FEASIBLE_REACH_PERCENT: usize = 91;
+/// (measured: 109 of 109).
+const MIN_FEASIBLE_REACH_PERCENT: usize = 100;
+
+#[test]
+fn moving_obstacles_crossing_generated_missions_never_hit_the_vehicle() {
+    // The same 200 maps, each mission crossed by two moving obstacles that
+    // ignore the map (they pass through walls) and the vehicle. The vehicle
+    // cannot reverse, so nothing here is designed to be escapable; still the
+    // controller's checks (roll-out, stop, and a safe wait after stopping)
+    // keep it clear in all of them.
+    let config = suite_config(2);
+    let missions = suite::generate(&config).unwrap();
+    assert!(missions.iter().all(|m| m.obstacles.len() == 2));
+    let results = suite::run(&missions, &config.settings, 2, &|_| {}).unwrap();
+    let count = |end: EndReason| results.iter().filter(|r| r.end_reason == end).count();
+    let (reached, no_path) = (count(EndReason::GoalReached), count(EndReason::NoPath));
+    eprintln!(
+        "with 2 moving obstacles: {reached} reached, {no_path} no path, {} stalled, {} collisions",
+        count(EndReason::Stalled),
+        count(EndReason::Collision)
+    );
+    for (m, r) in missions.iter().zip(&results) {
+        assert!(!r.collided, "mission {} ({:?}) collided", m.index, m.kind);
+        assert_ne!(r.end_reason, EndReason::Timeout, "mission {}", m.index);
+    }
+    // Every mission with a route for the hull gets there.
+    assert_eq!(reached + no_path, results.len());
+}

@@ -51,6 +51,16 @@ pub struct DwaParams {
     pub clearance_weight: f64,
     pub speed_weight: f64,
     pub path_weight: f64,
+    /// Weight of the progress along the global path a roll-out makes.
+    pub progress_weight: f64,
+    /// Progress along the path above this scores full, m.
+    pub progress_cap_m: f64,
+    /// A stop is safe only if no moving obstacle reaches the stopped
+    /// vehicle within this long after it, s.
+    pub stop_dwell_s: f64,
+    /// The speed target at each corner of the path is the speed whose
+    /// turning circle at the largest yaw rate cuts the corner by this much, m.
+    pub corner_cut_m: f64,
 }
 
 impl Default for DwaParams {
@@ -73,6 +83,10 @@ impl Default for DwaParams {
             clearance_weight: 0.8,
             speed_weight: 0.8,
             path_weight: 1.0,
+            progress_weight: 0.5,
+            progress_cap_m: 0.5,
+            stop_dwell_s: 5.0,
+            corner_cut_m: 0.3,
         }
     }
 }
@@ -94,6 +108,8 @@ impl DwaParams {
                 1.0e4,
             ),
             ("path_distance_cap_m", self.path_distance_cap_m, 1.0e4),
+            ("corner_cut_m", self.corner_cut_m, 1.0e4),
+            ("progress_cap_m", self.progress_cap_m, 1.0e4),
         ];
         if let Some((name, v, _)) = positive
             .into_iter()
@@ -111,12 +127,16 @@ impl DwaParams {
             ("clearance_weight", self.clearance_weight),
             ("speed_weight", self.speed_weight),
             ("path_weight", self.path_weight),
+            ("progress_weight", self.progress_weight),
         ];
         if let Some((name, v)) = non_negative
             .into_iter()
             .find(|&(_, v)| !(v.is_finite() && (0.0..=1.0e4).contains(&v)))
         {
             return Err((name, v));
+        }
+        if !(self.stop_dwell_s.is_finite() && (0.0..=60.0).contains(&self.stop_dwell_s)) {
+            return Err(("stop_dwell_s", self.stop_dwell_s));
         }
         for (name, n) in [
             ("surge_samples", self.surge_samples),
@@ -178,6 +198,9 @@ pub trait LocalController {
 #[derive(Debug, Clone)]
 pub struct Dwa {
     pub params: DwaParams,
+    /// The last command chosen: when none is admissible the vehicle brakes
+    /// along its arc, the one the admissibility check showed stops clear.
+    last: Command,
 }
 
 struct Rollout {
@@ -185,6 +208,8 @@ struct Rollout {
     end_t_s: f64,
     static_gap_m: f64,
     dynamic_gap_m: f64,
+    /// When the roll-out first touches a moving obstacle, s from now.
+    contact_s: Option<f64>,
 }
 
 /// Longest braking manoeuvre the admissibility check follows, in seconds.
@@ -192,7 +217,10 @@ pub const MAX_BRAKE_S: f64 = 120.0;
 
 impl Dwa {
     pub fn new(params: DwaParams) -> Self {
-        Self { params }
+        Self {
+            params,
+            last: Command::default(),
+        }
     }
 
     /// Rolls a command out over the horizon; `None` when it hits something.
@@ -204,39 +232,62 @@ impl Dwa {
         let mut static_gap = f64::INFINITY;
         let mut dynamic_gap = f64::INFINITY;
         let mut tau = ctx.t_s;
+        let mut contact_s = None;
         for _ in 0..steps {
+            let before = s;
             s = vehicle::step(v, &s, cmd, p.rollout_dt_s);
             tau += p.rollout_dt_s;
-            let (gap, dyn_gap) = self.gaps(ctx, &s, tau)?;
+            let (gap, dyn_gap) = self.gaps(ctx, &before, &s, tau, p.rollout_dt_s)?;
             static_gap = static_gap.min(gap);
             dynamic_gap = dynamic_gap.min(dyn_gap);
+            if dyn_gap <= 0.0 && contact_s.is_none() {
+                contact_s = Some(tau - ctx.t_s);
+            }
         }
         Some(Rollout {
             end: s,
             end_t_s: tau,
             static_gap_m: static_gap,
             dynamic_gap_m: dynamic_gap,
+            contact_s,
         })
     }
 
-    /// Static and moving-obstacle gaps at state `s` and time `tau`; `None` on a hit.
+    /// Static and moving-obstacle gaps at state `s` and time `tau`, reached
+    /// from `before` in `dt_s`; `None` on a static hit (a moving obstacle's
+    /// gap is 0 or less on contact).
+    ///
+    /// The static check holds between the samples too: the clearance is
+    /// 1-Lipschitz and every point of the arc since `before` lies within
+    /// half its length of one of its ends, so a sample that keeps the margin
+    /// plus half the distance covered since the last one (both ends are
+    /// checked) keeps the margin all along.
     #[inline]
-    fn gaps(&self, ctx: &ControlContext<'_>, s: &VehicleState, tau: f64) -> Option<(f64, f64)> {
+    fn gaps(
+        &self,
+        ctx: &ControlContext<'_>,
+        before: &VehicleState,
+        s: &VehicleState,
+        tau: f64,
+        dt_s: f64,
+    ) -> Option<(f64, f64)> {
         let p = &self.params;
         let v = ctx.vehicle;
+        let half_step_m = 0.5 * dt_s * before.surge_mps.max(s.surge_mps);
         // Clearances above this change nothing: admissible, full score.
-        let enough_m = v.radius_m + p.static_margin_m + p.static_clearance_cap_m;
+        let enough_m = v.radius_m + p.static_margin_m + half_step_m + p.static_clearance_cap_m;
         let gap = ctx.field.clearance_at_least_m(s.position(), enough_m) - v.radius_m;
-        if gap < p.static_margin_m {
+        if gap < p.static_margin_m + half_step_m {
             return None;
         }
+        // Likewise for moving obstacles, with the relative speed: the gap
+        // over the whole step is at least this.
         let mut dyn_gap = f64::INFINITY;
         for o in ctx.obstacles.iter().filter(|o| o.present(tau)) {
-            let d = (s.position() - o.position_at(tau)).norm() - v.radius_m - o.radius_m;
+            let half_step_m = 0.5 * dt_s * (before.surge_mps.max(s.surge_mps) + o.speed_mps());
+            let d =
+                (s.position() - o.position_at(tau)).norm() - v.radius_m - o.radius_m - half_step_m;
             dyn_gap = dyn_gap.min(d);
-        }
-        if dyn_gap <= 0.0 {
-            return None;
         }
         Some((gap, dyn_gap))
     }
@@ -245,21 +296,24 @@ impl Dwa {
     /// vehicle can still stop clear after it.
     pub fn admissible(&self, ctx: &ControlContext<'_>, cmd: Command) -> bool {
         self.rollout(ctx, cmd)
-            .is_some_and(|r| self.can_stop(ctx, &r, cmd))
+            .is_some_and(|r| r.contact_s.is_none() && self.stop(ctx, &r, cmd) == Some(None))
     }
 
-    /// Whether, after a roll-out, braking along the same arc stops the
-    /// vehicle clear of everything (the DWA's "admissible velocities").
-    fn can_stop(&self, ctx: &ControlContext<'_>, r: &Rollout, cmd: Command) -> bool {
+    /// Brakes along the arc of `cmd` after a roll-out, then waits at rest
+    /// for `stop_dwell_s`: `None` when braking hits a blocked cell, else
+    /// when the vehicle first touches a moving obstacle (s from now), if it
+    /// does. A command is admissible when its roll-out and its stop touch
+    /// nothing (the DWA's "admissible velocities"; the dwell makes a stop in
+    /// front of an oncoming obstacle no safe stop).
+    fn stop(&self, ctx: &ControlContext<'_>, r: &Rollout, cmd: Command) -> Option<Option<f64>> {
         let p = &self.params;
         let v = ctx.vehicle;
         let brake = Command {
             surge_mps: 0.0,
             yaw_rate_radps: cmd.yaw_rate_radps,
         };
-        // Braking from full speed takes about max_surge / max_accel plus the
-        // lag; twice the roll-out step is fine enough to show the stop is clear.
-        let dt = 2.0 * p.rollout_dt_s;
+        // Braking from full speed takes about max_surge / max_accel plus the lag.
+        let dt = p.rollout_dt_s;
         // Bounded: a vehicle that needs longer than MAX_BRAKE_S to stop (a
         // huge lag or a tiny deceleration) is checked over that long, so
         // that no parameter can make one tick arbitrarily expensive.
@@ -268,17 +322,33 @@ impl Dwa {
             / dt)
             .ceil() as usize;
         let (mut s, mut tau) = (r.end, r.end_t_s);
+        let mut contact = None;
         for _ in 0..steps {
             if s.surge_mps <= 1e-3 {
                 break;
             }
+            let before = s;
             s = vehicle::step(v, &s, brake, dt);
             tau += dt;
-            if self.gaps(ctx, &s, tau).is_none() {
-                return false;
+            let (_, dyn_gap) = self.gaps(ctx, &before, &s, tau, dt)?;
+            if dyn_gap <= 0.0 && contact.is_none() {
+                contact = Some(tau - ctx.t_s);
             }
         }
-        true
+        if contact.is_none() && !ctx.obstacles.is_empty() {
+            let at = s.position();
+            let dwell_steps = (p.stop_dwell_s / dt).ceil() as usize;
+            contact = (1..=dwell_steps)
+                .map(|k| tau + k as f64 * dt)
+                .find(|&t| {
+                    ctx.obstacles.iter().filter(|o| o.present(t)).any(|o| {
+                        (at - o.position_at(t)).norm()
+                            <= v.radius_m + o.radius_m + 0.5 * dt * o.speed_mps()
+                    })
+                })
+                .map(|t| t - ctx.t_s);
+        }
+        Some(contact)
     }
 }
 
@@ -289,10 +359,22 @@ impl LocalController for Dwa {
         let s = ctx.state;
         let lookahead = ctx.path.lookahead(p.lookahead_m);
         let goal_distance = (ctx.goal - s.position()).norm();
-        // Slow down for the goal: the speed from which the vehicle stops there.
-        let target_speed = v
-            .max_surge_mps
-            .min((2.0 * v.max_surge_accel_mps2 * goal_distance * 0.5).sqrt());
+        // Slow down for the goal (the speed from which the vehicle stops
+        // there) and for the corners ahead (the speed whose turning circle
+        // at the largest yaw rate cuts a corner by at most corner_cut_m),
+        // braking at half the deceleration.
+        let brake = |d: f64| v.max_surge_accel_mps2 * d;
+        let braking_m = v.max_surge_mps * v.max_surge_mps / v.max_surge_accel_mps2;
+        let target_speed = ctx
+            .path
+            .corners_ahead(braking_m)
+            .map(|(d, turn)| {
+                let half = 0.5 * turn.min(std::f64::consts::FRAC_PI_2 * 1.999);
+                let radius_m = p.corner_cut_m / (1.0 / half.cos() - 1.0).max(1e-9);
+                let corner_speed = radius_m * v.max_yaw_rate_radps;
+                (corner_speed * corner_speed + brake(d)).sqrt()
+            })
+            .fold(v.max_surge_mps.min(brake(goal_distance).sqrt()), f64::min);
 
         let (u_lo, u_hi) = (
             (s.surge_mps - v.max_surge_accel_mps2 * p.window_s).max(0.0),
@@ -302,12 +384,23 @@ impl LocalController for Dwa {
             (s.yaw_rate_radps - v.max_yaw_accel_radps2 * p.window_s).max(-v.max_yaw_rate_radps),
             (s.yaw_rate_radps + v.max_yaw_accel_radps2 * p.window_s).min(v.max_yaw_rate_radps),
         );
+        // Clearance scores against what the global path itself keeps over
+        // the stretch the roll-outs can reach: where the plan passes a
+        // corner with a small gap, keeping that gap scores full, so that
+        // the clearance term cannot make standing still better than
+        // following the plan through a narrow place.
+        let reach_m = v.max_surge_mps * p.horizon_s + p.lookahead_m;
+        let path_gap_m = ctx.path.clearance_ahead_m(reach_m) - v.radius_m;
+        let clearance_cap_m =
+            (path_gap_m - p.static_margin_m).clamp(1e-3, p.static_clearance_cap_m);
         let lerp =
             |lo: f64, hi: f64, i: u32, n: u32| lo + (hi - lo) * f64::from(i) / f64::from(n - 1);
 
         let mut candidates: Vec<(f64, Command, Rollout)> =
             Vec::with_capacity((p.surge_samples * p.yaw_rate_samples) as usize);
         let mut admissible = 0;
+        // Roll-outs that meet a moving obstacle: the way out when nothing is admissible.
+        let mut escapes: Vec<(Command, Rollout)> = Vec::new();
         for i in 0..p.surge_samples {
             for j in 0..p.yaw_rate_samples {
                 let cmd = Command {
@@ -317,14 +410,23 @@ impl LocalController for Dwa {
                 let Some(r) = self.rollout(ctx, cmd) else {
                     continue;
                 };
+                if r.contact_s.is_some() {
+                    escapes.push((cmd, r));
+                    continue;
+                }
                 admissible += 1;
                 let end = r.end.position();
                 // Pure-pursuit target of the roll-out's end: the look-ahead
                 // distance beyond its own projection on the path.
                 let ahead = (r.end.surge_mps * p.lookahead_time_s)
                     .clamp(p.min_lookahead_m, p.lookahead_m.max(p.min_lookahead_m));
-                let (lateral, target) = ctx.path.pursuit(end, ahead, ctx.lateral_offset_m);
-                let path_distance = (lateral - ctx.lateral_offset_m).abs();
+                let pursuit = ctx.path.pursuit(end, ahead, ctx.lateral_offset_m);
+                let target = pursuit.target;
+                let path_distance = (pursuit.lateral_m - ctx.lateral_offset_m).abs();
+                // Progress along the path, saturating at its cap: it tells
+                // creeping on from standing still, not fast from faster.
+                let progress = ((pursuit.arc_length_m - ctx.path.progress_m()) / p.progress_cap_m)
+                    .clamp(0.0, 1.0);
                 let bearing = (target.y - end.y).atan2(target.x - end.x);
                 let heading = if (target - end).norm() < 1e-9 {
                     1.0
@@ -334,8 +436,7 @@ impl LocalController for Dwa {
                 // Clearance beyond what is required, saturating at its cap (a
                 // wide berth is not better than enough); a moving obstacle
                 // inside the safety distance costs down to -1.
-                let static_term =
-                    ((r.static_gap_m - p.static_margin_m) / p.static_clearance_cap_m).min(1.0);
+                let static_term = ((r.static_gap_m - p.static_margin_m) / clearance_cap_m).min(1.0);
                 let dynamic_term = ((r.dynamic_gap_m - p.safety_distance_m)
                     / p.dynamic_clearance_cap_m)
                     .clamp(-1.0, 1.0);
@@ -345,7 +446,8 @@ impl LocalController for Dwa {
                 let score = p.heading_weight * heading
                     + p.clearance_weight * clearance
                     + p.speed_weight * speed
-                    + p.path_weight * path;
+                    + p.path_weight * path
+                    + p.progress_weight * progress;
                 candidates.push((score, cmd, r));
             }
         }
@@ -354,24 +456,57 @@ impl LocalController for Dwa {
         candidates.sort_by(|a, b| b.0.total_cmp(&a.0));
         let best = candidates
             .iter()
-            .find(|(_, cmd, r)| self.can_stop(ctx, r, *cmd))
+            .find(|(_, cmd, r)| self.stop(ctx, r, *cmd) == Some(None))
             .map(|(score, cmd, r)| (*score, *cmd, r.dynamic_gap_m));
-        match best {
+        // Nothing admissible because a moving obstacle would reach the
+        // vehicle whatever it does (stopping included): the command that
+        // keeps clear of it longest, then with the largest gap, among those
+        // that still stop clear of the blocked cells.
+        let escape = || {
+            let all = escapes
+                .iter()
+                .map(|(cmd, r)| (*cmd, r))
+                .chain(candidates.iter().map(|(_, cmd, r)| (*cmd, r)));
+            all.filter_map(|(cmd, r)| {
+                let contact = match r.contact_s {
+                    Some(c) => c,
+                    None => self.stop(ctx, r, cmd)?.unwrap_or(f64::INFINITY),
+                };
+                Some((contact, r.dynamic_gap_m, cmd))
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)))
+            .map(|(_, gap, cmd)| (cmd, gap))
+        };
+        let out = match best {
             Some((_, command, gap)) => ControlOutput {
                 command,
                 admissible,
                 chosen_dynamic_gap_m: gap,
                 lookahead,
             },
-            None => ControlOutput {
-                command: Command {
-                    surge_mps: 0.0,
-                    yaw_rate_radps: 0.0,
+            None => match best.is_none().then(escape).flatten() {
+                Some((command, gap)) => ControlOutput {
+                    command,
+                    admissible: 0,
+                    chosen_dynamic_gap_m: gap,
+                    lookahead,
                 },
-                admissible: 0,
-                chosen_dynamic_gap_m: f64::INFINITY,
-                lookahead,
+                None => ControlOutput {
+                    command: Command {
+                        surge_mps: 0.0,
+                        yaw_rate_radps: if s.surge_mps > 1e-3 {
+                            self.last.yaw_rate_radps
+                        } else {
+                            0.0
+                        },
+                    },
+                    admissible: 0,
+                    chosen_dynamic_gap_m: f64::INFINITY,
+                    lookahead,
+                },
             },
-        }
+        };
+        self.last = out.command;
+        out
     }
 }

@@ -322,11 +322,15 @@ impl Simulation {
         let to_world = |c: Cell| centre(c) * resolution_m;
         let points: Vec<Point2<f64>> = plan.path.iter().map(|&c| to_world(c)).collect();
         let start_point = to_world(start);
-        let tracker = PathTracker::new(if points.is_empty() {
-            vec![start_point]
-        } else {
-            points
-        });
+        let tracker = tracker_on(
+            &grid,
+            resolution_m,
+            if points.is_empty() {
+                vec![start_point]
+            } else {
+                points
+            },
+        );
         let heading = start_heading_rad.unwrap_or_else(|| tracker.heading_rad());
         let state = VehicleState::at_rest(start_point, heading);
         let mut sim = Self {
@@ -579,6 +583,9 @@ impl Simulation {
         self.field = DistanceField::new(&self.grid, self.resolution_m);
         if self.path_blocked(&added) {
             self.replan(added, &[]);
+        } else {
+            let clearances = segment_clearances_m(&self.grid, r, self.tracker.points());
+            self.tracker.set_segment_clearances(clearances);
         }
     }
 
@@ -652,7 +659,11 @@ impl Simulation {
                 self.replans += 1;
                 self.planning_time_ms += plan.metrics.planning_time_ms;
                 self.expanded_nodes += plan.metrics.expanded_nodes;
-                self.tracker = PathTracker::new(plan.path.iter().map(|&c| centre(c) * r).collect());
+                self.tracker = tracker_on(
+                    &self.grid,
+                    r,
+                    plan.path.iter().map(|&c| centre(c) * r).collect(),
+                );
                 self.progress_mark = (0.0, self.t_s);
                 let ev = self.event(EventKind::Replanned);
                 ev.cells = Some(cells);
@@ -968,6 +979,26 @@ impl Simulation {
             end_reason: self.end,
         }
     }
+}
+
+/// A tracker on `points` (m) that knows each segment's clearance on `grid`.
+fn tracker_on(grid: &Grid, resolution_m: f64, points: Vec<Point2<f64>>) -> PathTracker {
+    let clearances = segment_clearances_m(grid, resolution_m, &points);
+    let mut tracker = PathTracker::new(points);
+    tracker.set_segment_clearances(clearances);
+    tracker
+}
+
+/// The exact clearance of each segment of a path (m) on `grid`.
+fn segment_clearances_m(grid: &Grid, resolution_m: f64, points: &[Point2<f64>]) -> Vec<f64> {
+    points
+        .windows(2)
+        .map(|w| {
+            let cells = [w[0] / resolution_m, w[1] / resolution_m];
+            crate::grid::clearance::polyline_clearance_cells(grid, &cells).unwrap_or(0.0)
+                * resolution_m
+        })
+        .collect()
 }
 
 /// The turn in place of a recovery: towards the path, surge 0, while the

@@ -64,6 +64,10 @@ impl MovingObstacle {
     pub fn velocity(&self) -> Vector2<f64> {
         self.velocity_mps.into()
     }
+
+    pub fn speed_mps(&self) -> f64 {
+        self.velocity().norm()
+    }
 }
 
 /// A moving obstacle's state at one instant, as sent to clients.

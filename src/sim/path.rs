@@ -3,12 +3,24 @@
 
 use nalgebra::Point2;
 
+use super::vehicle::wrap_angle;
 use crate::grid::los::point_segment_distance;
 
 /// How far ahead of the current projection (along the path) the projection
 /// may jump in one update, m. Keeps a path that loops back near itself from
 /// being short-cut.
 const PROJECTION_WINDOW_M: f64 = 3.0;
+
+/// Where a point stands against the path, and where it should aim.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pursuit {
+    /// Signed distance to the path, positive to starboard, m.
+    pub lateral_m: f64,
+    /// Arc length of the point's projection on the path, m.
+    pub arc_length_m: f64,
+    /// The pure-pursuit target.
+    pub target: Point2<f64>,
+}
 
 /// A polyline path with the vehicle's progress along it.
 #[derive(Debug, Clone)]
@@ -22,6 +34,9 @@ pub struct PathTracker {
     progress_m: f64,
     /// End (exclusive) of the segments within the projection window.
     window_end: usize,
+    /// Clearance of each segment (distance from the segment to the nearest
+    /// blocked square), m; infinite until set.
+    segment_clearance_m: Vec<f64>,
 }
 
 impl PathTracker {
@@ -41,6 +56,7 @@ impl PathTracker {
             segment: 0,
             progress_m: 0.0,
             window_end: 0,
+            segment_clearance_m: Vec::new(),
         };
         t.window_end = t.compute_window_end();
         t
@@ -48,6 +64,49 @@ impl PathTracker {
 
     pub fn points(&self) -> &[Point2<f64>] {
         &self.points
+    }
+
+    /// Sets the clearance of each segment, m (one value per segment).
+    pub fn set_segment_clearances(&mut self, clearance_m: Vec<f64>) {
+        debug_assert_eq!(clearance_m.len(), self.points.len().saturating_sub(1));
+        self.segment_clearance_m = clearance_m;
+    }
+
+    /// The path's corners from the projection to `ahead_m` beyond it: the
+    /// distance along the path to each and its change of heading, rad.
+    pub fn corners_ahead(&self, ahead_m: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let from = self.progress_m;
+        (self.segment + 1..self.points.len().saturating_sub(1))
+            .take_while(move |&i| self.cumulative_m[i] - from <= ahead_m)
+            .filter_map(move |i| {
+                let (a, b) = (
+                    self.points[i] - self.points[i - 1],
+                    self.points[i + 1] - self.points[i],
+                );
+                (a.norm() > 0.0 && b.norm() > 0.0).then(|| {
+                    let turn = wrap_angle(b.y.atan2(b.x) - a.y.atan2(a.x)).abs();
+                    (self.cumulative_m[i] - from, turn)
+                })
+            })
+    }
+
+    /// The smallest clearance of the path from the projection to `ahead_m`
+    /// beyond it, m (infinite when the clearances are not set).
+    pub fn clearance_ahead_m(&self, ahead_m: f64) -> f64 {
+        let end = self.progress_m + ahead_m;
+        let mut best = f64::INFINITY;
+        for (i, c) in self
+            .segment_clearance_m
+            .iter()
+            .enumerate()
+            .skip(self.segment)
+        {
+            if self.cumulative_m[i] > end {
+                break;
+            }
+            best = best.min(*c);
+        }
+        best
     }
 
     pub fn length_m(&self) -> f64 {
@@ -94,11 +153,16 @@ impl PathTracker {
     }
 
     /// Pure pursuit for a point `p` near the path: its signed lateral
-    /// distance (positive to starboard) and the target `ahead_m` beyond its
+    /// distance (positive to starboard), the arc length of its projection
+    /// (at or ahead of the vehicle's), and the target `ahead_m` beyond that
     /// projection, shifted `offset_m` to starboard.
-    pub fn pursuit(&self, p: Point2<f64>, ahead_m: f64, offset_m: f64) -> (f64, Point2<f64>) {
+    pub fn pursuit(&self, p: Point2<f64>, ahead_m: f64, offset_m: f64) -> Pursuit {
         if self.points.len() < 2 {
-            return ((p - self.points[0]).norm(), self.points[0]);
+            return Pursuit {
+                lateral_m: (p - self.points[0]).norm(),
+                arc_length_m: 0.0,
+                target: self.points[0],
+            };
         }
         let (d, s, i) = self.nearest_ahead(p);
         let normal = |j: usize| {
@@ -128,7 +192,11 @@ impl PathTracker {
             0.0
         };
         let point = self.points[j] + (self.points[j + 1] - self.points[j]) * t;
-        (lateral, point + normal(j) * offset_m)
+        Pursuit {
+            lateral_m: lateral,
+            arc_length_m: s,
+            target: point + normal(j) * offset_m,
+        }
     }
 
     /// The unit normal to starboard of the path at arc length `s_m`.
