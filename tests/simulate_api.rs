@@ -60,7 +60,9 @@ async fn a_scenario_runs_to_the_goal() {
     assert!(times.windows(2).all(|w| w[1] > w[0]));
     assert_eq!(b["summary"]["replans"], 1);
     assert_eq!(b["summary"]["total_time_s"], times[times.len() - 1]);
-    assert_eq!(b["parameters"]["vehicle"]["radius_m"], 0.25);
+    // The default vehicle, planned for with the default margin.
+    assert_eq!(b["parameters"]["vehicle"]["radius_m"], 0.4);
+    assert_eq!(b["parameters"]["plan_required_clearance_m"], 0.5);
 }
 
 #[tokio::test]
@@ -248,7 +250,9 @@ async fn scenarios_list_fetch_and_run() {
             "paper-30x30-head-on",
             "overtaking",
             "crossing-port",
-            "crossing-starboard"
+            "crossing-starboard",
+            "cluttered-field",
+            "rooms-and-doors"
         ]
     );
     for id in &ids {

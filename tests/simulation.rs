@@ -8,6 +8,7 @@ use auv_planner::request::Limits;
 use auv_planner::sim::obstacles::{EncounterKind, MovingObstacle};
 use auv_planner::sim::scenarios::{self, Reference};
 use auv_planner::sim::setup::{SimRequest, StaticEventInput};
+use auv_planner::sim::vehicle::VehicleParams;
 use auv_planner::sim::{EventKind, SimSummary, Simulation};
 use nalgebra::Vector2;
 use proptest::prelude::*;
@@ -74,11 +75,10 @@ fn without_moving_obstacles_the_vehicle_tracks_the_plan() {
         assert_safe_arrival(name, &s);
         assert_eq!(s.encounters, 0);
         // Starting along the first segment, there is no initial turn. The
-        // hull-aware plan (with its soft clearance cost) turns more sharply
-        // around blocks than the point plan did; the vehicle cuts those
-        // turns by up to about 0.6 m.
+        // controller slows for each corner so as to cut it by about 0.3 m
+        // (`corner_cut_m`); the lag adds to that (measured: 0.48 m, 0.44 m).
         assert!(
-            s.max_cross_track_error_m <= 0.65,
+            s.max_cross_track_error_m <= 0.55,
             "{name}: {}",
             s.max_cross_track_error_m
         );
@@ -93,8 +93,7 @@ fn without_moving_obstacles_the_vehicle_tracks_the_plan() {
 fn after_the_initial_turn_the_path_stays_close_to_the_plan() {
     // Facing away from the first segment (as in the paper's Fig. 7): once the
     // heading has converged the actual path stays within 0.65 m of the plan
-    // (the hull-aware plan turns sharply around blocks; the vehicle cuts
-    // those corners by up to about 0.6 m).
+    // (measured: 0.56 m, most of it from the drift during the first turn).
     let mut req = scenario("paper-30x30");
     req.start_heading_rad = Some(-std::f64::consts::FRAC_PI_2);
     let sim = run(req);
@@ -184,6 +183,22 @@ fn a_wall_dropped_on_the_path_triggers_a_replan_and_the_goal_is_reached() {
     assert_eq!(replanned.t_s, 5.0);
     // The new path goes round the wall's end.
     assert!(sim.current_path().iter().any(|p| p.y < 5.0 || p.y > 15.0));
+}
+
+#[test]
+fn every_scenario_flies_the_default_vehicle_to_the_goal() {
+    for name in scenarios::names() {
+        let req = scenario(name);
+        assert_eq!(req.vehicle, None, "{name} uses the default vehicle");
+        let sim = run(req);
+        assert_eq!(sim.vehicle_params(), &VehicleParams::default());
+        let s = sim.summary();
+        assert_safe_arrival(name, &s);
+        assert_eq!(s.stalls, 0, "{name}");
+        // The plan keeps the hull plus the default margin clear.
+        let plan = sim.plan().metrics.min_clearance_m.expect("a path");
+        assert!(plan >= 0.5 - 1e-9, "{name}: plan clearance {plan}");
+    }
 }
 
 #[test]

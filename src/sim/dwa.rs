@@ -201,6 +201,31 @@ pub struct Dwa {
     /// The last command chosen: when none is admissible the vehicle brakes
     /// along its arc, the one the admissibility check showed stops clear.
     last: Command,
+    /// This tick's moving obstacles.
+    movers: Vec<Mover>,
+    /// Their centres at each roll-out step, step by step.
+    tracks: Vec<Point2<f64>>,
+}
+
+/// One step of a yaw-rate profile: the yaw rate and heading after it.
+#[derive(Debug, Clone, Copy)]
+struct Turn {
+    yaw_rate_radps: f64,
+    heading_rad: f64,
+    cos: f64,
+    sin: f64,
+}
+
+/// A moving obstacle as the roll-outs see it.
+#[derive(Debug, Clone)]
+struct Mover {
+    /// Centre at the tick's time (extrapolated back if it appears later).
+    at: Point2<f64>,
+    velocity: nalgebra::Vector2<f64>,
+    speed_mps: f64,
+    /// The vehicle's radius plus the obstacle's, m.
+    reach_m: f64,
+    appear_at_s: f64,
 }
 
 struct Rollout {
@@ -220,32 +245,94 @@ impl Dwa {
         Self {
             params,
             last: Command::default(),
+            movers: Vec::new(),
+            tracks: Vec::new(),
         }
     }
 
     /// Rolls a command out over the horizon; `None` when it hits something.
     fn rollout(&self, ctx: &ControlContext<'_>, cmd: Command) -> Option<Rollout> {
-        let p = &self.params;
-        let v = ctx.vehicle;
-        let steps = (p.horizon_s / p.rollout_dt_s).ceil() as usize;
-        let mut s = *ctx.state;
+        let (mut surge, mut turns) = (Vec::new(), Vec::new());
+        self.surge_profile(ctx, cmd.surge_mps, &mut surge);
+        self.turn_profile(ctx, cmd.yaw_rate_radps, &mut turns);
+        self.rollout_profiled(ctx, &surge, &turns)
+    }
+
+    /// Appends the surge after each roll-out step under a surge command.
+    fn surge_profile(&self, ctx: &ControlContext<'_>, cmd_mps: f64, out: &mut Vec<f64>) {
+        let dt = self.params.rollout_dt_s;
+        let mut u = ctx.state.surge_mps;
+        for _ in 0..self.rollout_steps() {
+            u = vehicle::surge_step(ctx.vehicle, u, cmd_mps, dt);
+            out.push(u);
+        }
+    }
+
+    /// Appends the yaw rate and heading after each roll-out step under a
+    /// yaw-rate command.
+    fn turn_profile(&self, ctx: &ControlContext<'_>, cmd_radps: f64, out: &mut Vec<Turn>) {
+        let dt = self.params.rollout_dt_s;
+        let (mut r, mut h) = (ctx.state.yaw_rate_radps, ctx.state.heading_rad);
+        for _ in 0..self.rollout_steps() {
+            r = vehicle::yaw_rate_step(ctx.vehicle, r, cmd_radps, dt);
+            h = vehicle::wrap_angle(h + r * dt);
+            out.push(Turn {
+                yaw_rate_radps: r,
+                heading_rad: h,
+                cos: h.cos(),
+                sin: h.sin(),
+            });
+        }
+    }
+
+    fn rollout_steps(&self) -> usize {
+        (self.params.horizon_s / self.params.rollout_dt_s).ceil() as usize
+    }
+
+    /// The roll-out of a command from its surge and yaw profiles: the
+    /// vehicle model's two responses do not depend on each other, so each is
+    /// integrated once per sampled value and the poses follow from them
+    /// exactly as [`vehicle::step`] computes them.
+    fn rollout_profiled(
+        &self,
+        ctx: &ControlContext<'_>,
+        surge: &[f64],
+        turns: &[Turn],
+    ) -> Option<Rollout> {
+        let dt = self.params.rollout_dt_s;
+        let (mut x, mut y) = (ctx.state.x_m, ctx.state.y_m);
+        let mut u_before = ctx.state.surge_mps;
         let mut static_gap = f64::INFINITY;
         let mut dynamic_gap = f64::INFINITY;
         let mut tau = ctx.t_s;
         let mut contact_s = None;
-        for _ in 0..steps {
-            let before = s;
-            s = vehicle::step(v, &s, cmd, p.rollout_dt_s);
-            tau += p.rollout_dt_s;
-            let (gap, dyn_gap) = self.gaps(ctx, &before, &s, tau, p.rollout_dt_s)?;
+        for (k, (&u, t)) in surge.iter().zip(turns).enumerate() {
+            x += u * t.cos * dt;
+            y += u * t.sin * dt;
+            tau += dt;
+            let (gap, dyn_gap) =
+                self.gaps(ctx, Point2::new(x, y), u_before.max(u), tau, dt, Some(k))?;
+            u_before = u;
             static_gap = static_gap.min(gap);
             dynamic_gap = dynamic_gap.min(dyn_gap);
             if dyn_gap <= 0.0 && contact_s.is_none() {
                 contact_s = Some(tau - ctx.t_s);
             }
         }
+        let last = turns.last().copied().unwrap_or(Turn {
+            yaw_rate_radps: ctx.state.yaw_rate_radps,
+            heading_rad: ctx.state.heading_rad,
+            cos: 1.0,
+            sin: 0.0,
+        });
         Some(Rollout {
-            end: s,
+            end: VehicleState {
+                x_m: x,
+                y_m: y,
+                heading_rad: last.heading_rad,
+                surge_mps: surge.last().copied().unwrap_or(ctx.state.surge_mps),
+                yaw_rate_radps: last.yaw_rate_radps,
+            },
             end_t_s: tau,
             static_gap_m: static_gap,
             dynamic_gap_m: dynamic_gap,
@@ -253,48 +340,100 @@ impl Dwa {
         })
     }
 
-    /// Static and moving-obstacle gaps at state `s` and time `tau`, reached
-    /// from `before` in `dt_s`; `None` on a static hit (a moving obstacle's
-    /// gap is 0 or less on contact).
+    /// Static and moving-obstacle gaps at `pos` and time `tau`, reached at
+    /// speeds up to `u_mps` over the last `dt_s` (roll-out step `step`, if it
+    /// is one); `None` on a static hit (a moving obstacle's gap is 0 or less
+    /// on contact).
     ///
     /// The static check holds between the samples too: the clearance is
-    /// 1-Lipschitz and every point of the arc since `before` lies within
-    /// half its length of one of its ends, so a sample that keeps the margin
-    /// plus half the distance covered since the last one (both ends are
-    /// checked) keeps the margin all along.
+    /// 1-Lipschitz and every point of the arc since the last sample lies
+    /// within half its length of one of its ends, so a sample that keeps the
+    /// margin plus half the distance covered since the last one (both ends
+    /// are checked) keeps the margin all along.
     #[inline]
     fn gaps(
         &self,
         ctx: &ControlContext<'_>,
-        before: &VehicleState,
-        s: &VehicleState,
+        pos: Point2<f64>,
+        u_mps: f64,
         tau: f64,
         dt_s: f64,
+        step: Option<usize>,
     ) -> Option<(f64, f64)> {
         let p = &self.params;
         let v = ctx.vehicle;
-        let half_step_m = 0.5 * dt_s * before.surge_mps.max(s.surge_mps);
+        let half_step_m = 0.5 * dt_s * u_mps;
         // Clearances above this change nothing: admissible, full score.
         let enough_m = v.radius_m + p.static_margin_m + half_step_m + p.static_clearance_cap_m;
-        let gap = ctx.field.clearance_at_least_m(s.position(), enough_m) - v.radius_m;
+        let gap = ctx.field.clearance_at_least_m(pos, enough_m) - v.radius_m;
         if gap < p.static_margin_m + half_step_m {
             return None;
         }
         // Likewise for moving obstacles, with the relative speed: the gap
         // over the whole step is at least this.
+        // Gaps above `enough` score full: no square root for those.
+        let enough = p.safety_distance_m + p.dynamic_clearance_cap_m;
+        let u = u_mps;
         let mut dyn_gap = f64::INFINITY;
-        for o in ctx.obstacles.iter().filter(|o| o.present(tau)) {
-            let half_step_m = 0.5 * dt_s * (before.surge_mps.max(s.surge_mps) + o.speed_mps());
-            let d =
-                (s.position() - o.position_at(tau)).norm() - v.radius_m - o.radius_m - half_step_m;
-            dyn_gap = dyn_gap.min(d);
+        if self.movers.is_empty() {
+            return Some((gap, dyn_gap));
+        }
+        let n = self.movers.len();
+        let track = step.map(|k| &self.tracks[k * n..(k + 1) * n]);
+        let half_dt = 0.5 * dt_s;
+        for (j, m) in self.movers.iter().enumerate() {
+            if tau < m.appear_at_s {
+                continue;
+            }
+            let at = match track {
+                Some(t) => t[j],
+                None => m.at + m.velocity * (tau - ctx.t_s),
+            };
+            let reach = m.reach_m + half_dt * (u + m.speed_mps);
+            let (dx, dy) = (pos.x - at.x, pos.y - at.y);
+            let d2 = dx * dx + dy * dy;
+            let far = reach + enough;
+            let d = if d2 < far * far {
+                d2.sqrt() - reach
+            } else {
+                enough
+            };
+            if d < dyn_gap {
+                dyn_gap = d;
+            }
         }
         Some((gap, dyn_gap))
     }
 
+    /// Takes this tick's moving obstacles.
+    fn see(&mut self, ctx: &ControlContext<'_>) {
+        self.movers.clear();
+        self.movers.extend(ctx.obstacles.iter().map(|o| Mover {
+            at: o.position_at(ctx.t_s),
+            velocity: o.velocity(),
+            speed_mps: o.speed_mps(),
+            reach_m: ctx.vehicle.radius_m + o.radius_m,
+            appear_at_s: o.appear_at_s,
+        }));
+        // Where each is at each roll-out step (the same for every command).
+        let p = &self.params;
+        let steps = (p.horizon_s / p.rollout_dt_s).ceil() as usize;
+        self.tracks.clear();
+        let mut tau = ctx.t_s;
+        for _ in 0..steps {
+            tau += p.rollout_dt_s;
+            self.tracks.extend(
+                self.movers
+                    .iter()
+                    .map(|m| m.at + m.velocity * (tau - ctx.t_s)),
+            );
+        }
+    }
+
     /// Whether a command is admissible: its roll-out hits nothing and the
     /// vehicle can still stop clear after it.
-    pub fn admissible(&self, ctx: &ControlContext<'_>, cmd: Command) -> bool {
+    pub fn admissible(&mut self, ctx: &ControlContext<'_>, cmd: Command) -> bool {
+        self.see(ctx);
         self.rollout(ctx, cmd)
             .is_some_and(|r| r.contact_s.is_none() && self.stop(ctx, &r, cmd) == Some(None))
     }
@@ -330,20 +469,21 @@ impl Dwa {
             let before = s;
             s = vehicle::step(v, &s, brake, dt);
             tau += dt;
-            let (_, dyn_gap) = self.gaps(ctx, &before, &s, tau, dt)?;
+            let u = before.surge_mps.max(s.surge_mps);
+            let (_, dyn_gap) = self.gaps(ctx, s.position(), u, tau, dt, None)?;
             if dyn_gap <= 0.0 && contact.is_none() {
                 contact = Some(tau - ctx.t_s);
             }
         }
-        if contact.is_none() && !ctx.obstacles.is_empty() {
+        if contact.is_none() && !self.movers.is_empty() {
             let at = s.position();
             let dwell_steps = (p.stop_dwell_s / dt).ceil() as usize;
             contact = (1..=dwell_steps)
                 .map(|k| tau + k as f64 * dt)
                 .find(|&t| {
-                    ctx.obstacles.iter().filter(|o| o.present(t)).any(|o| {
-                        (at - o.position_at(t)).norm()
-                            <= v.radius_m + o.radius_m + 0.5 * dt * o.speed_mps()
+                    self.movers.iter().filter(|m| t >= m.appear_at_s).any(|m| {
+                        let reach = m.reach_m + 0.5 * dt * m.speed_mps;
+                        (at - (m.at + m.velocity * (t - ctx.t_s))).norm_squared() <= reach * reach
                     })
                 })
                 .map(|t| t - ctx.t_s);
@@ -354,6 +494,7 @@ impl Dwa {
 
 impl LocalController for Dwa {
     fn compute(&mut self, ctx: &ControlContext<'_>) -> ControlOutput {
+        self.see(ctx);
         let p = self.params;
         let v = ctx.vehicle;
         let s = ctx.state;
@@ -401,13 +542,27 @@ impl LocalController for Dwa {
         let mut admissible = 0;
         // Roll-outs that meet a moving obstacle: the way out when nothing is admissible.
         let mut escapes: Vec<(Command, Rollout)> = Vec::new();
+        // Each sampled surge and yaw rate is integrated once.
+        let steps = self.rollout_steps();
+        let (mut surges, mut turns) = (Vec::new(), Vec::new());
+        for i in 0..p.surge_samples {
+            self.surge_profile(ctx, lerp(u_lo, u_hi, i, p.surge_samples), &mut surges);
+        }
+        for j in 0..p.yaw_rate_samples {
+            self.turn_profile(ctx, lerp(r_lo, r_hi, j, p.yaw_rate_samples), &mut turns);
+        }
         for i in 0..p.surge_samples {
             for j in 0..p.yaw_rate_samples {
                 let cmd = Command {
                     surge_mps: lerp(u_lo, u_hi, i, p.surge_samples),
                     yaw_rate_radps: lerp(r_lo, r_hi, j, p.yaw_rate_samples),
                 };
-                let Some(r) = self.rollout(ctx, cmd) else {
+                let (i, j) = (i as usize, j as usize);
+                let Some(r) = self.rollout_profiled(
+                    ctx,
+                    &surges[i * steps..(i + 1) * steps],
+                    &turns[j * steps..(j + 1) * steps],
+                ) else {
                     continue;
                 };
                 if r.contact_s.is_some() {

@@ -857,7 +857,7 @@ impl Simulation {
                 .unwrap_or(0.0),
         };
         let recovery = if self.recovering {
-            recovery_turn(&ctx, &self.controller)
+            recovery_turn(&ctx, &mut self.controller)
         } else {
             None
         };
@@ -1004,7 +1004,7 @@ fn segment_clearances_m(grid: &Grid, resolution_m: f64, points: &[Point2<f64>]) 
 /// The turn in place of a recovery: towards the path, surge 0, while the
 /// controller finds the turn admissible (else stand still); `None` once the
 /// vehicle faces the path.
-fn recovery_turn(ctx: &ControlContext<'_>, controller: &Dwa) -> Option<Command> {
+fn recovery_turn(ctx: &ControlContext<'_>, controller: &mut Dwa) -> Option<Command> {
     let target = ctx.path.lookahead(ctx.vehicle.radius_m + 0.5);
     let pos = ctx.state.position();
     let error =

@@ -1,7 +1,9 @@
 //! Built-in simulation scenarios: the paper's two grids without moving
 //! obstacles, the lateral and head-on encounters of its Fig. 8–9 on the
 //! 30×30 grid (the lateral one with a static obstacle dropped on the path
-//! mid-run), and overtaking and crossings from either side in open water.
+//! mid-run), overtaking and crossings from either side in open water, and
+//! two cluttered maps (single blocks, rooms with narrow doors). Every
+//! scenario uses the default vehicle.
 //!
 //! Encounters are built on collision courses by construction: the mission is
 //! first run without the obstacle, and the obstacle is placed so that it
@@ -15,7 +17,6 @@ use serde::Serialize;
 use super::obstacles::{MovingObstacle, Xy};
 use super::path::PathTracker;
 use super::setup::{SimRequest, StaticEventInput};
-use super::vehicle::VehicleParams;
 use super::Simulation;
 use crate::presets;
 use crate::request::{CellInput, GridInput, Limits};
@@ -51,14 +52,103 @@ pub const OPEN_40X20: &[&str] = &[
     "........................................",
 ];
 
+/// Open water, 40×40 m, with 8 % of the cells single blocks at random
+/// (clear around start and goal): diagonal gaps a point would thread.
+pub const CLUTTERED_40X40: &[&str] = &[
+    ".........@...@.....@@.....@........@....",
+    "................@..............@@.......",
+    "...........@........@...........@.......",
+    ".....@.....@........@.........@@........",
+    "........@..........@.@..................",
+    "...@.................................@@.",
+    ".................@....@.................",
+    "@@.....@................................",
+    ".@.@.@@........@.............@..........",
+    "...@.........@...@.........@............",
+    "....@@.....................@......@.....",
+    "........................@..@............",
+    ".......................@..........@.....",
+    "...........@............................",
+    "...@.....@..........@...................",
+    "..@..............................@...@..",
+    ".....................@...........@..@...",
+    "..@@.@...@..........@......@............",
+    "....@.....@......@....@.................",
+    "................@.............@.........",
+    "......................@.......@@....@...",
+    ".......................@.....@..........",
+    "..................................@.....",
+    "................@.......................",
+    "...........................@............",
+    "......................@.................",
+    "....@@.........@.....@@....@@...........",
+    "...............@..................@.....",
+    "................@.............@.@.@@....",
+    "....................@........@........@.",
+    ".......................@@.........@.....",
+    ".@..............................@.......",
+    ".....................................@.@",
+    "......@.....................@...........",
+    ".........@.....................@.......@",
+    "............@.......@...................",
+    "............@............@..............",
+    ".......@...............@.......@........",
+    "........@......@.@..@...@...............",
+    "@.......@.......................@.......",
+];
+
+/// 4×4 rooms of 9×9 m whose walls have doors 1, 2 or 3 m wide.
+pub const ROOMS_40X40: &[&str] = &[
+    "..........@.........@.........@.........",
+    "..........@.........@.........@.........",
+    "..........@.........@.........@.........",
+    "..........@...................@.........",
+    "..........@...................@.........",
+    "..........@.............................",
+    "..........@.........@...................",
+    "..........@.........@.........@.........",
+    "....................@.........@.........",
+    "..........@.........@.........@.........",
+    "@@@@@@@@.@@@@...@@@@@@@@@..@@@@@@@...@@@",
+    "..........@.........@.........@.........",
+    "..........@.........@.........@.........",
+    "..........@.........@...................",
+    "....................@...................",
+    "....................@...................",
+    "....................@.........@.........",
+    "..........@.........@.........@.........",
+    "..........@...................@.........",
+    "..........@.........@.........@.........",
+    "@@@...@@@@@@@@@@@@.@@@@...@@@@@@.@@@@@@@",
+    "..........@.........@.........@.........",
+    "..........@.........@.........@.........",
+    "..........@...................@.........",
+    "..............................@.........",
+    "..............................@.........",
+    "..........@.........@.........@.........",
+    "..........@.........@.........@.........",
+    "..........@.........@...................",
+    "..........@.........@.........@.........",
+    "@@@@@..@@@@@@@...@@@@@@@@@@@.@@@@...@@@@",
+    "..........@.........@.........@.........",
+    "..........@.........@.........@.........",
+    "....................@...................",
+    "..........@.........@...................",
+    "..........@.............................",
+    "..........@...................@.........",
+    "..........@.........@.........@.........",
+    "..........@.........@.........@.........",
+    "..........@.........@.........@.........",
+];
+
 const INFO: &[ScenarioInfo; SCENARIOS] = &[
     ScenarioInfo {
         id: "paper-20x20",
-        description: "the 20×20 preset, no moving obstacles (Table I grid); a vehicle of 0.25 m radius, for the one-cell passages",
+        description: "the 20×20 preset, no moving obstacles (Table I grid), with the default vehicle",
     },
     ScenarioInfo {
         id: "paper-30x30",
-        description: "the 30×30 preset, no moving obstacles (the paper's Fig. 7 and Table III); a vehicle of 0.25 m radius, for the one-cell passages",
+        description: "the 30×30 preset, no moving obstacles (the paper's Fig. 7 and Table III), with the default vehicle",
     },
     ScenarioInfo {
         id: "paper-30x30-lateral",
@@ -73,6 +163,14 @@ const INFO: &[ScenarioInfo; SCENARIOS] = &[
     ScenarioInfo {
         id: "crossing-starboard",
         description: "open water: an obstacle crosses the path from starboard (the right)",
+    },
+    ScenarioInfo {
+        id: "cluttered-field",
+        description: "40×40 m with 8 % single blocks: the plan for the hull keeps clear of the diagonal gaps a point would thread",
+    },
+    ScenarioInfo {
+        id: "rooms-and-doors",
+        description: "4×4 rooms with doors 1–3 m wide: the 0.8 m hull fits a 1 m door with 0.1 m a side, and the plan takes one only where a wider door is far",
     },
 ];
 
@@ -94,7 +192,7 @@ pub fn request(name: &str) -> Option<SimRequest> {
 }
 
 /// Number of built-in scenarios.
-const SCENARIOS: usize = 7;
+const SCENARIOS: usize = 9;
 
 /// A request on a rows grid with default vehicle and controller.
 pub fn base(rows: &[&str], start: (u32, u32), goal: (u32, u32)) -> SimRequest {
@@ -116,21 +214,13 @@ pub fn base(rows: &[&str], start: (u32, u32), goal: (u32, u32)) -> SimRequest {
     }
 }
 
+/// A paper preset with the default vehicle (0.4 m radius): its plan keeps
+/// the hull plus the default margin clear, through the one-cell passages
+/// only where they leave room.
 fn preset_base(name: &str) -> SimRequest {
     let p = presets::find(name).expect("built-in preset");
-    let mut req = base(p.rows, (p.start.x, p.start.y), (p.goal.x, p.goal.y));
-    // The paper's maps have one-cell passages: a 1 m passage leaves a 0.8 m
-    // hull (the default) 0.1 m a side, too little to steer through, so these
-    // scenarios use a smaller vehicle, 0.5 m across.
-    req.vehicle = Some(VehicleParams {
-        radius_m: PAPER_VEHICLE_RADIUS_M,
-        ..VehicleParams::default()
-    });
-    req
+    base(p.rows, (p.start.x, p.start.y), (p.goal.x, p.goal.y))
 }
-
-/// Hull radius of the vehicle in the paper-grid scenarios, m.
-pub const PAPER_VEHICLE_RADIUS_M: f64 = 0.25;
 
 /// The obstacle-free run of a request: the planned path and when the
 /// vehicle passes each point. Used to put obstacles on collision courses.
@@ -266,6 +356,8 @@ fn build(name: &str) -> SimRequest {
             req.obstacles = Some(vec![crosser("crosser-1", &r, p, d, side, 0.5)]);
             req
         }
+        "cluttered-field" => base(CLUTTERED_40X40, (2, 2), (37, 37)),
+        "rooms-and-doors" => base(ROOMS_40X40, (2, 2), (37, 37)),
         _ => unreachable!("every scenario in INFO is built"),
     }
 }

@@ -124,18 +124,8 @@ pub fn wrap_angle(a: f64) -> f64 {
 /// whose rate is clamped to the acceleration limit, then the pose integrates
 /// the new velocities (semi-implicit Euler). Surge is never negative.
 pub fn step(p: &VehicleParams, s: &VehicleState, cmd: Command, dt_s: f64) -> VehicleState {
-    let u_cmd = cmd.surge_mps.clamp(0.0, p.max_surge_mps);
-    let r_cmd = cmd
-        .yaw_rate_radps
-        .clamp(-p.max_yaw_rate_radps, p.max_yaw_rate_radps);
-    let du = ((u_cmd - s.surge_mps) / p.surge_time_constant_s)
-        .clamp(-p.max_surge_accel_mps2, p.max_surge_accel_mps2);
-    let dr = ((r_cmd - s.yaw_rate_radps) / p.yaw_time_constant_s)
-        .clamp(-p.max_yaw_accel_radps2, p.max_yaw_accel_radps2);
-    // The lag must not overshoot its command within one step.
-    let surge = approach(s.surge_mps, u_cmd, du * dt_s).clamp(0.0, p.max_surge_mps);
-    let yaw_rate = approach(s.yaw_rate_radps, r_cmd, dr * dt_s)
-        .clamp(-p.max_yaw_rate_radps, p.max_yaw_rate_radps);
+    let surge = surge_step(p, s.surge_mps, cmd.surge_mps, dt_s);
+    let yaw_rate = yaw_rate_step(p, s.yaw_rate_radps, cmd.yaw_rate_radps, dt_s);
     let heading = wrap_angle(s.heading_rad + yaw_rate * dt_s);
     VehicleState {
         x_m: s.x_m + surge * heading.cos() * dt_s,
@@ -144,6 +134,25 @@ pub fn step(p: &VehicleParams, s: &VehicleState, cmd: Command, dt_s: f64) -> Veh
         surge_mps: surge,
         yaw_rate_radps: yaw_rate,
     }
+}
+
+/// The surge after `dt_s` under a surge command (the surge part of
+/// [`step`], which does not depend on the yaw).
+pub fn surge_step(p: &VehicleParams, surge_mps: f64, cmd_mps: f64, dt_s: f64) -> f64 {
+    let u_cmd = cmd_mps.clamp(0.0, p.max_surge_mps);
+    let du = ((u_cmd - surge_mps) / p.surge_time_constant_s)
+        .clamp(-p.max_surge_accel_mps2, p.max_surge_accel_mps2);
+    // The lag must not overshoot its command within one step.
+    approach(surge_mps, u_cmd, du * dt_s).clamp(0.0, p.max_surge_mps)
+}
+
+/// The yaw rate after `dt_s` under a yaw-rate command (the yaw part of
+/// [`step`], which does not depend on the surge).
+pub fn yaw_rate_step(p: &VehicleParams, yaw_rate_radps: f64, cmd_radps: f64, dt_s: f64) -> f64 {
+    let r_cmd = cmd_radps.clamp(-p.max_yaw_rate_radps, p.max_yaw_rate_radps);
+    let dr = ((r_cmd - yaw_rate_radps) / p.yaw_time_constant_s)
+        .clamp(-p.max_yaw_accel_radps2, p.max_yaw_accel_radps2);
+    approach(yaw_rate_radps, r_cmd, dr * dt_s).clamp(-p.max_yaw_rate_radps, p.max_yaw_rate_radps)
 }
 
 fn approach(value: f64, target: f64, delta: f64) -> f64 {
