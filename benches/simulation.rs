@@ -1,14 +1,17 @@
 //! The simulation's speed: one DWA step (default sampling, 10 moving
-//! obstacles) and a whole offline `paper-30x30-lateral` mission.
+//! obstacles), a whole offline `paper-30x30-lateral` mission, and the
+//! generated mission suite of `tests/missions.rs` (its reach rate and mean
+//! mission time are printed, without and with two moving obstacles).
 //!
-//! Targets: a DWA step well under 1 ms (aim: 100 µs) on one core; an
-//! offline mission at least 1000× faster than real time.
+//! Targets: a DWA step at or under 100 µs on one core; an offline mission
+//! at least 1000× faster than real time; every mission with a route for
+//! the hull reaching the goal.
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use auv_planner::grid::los::centre;
-use auv_planner::grid::Cell;
+use auv_planner::grid::{Cell, Grid};
 use auv_planner::request::Limits;
 use auv_planner::sim::dwa::{ControlContext, Dwa, DwaParams, LocalController};
 use auv_planner::sim::field::DistanceField;
@@ -17,6 +20,7 @@ use auv_planner::sim::path::PathTracker;
 use auv_planner::sim::scenarios;
 use auv_planner::sim::vehicle::{VehicleParams, VehicleState};
 use auv_planner::sim::Simulation;
+use auv_planner::suite::{self, MapKind, SuiteConfig, SuiteReport};
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Point2;
 
@@ -102,5 +106,54 @@ fn offline_mission(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, dwa_step, offline_mission);
+/// The 200 missions of `tests/missions.rs` (seed 2026, four map kinds, 1 m
+/// and 0.5 m cells, the default vehicle) with `obstacles` moving obstacles each.
+fn suite_config(obstacles: u32) -> SuiteConfig {
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/movingai");
+    let movingai = ["Berlin_0_256.map", "den520d.map"]
+        .map(|f| {
+            Grid::from_movingai(&std::fs::read_to_string(data.join(f)).unwrap(), u64::MAX).unwrap()
+        })
+        .to_vec();
+    SuiteConfig {
+        seed: 2026,
+        count: 200,
+        kinds: MapKind::ALL.to_vec(),
+        size: 40,
+        resolutions_m: vec![1.0, 0.5],
+        obstacles,
+        movingai,
+        ..SuiteConfig::default()
+    }
+}
+
+fn mission_suite(c: &mut Criterion) {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    for obstacles in [0, 2] {
+        let config = suite_config(obstacles);
+        let missions = suite::generate(&config).unwrap();
+        let started = Instant::now();
+        let results = suite::run(&missions, &config.settings, threads, &|_| {}).unwrap();
+        let wall_s = started.elapsed().as_secs_f64();
+        let report = SuiteReport::of(config.seed, results);
+        eprintln!("mission suite, {obstacles} moving obstacles per mission, {wall_s:.1} s on {threads} threads:\n{report}");
+    }
+    // The time of one mission of each kind, one after the other.
+    let config = suite_config(0);
+    let missions: Vec<_> = suite::generate(&config)
+        .unwrap()
+        .into_iter()
+        .take(8)
+        .collect();
+    let mut group = c.benchmark_group("suite");
+    group.sample_size(10);
+    group.bench_function("eight_generated_missions", |b| {
+        b.iter(|| {
+            black_box(suite::run(black_box(&missions), &config.settings, 1, &|_| {}).unwrap())
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, dwa_step, offline_mission, mission_suite);
 criterion_main!(benches);

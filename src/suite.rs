@@ -477,6 +477,11 @@ pub struct SuiteReport {
     #[serde(flatten)]
     pub all: Counts,
     pub reach_rate: f64,
+    /// Missions whose first plan found a route (all but the `no_path`
+    /// answers at t = 0).
+    pub routed: usize,
+    /// Share of those that reached the goal (`null` when there are none).
+    pub routed_reach_rate: Option<f64>,
     /// Missions that stalled at least once.
     pub missions_with_stalls: usize,
     /// Stalls over all missions.
@@ -516,8 +521,14 @@ impl SuiteReport {
                 counts: Counts::of(results.iter().filter(|r| r.kind == kind)),
             })
             .collect();
+        let routed = results
+            .iter()
+            .filter(|r| r.no_path_at_s != Some(0.0))
+            .count();
         Self {
             seed,
+            routed,
+            routed_reach_rate: (routed > 0).then(|| all.reached as f64 / routed as f64),
             reach_rate: if all.missions == 0 {
                 0.0
             } else {
@@ -554,6 +565,15 @@ impl fmt::Display for SuiteReport {
         self.all.row(f, "all")?;
         writeln!(f)?;
         writeln!(f, "reach rate          {:.1} %", 100.0 * self.reach_rate)?;
+        if let Some(rate) = self.routed_reach_rate {
+            writeln!(
+                f,
+                "  with a route      {:.1} % ({} of the {} missions whose first plan found one)",
+                100.0 * rate,
+                self.all.reached,
+                self.routed
+            )?;
+        }
         writeln!(
             f,
             "stalls              {} in {} missions (recovered unless the mission ended stalled)",

@@ -141,3 +141,77 @@ fn a_closed_output_pipe_ends_quietly() {
     assert!(out.status.success(), "{:?}: {stderr}", out.status);
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+#[test]
+fn evaluate_runs_a_generated_suite_and_reports_rates() {
+    let run = |json: bool| {
+        let mut cmd = bin();
+        cmd.args(["evaluate", "--seed", "5", "--count", "6", "--threads", "2"]);
+        if json {
+            cmd.arg("--json");
+        }
+        let out = cmd.output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out.stdout
+    };
+    let v: Value = serde_json::from_slice(&run(true)).unwrap();
+    let results = v["results"].as_array().unwrap();
+    assert_eq!(results.len(), 6);
+    assert_eq!(v["missions"], 6);
+    // The counts are the missions' outcomes, each counted once.
+    let count = |end: &str| results.iter().filter(|r| r["end_reason"] == end).count();
+    for (field, end) in [
+        ("reached", "goal_reached"),
+        ("collisions", "collision"),
+        ("no_path", "no_path"),
+        ("ended_stalled", "stalled"),
+        ("timeouts", "timeout"),
+    ] {
+        assert_eq!(v[field], count(end), "{field}");
+    }
+    let total: u64 = [
+        "reached",
+        "collisions",
+        "no_path",
+        "ended_stalled",
+        "timeouts",
+    ]
+    .iter()
+    .map(|f| v[f].as_u64().unwrap())
+    .sum();
+    assert_eq!(total, 6);
+    let routed = results.iter().filter(|r| r["no_path_at_s"] != 0.0).count();
+    assert_eq!(v["routed"], routed);
+    assert_eq!(v["reach_rate"], v["reached"].as_f64().unwrap() / 6.0);
+    // Kinds are taken in turn: cells, rectangles, rooms.
+    let kinds: Vec<&str> = results
+        .iter()
+        .map(|r| r["kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            "cells",
+            "rectangles",
+            "rooms",
+            "cells",
+            "rectangles",
+            "rooms"
+        ]
+    );
+    // The same seed gives the same suite.
+    let again: Value = serde_json::from_slice(&run(true)).unwrap();
+    assert_eq!(again["results"], v["results"]);
+    // The table says the same in words.
+    let table = String::from_utf8(run(false)).unwrap();
+    assert!(table.starts_with("6 missions, seed 5"), "{table}");
+    let reached = v["reached"].as_u64().unwrap();
+    assert!(
+        table.contains(&format!("| all        |        6 | {reached:>7} |")),
+        "{table}"
+    );
+}
