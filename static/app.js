@@ -15,6 +15,7 @@ const S = {
   view: { scale: 10, ox: 0, oy: 0 },
   session: null,          // live session state
   image: null,            // offscreen canvas with one pixel per cell
+  band: { clearance: 0, image: null, pixels: 0, ppc: 1, dirty: true }, // the hull's no-go band
 };
 
 // ---------- status and errors ----------
@@ -45,6 +46,7 @@ function setGrid(rows, start, goal, resolution = 1) {
     for (let x = 0; x < S.width; x++) S.blocked[y * S.width + x] = "@OTW#".includes(row[x]) ? 1 : 0;
   });
   S.start = start; S.goal = goal; S.plan = null;
+  S.band.clearance = 0; S.band.dirty = true;
   endSession();
   rebuildImage();
   fitView();
@@ -78,10 +80,80 @@ function rebuildImage() {
 
 function setCell(x, y, blocked) {
   if (x < 0 || y < 0 || x >= S.width || y >= S.height) return;
+  if (S.blocked[y * S.width + x] !== (blocked ? 1 : 0)) S.band.dirty = true;
   S.blocked[y * S.width + x] = blocked ? 1 : 0;
   const g = S.image.getContext("2d");
   g.fillStyle = blocked ? "rgb(40,52,64)" : "rgb(214,226,236)";
   g.fillRect(x, y, 1, 1);
+}
+
+// ---------- the hull's no-go band ----------
+/**
+ * Where the hull's centre may not go: the points closer than `r` cells to a
+ * blocked square or to the map's edge (the configuration-space obstacles),
+ * sampled at `ppc` pixels a cell side. The planner's traversable cells are
+ * those whose centre lies outside it. Each blocked cell next to a free one
+ * marks the pixels around it; the edge is a strip of its own.
+ */
+function hullBand(r, ppc) {
+  const W = S.width, H = S.height, PW = W * ppc, band = new Uint8Array(PW * H * ppc);
+  if (!(r > 0)) return band;
+  const freeCell = (x, y) => x >= 0 && y >= 0 && x < W && y < H && !S.blocked[y * W + x];
+  const mark = (px, py) => {
+    if (freeCell(Math.floor(px / ppc), Math.floor(py / ppc))) band[py * PW + px] = 1;
+  };
+  // The edge: pixels whose centre is within r of it.
+  const e = Math.min(Math.ceil(r * ppc), Math.max(PW, H * ppc));
+  for (let py = 0; py < H * ppc; py++) {
+    for (let px = 0; px < PW; px++) {
+      const inStrip = px < e || py < e || px >= PW - e || py >= H * ppc - e;
+      if (!inStrip) { px = PW - e - 1; continue; }
+      const cx = (px + 0.5) / ppc, cy = (py + 0.5) / ppc;
+      if (Math.min(cx, cy, W - cx, H - cy) < r) mark(px, py);
+    }
+  }
+  const reach = Math.ceil(r * ppc);
+  for (let y = 0; y < H; y++) {
+    for (let x = 0; x < W; x++) {
+      if (!S.blocked[y * W + x]) continue;
+      let exposed = false;
+      for (let dy = -1; dy <= 1 && !exposed; dy++) for (let dx = -1; dx <= 1; dx++) if (freeCell(x + dx, y + dy)) { exposed = true; break; }
+      if (!exposed) continue;
+      const x0 = Math.max(0, x * ppc - reach), x1 = Math.min(PW - 1, (x + 1) * ppc + reach);
+      const y0 = Math.max(0, y * ppc - reach), y1 = Math.min(H * ppc - 1, (y + 1) * ppc + reach);
+      for (let py = y0; py <= y1; py++) {
+        const cy = (py + 0.5) / ppc, dy = Math.max(y - cy, cy - y - 1, 0);
+        for (let px = x0; px <= x1; px++) {
+          const cx = (px + 0.5) / ppc, dx = Math.max(x - cx, cx - x - 1, 0);
+          if (dx * dx + dy * dy < r * r) mark(px, py);
+        }
+      }
+    }
+  }
+  return band;
+}
+
+/** The band for clearance `r` (cells) as an image, rebuilt when the grid or `r` changes. */
+function bandImage() {
+  const b = S.band;
+  if (!(b.clearance > 0)) return null;
+  if (b.dirty || b.builtFor !== b.clearance) {
+    // Up to 8 pixels a cell side, and no more than about 4 million pixels.
+    const ppc = Math.max(1, Math.min(8, Math.floor(Math.sqrt(4e6 / (S.width * S.height)))));
+    const band = hullBand(b.clearance, ppc);
+    const img = document.createElement("canvas");
+    img.width = S.width * ppc; img.height = S.height * ppc;
+    const g = img.getContext("2d"), data = g.createImageData(img.width, img.height);
+    let pixels = 0;
+    for (let i = 0; i < band.length; i++) {
+      if (!band[i]) continue;
+      pixels++;
+      data.data.set([255, 159, 28, 120], i * 4);
+    }
+    g.putImageData(data, 0, 0);
+    Object.assign(b, { image: img, pixels, ppc, dirty: false, builtFor: b.clearance });
+  }
+  return b.image;
 }
 
 /** MovingAI .map text to rows. */
@@ -155,6 +227,8 @@ function draw() {
   ctx.setTransform(v.scale, 0, 0, v.scale, v.ox, v.oy);
   ctx.imageSmoothingEnabled = false;
   ctx.drawImage(S.image, 0, 0);
+  const band = $("show-band").checked ? bandImage() : null;
+  if (band) ctx.drawImage(band, 0, 0, S.width, S.height);
   const w = 3;
   if (S.plan && $("show-expanded").checked) {
     // Expanded cells, translucent in each planner's colour (improved on top).
@@ -183,11 +257,34 @@ function draw() {
       ctx.beginPath(); ctx.arc(p.x, p.y, o.radius_m * k, 0, 2 * Math.PI); ctx.fill();
       polyline([p, { x: p.x + o.velocity_mps.x * k * 3, y: p.y + o.velocity_mps.y * k * 3 }], COLORS.obstacle, 2);
     }
+    // Where the vehicle stalled, numbered as in the log.
+    let n = 0;
+    for (const e of s.events) {
+      if (e.kind !== "stalled" || !e.position_m) continue;
+      stallMarker({ x: e.position_m.x * k, y: e.position_m.y * k }, String(++n));
+    }
     if (s.vehicle) drawVehicle(s.vehicle, s.radius * k, k);
+  }
+  // The narrowest place of the widest route when the hull does not fit.
+  for (const r of S.plan ? S.plan.results : []) {
+    if (r.no_path && r.no_path.narrowest) {
+      const c = centre(r.no_path.narrowest);
+      ctx.strokeStyle = COLORS.obstacle; ctx.lineWidth = 3 / S.view.scale;
+      ctx.beginPath(); ctx.arc(c.x, c.y, Math.max(0.8, 8 / S.view.scale), 0, 2 * Math.PI); ctx.stroke();
+    }
   }
   if (S.drag) polyline([S.drag.from, S.drag.to], COLORS.obstacle, 2, [3, 2]);
   if (S.start) marker(S.start, "#3ddc97", "S");
   if (S.goal) marker(S.goal, "#ff9f1c", "G");
+}
+
+function stallMarker(p, label) {
+  const h = Math.max(0.9, 12 / S.view.scale);
+  ctx.fillStyle = "#ff9f1c"; ctx.strokeStyle = "#0d1b2a"; ctx.lineWidth = 1.5 / S.view.scale;
+  ctx.beginPath(); ctx.moveTo(p.x, p.y - h); ctx.lineTo(p.x + h * 0.9, p.y + h * 0.6); ctx.lineTo(p.x - h * 0.9, p.y + h * 0.6); ctx.closePath();
+  ctx.fill(); ctx.stroke();
+  ctx.fillStyle = "#000"; ctx.font = `${h * 0.8}px sans-serif`; ctx.textAlign = "center"; ctx.textBaseline = "middle";
+  ctx.fillText(label, p.x, p.y + h * 0.15);
 }
 
 function drawVehicle(veh, radius, k) {
@@ -246,17 +343,24 @@ function sessionProtocols() {
 async function plan() {
   if (!S.width) return;
   status("Planning…");
+  const radius = Number($("hull-radius").value) || 0, margin = Number($("hull-margin").value) || 0;
   const body = {
     grid: { rows: rows() }, start: S.start, goal: S.goal, resolution_m: S.resolution,
-    options: { allow_corner_cutting: $("corner").checked, return_expanded: $("show-expanded").checked },
+    options: {
+      allow_corner_cutting: $("corner").checked, return_expanded: $("show-expanded").checked,
+      vehicle_radius_m: radius, safety_margin_m: margin,
+    },
   };
   const res = await api("/api/v1/plan", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
   if (!res.ok) { status(await problemText(res), true); return; }
   S.plan = await res.json();
+  S.band.clearance = (radius + margin) / S.resolution;
   renderMetrics();
   draw();
-  const found = S.plan.results.every((r) => r.found);
-  status(found ? "Planned with both planners." : "No path between start and goal.", !found);
+  const missing = S.plan.results.find((r) => !r.found);
+  const hull = radius + margin > 0 ? ` for a hull of ${radius} m + ${margin} m margin` : "";
+  status(missing ? `No path${hull}: ${missing.no_path ? missing.no_path.detail : "start and goal are not connected"}.`
+    : `Planned with both planners${hull}.`, !!missing);
 }
 
 function renderMetrics() {
@@ -264,6 +368,7 @@ function renderMetrics() {
   tbody.innerHTML = "";
   if (!S.plan) return;
   const [a, b] = ["astar", "improved_astar"].map((k) => S.plan.results.find((r) => r.planner === k));
+  if (!a.found || !b.found) return;
   const rowsDef = [
     ["Expanded nodes", "expanded_nodes", 0],
     ["Path length (m)", "path_length_m", 2],
@@ -304,7 +409,8 @@ function simulate() {
       type: "start", grid: { rows: rows() }, start: S.start, goal: S.goal, resolution_m: S.resolution,
       time_scale: Number($("speed").value),
     };
-    for (const k of ["vehicle", "dwa", "obstacles", "static_events", "start_heading_rad", "max_time_s"]) if (sc[k] !== undefined) body[k] = sc[k];
+    for (const k of ["vehicle", "dwa", "options", "obstacles", "static_events", "start_heading_rad", "max_time_s",
+      "goal_tolerance_m", "encounter_horizon_s", "stall_time_s", "stall_progress_m", "max_recoveries"]) if (sc[k] !== undefined) body[k] = sc[k];
     ws.send(JSON.stringify(body));
     status("Session started.");
   };
@@ -364,7 +470,11 @@ function onServerMessage(s, m) {
       s.radius = m.parameters.vehicle.radius_m;
       s.plan = m.plan;
       s.id = m.id;
-      status(`Session ${m.id}: planned ${m.plan.metrics.path_length_m.toFixed(2)} m.`);
+      // The session plans for its vehicle: show that hull's band.
+      S.band.clearance = m.parameters.plan_required_clearance_m / S.resolution;
+      status(m.plan.found ? `Session ${m.id}: planned ${m.plan.metrics.path_length_m.toFixed(2)} m for a hull of ${s.radius} m.`
+        : `Session ${m.id}: no path${m.plan.no_path ? ": " + m.plan.no_path.detail : ""}.`, !m.plan.found);
+      scheduleDraw();
       break;
     case "state":
       s.vehicle = m.vehicle; s.obstacles = m.obstacles;
@@ -383,7 +493,14 @@ function onServerMessage(s, m) {
       s.summary = m.summary;
       renderSummary(m.summary);
       for (const id of ["pause", "stop"]) $(id).disabled = true;
-      status(m.summary.reached_goal ? "Goal reached." : `Mission ended: ${m.summary.end_reason}.`, m.summary.collided);
+      {
+        // Why it ended, in the words of the event that ended it.
+        const end = m.summary.end_reason;
+        const ev = s.events.filter((e) => e.kind === end).pop();
+        const words = { no_path: "No path", stalled: "Stalled", collision: "Collision", timeout: "Timed out", stopped: "Stopped" }[end] || end;
+        status(m.summary.reached_goal ? "Goal reached." : `Mission ended. ${words}${ev && ev.detail ? ": " + ev.detail : ""}.`,
+          !m.summary.reached_goal && end !== "stopped");
+      }
       scheduleDraw();
       break;
     case "error":
@@ -574,6 +691,24 @@ async function loadScenario(id) {
   status(`Loaded ${id}: ${S.width}×${S.height}.`);
 }
 
+/** Shows a plan or simulation request body: its grid, start, goal, and the rest for the next run. */
+function loadRequest(body) {
+  let r = body.grid && body.grid.rows;
+  if (!r && body.grid && body.grid.movingai) r = parseMovingAi(body.grid.movingai);
+  if (!r && body.grid && body.grid.occupancy) {
+    const o = body.grid.occupancy, th = o.occupied_threshold || 65;
+    r = [];
+    for (let y = 0; y < o.height; y++) {
+      let row = "";
+      for (let x = 0; x < o.width; x++) { const v = o.data[y * o.width + x]; row += (v === -1 ? !o.unknown_is_free : v >= th) ? "@" : "."; }
+      r.push(row);
+    }
+  }
+  if (!r) throw new Error("the JSON has no grid (rows, occupancy or movingai)");
+  S.scenario = body;
+  setGrid(r, body.start, body.goal, body.resolution_m || 1);
+}
+
 async function loadFile(file) {
   const text = await file.text();
   try {
@@ -586,21 +721,7 @@ async function loadFile(file) {
       status(`Loaded ${file.name}: ${S.width}×${S.height}. Set start and goal, then plan.`);
       return;
     }
-    const body = JSON.parse(text);
-    let r = body.grid && body.grid.rows;
-    if (!r && body.grid && body.grid.movingai) r = parseMovingAi(body.grid.movingai);
-    if (!r && body.grid && body.grid.occupancy) {
-      const o = body.grid.occupancy, th = o.occupied_threshold || 65;
-      r = [];
-      for (let y = 0; y < o.height; y++) {
-        let row = "";
-        for (let x = 0; x < o.width; x++) { const v = o.data[y * o.width + x]; row += (v === -1 ? !o.unknown_is_free : v >= th) ? "@" : "."; }
-        r.push(row);
-      }
-    }
-    if (!r) throw new Error("the JSON has no grid (rows, occupancy or movingai)");
-    S.scenario = body;
-    setGrid(r, body.start, body.goal, body.resolution_m || 1);
+    loadRequest(JSON.parse(text));
     status(`Loaded ${file.name}.`);
   } catch (e) {
     status(`Cannot read ${file.name}: ${e.message}`, true);
@@ -615,6 +736,7 @@ async function init() {
   $("stop").onclick = () => send({ type: "stop" });
   $("speed").onchange = () => send({ type: "set_time_scale", time_scale: Number($("speed").value) });
   $("show-raw").onchange = draw;
+  $("show-band").onchange = draw;
   // The cells come with a plan: plan again when they are asked for.
   $("show-expanded").onchange = () => (S.plan && $("show-expanded").checked ? plan() : draw());
   $("export-json").onclick = exportJson;
@@ -634,5 +756,5 @@ async function init() {
   }
 }
 
-window.viewer = { S, plan, simulate, loadScenario, loadFile };
+window.viewer = { S, plan, simulate, loadScenario, loadFile, loadRequest, redraw: draw };
 init();

@@ -154,6 +154,115 @@ test("a simulation runs to the goal and an obstacle injected by drag produces an
   await page.close();
 });
 
+/**
+ * Pixels (`ppc` a cell side) in free cells whose centre is nearer than `r`
+ * cells to a blocked square or to the map's edge, by brute force.
+ */
+function bandOracle(rows, r, ppc) {
+  const H = rows.length, W = rows[0].length, blocked = [];
+  rows.forEach((row, y) => [...row].forEach((ch, x) => ch !== "." && blocked.push([x, y])));
+  let n = 0;
+  for (let py = 0; py < H * ppc; py++) {
+    for (let px = 0; px < W * ppc; px++) {
+      if (rows[Math.floor(py / ppc)][Math.floor(px / ppc)] !== ".") continue;
+      const cx = (px + 0.5) / ppc, cy = (py + 0.5) / ppc;
+      let d = Math.min(cx, cy, W - cx, H - cy);
+      for (const [bx, by] of blocked) {
+        const dx = Math.max(bx - cx, cx - bx - 1, 0), dy = Math.max(by - cy, cy - by - 1, 0);
+        d = Math.min(d, Math.hypot(dx, dy));
+      }
+      if (d < r) n++;
+    }
+  }
+  return n;
+}
+
+test("the hull's no-go band is shaded, a hull that does not fit is explained, and stalls are marked", async () => {
+  const { page, errors } = await openViewer();
+  await page.selectOption("#scenario", "rooms-and-doors");
+  await page.click("#load-scenario");
+  await page.waitForFunction(() => window.viewer.S.width === 40);
+  // Plan for the default vehicle: radius 0.4 m, margin 0.1 m.
+  await page.fill("#hull-radius", "0.4");
+  await page.fill("#hull-margin", "0.1");
+  await page.click("#plan");
+  await page.waitForFunction(() => /Planned with both planners for a hull/.test(document.getElementById("status").textContent));
+  const rows = await page.evaluate(() => window.viewer.S.scenario.grid.rows);
+  const { pixels, ppc, clearance } = await page.evaluate(() => {
+    const { pixels, ppc, clearance } = window.viewer.S.band;
+    return { pixels, ppc, clearance };
+  });
+  assert.equal(clearance, 0.5);
+  assert.equal(ppc, 8);
+  assert.equal(pixels, bandOracle(rows, 0.5, ppc));
+  await page.screenshot({ path: join(out, "hull-band.png") });
+  // Half a metre along a wall is shaded, the middle of a room is not (looked
+  // at with the paths hidden).
+  const clear = await page.evaluate(() => window.viewer.S.plan.results.map((r) => r.metrics.min_clearance_m));
+  await page.evaluate(() => { window.viewer.S.plan = null; window.viewer.redraw(); });
+  const at = (x, y) => page.evaluate(([x, y]) => {
+    const { S } = window.viewer;
+    const c = document.getElementById("map");
+    return Array.from(c.getContext("2d").getImageData(Math.round(S.view.ox + x * S.view.scale), Math.round(S.view.oy + y * S.view.scale), 1, 1).data.slice(0, 3));
+  }, [x, y]);
+  assert.equal(rows[2][9], ".");
+  const beside = await at(9.75, 2.5), outside = await at(9.3, 2.5), open = await at(5.5, 5.5);
+  assert.ok(near(open, "#d6e2ec"), `open water ${open}`);
+  assert.ok(near(outside, "#d6e2ec"), `0.7 m from the wall ${outside}`);
+  assert.ok(beside[2] < open[2] - 60 && beside[0] >= open[0], `0.25 m from the wall ${beside}`);
+  // Both paths keep the hull clear.
+  for (const c of clear) assert.ok(c >= 0.5 - 1e-9, `${c}`);
+  // A 4 m wide hull fits no door: the page says why, in the server's words.
+  await page.fill("#hull-radius", "2");
+  await page.fill("#hull-margin", "0");
+  await page.click("#plan");
+  await page.waitForFunction(() => /No path for a hull of 2 m/.test(document.getElementById("status").textContent));
+  assert.match(await page.locator("#status").innerText(), /too narrow for the hull: it needs 2\.00 m of clearance/);
+  await page.screenshot({ path: join(out, "hull-too-narrow.png") });
+
+  // A corridor blocked by a buoy that never moves: the vehicle stalls,
+  // recovers once (the replan finds the same corridor), and ends stalled.
+  const corridor = ["@".repeat(30), ".".repeat(30), ".".repeat(30), ".".repeat(30), "@".repeat(30)];
+  await page.evaluate((rows) => {
+    const { S } = window.viewer;
+    window.viewer.loadRequest({
+      grid: { rows }, start: { x: 2, y: 2 }, goal: { x: 27, y: 2 },
+      obstacles: [{ id: "buoy", position_m: { x: 15, y: 2.5 }, velocity_mps: { x: 0, y: 0 }, radius_m: 1.5 }],
+      stall_time_s: 3, max_recoveries: 1,
+    });
+    return S.width;
+  }, corridor);
+  await page.selectOption("#speed", "0");
+  await page.click("#simulate");
+  await page.waitForFunction(() => window.viewer.S.session && window.viewer.S.session.summary, null, { timeout: 30000 });
+  const run = await page.evaluate(() => {
+    const s = window.viewer.S.session;
+    return { end: s.summary.end_reason, stalls: s.events.filter((e) => e.kind === "stalled").map((e) => e.position_m),
+      recoveries: s.events.filter((e) => e.kind === "recovery_started").length, band: window.viewer.S.band.clearance };
+  });
+  assert.equal(run.end, "stalled");
+  assert.equal(run.stalls.length, 2);
+  assert.equal(run.recoveries, 1);
+  assert.equal(run.band, 0.5); // the session's own hull: 0.4 m + the default 0.1 m margin
+  assert.match(await page.locator("#status").innerText(), /Mission ended\. Stalled: less than 0\.5 m of progress/);
+  assert.equal(await page.locator("#log li.stalled").count(), 2);
+  assert.equal(await page.locator("#log li.recovery_started").count(), 1);
+  // The marker is drawn where the vehicle stalled, in front of the buoy.
+  assert.ok(run.stalls[0].x < 15 - 1.5 - 0.4, `stalled at ${run.stalls[0].x}`);
+  await page.evaluate(() => window.viewer.redraw());
+  const mark = await page.evaluate(([x, y]) => {
+    const { S } = window.viewer;
+    const c = document.getElementById("map");
+    // Just below the triangle's tip, inside it.
+    const px = Math.round(S.view.ox + x * S.view.scale), py = Math.round(S.view.oy + y * S.view.scale - 0.5 * Math.max(0.9, 12 / S.view.scale) * S.view.scale);
+    return Array.from(c.getContext("2d").getImageData(px, py, 1, 1).data.slice(0, 3));
+  }, [run.stalls[0].x, run.stalls[0].y]);
+  assert.ok(near(mark, "#ff9f1c"), `stall marker ${mark}`);
+  await page.screenshot({ path: join(out, "stalled.png") });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test("a MovingAI map file loads, and an invalid request shows the server's error", async () => {
   const { page, errors } = await openViewer();
   const map = "type octile\nheight 4\nwidth 6\nmap\n......\n.@@@@.\n......\n@@@@..\n";
