@@ -2,8 +2,9 @@
 //! maps of `tests/data/movingai`: classic A* with the default vehicle's
 //! radius (0.4 m) plus the simulations' 0.1 m margin, 60 queries a map.
 //! "warm" reuses the grid's configuration space (as a session's replans
-//! and repeated queries on one map do); "cold" builds it per query, as a
-//! single REST request on a new map does.
+//! and repeated queries on one map do); "build" is building it once;
+//! "request" is one REST request on a new map (parse the map, check
+//! reachability, plan one query), for a point and for the hull.
 //!
 //! ```sh
 //! cargo bench --bench hull
@@ -70,6 +71,17 @@ fn hull_vs_point(c: &mut Criterion) {
                 black_box(auv_planner::grid::hull::HullMap::new(&grid, 0.5).traversable_count())
             })
         });
+        // One REST request on a map the server has not seen: parse it, then
+        // plan one query (the reachability check included).
+        let text = std::fs::read_to_string(common::data_dir().join(file)).unwrap();
+        for (name, options) in [("point", &point), ("hull", &hull)] {
+            group.bench_function(format!("{file}/request_{name}"), |b| {
+                b.iter(|| {
+                    let grid = Grid::from_movingai(black_box(&text), u64::MAX).unwrap();
+                    black_box(run(&grid, &qs[..1], options, &mut ws))
+                })
+            });
+        }
     }
     group.finish();
 }
