@@ -22,7 +22,7 @@ const MAPS: [&str; 3] = ["den520d.map", "random512-20-0.map", "8room_000.map"];
 
 fn queries(grid: &Grid, file: &str) -> Vec<(auv_planner::grid::Cell, auv_planner::grid::Cell)> {
     let (_, scenarios) = common::load(file);
-    let hull = grid.hull(0.5);
+    let hull = grid.hull(0.5, 0.5);
     common::sample(&scenarios, 400)
         .into_iter()
         .map(|s| (s.start, s.goal))
@@ -68,7 +68,10 @@ fn hull_vs_point(c: &mut Criterion) {
         });
         group.bench_function(format!("{file}/hull_build"), |b| {
             b.iter(|| {
-                black_box(auv_planner::grid::hull::HullMap::new(&grid, 0.5).traversable_count())
+                // The default vehicle with the default soft cost: exact clearances to 1.5 cells.
+                black_box(
+                    auv_planner::grid::hull::HullMap::new(&grid, 0.5, 1.5).traversable_count(),
+                )
             })
         });
         // One REST request on a map the server has not seen: parse it, then

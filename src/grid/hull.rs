@@ -24,11 +24,14 @@ use super::{Cell, Grid, DIRECTIONS};
 #[derive(Debug, Clone)]
 pub struct HullMap {
     radius_cells: f64,
+    /// Centre clearances are exact up to this, and this above it, cells.
+    cap_cells: f64,
     /// Padded like the grid: `true` where the hull cannot stand.
     blocked: Vec<bool>,
     /// Legal moves per padded cell, bit `d` for `DIRECTIONS[d]`.
     moves: Vec<u8>,
-    /// Exact clearance of each padded cell's centre, cells (0 where blocked).
+    /// Clearance of each padded cell's centre, exact up to the cap, cells
+    /// (0 where blocked).
     clearance_cells: Vec<f32>,
     traversable: usize,
     components: Components,
@@ -36,54 +39,44 @@ pub struct HullMap {
 
 impl HullMap {
     /// The configuration space of a hull of `radius_cells` (0 is a point:
-    /// every free cell, no corner cutting).
-    pub fn new(grid: &Grid, radius_cells: f64) -> Self {
-        let field = DistanceField::new(grid, 1.0);
+    /// every free cell, no corner cutting), with centre clearances exact up
+    /// to `cap_cells` (at least the radius; infinite for all of them).
+    pub fn new(grid: &Grid, radius_cells: f64, cap_cells: f64) -> Self {
+        let cap_cells = cap_cells.max(radius_cells);
+        let (w, h) = (grid.width(), grid.height());
         let stride = grid.stride();
         let len = grid.padded_len();
-        let (w, h) = (grid.width(), grid.height());
-        let mut clearance_cells = vec![0.0f32; len];
+        let clearance_cells = centre_clearances(grid, cap_cells);
         let mut blocked = vec![true; len];
         let mut traversable = 0;
-        for y in 0..h {
-            for x in 0..w {
-                let cell = Cell::new(x, y);
-                if !grid.is_free(cell) {
-                    continue;
-                }
-                let c = field.centre_clearance_m(cell);
-                let i = grid.padded_index(cell);
-                clearance_cells[i] = c as f32;
-                if c >= radius_cells {
-                    blocked[i] = false;
-                    traversable += 1;
-                }
+        for (i, &c) in clearance_cells.iter().enumerate() {
+            if !grid.blocked_padded()[i] && f64::from(c) >= radius_cells {
+                blocked[i] = false;
+                traversable += 1;
             }
         }
         let mut moves = vec![0u8; len];
+        let step = |dx: i64, dy: i64| dy as isize * stride as isize + dx as isize;
         for y in 0..i64::from(h) {
+            let row = (y as usize + 1) * stride + 1;
             for x in 0..i64::from(w) {
-                let i = (y as usize + 1) * stride + x as usize + 1;
+                let i = row + x as usize;
                 if blocked[i] {
                     continue;
                 }
+                let at = |delta: isize| blocked[(i as isize + delta) as usize];
                 let mut mask = 0u8;
                 for (d, &(dx, dy)) in DIRECTIONS.iter().enumerate() {
-                    let n = ((y + dy + 1) as usize) * stride + (x + dx + 1) as usize;
-                    if blocked[n] {
+                    if at(step(dx, dy)) {
                         continue;
                     }
-                    let ok = if dx == 0 || dy == 0 {
-                        true
-                    } else {
-                        // Both orthogonal cells clear enough: the
-                        // anti-diagonal squares are then farther than `R`
-                        // from the corner too (k·√2 > (k − ½)·√2 ≥ R).
-                        let o1 = (y as usize + 1) * stride + (x + dx + 1) as usize;
-                        let o2 = ((y + dy + 1) as usize) * stride + x as usize + 1;
-                        (!blocked[o1] && !blocked[o2])
-                            || diagonal_keeps(grid, x, y, dx, dy, radius_cells)
-                    };
+                    // A diagonal with both orthogonal cells clear enough:
+                    // the anti-diagonal squares are then farther than `R`
+                    // from the corner too (k·√2 > (k − ½)·√2 ≥ R).
+                    let ok = dx == 0
+                        || dy == 0
+                        || (!at(step(dx, 0)) && !at(step(0, dy)))
+                        || diagonal_keeps(grid, x, y, dx, dy, radius_cells);
                     mask |= u8::from(ok) << d;
                 }
                 moves[i] = mask;
@@ -92,6 +85,7 @@ impl HullMap {
         let components = Components::label_with(grid, &blocked, Some(&moves));
         Self {
             radius_cells,
+            cap_cells,
             blocked,
             moves,
             clearance_cells,
@@ -103,6 +97,11 @@ impl HullMap {
     /// The hull radius this map was built for, cells.
     pub fn radius_cells(&self) -> f64 {
         self.radius_cells
+    }
+
+    /// Centre clearances are exact up to this, cells.
+    pub fn cap_cells(&self) -> f64 {
+        self.cap_cells
     }
 
     /// Whether the hull may stand on the cell (inside the map, clear enough).
@@ -135,6 +134,101 @@ impl HullMap {
     }
 }
 
+/// The clearance of every free cell's centre (padded like the grid, 0 where
+/// blocked, cells), exact up to `cap` and `cap` above it, compared in `f32`
+/// as the maps keep it.
+///
+/// The nearest blocked square to a free centre always has a free
+/// neighbour (the segment to it would otherwise cross a nearer one), so
+/// only those boundary squares matter. For a small cap each of them marks
+/// the centres within the cap around it; when that would be more work than
+/// a whole-map distance field (a large cap), the field gives the exact
+/// values instead.
+fn centre_clearances(grid: &Grid, cap: f64) -> Vec<f32> {
+    let (w, h) = (i64::from(grid.width()), i64::from(grid.height()));
+    let stride = grid.stride();
+    let blocked = grid.blocked_padded();
+    let mut out = vec![0.0f32; grid.padded_len()];
+    // Padded indices of the blocked cells inside the map with a free neighbour.
+    let neighbours: Vec<isize> = DIRECTIONS
+        .iter()
+        .map(|&(dx, dy)| dy as isize * stride as isize + dx as isize)
+        .collect();
+    let mut boundary: Vec<usize> = Vec::new();
+    for y in 0..h as usize {
+        let row = (y + 1) * stride + 1;
+        for i in row..row + w as usize {
+            if blocked[i]
+                && neighbours
+                    .iter()
+                    .any(|&d| !blocked[(i as isize + d) as usize])
+            {
+                boundary.push(i);
+            }
+        }
+    }
+    // The offsets from a square to the centres within `cap` of it, with
+    // their distances.
+    let reach = if cap.is_finite() {
+        cap.ceil() as i64 + 1
+    } else {
+        i64::MAX
+    };
+    let offsets: Vec<(i64, i64, f32)> = if reach <= 64 {
+        (-reach..=reach)
+            .flat_map(|dy| (-reach..=reach).map(move |dx| (dx, dy)))
+            .filter_map(|(dx, dy)| {
+                let ex = (dx.abs() as f64 - 0.5).max(0.0);
+                let ey = (dy.abs() as f64 - 0.5).max(0.0);
+                let d = ex.hypot(ey);
+                (d < cap).then_some((dx, dy, d as f32))
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let cells = grid.cell_count();
+    let dilate = reach <= 64 && boundary.len().saturating_mul(offsets.len()) <= 8 * cells;
+    let field = (!dilate).then(|| DistanceField::new(grid, 1.0));
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y as usize + 1) * stride + x as usize + 1;
+            if blocked[i] {
+                continue;
+            }
+            out[i] = match &field {
+                Some(f) => f.centre_clearance_m(Cell::new(x as u32, y as u32)).min(cap) as f32,
+                // The map's edge, exactly; the squares come next.
+                None => {
+                    let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+                    cx.min(cy).min(w as f64 - cx).min(h as f64 - cy).min(cap) as f32
+                }
+            };
+        }
+    }
+    if dilate {
+        let deltas: Vec<(isize, i64, i64, f32)> = offsets
+            .iter()
+            .map(|&(dx, dy, d)| (dy as isize * stride as isize + dx as isize, dx, dy, d))
+            .collect();
+        for &b in &boundary {
+            let (bx, by) = ((b % stride) as i64 - 1, (b / stride) as i64 - 1);
+            // Squares at least `reach` from the edges need no bounds checks.
+            let inside = bx >= reach && by >= reach && bx + reach < w && by + reach < h;
+            for &(delta, dx, dy, d) in &deltas {
+                if !inside && !grid.contains(bx + dx, by + dy) {
+                    continue;
+                }
+                let i = (b as isize + delta) as usize;
+                if !blocked[i] && d < out[i] {
+                    out[i] = d;
+                }
+            }
+        }
+    }
+    out
+}
+
 /// Whether the diagonal step from `(x, y)` by `(dx, dy)` keeps `radius`
 /// cells from every blocked square on the anti-diagonal through the shared
 /// corner (both ends are known to be clear enough). A point (radius 0)
@@ -154,7 +248,8 @@ fn diagonal_keeps(grid: &Grid, x: i64, y: i64, dx: i64, dy: i64, radius: f64) ->
 /// A bottleneck ("widest path") Dijkstra over the exact clearance of the
 /// cells and of the diagonal steps. `hull` may be the configuration space
 /// of any radius on this grid: only its centre clearances (kept for every
-/// free cell) are read.
+/// free cell) are read, so the answer is exact up to its cap (a hull's
+/// widest route when it does not fit is narrower than its radius).
 pub fn widest_route(grid: &Grid, hull: &HullMap, a: Cell, b: Cell) -> Option<(f64, Cell)> {
     use std::collections::BinaryHeap;
     if !grid.connected(a, b) {
@@ -231,6 +326,47 @@ mod tests {
     use super::*;
 
     #[test]
+    fn capped_clearances_are_the_exact_ones_up_to_the_cap() {
+        // Scattered blocks (dense and sparse parts) and a long wall.
+        let rows: Vec<String> = (0..37u32)
+            .map(|y| {
+                (0..53u32)
+                    .map(|x| {
+                        let dense = x < 20 && (x * 7 + y * 13) % 5 == 0;
+                        let sparse = (x * 31 + y * 17) % 41 == 0;
+                        if dense || sparse || (y == 30 && x > 25) {
+                            '@'
+                        } else {
+                            '.'
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let g = Grid::from_rows(&rows, u64::MAX).unwrap();
+        let field = DistanceField::new(&g, 1.0);
+        // Small caps dilate from the boundary; large ones use the field.
+        for cap in [0.5, 1.0, 1.5, 2.9, 7.0, 70.0, f64::INFINITY] {
+            let c = centre_clearances(&g, cap);
+            for y in 0..g.height() {
+                for x in 0..g.width() {
+                    let cell = Cell::new(x, y);
+                    let got = f64::from(c[g.padded_index(cell)]);
+                    let want = if g.is_free(cell) {
+                        field.centre_clearance_m(cell).min(cap)
+                    } else {
+                        0.0
+                    };
+                    assert!(
+                        (got - want).abs() < 1e-5,
+                        "cap {cap}, {cell}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
     fn one_cell_door_admits_half_a_cell_only() {
         // A wall with a one-cell door at x = 2.
         let g = Grid::from_rows_str(&[
@@ -238,9 +374,9 @@ mod tests {
         ])
         .unwrap();
         let (a, b) = (Cell::new(2, 1), Cell::new(2, 5));
-        assert!(HullMap::new(&g, 0.5).connected(&g, a, b));
-        assert!(!HullMap::new(&g, 0.51).connected(&g, a, b));
-        let hull = HullMap::new(&g, 0.51);
+        assert!(HullMap::new(&g, 0.5, f64::INFINITY).connected(&g, a, b));
+        assert!(!HullMap::new(&g, 0.51, f64::INFINITY).connected(&g, a, b));
+        let hull = HullMap::new(&g, 0.51, f64::INFINITY);
         let (width, at) = widest_route(&g, &hull, a, b).unwrap();
         assert!((width - 0.5).abs() < 1e-6, "{width}");
         // The narrowest place is the door.
@@ -252,9 +388,9 @@ mod tests {
         // Blocks at (0, 0) and (2, 2) leave a √2-wide diagonal gap through (1, 1).
         let g = Grid::from_rows_str(&["@..", "...", "..@"]).unwrap();
         // (1, 1)'s centre is √0.5 from both corners.
-        let hull = HullMap::new(&g, 0.7);
+        let hull = HullMap::new(&g, 0.7, f64::INFINITY);
         assert!(hull.traversable(&g, Cell::new(1, 1)));
-        let hull = HullMap::new(&g, 0.71);
+        let hull = HullMap::new(&g, 0.71, f64::INFINITY);
         assert!(!hull.traversable(&g, Cell::new(1, 1)));
     }
 
@@ -268,11 +404,17 @@ mod tests {
         let moves_of = |h: &HullMap, c: Cell| h.moves()[g.padded_index(c)];
         // Radius 0.5: every cell here has 0.5 (the map edge at least), and
         // the SE diagonal from (1, 1) is clear.
-        let h = HullMap::new(&g, 0.5);
+        let h = HullMap::new(&g, 0.5, f64::INFINITY);
         assert_ne!(moves_of(&h, Cell::new(1, 1)) & 0b10, 0);
         assert!(diagonal_keeps(&g, 1, 1, 1, 1, 1.4));
         assert!(!diagonal_keeps(&g, 1, 1, 1, 1, 1.42));
-        assert_ne!(moves_of(&HullMap::new(&g, 1.4), Cell::new(1, 1)) & 0b10, 0);
-        assert_eq!(moves_of(&HullMap::new(&g, 1.42), Cell::new(1, 1)) & 0b10, 0);
+        assert_ne!(
+            moves_of(&HullMap::new(&g, 1.4, f64::INFINITY), Cell::new(1, 1)) & 0b10,
+            0
+        );
+        assert_eq!(
+            moves_of(&HullMap::new(&g, 1.42, f64::INFINITY), Cell::new(1, 1)) & 0b10,
+            0
+        );
     }
 }

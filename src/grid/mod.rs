@@ -188,20 +188,22 @@ impl Grid {
         }
     }
 
-    /// The configuration space of a hull of `radius_cells` (cells), built
-    /// on first use and kept for the most recent few radii. The lock is
-    /// held while building, so concurrent users of one grid build it once.
-    pub fn hull(&self, radius_cells: f64) -> Arc<hull::HullMap> {
+    /// The configuration space of a hull of `radius_cells` (cells), its
+    /// centre clearances exact up to `cap_cells`, built on first use and
+    /// kept for the most recent few. The lock is held while building, so
+    /// concurrent users of one grid build it once.
+    pub fn hull(&self, radius_cells: f64, cap_cells: f64) -> Arc<hull::HullMap> {
+        let cap_cells = cap_cells.max(radius_cells);
         let mut cache = self.hulls.lock();
-        if let Some(i) = cache
-            .iter()
-            .position(|h| h.radius_cells().to_bits() == radius_cells.to_bits())
-        {
+        if let Some(i) = cache.iter().position(|h| {
+            h.radius_cells().to_bits() == radius_cells.to_bits()
+                && h.cap_cells().to_bits() == cap_cells.to_bits()
+        }) {
             let map = cache.remove(i);
             cache.push(Arc::clone(&map));
             return map;
         }
-        let map = Arc::new(hull::HullMap::new(self, radius_cells));
+        let map = Arc::new(hull::HullMap::new(self, radius_cells, cap_cells));
         if cache.len() == HULL_CACHE {
             cache.remove(0);
         }

@@ -113,6 +113,17 @@ impl PlanOptions {
     pub fn required_clearance_m(&self) -> f64 {
         self.vehicle_radius_m + self.safety_margin_m
     }
+
+    /// The configuration space these options plan on (on a grid of
+    /// `resolution_m` cells): the hull plus margin, its centre clearances
+    /// exact as far out as the soft cost reads them.
+    pub fn hull_map(&self, grid: &Grid, resolution_m: f64) -> Arc<HullMap> {
+        let radius_cells = self.required_clearance_m() / resolution_m;
+        grid.hull(
+            radius_cells,
+            radius_cells + self.clearance_decay_m.max(0.0) / resolution_m,
+        )
+    }
 }
 
 impl Default for PlanOptions {
@@ -337,7 +348,7 @@ impl NoPath {
             let map = match hull {
                 Some(h) => h,
                 None => {
-                    built = problem.grid.hull(0.0);
+                    built = problem.options.hull_map(problem.grid, r);
                     &built
                 }
             };
@@ -404,11 +415,10 @@ impl Setting {
         let options = problem.options;
         let r = problem.resolution_m;
         let required_cells = options.required_clearance_m() / r;
-        let hull = (required_cells > 0.0).then(|| problem.grid.hull(required_cells));
-        let soft = (options.clearance_weight > 0.0).then(|| match &hull {
-            Some(h) => Arc::clone(h),
-            None => problem.grid.hull(0.0),
-        });
+        let map = (required_cells > 0.0 || options.clearance_weight > 0.0)
+            .then(|| options.hull_map(problem.grid, r));
+        let hull = map.clone().filter(|_| required_cells > 0.0);
+        let soft = map.filter(|_| options.clearance_weight > 0.0);
         Self {
             hull,
             soft,

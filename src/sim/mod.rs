@@ -606,7 +606,7 @@ impl Simulation {
     fn replan_start(&self, grid: &Grid) -> Option<Cell> {
         let r = self.resolution_m;
         let pos = self.state.position();
-        let hull = grid.hull(self.plan_options.required_clearance_m() / r);
+        let hull = self.plan_options.hull_map(grid, r);
         let (cx, cy) = ((pos.x / r).floor() as i64, (pos.y / r).floor() as i64);
         let mut best: Option<(f64, Cell)> = None;
         for y in cy - 2..=cy + 2 {
