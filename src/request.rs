@@ -196,6 +196,16 @@ impl RequestError {
     }
 }
 
+impl From<crate::sim::SimStopped> for RequestError {
+    fn from(s: crate::sim::SimStopped) -> Self {
+        let kind = match s.stopped {
+            Stopped::DeadlineExceeded { .. } => ErrorKind::DeadlineExceeded,
+            Stopped::Cancelled { .. } => ErrorKind::Cancelled,
+        };
+        Self::new(kind, "", s.to_string())
+    }
+}
+
 impl From<Stopped> for RequestError {
     fn from(s: Stopped) -> Self {
         let kind = match s {

@@ -342,6 +342,19 @@ async fn wrong_media_type_route_and_method() {
         "unsupported-media-type",
         None,
     );
+    // No Content-Type at all is not taken as JSON either.
+    let app = auv_planner::api::router(auv_planner::api::AppState::new(test_config()));
+    let req = axum::http::Request::post("/api/v1/plan")
+        .body(axum::body::Body::from(EXAMPLE))
+        .unwrap();
+    let res = app.oneshot(req).await.unwrap();
+    assert_eq!(res.status(), StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    let body: Value =
+        serde_json::from_slice(&res.into_body().collect().await.unwrap().to_bytes()).unwrap();
+    assert!(
+        body["detail"].as_str().unwrap().ends_with("(got none)"),
+        "{body}"
+    );
 
     let r = call(test_config(), Method::GET, "/api/v2/plan", None).await;
     assert_problem(&r, StatusCode::NOT_FOUND, "not-found", None);
@@ -570,4 +583,19 @@ async fn expanded_cells_on_request() {
     // Not asked: not sent.
     let r = plan(EXAMPLE).await;
     assert!(r.body["results"][0].get("expanded").is_none());
+}
+
+#[tokio::test]
+async fn start_on_the_goal_is_a_path_of_length_zero() {
+    let body = r#"{"grid": {"rows": ["....", "...."]}, "start": {"x": 1, "y": 1}, "goal": {"x": 1, "y": 1}}"#;
+    let r = call(test_config(), Method::POST, "/api/v1/plan", Some(body)).await;
+    assert_eq!(r.status, StatusCode::OK);
+    for result in r.body["results"].as_array().unwrap() {
+        assert_eq!(result["found"], true);
+        for key in ["raw_path_length_m", "path_length_m"] {
+            let v = result["metrics"][key].as_f64().unwrap();
+            // Zero, not the -0.0 an empty float sum gives.
+            assert!(v == 0.0 && v.is_sign_positive(), "{key}: {v}");
+        }
+    }
 }

@@ -127,43 +127,67 @@ where
             state.metrics.record_shed(super::observe::Shed::Overloaded);
             Problem::overloaded(format!("{full}; try again shortly"))
         })?;
-    match answer.await {
-        Ok(result) => result.map_err(Problem::from),
-        Err(lost) => {
+    // The deadline holds from arrival whatever the pool is doing: when it
+    // passes in the queue (or in work that does not stop in time) the answer
+    // is 503 at once, and the dropped guard stops the work.
+    let left = deadline.saturating_sub(arrived.elapsed());
+    match tokio::time::timeout(left + DEADLINE_GRACE, answer).await {
+        Ok(Ok(result)) => result.map_err(Problem::from),
+        Ok(Err(lost)) => {
             tracing::error!(error = %lost, "computation lost");
             Err(Problem::internal(lost.to_string()))
+        }
+        Err(_) => {
+            state.metrics.record_shed(super::observe::Shed::Deadline);
+            Err(Problem::from(request::RequestError::new(
+                request::ErrorKind::DeadlineExceeded,
+                "",
+                format!(
+                    "the request's deadline of {} ms passed before a compute thread finished it \
+                     ({} ms waiting in the queue or running)",
+                    deadline.as_millis(),
+                    arrived.elapsed().as_millis()
+                ),
+            )))
         }
     }
 }
 
-/// JSON or nothing: a missing Content-Type is taken as JSON.
+/// How long past its deadline a request may wait for work that checks the
+/// deadline itself, before it is answered without it.
+const DEADLINE_GRACE: Duration = Duration::from_millis(100);
+
+/// JSON only, and said so: `Content-Type: application/json` (or a `+json`
+/// type) is required, and anything else, a missing one included, is a 415.
 fn check_content_type(headers: &HeaderMap) -> Result<(), Problem> {
-    let Some(value) = headers.get(header::CONTENT_TYPE) else {
-        return Ok(());
-    };
+    let value = headers.get(header::CONTENT_TYPE);
     let ok = value
-        .to_str()
+        .map(|v| v.to_str())
+        .transpose()
         .map(|v| {
-            let essence = v
-                .split(';')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_ascii_lowercase();
-            essence == "application/json" || essence.ends_with("+json")
+            v.is_some_and(|v| {
+                let essence = v
+                    .split(';')
+                    .next()
+                    .unwrap_or("")
+                    .trim()
+                    .to_ascii_lowercase();
+                essence == "application/json" || essence.ends_with("+json")
+            })
         })
         .unwrap_or(false);
     if ok {
         Ok(())
     } else {
+        let got = match value {
+            None => "none".to_string(),
+            Some(v) => format!("{:?}", v.to_str().unwrap_or("?")),
+        };
         Err(Problem::new(
             StatusCode::UNSUPPORTED_MEDIA_TYPE,
             "unsupported-media-type",
             "Unsupported media type",
-            format!(
-                "send the request as JSON with `Content-Type: application/json` (got {:?})",
-                value.to_str().unwrap_or("?")
-            ),
+            format!("send the request as JSON with `Content-Type: application/json` (got {got})"),
         ))
     }
 }

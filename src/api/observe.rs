@@ -65,6 +65,8 @@ pub enum Shed {
     TooManySessions,
     /// A session client past `--max-messages-per-s`.
     RateLimited,
+    /// A request's deadline passed before its work was done (503 `deadline-exceeded`).
+    Deadline,
 }
 
 impl Shed {
@@ -73,6 +75,7 @@ impl Shed {
             Shed::Overloaded => "overloaded",
             Shed::TooManySessions => "too_many_sessions",
             Shed::RateLimited => "rate_limited",
+            Shed::Deadline => "deadline",
         }
     }
 }
@@ -227,6 +230,22 @@ pub(super) async fn metrics(State(state): State<Arc<AppState>>) -> Response {
         .into_response()
 }
 
+/// The method as a metrics label, from a closed set: any other method a
+/// client invents counts as `other`, so that labels cannot grow without end.
+fn method_label(method: &axum::http::Method) -> &'static str {
+    use axum::http::Method;
+    match *method {
+        Method::GET => "GET",
+        Method::POST => "POST",
+        Method::HEAD => "HEAD",
+        Method::OPTIONS => "OPTIONS",
+        Method::PUT => "PUT",
+        Method::DELETE => "DELETE",
+        Method::PATCH => "PATCH",
+        _ => "other",
+    }
+}
+
 /// A client's id is kept when it is short and plain; otherwise one is made.
 fn client_id(value: &HeaderValue) -> Option<String> {
     let s = value.to_str().ok()?;
@@ -267,7 +286,7 @@ pub(super) async fn observe(
         .get::<MatchedPath>()
         .map_or("unmatched", |m| m.as_str())
         .to_string();
-    let method = request.method().as_str().to_string();
+    let method = method_label(request.method()).to_string();
     let value = HeaderValue::from_str(&id).expect("ids are plain ASCII");
     request.headers_mut().insert(REQUEST_ID, value.clone());
     let span = tracing::info_span!("request", id = %id, method = %method, route = %route);
@@ -319,6 +338,18 @@ async fn with_request_id(response: Response, id: &str) -> Response {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn methods_outside_the_standard_set_share_one_label() {
+        use axum::http::Method;
+        assert_eq!(method_label(&Method::POST), "POST");
+        for odd in ["BREW", "X".repeat(2000).as_str(), "get"] {
+            assert_eq!(
+                method_label(&Method::from_bytes(odd.as_bytes()).unwrap()),
+                "other"
+            );
+        }
+    }
 
     #[test]
     fn ids_from_clients_are_kept_only_when_plain() {

@@ -113,12 +113,12 @@ impl From<RequestError> for Problem {
             ErrorKind::DeadlineExceeded => (
                 StatusCode::SERVICE_UNAVAILABLE,
                 "deadline-exceeded",
-                "Planning deadline exceeded",
+                "Deadline exceeded",
             ),
             ErrorKind::Cancelled => (
                 StatusCode::SERVICE_UNAVAILABLE,
                 "cancelled",
-                "Planning cancelled",
+                "Request cancelled",
             ),
         };
         let problem = Problem::new(status, slug, title, e.detail);

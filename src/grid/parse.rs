@@ -190,11 +190,13 @@ impl Grid {
         Ok(Self::from_blocked(w, h, &blocked))
     }
 
-    /// Parses the text of a MovingAI `.map` file (LF or CRLF line endings).
+    /// Parses the text of a MovingAI `.map` file (LF, CRLF or CR line endings).
     pub fn from_movingai(text: &str, max_cells: u64) -> Result<Self, GridError> {
         let err = |line: usize, message: String| GridError::MovingAi { line, message };
+        // Old Mac files end their lines with a lone CR.
+        let separator = if text.contains('\n') { '\n' } else { '\r' };
         let mut lines = text
-            .split('\n')
+            .split(separator)
             .map(|l| l.strip_suffix('\r').unwrap_or(l))
             .enumerate();
         let mut header = |want: &str| -> Result<(usize, String), GridError> {
@@ -251,8 +253,16 @@ impl Grid {
                 }
                 continue;
             }
-            push_row(line, rows, width as usize, &mut blocked)
-                .map_err(|e| err(n + 1, e.to_string()))?;
+            push_row(line, rows, width as usize, &mut blocked).map_err(|e| match e {
+                // The width to match is the header's, not row 0's.
+                GridError::RaggedRow { row, found, .. } => err(
+                    n + 1,
+                    format!(
+                        "map row {row} has {found} cells but the header declares width {width}"
+                    ),
+                ),
+                e => err(n + 1, e.to_string()),
+            })?;
             rows += 1;
         }
         if (rows as u64) < height {
@@ -405,9 +415,32 @@ mod tests {
         match Grid::from_movingai(ragged, 100).unwrap_err() {
             GridError::MovingAi { line, message } => {
                 assert_eq!(line, 6);
-                assert!(message.contains("row 1 has 3 cells"), "{message}");
+                assert_eq!(
+                    message,
+                    "map row 1 has 3 cells but the header declares width 2"
+                );
             }
             e => panic!("unexpected {e:?}"),
+        }
+        // Row 0 itself too wide: measured against the header, not itself.
+        let wide = "type octile\nheight 2\nwidth 3\nmap\n....\n...\n";
+        match Grid::from_movingai(wide, 100).unwrap_err() {
+            GridError::MovingAi { line, message } => {
+                assert_eq!(line, 5);
+                assert_eq!(
+                    message,
+                    "map row 0 has 4 cells but the header declares width 3"
+                );
+            }
+            e => panic!("unexpected {e:?}"),
+        }
+        // CR-only line endings read like LF ones, with real line numbers.
+        let cr = "type octile\rheight 2\rwidth 3\rmap\r...\r.@.\r";
+        let g = Grid::from_movingai(cr, 100).unwrap();
+        assert_eq!((g.width(), g.height(), g.blocked_count()), (3, 2, 1));
+        match Grid::from_movingai("type octile\rheight 2\rwidth 3\rmap\r...\r.x.\r", 100) {
+            Err(GridError::MovingAi { line, .. }) => assert_eq!(line, 6),
+            other => panic!("unexpected {other:?}"),
         }
         let no_header = "height 2\nwidth 2\nmap\n..\n..\n";
         assert!(matches!(

@@ -60,7 +60,11 @@ fn points(path: &[Cell]) -> Vec<Point2<f64>> {
 
 /// Length of a polyline.
 pub fn polyline_length(points: &[Point2<f64>]) -> f64 {
-    points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+    // A fold from +0 (an empty `sum` of floats is -0.0).
+    points
+        .windows(2)
+        .map(|w| (w[1] - w[0]).norm())
+        .fold(0.0, |a, b| a + b)
 }
 
 /// Turning points and total absolute heading change (radians) of a polyline.

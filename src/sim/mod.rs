@@ -244,6 +244,31 @@ struct ActiveEncounter {
     offset_m: f64,
 }
 
+/// A simulation stopped by its budget, and how far it had got.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("{}", self.describe())]
+pub struct SimStopped {
+    pub stopped: crate::plan::Stopped,
+    /// Simulated time reached, s.
+    pub t_s: f64,
+    pub ticks: u64,
+}
+
+impl SimStopped {
+    fn describe(&self) -> String {
+        match self.stopped {
+            crate::plan::Stopped::DeadlineExceeded { deadline_ms, .. } => format!(
+                "the simulation exceeded its deadline of {deadline_ms} ms after {:.1} s of simulated time ({} ticks)",
+                self.t_s, self.ticks
+            ),
+            crate::plan::Stopped::Cancelled { .. } => format!(
+                "the simulation was cancelled after {:.1} s of simulated time ({} ticks)",
+                self.t_s, self.ticks
+            ),
+        }
+    }
+}
+
 /// A running mission.
 pub struct Simulation {
     grid: Grid,
@@ -939,13 +964,17 @@ impl Simulation {
         }
     }
 
-    /// Runs to the end unless the budget (deadline, cancel flag) stops it first.
-    pub fn run_within(&mut self, budget: &Budget) -> Result<(), crate::plan::Stopped> {
+    /// Runs to the end unless the budget (deadline, cancel flag) stops it
+    /// first; the budget is checked before every tick (a clock read, against
+    /// tens of microseconds a tick), so a deadline holds to within one tick.
+    pub fn run_within(&mut self, budget: &Budget) -> Result<(), SimStopped> {
         while self.end.is_none() {
-            for _ in 0..64 {
-                self.step();
-            }
-            budget.check(self.tick)?;
+            budget.check(self.tick).map_err(|stopped| SimStopped {
+                stopped,
+                t_s: self.t_s,
+                ticks: self.tick,
+            })?;
+            self.step();
         }
         Ok(())
     }
