@@ -124,6 +124,54 @@ async fn sessions_take_the_token_as_a_header_or_a_subprotocol() {
     let (ws, res) = tokio_tungstenite::connect_async(req).await.unwrap();
     assert_eq!(res.headers()["sec-websocket-protocol"], "auv-planner");
     drop(ws);
+    // The subprotocol header is no token for plain HTTP routes.
+    let res = reqwest::Client::new()
+        .post(format!("http://{}/api/v1/plan", server.addr))
+        .header("content-type", "application/json")
+        .header(
+            "sec-websocket-protocol",
+            format!("auv-planner, auv-planner.bearer.{TOKEN}"),
+        )
+        .body(EXAMPLE)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(res.status().as_u16(), 401);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn sessions_open_to_the_server_s_own_page_and_listed_origins_only() {
+    let config = Config {
+        cors_origins: vec!["https://ops.example.org".into()],
+        ..Config::default()
+    };
+    let server = start(config).await;
+    let url = format!("ws://{}/api/v1/sessions", server.addr);
+    let own = format!("http://{}", server.addr);
+    for (origin, ok) in [
+        (own.as_str(), true),
+        ("https://ops.example.org", true),
+        ("https://evil.example", false),
+    ] {
+        let mut req = url.as_str().into_client_request().unwrap();
+        req.headers_mut()
+            .insert("origin", HeaderValue::from_str(origin).unwrap());
+        match tokio_tungstenite::connect_async(req).await {
+            Ok((ws, res)) => {
+                assert!(ok, "{origin} was let in");
+                assert_eq!(res.status().as_u16(), 101);
+                drop(ws);
+            }
+            Err(tokio_tungstenite::tungstenite::Error::Http(res)) => {
+                assert!(!ok, "{origin} was refused");
+                assert_eq!(res.status().as_u16(), 403);
+                let body: Value = serde_json::from_slice(res.body().as_deref().unwrap()).unwrap();
+                assert_eq!(body["type"], "urn:auv-planner:problem:forbidden-origin");
+            }
+            Err(e) => panic!("{origin}: {e}"),
+        }
+    }
     server.stop().await;
 }
 

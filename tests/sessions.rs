@@ -369,3 +369,42 @@ async fn a_flooding_client_is_warned_then_disconnected() {
     assert!(close.reason.contains("rate"), "{}", close.reason);
     server.shutdown().await;
 }
+
+#[tokio::test]
+async fn a_message_over_the_body_limit_closes_the_session_with_1009() {
+    let server = Server::start(Config {
+        max_body_bytes: 64 * 1024,
+        ..Config::default()
+    })
+    .await;
+    let mut ws = server.connect().await;
+    // 100 KiB of text in one message.
+    let big = format!(
+        "{{\"type\": \"start\", \"pad\": \"{}\"}}",
+        "x".repeat(100 * 1024)
+    );
+    let _ = ws.send(Message::Text(big.into())).await;
+    let close = loop {
+        match tokio::time::timeout(WAIT, ws.next())
+            .await
+            .expect("an answer in time")
+        {
+            Some(Ok(Message::Close(frame))) => break frame,
+            Some(Ok(_)) => continue,
+            other => panic!("expected a close frame, got {other:?}"),
+        }
+    };
+    let frame = close.expect("a close code");
+    assert_eq!(u16::from(frame.code), 1009, "{frame:?}");
+    assert_eq!(frame.reason.as_str(), "message larger than 65536 bytes");
+    // The server goes on: a new session starts normally.
+    let mut ws = server.connect().await;
+    send(
+        &mut ws,
+        json!({"type": "start", "scenario": "crossing-port", "time_scale": 0}),
+    )
+    .await;
+    let (session, _) = until(&mut ws, "session").await;
+    assert_eq!(session["plan"]["found"], true);
+    server.shutdown().await;
+}

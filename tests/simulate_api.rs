@@ -217,6 +217,54 @@ async fn limits_on_obstacles_and_time() {
         "deadline-exceeded",
         None,
     );
+    // The simulation's deadline names the simulation and how far it got.
+    let detail = r.body["detail"].as_str().unwrap();
+    assert!(
+        detail.starts_with("the simulation exceeded its deadline of 1 ms after"),
+        "{detail}"
+    );
+    // A controller heavier than the cost model allows: 101 × 101 samples,
+    // 600 roll-out steps, 1 + 2 obstacles = 18.4 million a tick.
+    let heavy = r#"{"scenario": "paper-30x30-lateral",
+        "dwa": {"surge_samples": 101, "yaw_rate_samples": 101, "horizon_s": 60, "rollout_dt_s": 0.1},
+        "obstacles": [
+          {"id": "a", "position_m": {"x": 1, "y": 1}, "velocity_mps": {"x": 0, "y": 0}, "radius_m": 0.5},
+          {"id": "b", "position_m": {"x": 2, "y": 1}, "velocity_mps": {"x": 0, "y": 0}, "radius_m": 0.5}]}"#;
+    let r = simulate(heavy).await;
+    assert_problem(
+        &r,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "invalid-option",
+        Some("/dwa"),
+    );
+    let detail = r.body["detail"].as_str().unwrap();
+    assert!(
+        detail.starts_with("a tick would cost 18361800 roll-out steps"),
+        "{detail}"
+    );
+    assert!(
+        detail.contains("more than the limit of 4000000"),
+        "{detail}"
+    );
+    // Ticks within the limit (101 × 101 × 24 × 2 = 489 648), but a hundred
+    // of them a simulated second.
+    let fine = r#"{"scenario": "paper-30x30-lateral", "dt_s": 0.01,
+        "dwa": {"surge_samples": 101, "yaw_rate_samples": 101, "horizon_s": 6}}"#;
+    let r = simulate(fine).await;
+    assert_problem(
+        &r,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "invalid-option",
+        Some("/dwa"),
+    );
+    assert!(
+        r.body["detail"]
+            .as_str()
+            .unwrap()
+            .starts_with("a simulated second would cost 48964800 roll-out steps"),
+        "{}",
+        r.body["detail"]
+    );
 }
 
 #[tokio::test]

@@ -34,7 +34,18 @@ fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
     a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
 }
 
-/// Whether the request carries `token`, as a bearer header or a session subprotocol.
+/// Whether the request is a WebSocket handshake (the only place a token
+/// may come as a subprotocol).
+fn is_upgrade(headers: &HeaderMap) -> bool {
+    headers
+        .get(header::UPGRADE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.trim().eq_ignore_ascii_case("websocket"))
+}
+
+/// Whether the request carries `token`: as a bearer header, or as a session
+/// subprotocol on a WebSocket handshake (on plain HTTP routes it is not
+/// accepted: proxies redact `Authorization`, not that header).
 fn presents(headers: &HeaderMap, token: &str) -> bool {
     let bearer = headers
         .get_all(header::AUTHORIZATION)
@@ -45,13 +56,14 @@ fn presents(headers: &HeaderMap, token: &str) -> bool {
             scheme.eq_ignore_ascii_case("bearer").then(|| rest.trim())
         })
         .any(|given| constant_time_eq(given.as_bytes(), token.as_bytes()));
-    let subprotocol = headers
-        .get_all(header::SEC_WEBSOCKET_PROTOCOL)
-        .iter()
-        .filter_map(|v| v.to_str().ok())
-        .flat_map(|v| v.split(','))
-        .filter_map(|p| p.trim().strip_prefix(TOKEN_SUBPROTOCOL_PREFIX))
-        .any(|given| constant_time_eq(given.as_bytes(), token.as_bytes()));
+    let subprotocol = is_upgrade(headers)
+        && headers
+            .get_all(header::SEC_WEBSOCKET_PROTOCOL)
+            .iter()
+            .filter_map(|v| v.to_str().ok())
+            .flat_map(|v| v.split(','))
+            .filter_map(|p| p.trim().strip_prefix(TOKEN_SUBPROTOCOL_PREFIX))
+            .any(|given| constant_time_eq(given.as_bytes(), token.as_bytes()));
     bearer || subprotocol
 }
 
@@ -81,6 +93,30 @@ pub(super) async fn require_token(
         HeaderValue::from_static("Bearer realm=\"auv-planner\""),
     );
     response
+}
+
+/// Whether a WebSocket handshake may go on: a browser's `Origin` must be
+/// the server's own (the page it serves) or one of `--cors-origins`; a
+/// client that sends none (not a browser) is not checked.
+pub(super) fn origin_allowed(headers: &HeaderMap, listed: &[String]) -> bool {
+    let Some(origin) = headers.get(header::ORIGIN) else {
+        return true;
+    };
+    let Ok(origin) = origin.to_str() else {
+        return false;
+    };
+    let origin = origin.trim();
+    if listed.iter().any(|o| o.trim().eq_ignore_ascii_case(origin)) {
+        return true;
+    }
+    let host = headers
+        .get(header::HOST)
+        .and_then(|v| v.to_str().ok())
+        .map(str::trim);
+    let authority = origin
+        .strip_prefix("http://")
+        .or_else(|| origin.strip_prefix("https://"));
+    matches!((authority, host), (Some(a), Some(h)) if a.eq_ignore_ascii_case(h))
 }
 
 /// The CORS layer for the configured origins; `None` keeps CORS closed.
@@ -138,8 +174,31 @@ mod tests {
             header::SEC_WEBSOCKET_PROTOCOL,
             HeaderValue::from_static("auv-planner, auv-planner.bearer.tok"),
         );
+        // Only on a WebSocket handshake.
+        assert!(!presents(&h, "tok"));
+        h.insert(header::UPGRADE, HeaderValue::from_static("websocket"));
         assert!(presents(&h, "tok"));
         assert!(!presents(&h, "to"));
+    }
+
+    #[test]
+    fn websocket_origins_are_the_page_s_own_or_listed() {
+        let mut h = HeaderMap::new();
+        h.insert(header::HOST, HeaderValue::from_static("127.0.0.1:8080"));
+        let listed = ["https://ops.example.org".to_string()];
+        // No Origin: not a browser, nothing to check.
+        assert!(origin_allowed(&h, &listed));
+        for (origin, ok) in [
+            ("http://127.0.0.1:8080", true),
+            ("https://127.0.0.1:8080", true),
+            ("https://ops.example.org", true),
+            ("https://evil.example", false),
+            ("http://127.0.0.1:8081", false),
+            ("null", false),
+        ] {
+            h.insert(header::ORIGIN, HeaderValue::from_static(origin));
+            assert_eq!(origin_allowed(&h, &listed), ok, "{origin}");
+        }
     }
 
     #[test]

@@ -30,11 +30,28 @@ const FAST_BATCH: Duration = Duration::from_millis(5);
 pub(super) async fn sessions(
     ws: Result<WebSocketUpgrade, WebSocketUpgradeRejection>,
     State(state): State<Arc<AppState>>,
+    headers: axum::http::HeaderMap,
 ) -> Response {
     let ws = match ws {
         Ok(ws) => ws,
         Err(rejection) => return not_a_websocket(&rejection),
     };
+    // Any web page could otherwise drive a server on this machine.
+    if !super::auth::origin_allowed(&headers, &state.config.cors_origins) {
+        return Problem::new(
+            StatusCode::FORBIDDEN,
+            "forbidden-origin",
+            "Origin not allowed",
+            format!(
+                "WebSocket sessions are open to this server's own page and to --cors-origins; not to {:?}",
+                headers
+                    .get(header::ORIGIN)
+                    .and_then(|v| v.to_str().ok())
+                    .unwrap_or("?")
+            ),
+        )
+        .into_response();
+    }
     if *state.shutdown.borrow() {
         return Problem::new(
             StatusCode::SERVICE_UNAVAILABLE,
@@ -68,7 +85,11 @@ pub(super) async fn sessions(
         state.next_session.fetch_add(1, Ordering::Relaxed) + 1
     );
     // A browser that sends its token as a subprotocol must get one back.
+    // Messages and frames are limited like request bodies.
+    let max_bytes = state.config.max_body_bytes;
     ws.protocols([super::auth::SUBPROTOCOL])
+        .max_message_size(max_bytes)
+        .max_frame_size(max_bytes)
         .on_upgrade(move |socket| async move {
             tracing::info!(session = %id, "session opened");
             run(socket, state, id.clone()).await;
@@ -146,6 +167,8 @@ struct RateLimit {
     last: Instant,
     /// Messages refused since the last one allowed.
     refused: u32,
+    /// The client was told of this burst already (until the bucket refills).
+    warned: bool,
 }
 
 enum Admit {
@@ -165,13 +188,21 @@ impl RateLimit {
             tokens: rate,
             last: Instant::now(),
             refused: 0,
+            warned: false,
         }
     }
 
     fn admit(&mut self) -> Admit {
-        let now = Instant::now();
+        self.admit_at(Instant::now())
+    }
+
+    fn admit_at(&mut self, now: Instant) -> Admit {
         self.tokens = (self.tokens + (now - self.last).as_secs_f64() * self.rate).min(self.rate);
         self.last = now;
+        // A full bucket ends the burst: the next one is worth a warning again.
+        if self.tokens >= self.rate {
+            self.warned = false;
+        }
         if self.tokens >= 1.0 {
             self.tokens -= 1.0;
             self.refused = 0;
@@ -180,7 +211,8 @@ impl RateLimit {
         self.refused += 1;
         if f64::from(self.refused) >= 10.0 * self.rate {
             Admit::Disconnect
-        } else if self.refused == 1 {
+        } else if !self.warned {
+            self.warned = true;
             Admit::Warn
         } else {
             Admit::Ignore
@@ -320,6 +352,12 @@ impl Session {
                         ))
                         .await;
                 }
+                let (dwa, dt_s) = (live.sim.dwa_params(), live.sim.sim_params().dt_s);
+                if let Err(e) =
+                    crate::sim::dwa::check_cost(dwa, live.sim.obstacle_count() + 1, dt_s)
+                {
+                    return self.error(format!("this obstacle is refused: {e}")).await;
+                }
                 if appear_now {
                     obstacle.appear_at_s = live.sim.t_s();
                 }
@@ -453,7 +491,19 @@ async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
         let ticking = session.ticking();
         let outcome = tokio::select! {
             incoming = stream.next() => match incoming {
-                None | Some(Err(_)) | Some(Ok(Message::Close(_))) => break,
+                None | Some(Ok(Message::Close(_))) => break,
+                Some(Err(e)) => {
+                    // A message over the limit (or a broken frame): say so, then close.
+                    let too_big = e.to_string().to_ascii_lowercase();
+                    tracing::debug!(session = %session.id, error = %e, "unreadable message");
+                    let (code, reason) = if too_big.contains("too long") || too_big.contains("too big") || too_big.contains("limit") {
+                        (close_code::SIZE, format!("message larger than {} bytes", session.state.config.max_body_bytes))
+                    } else {
+                        (close_code::PROTOCOL, "unreadable WebSocket frame".to_string())
+                    };
+                    let _ = session.tx.send(Message::Close(Some(CloseFrame { code, reason: reason.into() }))).await;
+                    break;
+                }
                 Some(Ok(m @ (Message::Text(_) | Message::Binary(_)))) => match limit.admit() {
                     Admit::Yes => match m {
                         Message::Text(text) => session.handle(text.as_str()).await,
@@ -490,4 +540,33 @@ async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
     }
     drop(session);
     let _ = writer.await;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kind(a: Admit) -> &'static str {
+        match a {
+            Admit::Yes => "yes",
+            Admit::Warn => "warn",
+            Admit::Ignore => "ignore",
+            Admit::Disconnect => "disconnect",
+        }
+    }
+
+    #[test]
+    fn the_rate_warning_comes_once_a_burst() {
+        let mut limit = RateLimit::new(2);
+        let t0 = limit.last;
+        let mut at = |ms: u64| kind(limit.admit_at(t0 + Duration::from_millis(ms)));
+        assert_eq!(
+            [at(0), at(0), at(0), at(0)],
+            ["yes", "yes", "warn", "ignore"]
+        );
+        // Half a second gives one message back; the burst goes on: no new warning.
+        assert_eq!([at(500), at(500)], ["yes", "ignore"]);
+        // Once the bucket is full again, a new burst is warned of again.
+        assert_eq!([at(2500), at(2500), at(2500)], ["yes", "yes", "warn"]);
+    }
 }

@@ -237,6 +237,49 @@ struct Rollout {
     contact_s: Option<f64>,
 }
 
+/// The cost model of one controller tick: roll-out steps evaluated, each
+/// against the blocked cells and every moving obstacle, i.e. `surge_samples
+/// × yaw_rate_samples × ⌈horizon_s / rollout_dt_s⌉ × (1 + obstacles)`
+/// (about 4 ns each on one core of the reference machine). The default
+/// controller costs 1260 × (1 + obstacles).
+pub fn tick_cost(params: &DwaParams, obstacles: usize) -> u64 {
+    let steps = (params.horizon_s / params.rollout_dt_s).ceil().max(1.0) as u64;
+    u64::from(params.surge_samples)
+        * u64::from(params.yaw_rate_samples)
+        * steps
+        * (1 + obstacles as u64)
+}
+
+/// Largest [`tick_cost`] a run may have (about 16 ms of CPU a tick).
+pub const MAX_TICK_COST: u64 = 4_000_000;
+
+/// Largest [`tick_cost`] per simulated second (tick cost / `dt_s`; about
+/// 160 ms of CPU a simulated second).
+pub const MAX_COST_PER_SIMULATED_S: f64 = 40_000_000.0;
+
+/// Checks a run's controller cost against [`MAX_TICK_COST`] and
+/// [`MAX_COST_PER_SIMULATED_S`]; the error says which bound and by how much.
+pub fn check_cost(params: &DwaParams, obstacles: usize, dt_s: f64) -> Result<(), String> {
+    let cost = tick_cost(params, obstacles);
+    let per_s = cost as f64 / dt_s;
+    if cost > MAX_TICK_COST {
+        return Err(format!(
+            "a tick would cost {cost} roll-out steps (surge_samples × yaw_rate_samples × \
+             horizon_s / rollout_dt_s × (1 + {obstacles} obstacles)), more than the limit of \
+             {MAX_TICK_COST}: use fewer samples, a shorter horizon, a longer roll-out step or \
+             fewer obstacles"
+        ));
+    }
+    if per_s > MAX_COST_PER_SIMULATED_S {
+        return Err(format!(
+            "a simulated second would cost {per_s:.0} roll-out steps ({cost} a tick every \
+             {dt_s} s), more than the limit of {MAX_COST_PER_SIMULATED_S:.0}: use a longer \
+             dt_s or a cheaper controller"
+        ));
+    }
+    Ok(())
+}
+
 /// Longest braking manoeuvre the admissibility check follows, in seconds.
 pub const MAX_BRAKE_S: f64 = 120.0;
 

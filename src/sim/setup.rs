@@ -332,6 +332,7 @@ impl SimRequest {
             MAX_MISSION_S,
             false,
         )?;
+        super::dwa::check_cost(&dwa, obstacles.len(), dt_s).map_err(|e| invalid("/dwa", e))?;
         if max_time_s / dt_s > MAX_TICKS {
             return Err(invalid(
                 "/max_time_s",
