@@ -89,6 +89,41 @@ impl ComputePool {
         self.counts.running.load(Ordering::Relaxed)
     }
 
+    /// Queues `f` like [`ComputePool::submit`], but gives it back with the
+    /// refusal when the queue has no room, so that work which must not be
+    /// lost (a live session's state) can wait and try again.
+    #[allow(clippy::type_complexity)]
+    pub fn submit_or_return<T, F>(
+        &self,
+        f: F,
+    ) -> Result<impl std::future::Future<Output = Result<T, Lost>>, (F, Full)>
+    where
+        T: Send + 'static,
+        F: FnOnce() -> T + Send + 'static,
+    {
+        let slot = Arc::new(Mutex::new(Some(f)));
+        let job_slot = slot.clone();
+        match self.submit(move || {
+            let f = job_slot
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .take()
+                .expect("a job runs once");
+            f()
+        }) {
+            Ok(answer) => Ok(answer),
+            Err(full) => {
+                // The refused job was dropped unrun: its closure is still here.
+                let f = slot
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .take()
+                    .expect("a refused job did not run");
+                Err((f, full))
+            }
+        }
+    }
+
     /// Queues `f`; the returned future yields its result. Refused with
     /// [`Full`] when the queue has no room.
     pub fn submit<T, F>(
@@ -167,12 +202,23 @@ mod tests {
             }
         );
         assert_eq!(pool.queued(), 2);
+        // Work that must not be lost comes back with the refusal, unrun.
+        let owned = vec![1, 2, 3];
+        let (back, full) = pool
+            .submit_or_return(move || owned.len())
+            .err()
+            .expect("the queue is full");
+        assert_eq!(full.queued, 2);
+        assert_eq!(back(), 3);
         gate.wait();
         blocker.await.unwrap();
         for (i, q) in queued.into_iter().enumerate() {
             assert_eq!(q.await, Ok(i));
         }
         assert_eq!(pool.submit(|| 7).unwrap().await, Ok(7));
+        let owned = vec![4, 5];
+        let answer = pool.submit_or_return(move || owned.len()).ok().unwrap();
+        assert_eq!(answer.await, Ok(2));
     }
 
     #[tokio::test]

@@ -27,6 +27,24 @@ use crate::sim::Simulation;
 /// At `time_scale` 0 a session computes at most this long before it looks at its socket again.
 const FAST_BATCH: Duration = Duration::from_millis(5);
 
+/// How long session work waits before it tries a full compute queue again.
+const POOL_RETRY: Duration = Duration::from_millis(2);
+
+/// Messages longer than this are decoded on the compute pool.
+const DECODE_ON_POOL_BYTES: usize = 64 * 1024;
+
+/// A `state` message of the mission now.
+fn state_message(sim: &Simulation) -> String {
+    ServerMessage::State {
+        tick: sim.tick(),
+        t_s: sim.t_s(),
+        vehicle: sim.current_sample(),
+        mode: sim.mode(),
+        obstacles: sim.obstacle_states(),
+    }
+    .to_json()
+}
+
 pub(super) async fn sessions(
     ws: Result<WebSocketUpgrade, WebSocketUpgradeRejection>,
     State(state): State<Arc<AppState>>,
@@ -230,20 +248,58 @@ impl Session {
 
     fn send_state(&mut self) {
         let Some(live) = &self.live else { return };
-        let sim = &live.sim;
-        if self.last_state_tick == Some(sim.tick()) {
+        let (tick, text) = (live.sim.tick(), state_message(&live.sim));
+        self.queue_state(tick, text);
+    }
+
+    /// Queues a state unless it was sent already; drops it when the client
+    /// is slow (the next one supersedes it).
+    fn queue_state(&mut self, tick: u64, text: String) {
+        if self.last_state_tick == Some(tick) {
             return;
         }
-        self.last_state_tick = Some(sim.tick());
-        let m = ServerMessage::State {
-            tick: sim.tick(),
-            t_s: sim.t_s(),
-            vehicle: sim.current_sample(),
-            mode: sim.mode(),
-            obstacles: sim.obstacle_states(),
-        };
-        if self.tx.try_send(Message::Text(m.to_json().into())).is_err() {
+        self.last_state_tick = Some(tick);
+        if self.tx.try_send(Message::Text(text.into())).is_err() {
             self.dropped_states += 1;
+        }
+    }
+
+    /// Runs `work` on the session's mission in the compute pool (session
+    /// work never runs on the async executor, so it cannot starve HTTP),
+    /// waiting for room in the queue; the mission comes back with the
+    /// result. `None` when there is no mission, or the work panicked (the
+    /// mission is then gone, and the client is told).
+    async fn on_pool<T, F>(&mut self, work: F) -> Option<T>
+    where
+        T: Send + 'static,
+        F: FnOnce(&mut Live) -> T + Send + 'static,
+    {
+        let mut live = self.live.take()?;
+        let mut job = move || {
+            let out = work(&mut live);
+            (live, out)
+        };
+        let answer = loop {
+            match self.state.compute.submit_or_return(job) {
+                Ok(answer) => break answer,
+                Err((back, _full)) => {
+                    job = back;
+                    tokio::time::sleep(POOL_RETRY).await;
+                }
+            }
+        };
+        match answer.await {
+            Ok((live, out)) => {
+                self.live = Some(live);
+                Some(out)
+            }
+            Err(lost) => {
+                tracing::error!(session = %self.id, error = %lost, "session work lost");
+                let _ = self
+                    .error("the mission failed unexpectedly and has ended")
+                    .await;
+                None
+            }
         }
     }
 
@@ -277,10 +333,31 @@ impl Session {
         Ok(())
     }
 
-    async fn handle(&mut self, text: &str) -> Result<(), Closed> {
-        let message = match decode_client(text) {
-            Ok(m) => m,
-            Err(e) => return self.send(&ServerMessage::error(&e)).await,
+    /// Decodes a message: small ones here, large ones on the compute pool.
+    async fn decode(
+        &self,
+        text: axum::extract::ws::Utf8Bytes,
+    ) -> Option<Result<ClientMessage, crate::request::RequestError>> {
+        if text.len() <= DECODE_ON_POOL_BYTES {
+            return Some(decode_client(text.as_str()));
+        }
+        let mut job = move || decode_client(text.as_str());
+        loop {
+            match self.state.compute.submit_or_return(job) {
+                Ok(answer) => return answer.await.ok(),
+                Err((back, _full)) => {
+                    job = back;
+                    tokio::time::sleep(POOL_RETRY).await;
+                }
+            }
+        }
+    }
+
+    async fn handle(&mut self, text: axum::extract::ws::Utf8Bytes) -> Result<(), Closed> {
+        let message = match self.decode(text).await {
+            Some(Ok(m)) => m,
+            Some(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
+            None => return self.error("the message could not be decoded").await,
         };
         let config = &self.state.config;
         match message {
@@ -382,7 +459,8 @@ impl Session {
                     .collect();
                 match checked {
                     Ok(cells) => {
-                        live.sim.add_static(cells);
+                        // A distance field and maybe a replan: compute work.
+                        self.on_pool(move |live| live.sim.add_static(cells)).await;
                         self.flush().await
                     }
                     Err(e) => self.send(&ServerMessage::error(&e)).await,
@@ -426,36 +504,51 @@ impl Session {
         }
     }
 
-    /// Runs the ticks that are due (a batch at time scale 0).
+    /// Runs the ticks that are due on the compute pool: one at a time
+    /// scale above 0, else a batch of at most `FAST_BATCH` (ending early at
+    /// an event, so that events and states keep their order).
     async fn advance(&mut self) -> Result<(), Closed> {
-        let started = std::time::Instant::now();
-        loop {
-            let Some(live) = &mut self.live else {
-                return Ok(());
-            };
-            let dt_s = live.sim.sim_params().dt_s;
-            live.sim.step();
-            let send_state = live.sim.tick() % u64::from(live.state_every) == 0;
-            let scale = live.time_scale;
-            if send_state {
-                self.send_state();
-            }
-            // Ends the mission (self.live = None) when it finished.
-            self.flush().await?;
-            if self.live.is_none() || scale > 0.0 || started.elapsed() >= FAST_BATCH {
-                let now = Instant::now();
-                if scale > 0.0 {
-                    self.next_tick += Duration::from_secs_f64(dt_s / scale);
-                    // A session that fell far behind (a stalled host) does not race to catch up.
-                    if self.next_tick + Duration::from_secs(1) < now {
-                        self.next_tick = now;
+        let Some(batch) = self
+            .on_pool(|live| {
+                let started = std::time::Instant::now();
+                let events_before = live.sim.events().len();
+                let mut states = Vec::new();
+                loop {
+                    live.sim.step();
+                    if live.sim.tick() % u64::from(live.state_every) == 0 {
+                        states.push((live.sim.tick(), state_message(&live.sim)));
                     }
-                } else {
-                    self.next_tick = now;
+                    let done = live.sim.is_finished()
+                        || live.time_scale > 0.0
+                        || live.sim.events().len() > events_before
+                        || started.elapsed() >= FAST_BATCH;
+                    if done {
+                        break;
+                    }
                 }
-                return Ok(());
-            }
+                (states, live.sim.sim_params().dt_s, live.time_scale)
+            })
+            .await
+        else {
+            return Ok(());
+        };
+        let (states, dt_s, scale) = batch;
+        for (tick, text) in states {
+            self.queue_state(tick, text);
         }
+        // Ends the mission (self.live = None) when it finished.
+        self.flush().await?;
+        let now = Instant::now();
+        if scale > 0.0 {
+            self.next_tick += Duration::from_secs_f64(dt_s / scale);
+            // A session that fell far behind (a stalled host) does not race to catch up.
+            if self.next_tick + Duration::from_secs(1) < now {
+                self.next_tick = now;
+            }
+        } else {
+            self.next_tick = now;
+        }
+        Ok(())
     }
 
     fn ticking(&self) -> bool {
@@ -506,7 +599,7 @@ async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
                 }
                 Some(Ok(m @ (Message::Text(_) | Message::Binary(_)))) => match limit.admit() {
                     Admit::Yes => match m {
-                        Message::Text(text) => session.handle(text.as_str()).await,
+                        Message::Text(text) => session.handle(text).await,
                         _ => session.error("binary frames are not understood; send JSON text frames").await,
                     },
                     Admit::Warn => {
