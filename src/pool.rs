@@ -203,7 +203,7 @@ mod tests {
         );
         assert_eq!(pool.queued(), 2);
         // Work that must not be lost comes back with the refusal, unrun.
-        let owned = vec![1, 2, 3];
+        let owned = String::from("abc");
         let (back, full) = pool
             .submit_or_return(move || owned.len())
             .err()
@@ -216,7 +216,7 @@ mod tests {
             assert_eq!(q.await, Ok(i));
         }
         assert_eq!(pool.submit(|| 7).unwrap().await, Ok(7));
-        let owned = vec![4, 5];
+        let owned = String::from("de");
         let answer = pool.submit_or_return(move || owned.len()).ok().unwrap();
         assert_eq!(answer.await, Ok(2));
     }
