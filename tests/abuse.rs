@@ -38,13 +38,6 @@ async fn start(config: Config) -> Server {
 }
 
 impl Server {
-    async fn connect(&self) -> Ws {
-        tokio_tungstenite::connect_async(format!("ws://{}/api/v1/sessions", self.addr))
-            .await
-            .unwrap()
-            .0
-    }
-
     async fn finish(self) {
         let _ = self.stop.send(());
         let _ = tokio::time::timeout(WAIT, self.task).await;
