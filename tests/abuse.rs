@@ -305,3 +305,60 @@ fn a_plan_waiting_behind_long_work_is_answered_by_its_deadline() {
     probe.block_on(plans_normally(addr));
     rt.block_on(server.finish());
 }
+
+#[test]
+fn a_client_that_never_reads_is_closed_after_the_write_timeout() {
+    let rt = server_runtime();
+    let server = rt.block_on(start(Config {
+        write_timeout_ms: 500,
+        session_queue_bytes: 64 * 1024,
+        ..Config::default()
+    }));
+    let addr = server.addr;
+    let probe = tokio::runtime::Runtime::new().unwrap();
+    probe.block_on(async {
+        // A tiny receive window, and nothing read after the handshake.
+        let socket = tokio::net::TcpSocket::new_v4().unwrap();
+        socket.set_recv_buffer_size(4096).unwrap();
+        let stream = socket.connect(addr).await.unwrap();
+        let (mut ws, _) =
+            tokio_tungstenite::client_async(format!("ws://{addr}/api/v1/sessions"), stream)
+                .await
+                .unwrap();
+        // A long mission at full speed, a state every tick: far more than
+        // the queue and the socket buffers hold.
+        let rows = vec![".".repeat(1200); 5];
+        // Thirty far-off buoys make every state frame a few kilobytes.
+        let buoys: Vec<Value> = (0..30)
+            .map(|i| json!({"id": format!("buoy-{i}"), "position_m": {"x": 40.0 * f64::from(i), "y": 500.0},
+                "velocity_mps": {"x": 0.0, "y": 0.0}, "radius_m": 0.5}))
+            .collect();
+        let start = json!({"type": "start", "time_scale": 0, "grid": {"rows": rows},
+            "start": {"x": 2, "y": 2}, "goal": {"x": 1190, "y": 2}, "obstacles": buoys});
+        ws.send(Message::Text(start.to_string().into())).await.unwrap();
+        let readyz = || async {
+            let v: Value = reqwest::get(format!("http://{addr}/readyz"))
+                .await
+                .unwrap()
+                .json()
+                .await
+                .unwrap();
+            v["sessions_active"].as_u64().unwrap()
+        };
+        let opened = Instant::now();
+        while readyz().await == 0 && opened.elapsed() < WAIT {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+        // The server lets it go: the session ends without the client reading.
+        let t = Instant::now();
+        while readyz().await > 0 {
+            assert!(t.elapsed() < Duration::from_secs(20), "the session is still open");
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+        eprintln!("a client that never reads was let go after {:?}", t.elapsed());
+        assert_eq!(healthz_p99(addr, 10).await < HEALTHZ_P99, true);
+        drop(ws);
+    });
+    probe.block_on(plans_normally(addr));
+    rt.block_on(server.finish());
+}

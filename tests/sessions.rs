@@ -408,3 +408,43 @@ async fn a_message_over_the_body_limit_closes_the_session_with_1009() {
     assert_eq!(session["plan"]["found"], true);
     server.shutdown().await;
 }
+
+#[tokio::test]
+async fn an_idle_session_is_closed_and_its_slot_comes_back() {
+    let server = Server::start(Config {
+        session_idle_timeout_ms: 300,
+        max_sessions: 1,
+        ..Config::default()
+    })
+    .await;
+    let mut ws = server.connect().await;
+    send(
+        &mut ws,
+        json!({"type": "start", "scenario": "crossing-port", "time_scale": 1}),
+    )
+    .await;
+    until(&mut ws, "session").await;
+    send(&mut ws, json!({"type": "pause"})).await;
+    // Paused and silent: closed with code 1000 after the idle timeout.
+    let started = std::time::Instant::now();
+    let frame = loop {
+        match tokio::time::timeout(WAIT, ws.next()).await.expect("in time") {
+            Some(Ok(Message::Close(frame))) => break frame.expect("a close code"),
+            Some(Ok(_)) => continue,
+            other => panic!("expected a close frame, got {other:?}"),
+        }
+    };
+    assert_eq!(u16::from(frame.code), 1000);
+    assert_eq!(frame.reason.as_str(), "idle for 0.3 s with no mission running");
+    assert!(started.elapsed() >= Duration::from_millis(250));
+    // The one slot is free again.
+    let mut ws = server.connect().await;
+    send(
+        &mut ws,
+        json!({"type": "start", "scenario": "crossing-port", "time_scale": 0}),
+    )
+    .await;
+    let (summary, _) = until(&mut ws, "summary").await;
+    assert_eq!(summary["summary"]["reached_goal"], true);
+    server.shutdown().await;
+}

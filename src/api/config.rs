@@ -22,6 +22,12 @@ pub const DEFAULT_MAX_QUEUED_PLANS: usize = 256;
 pub const DEFAULT_MAX_MESSAGES_PER_S: u32 = 50;
 /// Default frames queued for one session's client before states are dropped.
 pub const DEFAULT_SESSION_QUEUE_FRAMES: usize = 256;
+/// Default `--session-queue-bytes`.
+pub const DEFAULT_SESSION_QUEUE_BYTES: usize = 4 * 1024 * 1024;
+/// Default `--session-idle-timeout-ms`.
+pub const DEFAULT_SESSION_IDLE_TIMEOUT_MS: u64 = 300_000;
+/// Default `--write-timeout-ms`.
+pub const DEFAULT_WRITE_TIMEOUT_MS: u64 = 10_000;
 /// Default time in-flight work and live sessions get to finish at shutdown.
 pub const DEFAULT_DRAIN_TIMEOUT_MS: u64 = 10_000;
 /// Default most moving obstacles in one simulation or session.
@@ -112,6 +118,21 @@ pub struct Config {
     /// (the next one supersedes them), events and the summary wait.
     #[arg(long, env = "AUV_PLANNER_SESSION_QUEUE_FRAMES", default_value_t = DEFAULT_SESSION_QUEUE_FRAMES)]
     pub session_queue_frames: usize,
+    /// Bytes queued for one session's client (a frame larger than this
+    /// waits for an empty queue); past it states are dropped, events and the
+    /// summary wait.
+    #[arg(long, env = "AUV_PLANNER_SESSION_QUEUE_BYTES", default_value_t = DEFAULT_SESSION_QUEUE_BYTES)]
+    pub session_queue_bytes: usize,
+    /// A session whose client takes longer than this to accept one frame is
+    /// closed, in milliseconds.
+    #[arg(long, env = "AUV_PLANNER_WRITE_TIMEOUT_MS", default_value_t = DEFAULT_WRITE_TIMEOUT_MS)]
+    pub write_timeout_ms: u64,
+    /// A session with no mission running (none, finished or paused) whose
+    /// client sends nothing for this long is closed (code 1000), in
+    /// milliseconds. Sessions are also pinged every 30 s, and one whose
+    /// client has answered nothing for 60 s is closed (code 1001).
+    #[arg(long, env = "AUV_PLANNER_SESSION_IDLE_TIMEOUT_MS", default_value_t = DEFAULT_SESSION_IDLE_TIMEOUT_MS)]
+    pub session_idle_timeout_ms: u64,
     /// On SIGTERM or Ctrl-C: how long in-flight requests and live sessions
     /// get to finish, in milliseconds.
     #[arg(long, env = "AUV_PLANNER_DRAIN_TIMEOUT_MS", default_value_t = DEFAULT_DRAIN_TIMEOUT_MS)]
@@ -136,6 +157,9 @@ impl Default for Config {
             max_queued_plans: DEFAULT_MAX_QUEUED_PLANS,
             max_messages_per_s: DEFAULT_MAX_MESSAGES_PER_S,
             session_queue_frames: DEFAULT_SESSION_QUEUE_FRAMES,
+            session_queue_bytes: DEFAULT_SESSION_QUEUE_BYTES,
+            write_timeout_ms: DEFAULT_WRITE_TIMEOUT_MS,
+            session_idle_timeout_ms: DEFAULT_SESSION_IDLE_TIMEOUT_MS,
             drain_timeout_ms: DEFAULT_DRAIN_TIMEOUT_MS,
         }
     }

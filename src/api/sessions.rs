@@ -27,6 +27,9 @@ use crate::sim::Simulation;
 /// At `time_scale` 0 a session computes at most this long before it looks at its socket again.
 const FAST_BATCH: Duration = Duration::from_millis(5);
 
+/// Sessions are pinged this often; a client silent for two of these is gone.
+const PING_EVERY: Duration = Duration::from_secs(30);
+
 /// How long session work waits before it tries a full compute queue again.
 const POOL_RETRY: Duration = Duration::from_millis(2);
 
@@ -164,10 +167,44 @@ struct Live {
     events_sent: usize,
 }
 
+/// The bytes a session's queue may hold: one permit a byte, held by each
+/// queued frame until it is written.
+struct ByteBudget {
+    room: Arc<tokio::sync::Semaphore>,
+    limit: u32,
+}
+
+impl ByteBudget {
+    fn new(limit: usize) -> Self {
+        let limit = u32::try_from(limit.max(1)).unwrap_or(u32::MAX);
+        Self {
+            room: Arc::new(tokio::sync::Semaphore::new(limit as usize)),
+            limit,
+        }
+    }
+
+    /// A frame's permits: its length, or the whole budget for a frame
+    /// larger than that (which then waits for an empty queue).
+    fn permits_for(&self, m: &Message) -> u32 {
+        let len = match m {
+            Message::Text(t) => t.len(),
+            Message::Binary(b) => b.len(),
+            _ => 0,
+        };
+        u32::try_from(len.max(1))
+            .unwrap_or(u32::MAX)
+            .min(self.limit)
+    }
+}
+
+/// A queued frame and the bytes it holds.
+type Queued = (Message, tokio::sync::OwnedSemaphorePermit);
+
 struct Session {
     id: String,
     state: Arc<AppState>,
-    tx: mpsc::Sender<Message>,
+    tx: mpsc::Sender<Queued>,
+    bytes: ByteBudget,
     live: Option<Live>,
     next_tick: Instant,
     dropped_states: u64,
@@ -239,11 +276,22 @@ impl RateLimit {
 }
 
 impl Session {
+    /// Queues a frame that must not be dropped, waiting for room (in frames
+    /// and in bytes).
     async fn send(&self, m: &ServerMessage) -> Result<(), Closed> {
-        self.tx
-            .send(Message::Text(m.to_json().into()))
+        self.send_frame(Message::Text(m.to_json().into())).await
+    }
+
+    async fn send_frame(&self, m: Message) -> Result<(), Closed> {
+        let bytes = self.bytes.permits_for(&m);
+        let permit = self
+            .bytes
+            .room
+            .clone()
+            .acquire_many_owned(bytes)
             .await
-            .map_err(|_| Closed)
+            .map_err(|_| Closed)?;
+        self.tx.send((m, permit)).await.map_err(|_| Closed)
     }
 
     fn send_state(&mut self) {
@@ -259,7 +307,15 @@ impl Session {
             return;
         }
         self.last_state_tick = Some(tick);
-        if self.tx.try_send(Message::Text(text.into())).is_err() {
+        let m = Message::Text(text.into());
+        let queued = self
+            .bytes
+            .room
+            .clone()
+            .try_acquire_many_owned(self.bytes.permits_for(&m))
+            .ok()
+            .is_some_and(|permit| self.tx.try_send((m, permit)).is_ok());
+        if !queued {
             self.dropped_states += 1;
         }
     }
@@ -495,8 +551,7 @@ impl Session {
         }
         if self.flush().await.is_ok() {
             let _ = self
-                .tx
-                .send(Message::Close(Some(CloseFrame {
+                .send_frame(Message::Close(Some(CloseFrame {
                     code: close_code::AWAY,
                     reason: "the server is shutting down".into(),
                 })))
@@ -558,32 +613,60 @@ impl Session {
 
 async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
     let (mut sink, mut stream) = socket.split();
-    let (tx, mut rx) = mpsc::channel::<Message>(state.config.session_queue_frames.max(1));
+    let (tx, mut rx) = mpsc::channel::<Queued>(state.config.session_queue_frames.max(1));
+    let write_timeout = Duration::from_millis(state.config.write_timeout_ms.max(1));
+    let writer_id = id.clone();
     let writer = tokio::spawn(async move {
-        while let Some(m) = rx.recv().await {
+        while let Some((m, permit)) = rx.recv().await {
             let closing = matches!(m, Message::Close(_));
-            if sink.send(m).await.is_err() || closing {
+            // A client that does not take a frame in time is let go: what it
+            // has queued is freed with the queue.
+            match tokio::time::timeout(write_timeout, sink.send(m)).await {
+                Ok(Ok(())) => {}
+                Ok(Err(_)) => break,
+                Err(_) => {
+                    tracing::info!(session = %writer_id, "client not reading: closing the session");
+                    break;
+                }
+            }
+            drop(permit);
+            if closing {
                 break;
             }
         }
-        let _ = sink.close().await;
+        drop(rx);
+        let _ = tokio::time::timeout(write_timeout, sink.close()).await;
     });
     let mut limit = RateLimit::new(state.config.max_messages_per_s);
     let mut shutdown = state.shutdown.subscribe();
+    let bytes = ByteBudget::new(state.config.session_queue_bytes);
     let mut session = Session {
         id,
         state,
         tx,
+        bytes,
         live: None,
         next_tick: Instant::now(),
         dropped_states: 0,
         last_state_tick: None,
     };
+    let idle_timeout = Duration::from_millis(session.state.config.session_idle_timeout_ms.max(1));
+    // The last message from the client, and the last frame of any kind (pongs too).
+    let (mut last_message, mut last_heard) = (Instant::now(), Instant::now());
+    let mut ping = tokio::time::interval_at(Instant::now() + PING_EVERY, PING_EVERY);
     loop {
         let due = session.next_tick;
         let ticking = session.ticking();
+        let idle_at = last_message + idle_timeout;
         let outcome = tokio::select! {
-            incoming = stream.next() => match incoming {
+            incoming = stream.next() => {
+                if let Some(Ok(m)) = &incoming {
+                    last_heard = Instant::now();
+                    if matches!(m, Message::Text(_) | Message::Binary(_)) {
+                        last_message = last_heard;
+                    }
+                }
+                match incoming {
                 None | Some(Ok(Message::Close(_))) => break,
                 Some(Err(e)) => {
                     // A message over the limit (or a broken frame): say so, then close.
@@ -594,7 +677,7 @@ async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
                     } else {
                         (close_code::PROTOCOL, "unreadable WebSocket frame".to_string())
                     };
-                    let _ = session.tx.send(Message::Close(Some(CloseFrame { code, reason: reason.into() }))).await;
+                    let _ = session.send_frame(Message::Close(Some(CloseFrame { code, reason: reason.into() }))).await;
                     break;
                 }
                 Some(Ok(m @ (Message::Text(_) | Message::Binary(_)))) => match limit.admit() {
@@ -612,7 +695,7 @@ async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
                         Ok(())
                     }
                     Admit::Disconnect => {
-                        let _ = session.tx.send(Message::Close(Some(CloseFrame {
+                        let _ = session.send_frame(Message::Close(Some(CloseFrame {
                             code: close_code::POLICY,
                             reason: "message rate limit exceeded".into(),
                         }))).await;
@@ -620,8 +703,28 @@ async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
                     }
                 },
                 Some(Ok(_)) => Ok(()), // ping and pong are answered by the library
-            },
+                }
+            }
             () = tokio::time::sleep_until(due), if ticking => session.advance().await,
+            () = tokio::time::sleep_until(idle_at), if !ticking => {
+                // Nothing running and nothing said: the session's memory goes back.
+                let secs = idle_timeout.as_secs_f64();
+                let _ = session.send_frame(Message::Close(Some(CloseFrame {
+                    code: close_code::NORMAL,
+                    reason: format!("idle for {secs} s with no mission running").into(),
+                }))).await;
+                break;
+            }
+            _ = ping.tick() => {
+                if last_heard.elapsed() > 2 * PING_EVERY {
+                    let _ = session.send_frame(Message::Close(Some(CloseFrame {
+                        code: close_code::AWAY,
+                        reason: "no answer to pings".into(),
+                    }))).await;
+                    break;
+                }
+                session.send_frame(Message::Ping(Vec::new().into())).await
+            }
             () = until_shutdown(&mut shutdown) => {
                 session.shut_down().await;
                 break;
