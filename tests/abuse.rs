@@ -356,7 +356,7 @@ fn a_client_that_never_reads_is_closed_after_the_write_timeout() {
             tokio::time::sleep(Duration::from_millis(50)).await;
         }
         eprintln!("a client that never reads was let go after {:?}", t.elapsed());
-        assert_eq!(healthz_p99(addr, 10).await < HEALTHZ_P99, true);
+        assert!(healthz_p99(addr, 10).await < HEALTHZ_P99);
         drop(ws);
     });
     probe.block_on(plans_normally(addr));
