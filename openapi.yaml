@@ -230,12 +230,24 @@ paths:
         frames themselves; `ClientMessage` and `ServerMessage` below are their
         schemas, and the project's tests check every server frame against
         them.
+
+        Bounds: a message or frame over `--max-body-bytes` closes the
+        session with code 1009; a controller whose tick would cost more than
+        the documented cost model allows gets an `error` frame; a client that
+        takes longer than `--write-timeout-ms` to accept a frame is let go; a
+        session with nothing running and no client message for
+        `--session-idle-timeout-ms` is closed with code 1000; sessions are
+        pinged every 30 s and closed with 1001 when the client has answered
+        nothing for 60 s. A browser `Origin` other than this server's own or
+        one of `--cors-origins` is refused with 403.
       responses:
         "401":
           $ref: "#/components/responses/Unauthorized"
         "101":
           description: Switching to the WebSocket protocol.
         "400":
+          $ref: "#/components/responses/Problem"
+        "403":
           $ref: "#/components/responses/Problem"
         "426":
           $ref: "#/components/responses/Problem"
