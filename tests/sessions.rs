@@ -428,14 +428,20 @@ async fn an_idle_session_is_closed_and_its_slot_comes_back() {
     // Paused and silent: closed with code 1000 after the idle timeout.
     let started = std::time::Instant::now();
     let frame = loop {
-        match tokio::time::timeout(WAIT, ws.next()).await.expect("in time") {
+        match tokio::time::timeout(WAIT, ws.next())
+            .await
+            .expect("in time")
+        {
             Some(Ok(Message::Close(frame))) => break frame.expect("a close code"),
             Some(Ok(_)) => continue,
             other => panic!("expected a close frame, got {other:?}"),
         }
     };
     assert_eq!(u16::from(frame.code), 1000);
-    assert_eq!(frame.reason.as_str(), "idle for 0.3 s with no mission running");
+    assert_eq!(
+        frame.reason.as_str(),
+        "idle for 0.3 s with no mission running"
+    );
     assert!(started.elapsed() >= Duration::from_millis(250));
     // The one slot is free again.
     let mut ws = server.connect().await;

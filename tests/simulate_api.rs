@@ -355,3 +355,15 @@ async fn a_vehicle_that_cannot_brake_does_not_stall_the_simulation() {
         r.body["summary"]
     );
 }
+
+#[tokio::test]
+async fn a_tiny_clearance_cap_is_a_valid_controller() {
+    // Found by contract fuzzing: a cap of the smallest positive float
+    // (below the floor the controller puts under its plan-relative cap).
+    let body = r#"{"grid": {"rows": ["..........", "..........", "..........", "..........", ".........."]},
+        "start": {"x": 0, "y": 2}, "goal": {"x": 9, "y": 2},
+        "dwa": {"static_clearance_cap_m": 5e-324}, "max_time_s": 60}"#;
+    let r = simulate(body).await;
+    assert_eq!(r.status, StatusCode::OK, "{}", r.body);
+    assert_eq!(r.body["collided"], false);
+}

@@ -575,8 +575,9 @@ impl LocalController for Dwa {
         // following the plan through a narrow place.
         let reach_m = v.max_surge_mps * p.horizon_s + p.lookahead_m;
         let path_gap_m = ctx.path.clearance_ahead_m(reach_m) - v.radius_m;
-        let clearance_cap_m =
-            (path_gap_m - p.static_margin_m).clamp(1e-3, p.static_clearance_cap_m);
+        let clearance_cap_m = (path_gap_m - p.static_margin_m)
+            .min(p.static_clearance_cap_m)
+            .max(p.static_clearance_cap_m.min(1e-3));
         let lerp =
             |lo: f64, hi: f64, i: u32, n: u32| lo + (hi - lo) * f64::from(i) / f64::from(n - 1);
 
