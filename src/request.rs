@@ -174,7 +174,13 @@ pub enum ErrorKind {
     DeadlineExceeded,
     /// The request was cancelled (the client went away, the server is stopping).
     Cancelled,
+    /// The answer would be larger than the documented bound.
+    ResponseTooLarge,
 }
+
+/// Most cells one plan answer lists (paths, raw paths and expanded cells
+/// of all its planners): about 45 MB of JSON.
+pub const MAX_RESPONSE_CELLS: usize = 2_000_000;
 
 /// A request error: kind, a JSON pointer to the bad field, and what to fix.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -528,6 +534,34 @@ impl ValidatedPlan {
                     ))
                 }
             }
+        }
+        let cells: usize = results
+            .iter()
+            .map(|r| r.path.len() + r.raw_path.len() + r.expanded.as_ref().map_or(0, Vec::len))
+            .sum();
+        if cells > MAX_RESPONSE_CELLS {
+            return Err(RequestError::new(
+                ErrorKind::ResponseTooLarge,
+                if self.options.return_expanded {
+                    "/options/return_expanded"
+                } else {
+                    ""
+                },
+                format!(
+                    "the answer would list {cells} cells (paths, raw paths{}), more than the \
+                     limit of {MAX_RESPONSE_CELLS}: {}",
+                    if self.options.return_expanded {
+                        " and expanded cells"
+                    } else {
+                        ""
+                    },
+                    if self.options.return_expanded {
+                        "plan without return_expanded, or with one planner"
+                    } else {
+                        "plan with one planner, or on a smaller map"
+                    }
+                ),
+            ));
         }
         Ok(PlanResponse {
             grid: GridSummary::of(&self.grid),

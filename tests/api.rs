@@ -599,3 +599,65 @@ async fn start_on_the_goal_is_a_path_of_length_zero() {
         }
     }
 }
+
+#[tokio::test]
+async fn an_answer_over_the_response_bound_is_refused_with_the_reason() {
+    // A serpentine of 1000 rows: walls on every other row, each with its gap
+    // at the other end, so each planner's raw path visits about half a
+    // million cells (more than 2 000 000 in all with both planners' paths).
+    let (w, h) = (2000usize, 1000usize);
+    let rows: Vec<String> = (0..h)
+        .map(|y| {
+            if y % 2 == 0 {
+                ".".repeat(w)
+            } else if y % 4 == 1 {
+                format!("{}.", "@".repeat(w - 1))
+            } else {
+                format!(".{}", "@".repeat(w - 1))
+            }
+        })
+        .collect();
+    let body = json!({"grid": {"rows": rows}, "start": {"x": 0, "y": 0}, "goal": {"x": 0, "y": h - 2},
+        "options": {"return_expanded": true}});
+    let config = Config {
+        max_grid_cells: (w * h) as u64,
+        plan_deadline_ms: 60_000,
+        ..test_config()
+    };
+    let r = call(
+        config.clone(),
+        Method::POST,
+        "/api/v1/plan",
+        Some(&body.to_string()),
+    )
+    .await;
+    assert_conforms("/api/v1/plan", "post", &r);
+    assert_problem(
+        &r,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "response-too-large",
+        Some("/options/return_expanded"),
+    );
+    let detail = r.body["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("more than the limit of 2000000"),
+        "{detail}"
+    );
+    assert!(
+        detail.ends_with("plan without return_expanded, or with one planner"),
+        "{detail}"
+    );
+    // One planner, no expanded cells: within the bound, planned.
+    let body = json!({"grid": {"rows": rows}, "start": {"x": 0, "y": 0}, "goal": {"x": 0, "y": h - 2},
+        "planners": ["improved_astar"]});
+    let r = call(
+        config,
+        Method::POST,
+        "/api/v1/plan",
+        Some(&body.to_string()),
+    )
+    .await;
+    assert_eq!(r.status, StatusCode::OK);
+    let raw = r.body["results"][0]["raw_path"].as_array().unwrap().len();
+    assert!(raw > 999_000, "{raw}");
+}

@@ -357,6 +357,27 @@ async fn a_vehicle_that_cannot_brake_does_not_stall_the_simulation() {
 }
 
 #[tokio::test]
+async fn a_trajectory_over_the_sample_bound_is_refused_at_validation() {
+    // 3600 s at 0.01 s a tick, every tick sampled: 360 000 samples.
+    let body = r#"{"scenario": "crossing-port", "dt_s": 0.01, "max_time_s": 3600}"#;
+    let r = simulate(body).await;
+    assert_problem(
+        &r,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "invalid-option",
+        Some("/sample_every"),
+    );
+    assert_eq!(
+        r.body["detail"],
+        "the trajectory could hold 360000 samples (max_time_s / dt_s / sample_every), more than \
+         the limit of 100000: sample every 4 ticks or more"
+    );
+    let ok =
+        r#"{"scenario": "crossing-port", "dt_s": 0.01, "max_time_s": 3600, "sample_every": 4}"#;
+    assert_eq!(simulate(ok).await.status, StatusCode::OK);
+}
+
+#[tokio::test]
 async fn a_tiny_clearance_cap_is_a_valid_controller() {
     // Found by contract fuzzing: a cap of the smallest positive float
     // (below the floor the controller puts under its plan-relative cap).

@@ -120,6 +120,11 @@ impl From<RequestError> for Problem {
                 "cancelled",
                 "Request cancelled",
             ),
+            ErrorKind::ResponseTooLarge => (
+                StatusCode::UNPROCESSABLE_ENTITY,
+                "response-too-large",
+                "Response too large",
+            ),
         };
         let problem = Problem::new(status, slug, title, e.detail);
         match e.kind {

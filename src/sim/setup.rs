@@ -18,6 +18,8 @@ use crate::request::{
 pub const MAX_MISSION_S: f64 = 3600.0;
 /// Most ticks one run may take (`max_time_s / dt_s`).
 pub const MAX_TICKS: f64 = 360_000.0;
+/// Most trajectory samples one simulation answer holds (about 30 MB of JSON).
+pub const MAX_SAMPLES: f64 = 100_000.0;
 /// Most recoveries one run may try (each replans once or twice).
 pub const MAX_RECOVERIES: u32 = 20;
 /// Longest obstacle id, bytes.
@@ -362,6 +364,18 @@ impl SimRequest {
             return Err(invalid(
                 "/sample_every",
                 "sample_every must be within 1..=100000",
+            ));
+        }
+        let samples = max_time_s / dt_s / f64::from(sample_every);
+        if samples > MAX_SAMPLES {
+            return Err(invalid(
+                "/sample_every",
+                format!(
+                    "the trajectory could hold {samples:.0} samples (max_time_s / dt_s / \
+                     sample_every), more than the limit of {MAX_SAMPLES}: sample every {} ticks \
+                     or more",
+                    (max_time_s / dt_s / MAX_SAMPLES).ceil()
+                ),
             ));
         }
         let stall_time_s = check_range(
