@@ -123,6 +123,8 @@ paths:
                       fallback_used: false
         "400":
           $ref: "#/components/responses/Problem"
+        "408":
+          $ref: "#/components/responses/Problem"
         "413":
           $ref: "#/components/responses/Problem"
         "415":
@@ -203,6 +205,8 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/SimResponse" }
         "400":
+          $ref: "#/components/responses/Problem"
+        "408":
           $ref: "#/components/responses/Problem"
         "413":
           $ref: "#/components/responses/Problem"

@@ -362,3 +362,51 @@ fn a_client_that_never_reads_is_closed_after_the_write_timeout() {
     probe.block_on(plans_normally(addr));
     rt.block_on(server.finish());
 }
+
+#[test]
+fn slow_bodies_cannot_pile_up_memory_and_time_out() {
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    let rt = server_runtime();
+    let server = rt.block_on(start(Config {
+        max_inflight_body_bytes: 4 * 1024 * 1024,
+        body_read_timeout_ms: 1_000,
+        ..Config::default()
+    }));
+    let addr = server.addr;
+    let probe = tokio::runtime::Runtime::new().unwrap();
+    probe.block_on(async {
+        // Forty uploads that each announce a 1 MiB body and send 10 bytes.
+        let mut slow = Vec::new();
+        for _ in 0..40 {
+            let mut s = tokio::net::TcpStream::connect(addr).await.unwrap();
+            let head = format!(
+                "POST /api/v1/plan HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\ncontent-length: {}\r\n\r\n{{\"grid\": ",
+                1024 * 1024
+            );
+            s.write_all(head.as_bytes()).await.unwrap();
+            slow.push(s);
+            tokio::time::sleep(Duration::from_millis(5)).await;
+        }
+        // Four fit the 4 MiB of bodies in flight; the others are answered
+        // 503 at once, without waiting for their bodies.
+        let mut statuses = Vec::new();
+        for s in &mut slow {
+            let mut buf = vec![0u8; 4096];
+            let n = tokio::time::timeout(Duration::from_secs(10), s.read(&mut buf))
+                .await
+                .expect("an answer")
+                .unwrap();
+            let text = String::from_utf8_lossy(&buf[..n]).to_string();
+            statuses.push(text.split(' ').nth(1).unwrap_or("").to_string());
+        }
+        let count = |code: &str| statuses.iter().filter(|s| *s == code).count();
+        eprintln!("40 slow bodies: {} answered 503 at once, {} timed out with 408", count("503"), count("408"));
+        assert_eq!(count("503"), 36, "{statuses:?}");
+        // The four admitted ones were cut off by the body timeout.
+        assert_eq!(count("408"), 4, "{statuses:?}");
+        assert!(healthz_p99(addr, 20).await < HEALTHZ_P99);
+        drop(slow);
+    });
+    probe.block_on(plans_normally(addr));
+    rt.block_on(server.finish());
+}

@@ -110,7 +110,7 @@ where
 {
     let arrived = Instant::now();
     check_content_type(headers)?;
-    let bytes = read_body(headers, body, state.config.max_body_bytes).await?;
+    let bytes = read_body(state, headers, body).await?;
     let cancel = Arc::new(AtomicBool::new(false));
     let _guard = CancelOnDrop(cancel.clone());
     let budget = Budget::unlimited()
@@ -201,9 +201,13 @@ fn too_large(limit: usize) -> Problem {
     )
 }
 
-/// Reads the body, refusing more than `limit` bytes (before reading, when
-/// Content-Length already says so).
-async fn read_body(headers: &HeaderMap, body: Body, limit: usize) -> Result<Bytes, Problem> {
+/// Reads the body, refusing more than `--max-body-bytes` (before reading,
+/// when Content-Length already says so), a body that takes longer than
+/// `--body-read-timeout-ms` (408), and any body while the bodies being read
+/// already hold `--max-inflight-body-bytes` (503 at once: slow uploads
+/// cannot pile up memory).
+async fn read_body(state: &AppState, headers: &HeaderMap, body: Body) -> Result<Bytes, Problem> {
+    let limit = state.config.max_body_bytes;
     let declared = headers
         .get(header::CONTENT_LENGTH)
         .and_then(|v| v.to_str().ok())
@@ -211,7 +215,29 @@ async fn read_body(headers: &HeaderMap, body: Body, limit: usize) -> Result<Byte
     if declared.is_some_and(|n| n > limit as u64) {
         return Err(too_large(limit));
     }
-    to_bytes(body, limit).await.map_err(|e| {
+    let reserve = declared.map_or(limit, |n| n as usize).max(1);
+    let budget = state.config.max_inflight_body_bytes.max(1);
+    let permits = u32::try_from(reserve.min(budget)).unwrap_or(u32::MAX);
+    let Ok(_reserved) = state.body_bytes.clone().try_acquire_many_owned(permits) else {
+        state.metrics.record_shed(super::observe::Shed::Overloaded);
+        return Err(Problem::overloaded(format!(
+            "request bodies being read already hold {budget} bytes (--max-inflight-body-bytes); \
+             try again shortly"
+        )));
+    };
+    let timeout = Duration::from_millis(state.config.body_read_timeout_ms.max(1));
+    let Ok(read) = tokio::time::timeout(timeout, to_bytes(body, limit)).await else {
+        return Err(Problem::new(
+            StatusCode::REQUEST_TIMEOUT,
+            "body-timeout",
+            "Request body too slow",
+            format!(
+                "the request body did not arrive within {} ms (--body-read-timeout-ms)",
+                timeout.as_millis()
+            ),
+        ));
+    };
+    read.map_err(|e| {
         // The only error a size-limited read reports besides I/O is the limit.
         if std::error::Error::source(&e).is_some_and(|s| s.is::<http_body_util::LengthLimitError>())
         {

@@ -26,6 +26,10 @@ pub const DEFAULT_SESSION_QUEUE_FRAMES: usize = 256;
 pub const DEFAULT_SESSION_QUEUE_BYTES: usize = 4 * 1024 * 1024;
 /// Default `--session-idle-timeout-ms`.
 pub const DEFAULT_SESSION_IDLE_TIMEOUT_MS: u64 = 300_000;
+/// Default `--body-read-timeout-ms`.
+pub const DEFAULT_BODY_READ_TIMEOUT_MS: u64 = 30_000;
+/// Default `--max-inflight-body-bytes`.
+pub const DEFAULT_MAX_INFLIGHT_BODY_BYTES: usize = 64 * 1024 * 1024;
 /// Default `--write-timeout-ms`.
 pub const DEFAULT_WRITE_TIMEOUT_MS: u64 = 10_000;
 /// Default time in-flight work and live sessions get to finish at shutdown.
@@ -127,6 +131,15 @@ pub struct Config {
     /// closed, in milliseconds.
     #[arg(long, env = "AUV_PLANNER_WRITE_TIMEOUT_MS", default_value_t = DEFAULT_WRITE_TIMEOUT_MS)]
     pub write_timeout_ms: u64,
+    /// A request body that takes longer than this to arrive is refused
+    /// with 408, in milliseconds.
+    #[arg(long, env = "AUV_PLANNER_BODY_READ_TIMEOUT_MS", default_value_t = DEFAULT_BODY_READ_TIMEOUT_MS)]
+    pub body_read_timeout_ms: u64,
+    /// Request body bytes being read at once, over all connections (each
+    /// body reserves its Content-Length, or `--max-body-bytes` without
+    /// one); past it a request is refused at once with 503.
+    #[arg(long, env = "AUV_PLANNER_MAX_INFLIGHT_BODY_BYTES", default_value_t = DEFAULT_MAX_INFLIGHT_BODY_BYTES)]
+    pub max_inflight_body_bytes: usize,
     /// A session with no mission running (none, finished or paused) whose
     /// client sends nothing for this long is closed (code 1000), in
     /// milliseconds. Sessions are also pinged every 30 s, and one whose
@@ -159,6 +172,8 @@ impl Default for Config {
             session_queue_frames: DEFAULT_SESSION_QUEUE_FRAMES,
             session_queue_bytes: DEFAULT_SESSION_QUEUE_BYTES,
             write_timeout_ms: DEFAULT_WRITE_TIMEOUT_MS,
+            body_read_timeout_ms: DEFAULT_BODY_READ_TIMEOUT_MS,
+            max_inflight_body_bytes: DEFAULT_MAX_INFLIGHT_BODY_BYTES,
             session_idle_timeout_ms: DEFAULT_SESSION_IDLE_TIMEOUT_MS,
             drain_timeout_ms: DEFAULT_DRAIN_TIMEOUT_MS,
         }

@@ -42,11 +42,16 @@ pub struct AppState {
     pub shutdown: tokio::sync::watch::Sender<bool>,
     /// What `/metrics` reports.
     pub metrics: observe::Metrics,
+    /// Request body bytes that may be read at once (one permit a byte).
+    pub body_bytes: Arc<Semaphore>,
 }
 
 impl AppState {
     pub fn new(config: Config) -> Arc<Self> {
         let sessions = config.max_sessions;
+        let body_bytes = config
+            .max_inflight_body_bytes
+            .clamp(1, Semaphore::MAX_PERMITS);
         Arc::new(Self {
             compute: ComputePool::new(config.compute_threads(), config.max_queued_plans),
             config,
@@ -54,6 +59,7 @@ impl AppState {
             next_session: std::sync::atomic::AtomicU64::new(0),
             shutdown: tokio::sync::watch::Sender::new(false),
             metrics: observe::Metrics::default(),
+            body_bytes: Arc::new(Semaphore::new(body_bytes)),
         })
     }
 
