@@ -124,6 +124,25 @@ impl ComputePool {
         }
     }
 
+    /// Runs `f` on the pool, waiting `retry` between tries while the queue
+    /// is full (for work that must not be shed, such as a live session's).
+    pub async fn submit_waiting<T, F>(&self, f: F, retry: std::time::Duration) -> Result<T, Lost>
+    where
+        T: Send + 'static,
+        F: FnOnce() -> T + Send + 'static,
+    {
+        let mut job = f;
+        loop {
+            match self.submit_or_return(job) {
+                Ok(answer) => return answer.await,
+                Err((back, _full)) => {
+                    job = back;
+                    tokio::time::sleep(retry).await;
+                }
+            }
+        }
+    }
+
     /// Queues `f`; the returned future yields its result. Refused with
     /// [`Full`] when the queue has no room.
     pub fn submit<T, F>(

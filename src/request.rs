@@ -204,11 +204,11 @@ impl RequestError {
 
 impl From<crate::sim::SimStopped> for RequestError {
     fn from(s: crate::sim::SimStopped) -> Self {
-        let kind = match s.stopped {
-            Stopped::DeadlineExceeded { .. } => ErrorKind::DeadlineExceeded,
-            Stopped::Cancelled { .. } => ErrorKind::Cancelled,
-        };
-        Self::new(kind, "", s.to_string())
+        // The planner's kind of stop, told as the simulation's.
+        Self {
+            detail: s.to_string(),
+            ..Self::from(s.stopped)
+        }
     }
 }
 

@@ -4,12 +4,14 @@
 //! the attack runs, the attack gets its documented answer, and the server
 //! answers normally right after.
 
+mod common;
+
 use std::time::{Duration, Instant};
 
-use auv_planner::api::{serve, AppState, Config};
+use auv_planner::api::Config;
+use common::start_server as start;
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{json, Value};
-use tokio::net::TcpListener;
 use tokio_tungstenite::tungstenite::Message;
 
 type Ws =
@@ -20,29 +22,6 @@ const WAIT: Duration = Duration::from_secs(60);
 
 /// The `/healthz` p99 every attack must leave.
 const HEALTHZ_P99: Duration = Duration::from_millis(100);
-
-struct Server {
-    addr: std::net::SocketAddr,
-    stop: tokio::sync::oneshot::Sender<()>,
-    task: tokio::task::JoinHandle<std::io::Result<()>>,
-}
-
-async fn start(config: Config) -> Server {
-    let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let addr = listener.local_addr().unwrap();
-    let (stop, rx) = tokio::sync::oneshot::channel::<()>();
-    let task = tokio::spawn(serve(listener, AppState::new(config), async move {
-        let _ = rx.await;
-    }));
-    Server { addr, stop, task }
-}
-
-impl Server {
-    async fn finish(self) {
-        let _ = self.stop.send(());
-        let _ = tokio::time::timeout(WAIT, self.task).await;
-    }
-}
 
 /// The server keeps its own runtime threads, like the binary: the probes
 /// here run on the test's runtime, the attack's work on the server's.
@@ -168,7 +147,7 @@ fn heavy_sessions_at_full_speed_do_not_starve_healthz() {
         assert!(states > 0, "every heavy session made progress");
     }
     probe.block_on(plans_normally(addr));
-    rt.block_on(server.finish());
+    rt.block_on(server.stop());
 }
 
 #[test]
@@ -238,7 +217,7 @@ fn static_cells_dropped_into_big_paused_sessions_do_not_starve_healthz() {
     eprintln!("healthz p99 under add_static floods on 2048² sessions: {p99:?}");
     assert!(p99 < HEALTHZ_P99, "healthz p99 {p99:?}");
     probe.block_on(plans_normally(addr));
-    rt.block_on(server.finish());
+    rt.block_on(server.stop());
 }
 
 #[test]
@@ -303,7 +282,7 @@ fn a_plan_waiting_behind_long_work_is_answered_by_its_deadline() {
     );
     assert!(took < Duration::from_millis(11_000), "{took:?}");
     probe.block_on(plans_normally(addr));
-    rt.block_on(server.finish());
+    rt.block_on(server.stop());
 }
 
 #[test]
@@ -360,7 +339,7 @@ fn a_client_that_never_reads_is_closed_after_the_write_timeout() {
         drop(ws);
     });
     probe.block_on(plans_normally(addr));
-    rt.block_on(server.finish());
+    rt.block_on(server.stop());
 }
 
 #[test]
@@ -408,5 +387,5 @@ fn slow_bodies_cannot_pile_up_memory_and_time_out() {
         drop(slow);
     });
     probe.block_on(plans_normally(addr));
-    rt.block_on(server.finish());
+    rt.block_on(server.stop());
 }

@@ -73,6 +73,20 @@ async fn next(ws: &mut Ws) -> Value {
     }
 }
 
+/// Reads until the server's close frame, and returns it (it must carry a code).
+async fn close_frame(ws: &mut Ws) -> tokio_tungstenite::tungstenite::protocol::CloseFrame {
+    loop {
+        match tokio::time::timeout(WAIT, ws.next())
+            .await
+            .expect("a frame in time")
+        {
+            Some(Ok(Message::Close(frame))) => return frame.expect("a close code"),
+            Some(Ok(_)) => continue,
+            other => panic!("expected a close frame, got {other:?}"),
+        }
+    }
+}
+
 /// Reads until a frame of `kind` (returning it and everything before it).
 async fn until(ws: &mut Ws, kind: &str) -> (Value, Vec<Value>) {
     let mut seen = Vec::new();
@@ -355,16 +369,7 @@ async fn a_flooding_client_is_warned_then_disconnected() {
             break;
         }
     }
-    let close = loop {
-        match tokio::time::timeout(WAIT, ws.next())
-            .await
-            .expect("a frame in time")
-        {
-            Some(Ok(Message::Close(frame))) => break frame.expect("a close code"),
-            Some(Ok(_)) => continue,
-            other => panic!("expected a close frame, got {other:?}"),
-        }
-    };
+    let close = close_frame(&mut ws).await;
     assert_eq!(u16::from(close.code), 1008);
     assert!(close.reason.contains("rate"), "{}", close.reason);
     server.shutdown().await;
@@ -384,17 +389,7 @@ async fn a_message_over_the_body_limit_closes_the_session_with_1009() {
         "x".repeat(100 * 1024)
     );
     let _ = ws.send(Message::Text(big.into())).await;
-    let close = loop {
-        match tokio::time::timeout(WAIT, ws.next())
-            .await
-            .expect("an answer in time")
-        {
-            Some(Ok(Message::Close(frame))) => break frame,
-            Some(Ok(_)) => continue,
-            other => panic!("expected a close frame, got {other:?}"),
-        }
-    };
-    let frame = close.expect("a close code");
+    let frame = close_frame(&mut ws).await;
     assert_eq!(u16::from(frame.code), 1009, "{frame:?}");
     assert_eq!(frame.reason.as_str(), "message larger than 65536 bytes");
     // The server goes on: a new session starts normally.
@@ -427,16 +422,7 @@ async fn an_idle_session_is_closed_and_its_slot_comes_back() {
     send(&mut ws, json!({"type": "pause"})).await;
     // Paused and silent: closed with code 1000 after the idle timeout.
     let started = std::time::Instant::now();
-    let frame = loop {
-        match tokio::time::timeout(WAIT, ws.next())
-            .await
-            .expect("in time")
-        {
-            Some(Ok(Message::Close(frame))) => break frame.expect("a close code"),
-            Some(Ok(_)) => continue,
-            other => panic!("expected a close frame, got {other:?}"),
-        }
-    };
+    let frame = close_frame(&mut ws).await;
     assert_eq!(u16::from(frame.code), 1000);
     assert_eq!(
         frame.reason.as_str(),

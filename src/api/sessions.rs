@@ -282,6 +282,15 @@ impl Session {
         self.send_frame(Message::Text(m.to_json().into())).await
     }
 
+    /// Says goodbye with a close frame (whether or not it gets through).
+    async fn close(&self, code: u16, reason: impl Into<String>) {
+        let frame = CloseFrame {
+            code,
+            reason: reason.into().into(),
+        };
+        let _ = self.send_frame(Message::Close(Some(frame))).await;
+    }
+
     async fn send_frame(&self, m: Message) -> Result<(), Closed> {
         let bytes = self.bytes.permits_for(&m);
         let permit = self
@@ -331,20 +340,11 @@ impl Session {
         F: FnOnce(&mut Live) -> T + Send + 'static,
     {
         let mut live = self.live.take()?;
-        let mut job = move || {
+        let job = move || {
             let out = work(&mut live);
             (live, out)
         };
-        let answer = loop {
-            match self.state.compute.submit_or_return(job) {
-                Ok(answer) => break answer,
-                Err((back, _full)) => {
-                    job = back;
-                    tokio::time::sleep(POOL_RETRY).await;
-                }
-            }
-        };
-        match answer.await {
+        match self.state.compute.submit_waiting(job, POOL_RETRY).await {
             Ok((live, out)) => {
                 self.live = Some(live);
                 Some(out)
@@ -397,16 +397,11 @@ impl Session {
         if text.len() <= DECODE_ON_POOL_BYTES {
             return Some(decode_client(text.as_str()));
         }
-        let mut job = move || decode_client(text.as_str());
-        loop {
-            match self.state.compute.submit_or_return(job) {
-                Ok(answer) => return answer.await.ok(),
-                Err((back, _full)) => {
-                    job = back;
-                    tokio::time::sleep(POOL_RETRY).await;
-                }
-            }
-        }
+        self.state
+            .compute
+            .submit_waiting(move || decode_client(text.as_str()), POOL_RETRY)
+            .await
+            .ok()
     }
 
     async fn handle(&mut self, text: axum::extract::ws::Utf8Bytes) -> Result<(), Closed> {
@@ -550,11 +545,7 @@ impl Session {
             live.sim.stop();
         }
         if self.flush().await.is_ok() {
-            let _ = self
-                .send_frame(Message::Close(Some(CloseFrame {
-                    code: close_code::AWAY,
-                    reason: "the server is shutting down".into(),
-                })))
+            self.close(close_code::AWAY, "the server is shutting down")
                 .await;
         }
     }
@@ -667,60 +658,51 @@ async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
                     }
                 }
                 match incoming {
-                None | Some(Ok(Message::Close(_))) => break,
-                Some(Err(e)) => {
-                    // A message over the limit (or a broken frame): say so, then close.
-                    let too_big = e.to_string().to_ascii_lowercase();
-                    tracing::debug!(session = %session.id, error = %e, "unreadable message");
-                    let (code, reason) = if too_big.contains("too long") || too_big.contains("too big") || too_big.contains("limit") {
-                        (close_code::SIZE, format!("message larger than {} bytes", session.state.config.max_body_bytes))
-                    } else {
-                        (close_code::PROTOCOL, "unreadable WebSocket frame".to_string())
-                    };
-                    let _ = session.send_frame(Message::Close(Some(CloseFrame { code, reason: reason.into() }))).await;
-                    break;
-                }
-                Some(Ok(m @ (Message::Text(_) | Message::Binary(_)))) => match limit.admit() {
-                    Admit::Yes => match m {
-                        Message::Text(text) => session.handle(text).await,
-                        _ => session.error("binary frames are not understood; send JSON text frames").await,
-                    },
-                    Admit::Warn => {
-                        session.state.metrics.record_shed(super::observe::Shed::RateLimited);
-                        let per_s = session.state.config.max_messages_per_s;
-                        session.error(format!("too many messages: at most {per_s} per second; this one and the next are ignored until the rate drops")).await
-                    }
-                    Admit::Ignore => {
-                        session.state.metrics.record_shed(super::observe::Shed::RateLimited);
-                        Ok(())
-                    }
-                    Admit::Disconnect => {
-                        let _ = session.send_frame(Message::Close(Some(CloseFrame {
-                            code: close_code::POLICY,
-                            reason: "message rate limit exceeded".into(),
-                        }))).await;
+                    None | Some(Ok(Message::Close(_))) => break,
+                    Some(Err(e)) => {
+                        // A message over the limit (or a broken frame): say so, then close.
+                        let what = e.to_string().to_ascii_lowercase();
+                        tracing::debug!(session = %session.id, error = %e, "unreadable message");
+                        let (code, reason) = if what.contains("too long") || what.contains("too big") || what.contains("limit") {
+                            (close_code::SIZE, format!("message larger than {} bytes", session.state.config.max_body_bytes))
+                        } else {
+                            (close_code::PROTOCOL, "unreadable WebSocket frame".to_string())
+                        };
+                        session.close(code, reason).await;
                         break;
                     }
-                },
-                Some(Ok(_)) => Ok(()), // ping and pong are answered by the library
+                    Some(Ok(m @ (Message::Text(_) | Message::Binary(_)))) => match limit.admit() {
+                        Admit::Yes => match m {
+                            Message::Text(text) => session.handle(text).await,
+                            _ => session.error("binary frames are not understood; send JSON text frames").await,
+                        },
+                        Admit::Warn => {
+                            session.state.metrics.record_shed(super::observe::Shed::RateLimited);
+                            let per_s = session.state.config.max_messages_per_s;
+                            session.error(format!("too many messages: at most {per_s} per second; this one and the next are ignored until the rate drops")).await
+                        }
+                        Admit::Ignore => {
+                            session.state.metrics.record_shed(super::observe::Shed::RateLimited);
+                            Ok(())
+                        }
+                        Admit::Disconnect => {
+                            session.close(close_code::POLICY, "message rate limit exceeded").await;
+                            break;
+                        }
+                    },
+                    Some(Ok(_)) => Ok(()), // ping and pong are answered by the library
                 }
             }
             () = tokio::time::sleep_until(due), if ticking => session.advance().await,
             () = tokio::time::sleep_until(idle_at), if !ticking => {
                 // Nothing running and nothing said: the session's memory goes back.
                 let secs = idle_timeout.as_secs_f64();
-                let _ = session.send_frame(Message::Close(Some(CloseFrame {
-                    code: close_code::NORMAL,
-                    reason: format!("idle for {secs} s with no mission running").into(),
-                }))).await;
+                session.close(close_code::NORMAL, format!("idle for {secs} s with no mission running")).await;
                 break;
             }
             _ = ping.tick() => {
                 if last_heard.elapsed() > 2 * PING_EVERY {
-                    let _ = session.send_frame(Message::Close(Some(CloseFrame {
-                        code: close_code::AWAY,
-                        reason: "no answer to pings".into(),
-                    }))).await;
+                    session.close(close_code::AWAY, "no answer to pings").await;
                     break;
                 }
                 session.send_frame(Message::Ping(Vec::new().into())).await

@@ -180,3 +180,33 @@ pub fn spawn_server(
 pub fn test_config() -> Config {
     Config::default()
 }
+
+/// The real server on a free loopback port, in this process.
+pub struct LoopbackServer {
+    pub addr: std::net::SocketAddr,
+    stop: tokio::sync::oneshot::Sender<()>,
+    task: tokio::task::JoinHandle<std::io::Result<()>>,
+}
+
+/// Starts the server (on the runtime this is called on) until `stop`.
+pub async fn start_server(config: Config) -> LoopbackServer {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let (stop, rx) = tokio::sync::oneshot::channel::<()>();
+    let task = tokio::spawn(auv_planner::api::serve(
+        listener,
+        AppState::new(config),
+        async move {
+            let _ = rx.await;
+        },
+    ));
+    LoopbackServer { addr, stop, task }
+}
+
+impl LoopbackServer {
+    /// Shuts the server down and checks that it stopped cleanly.
+    pub async fn stop(self) {
+        let _ = self.stop.send(());
+        self.task.await.unwrap().unwrap();
+    }
+}
