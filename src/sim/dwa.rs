@@ -92,6 +92,11 @@ impl Default for DwaParams {
 }
 
 impl DwaParams {
+    /// Steps of one roll-out over the horizon.
+    pub fn rollout_steps(&self) -> usize {
+        (self.horizon_s / self.rollout_dt_s).ceil() as usize
+    }
+
     /// Names the first parameter out of its range.
     pub fn validate(&self) -> Result<(), (&'static str, f64)> {
         let positive = [
@@ -243,7 +248,7 @@ struct Rollout {
 /// (about 4 ns each on one core of the reference machine). The default
 /// controller costs 1260 × (1 + obstacles).
 pub fn tick_cost(params: &DwaParams, obstacles: usize) -> u64 {
-    let steps = (params.horizon_s / params.rollout_dt_s).ceil().max(1.0) as u64;
+    let steps = params.rollout_steps() as u64;
     u64::from(params.surge_samples)
         * u64::from(params.yaw_rate_samples)
         * steps
@@ -305,7 +310,7 @@ impl Dwa {
     fn surge_profile(&self, ctx: &ControlContext<'_>, cmd_mps: f64, out: &mut Vec<f64>) {
         let dt = self.params.rollout_dt_s;
         let mut u = ctx.state.surge_mps;
-        for _ in 0..self.rollout_steps() {
+        for _ in 0..self.params.rollout_steps() {
             u = vehicle::surge_step(ctx.vehicle, u, cmd_mps, dt);
             out.push(u);
         }
@@ -316,7 +321,7 @@ impl Dwa {
     fn turn_profile(&self, ctx: &ControlContext<'_>, cmd_radps: f64, out: &mut Vec<Turn>) {
         let dt = self.params.rollout_dt_s;
         let (mut r, mut h) = (ctx.state.yaw_rate_radps, ctx.state.heading_rad);
-        for _ in 0..self.rollout_steps() {
+        for _ in 0..self.params.rollout_steps() {
             r = vehicle::yaw_rate_step(ctx.vehicle, r, cmd_radps, dt);
             h = vehicle::wrap_angle(h + r * dt);
             out.push(Turn {
@@ -326,10 +331,6 @@ impl Dwa {
                 sin: h.sin(),
             });
         }
-    }
-
-    fn rollout_steps(&self) -> usize {
-        (self.params.horizon_s / self.params.rollout_dt_s).ceil() as usize
     }
 
     /// The roll-out of a command from its surge and yaw profiles: the
@@ -460,7 +461,7 @@ impl Dwa {
         }));
         // Where each is at each roll-out step (the same for every command).
         let p = &self.params;
-        let steps = (p.horizon_s / p.rollout_dt_s).ceil() as usize;
+        let steps = p.rollout_steps();
         self.tracks.clear();
         let mut tau = ctx.t_s;
         for _ in 0..steps {
@@ -587,7 +588,7 @@ impl LocalController for Dwa {
         // Roll-outs that meet a moving obstacle: the way out when nothing is admissible.
         let mut escapes: Vec<(Command, Rollout)> = Vec::new();
         // Each sampled surge and yaw rate is integrated once.
-        let steps = self.rollout_steps();
+        let steps = self.params.rollout_steps();
         let (mut surges, mut turns) = (Vec::new(), Vec::new());
         for i in 0..p.surge_samples {
             self.surge_profile(ctx, lerp(u_lo, u_hi, i, p.surge_samples), &mut surges);
@@ -683,7 +684,7 @@ impl LocalController for Dwa {
                 chosen_dynamic_gap_m: gap,
                 lookahead,
             },
-            None => match best.is_none().then(escape).flatten() {
+            None => match escape() {
                 Some((command, gap)) => ControlOutput {
                     command,
                     admissible: 0,
