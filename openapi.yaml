@@ -50,7 +50,7 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Ready" }
-              example: { status: ready, compute_threads: 2, compute_running: 0, compute_queued: 0, compute_queue_max: 256, sessions_active: 0, sessions_max: 256 }
+              example: { status: ready, compute_threads: 2, compute_running: 0, compute_queued: 0, compute_queue_max: 256, sessions_active: 0, sessions_max: 256, session_memory_reserved_bytes: 0, session_memory_bytes: 402653184, connections_open: 1, connections_max: 1024 }
   /metrics:
     get:
       summary: Prometheus metrics
@@ -60,7 +60,8 @@ paths:
         by route), `auv_planner_plans_total` (by planner and `found`),
         `auv_planner_plan_expanded_nodes` (histogram, by planner),
         `auv_planner_shed_total` (by reason: `overloaded`,
-        `too_many_sessions`, `rate_limited`), and the gauges
+        `too_many_sessions`, `rate_limited`, `deadline`,
+        `too_many_connections`, `header_timeout`), and the gauges
         `auv_planner_sessions_active`, `auv_planner_compute_running` and
         `auv_planner_compute_queued`. Open even when a token is set.
       operationId: metrics
@@ -722,7 +723,7 @@ components:
     Ready:
       type: object
       additionalProperties: false
-      required: [status, compute_threads, compute_running, compute_queued, compute_queue_max, sessions_active, sessions_max]
+      required: [status, compute_threads, compute_running, compute_queued, compute_queue_max, sessions_active, sessions_max, session_memory_reserved_bytes, session_memory_bytes, connections_open, connections_max]
       properties:
         status: { type: string, const: ready }
         compute_threads:
@@ -737,6 +738,13 @@ components:
           description: Most computations that may wait (`--max-queued-plans`); past it, 503.
         sessions_active: { type: integer, minimum: 0 }
         sessions_max: { type: integer, minimum: 0, description: "`--max-sessions`" }
+        session_memory_reserved_bytes:
+          type: integer
+          minimum: 0
+          description: Memory the live missions have reserved (each its bound, at `start`).
+        session_memory_bytes: { type: integer, minimum: 0, description: "`--session-memory-bytes`" }
+        connections_open: { type: integer, minimum: 0, description: Open connections, WebSocket sessions included. }
+        connections_max: { type: integer, minimum: 0, description: "`--max-connections`" }
     CellInput:
       type: object
       additionalProperties: false

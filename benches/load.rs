@@ -3,7 +3,8 @@
 //! WebSocket sessions in real time (time scale 1, a state every 100 ms).
 //!
 //! By default it starts the release binary on a free loopback port
-//! (`--max-sessions 4096`) and stops it at the end; `--addr HOST:PORT` loads
+//! (`--max-sessions 4096 --max-connections 8192 --session-memory-bytes
+//! 4294967296`) and stops it at the end; `--addr HOST:PORT` loads
 //! a server that is already running instead (then no memory figure). Every
 //! run is bounded: at most `--max-requests` requests or `--duration-s`
 //! seconds per measurement, and `--session-window-s` seconds per session
@@ -90,6 +91,11 @@ impl Server {
                 &addr.to_string(),
                 "--max-sessions",
                 "4096",
+                // Every session is a connection, and its memory is reserved.
+                "--max-connections",
+                "8192",
+                "--session-memory-bytes",
+                "4294967296",
             ])
             .env("RUST_LOG", "warn")
             .stdout(Stdio::null())

@@ -48,12 +48,19 @@ spec:
             # One compute thread per CPU of the limit below.
             - { name: AUV_PLANNER_MAX_CONCURRENT_PLANS, value: "2" }
             - { name: AUV_PLANNER_MAX_SESSIONS, value: "500" }
+            # What all missions together may hold (each reserves its bound:
+            # 40 bytes a cell, 160 MiB for a 2048² map); with two plans at
+            # once and the answers being written this stays within 1Gi.
+            - { name: AUV_PLANNER_SESSION_MEMORY_BYTES, value: "402653184" }
+            # Sessions count as connections; keep under the container's ulimit -n.
+            - { name: AUV_PLANNER_MAX_CONNECTIONS, value: "1024" }
             - name: AUV_PLANNER_TOKEN
               valueFrom:
                 secretKeyRef: { name: auv-planner, key: token }
           resources:
             # 2 CPUs hold about 6000 small plans/s or 1000 sessions; a
-            # session takes 130-190 KiB, a 2048² plan about 60 MB while it runs.
+            # session on a small map takes 130-190 KiB, a 2048² plan about
+            # 60 MB while it runs.
             requests: { cpu: "1", memory: 256Mi }
             limits: { cpu: "2", memory: 1Gi }
           livenessProbe:

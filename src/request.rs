@@ -232,6 +232,15 @@ pub struct Limits {
 /// Decodes a JSON body into a type, classifying the error (syntax → malformed,
 /// shape → invalid body) and pointing at the field serde stopped on.
 pub fn decode_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, RequestError> {
+    decode_json_seed(bytes, std::marker::PhantomData::<T>)
+}
+
+/// [`decode_json`] through a seed: for documents read in one pass by a
+/// hand-written visitor (the session protocol's tagged messages).
+pub fn decode_json_seed<'de, S>(bytes: &'de [u8], seed: S) -> Result<S::Value, RequestError>
+where
+    S: serde::de::DeserializeSeed<'de>,
+{
     // A request is an object; serde would also take an array of its fields.
     let first = bytes.iter().find(|b| !b.is_ascii_whitespace());
     if first == Some(&b'[') {
@@ -242,7 +251,8 @@ pub fn decode_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, Re
         ));
     }
     let mut de = serde_json::Deserializer::from_slice(bytes);
-    let result = serde_path_to_error::deserialize(&mut de);
+    let mut track = serde_path_to_error::Track::new();
+    let result = seed.deserialize(serde_path_to_error::Deserializer::new(&mut de, &mut track));
     if let Ok(value) = result {
         // Trailing characters after the document are a syntax error.
         return match de.end() {
@@ -250,9 +260,8 @@ pub fn decode_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, Re
             Err(e) => Err(RequestError::new(ErrorKind::Malformed, "", e.to_string())),
         };
     }
-    result.map_err(|err| {
-        let pointer = path_to_pointer(err.path());
-        let inner = err.inner();
+    result.map_err(|inner| {
+        let pointer = path_to_pointer(&track.path());
         let message = inner.to_string();
         let kind = match inner.classify() {
             serde_json::error::Category::Data => ErrorKind::InvalidBody,

@@ -1,17 +1,19 @@
-//! Attacks on the real server (in this process, default limits, loopback),
-//! each followed by the checks a pod's probes and its neighbours care
-//! about: `/healthz` from another connection keeps a p99 under 100 ms while
-//! the attack runs, the attack gets its documented answer, and the server
-//! answers normally right after.
+//! Attacks on the real binary (default limits unless a test says
+//! otherwise, loopback), each followed by the checks a pod's probes and its
+//! neighbours care about: `/healthz` from another connection keeps a p99
+//! under 100 ms while the attack runs, the attack gets its documented
+//! answer, the server's peak resident memory stays under 512 MiB (the
+//! shipped manifest allows 1 GiB), and the server answers normally right
+//! after. The attacks run one at a time: each has the machine to itself.
 
 mod common;
 
 use std::time::{Duration, Instant};
 
-use auv_planner::api::Config;
-use common::start_server as start;
+use common::Binary;
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{json, Value};
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio_tungstenite::tungstenite::Message;
 
 type Ws =
@@ -23,27 +25,34 @@ const WAIT: Duration = Duration::from_secs(60);
 /// The `/healthz` p99 every attack must leave.
 const HEALTHZ_P99: Duration = Duration::from_millis(100);
 
-/// The server keeps its own runtime threads, like the binary: the probes
-/// here run on the test's runtime, the attack's work on the server's.
-fn server_runtime() -> tokio::runtime::Runtime {
-    tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .unwrap()
+/// The peak resident memory every attack must leave (README, limits).
+const RSS_BOUND_BYTES: u64 = 512 * 1024 * 1024;
+
+/// One attack at a time.
+async fn serial() -> tokio::sync::MutexGuard<'static, ()> {
+    static SERIAL: tokio::sync::Mutex<()> = tokio::sync::Mutex::const_new(());
+    SERIAL.lock().await
+}
+
+/// Checks the server's peak memory and that it still plans, then stops it.
+async fn survived(server: Binary, attack: &str) {
+    plans_normally(&server.addr).await;
+    let peak = server.peak_rss_bytes();
+    eprintln!("{attack}: peak RSS {} MiB", peak >> 20);
+    assert!(
+        peak < RSS_BOUND_BYTES,
+        "{attack}: peak RSS {} MiB",
+        peak >> 20
+    );
 }
 
 /// `n` timed `/healthz` requests on one fresh keep-alive connection, 20 ms
 /// apart (and on until `busy` turns false), and their p99.
-async fn healthz_p99(addr: std::net::SocketAddr, n: usize) -> Duration {
+async fn healthz_p99(addr: &str, n: usize) -> Duration {
     healthz_p99_while(addr, n, &std::sync::atomic::AtomicBool::new(false)).await
 }
 
-async fn healthz_p99_while(
-    addr: std::net::SocketAddr,
-    n: usize,
-    busy: &std::sync::atomic::AtomicBool,
-) -> Duration {
+async fn healthz_p99_while(addr: &str, n: usize, busy: &std::sync::atomic::AtomicBool) -> Duration {
     let client = reqwest::Client::new();
     let mut times = Vec::with_capacity(n);
     while times.len() < n || busy.load(std::sync::atomic::Ordering::Relaxed) {
@@ -58,6 +67,26 @@ async fn healthz_p99_while(
     }
     times.sort();
     times[(times.len() * 99).div_ceil(100) - 1]
+}
+
+async fn readyz(addr: &str) -> Value {
+    reqwest::get(format!("http://{addr}/readyz"))
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap()
+}
+
+async fn connect(addr: &str) -> Ws {
+    tokio_tungstenite::connect_async(format!("ws://{addr}/api/v1/sessions"))
+        .await
+        .unwrap()
+        .0
+}
+
+async fn send(ws: &mut Ws, m: &Value) {
+    ws.send(Message::Text(m.to_string().into())).await.unwrap();
 }
 
 async fn next_text(ws: &mut Ws) -> Value {
@@ -83,7 +112,7 @@ async fn until(ws: &mut Ws, kind: &str) -> Value {
 }
 
 /// A plan request that the server answers normally.
-async fn plans_normally(addr: std::net::SocketAddr) {
+async fn plans_normally(addr: &str) {
     let res = reqwest::Client::new()
         .post(format!("http://{addr}/api/v1/plan"))
         .header("content-type", "application/json")
@@ -94,29 +123,23 @@ async fn plans_normally(addr: std::net::SocketAddr) {
     assert_eq!(res.status().as_u16(), 200);
 }
 
-#[test]
-fn heavy_sessions_at_full_speed_do_not_starve_healthz() {
-    let rt = server_runtime();
-    let server = rt.block_on(start(Config::default()));
-    let addr = server.addr;
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn heavy_sessions_at_full_speed_do_not_starve_healthz() {
+    let _serial = serial().await;
+    let server = Binary::start(&[]);
+    let addr = server.addr.clone();
     // Four sessions with the heaviest controller the cost model lets in
     // (101 × 101 samples, 240 roll-out steps: 2.45 million a tick), at
-    // full speed, on the server's runtime.
+    // full speed.
     let heavy = json!({"type": "start", "scenario": "crossing-port", "time_scale": 0,
         "dwa": {"surge_samples": 101, "yaw_rate_samples": 101, "horizon_s": 60},
         "dt_s": 1.0, "obstacles": [], "state_every": 10});
     let sessions: Vec<_> = (0..4)
         .map(|_| {
-            let heavy = heavy.clone();
-            let server_addr = addr;
-            rt.spawn(async move {
-                let (mut ws, _) =
-                    tokio_tungstenite::connect_async(format!("ws://{server_addr}/api/v1/sessions"))
-                        .await
-                        .unwrap();
-                ws.send(Message::Text(heavy.to_string().into()))
-                    .await
-                    .unwrap();
+            let (heavy, addr) = (heavy.clone(), addr.clone());
+            tokio::spawn(async move {
+                let mut ws = connect(&addr).await;
+                send(&mut ws, &heavy).await;
                 let session = until(&mut ws, "session").await;
                 assert_eq!(session["plan"]["found"], true);
                 // Keep reading states for a few seconds, then stop.
@@ -127,34 +150,27 @@ fn heavy_sessions_at_full_speed_do_not_starve_healthz() {
                         states += 1;
                     }
                 }
-                ws.send(Message::Text(json!({"type": "stop"}).to_string().into()))
-                    .await
-                    .unwrap();
+                send(&mut ws, &json!({"type": "stop"})).await;
                 until(&mut ws, "summary").await;
                 states
             })
         })
         .collect();
-    let probe = tokio::runtime::Runtime::new().unwrap();
-    probe.block_on(async {
-        tokio::time::sleep(Duration::from_millis(500)).await;
-        let p99 = healthz_p99(addr, 100).await;
-        eprintln!("healthz p99 under four heavy sessions: {p99:?}");
-        assert!(p99 < HEALTHZ_P99, "healthz p99 {p99:?}");
-    });
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let p99 = healthz_p99(&addr, 100).await;
+    eprintln!("healthz p99 under four heavy sessions: {p99:?}");
+    assert!(p99 < HEALTHZ_P99, "healthz p99 {p99:?}");
     for s in sessions {
-        let states = rt.block_on(s).unwrap();
-        assert!(states > 0, "every heavy session made progress");
+        assert!(s.await.unwrap() > 0, "every heavy session made progress");
     }
-    probe.block_on(plans_normally(addr));
-    rt.block_on(server.stop());
+    survived(server, "four heavy sessions").await;
 }
 
-#[test]
-fn static_cells_dropped_into_big_paused_sessions_do_not_starve_healthz() {
-    let rt = server_runtime();
-    let server = rt.block_on(start(Config::default()));
-    let addr = server.addr;
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn static_cells_dropped_into_big_paused_sessions_do_not_starve_healthz() {
+    let _serial = serial().await;
+    let server = Binary::start(&[]);
+    let addr = server.addr.clone();
     // Two paused sessions on a free 2048 × 2048 grid, each sent 40
     // add_static messages (each rebuilds the distance field).
     let rows = vec![".".repeat(2048); 2048];
@@ -164,25 +180,16 @@ fn static_cells_dropped_into_big_paused_sessions_do_not_starve_healthz() {
     let busy = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
     let attackers: Vec<_> = (0..2)
         .map(|k| {
-            let open = open.clone();
-            let started = started.clone();
-            rt.spawn(async move {
-                let (mut ws, _) =
-                    tokio_tungstenite::connect_async(format!("ws://{addr}/api/v1/sessions"))
-                        .await
-                        .unwrap();
-                ws.send(Message::Text(open.to_string().into()))
-                    .await
-                    .unwrap();
+            let (open, started, addr) = (open.clone(), started.clone(), addr.clone());
+            tokio::spawn(async move {
+                let mut ws = connect(&addr).await;
+                send(&mut ws, &open).await;
                 until(&mut ws, "session").await;
-                ws.send(Message::Text(json!({"type": "pause"}).to_string().into()))
-                    .await
-                    .unwrap();
+                send(&mut ws, &json!({"type": "pause"})).await;
                 started.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 for i in 0..40u32 {
                     let cell = json!({"x": 100 + i * 7 + k, "y": 1000});
-                    let m = json!({"type": "add_static", "cells": [cell]});
-                    ws.send(Message::Text(m.to_string().into())).await.unwrap();
+                    send(&mut ws, &json!({"type": "add_static", "cells": [cell]})).await;
                     // Within the rate limit (50 a second).
                     tokio::time::sleep(Duration::from_millis(25)).await;
                 }
@@ -198,194 +205,551 @@ fn static_cells_dropped_into_big_paused_sessions_do_not_starve_healthz() {
             })
         })
         .collect();
-    let probe = tokio::runtime::Runtime::new().unwrap();
     let probing = {
-        let busy = busy.clone();
-        probe.spawn(async move {
+        let (busy, addr) = (busy.clone(), addr.clone());
+        tokio::spawn(async move {
             // From the moment both sessions run until their floods are done.
             while started.load(std::sync::atomic::Ordering::Relaxed) < 2 {
                 tokio::time::sleep(Duration::from_millis(10)).await;
             }
-            healthz_p99_while(addr, 50, &busy).await
+            healthz_p99_while(&addr, 50, &busy).await
         })
     };
     for a in attackers {
-        assert_eq!(rt.block_on(a).unwrap(), 40);
+        assert_eq!(a.await.unwrap(), 40);
     }
     busy.store(false, std::sync::atomic::Ordering::Relaxed);
-    let p99 = probe.block_on(probing).unwrap();
+    let p99 = probing.await.unwrap();
     eprintln!("healthz p99 under add_static floods on 2048² sessions: {p99:?}");
     assert!(p99 < HEALTHZ_P99, "healthz p99 {p99:?}");
-    probe.block_on(plans_normally(addr));
-    rt.block_on(server.stop());
+    survived(server, "add_static floods on two 2048² sessions").await;
 }
 
-#[test]
-fn a_plan_waiting_behind_long_work_is_answered_by_its_deadline() {
-    let rt = server_runtime();
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn deadlines_hold_whatever_else_is_running() {
+    let _serial = serial().await;
     // One compute thread, busy with a simulation that runs to its own
-    // deadline (10 s); a plan with a 2 s deadline queued behind it is
-    // answered 503 by then, not when the thread frees up.
-    let server = rt.block_on(start(Config {
-        max_concurrent_plans: 1,
-        plan_deadline_ms: 2_000,
-        simulate_deadline_ms: 10_000,
-        ..Config::default()
-    }));
-    let addr = server.addr;
+    // deadline (the default 30 s); a plan queued behind it is answered 503
+    // by its own (the default 5 s), not when the thread frees up.
+    let server = Binary::start(&["--max-concurrent-plans", "1"]);
+    let addr = server.addr.clone();
     // The heaviest controller allowed (about 10 ms a tick) over 1 km of open water.
     let long = json!({"grid": {"occupancy": {"width": 1024, "height": 1024, "data": vec![0; 1024 * 1024]}},
         "start": {"x": 1, "y": 1}, "goal": {"x": 1020, "y": 1020}, "max_time_s": 3600, "dt_s": 1.0,
         "dwa": {"surge_samples": 101, "yaw_rate_samples": 101, "horizon_s": 60}});
-    let sim = rt.spawn(async move {
-        let t = Instant::now();
-        let res = reqwest::Client::new()
-            .post(format!("http://{addr}/api/v1/simulate"))
-            .header("content-type", "application/json")
-            .body(long.to_string())
-            .send()
-            .await
-            .unwrap();
-        (
-            res.status().as_u16(),
-            res.json::<Value>().await.unwrap(),
-            t.elapsed(),
+    let sim = {
+        let addr = addr.clone();
+        tokio::spawn(async move {
+            let t = Instant::now();
+            let res = reqwest::Client::new()
+                .post(format!("http://{addr}/api/v1/simulate"))
+                .header("content-type", "application/json")
+                .body(long.to_string())
+                .send()
+                .await
+                .unwrap();
+            (
+                res.status().as_u16(),
+                res.json::<Value>().await.unwrap(),
+                t.elapsed(),
+            )
+        })
+    };
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let t = Instant::now();
+    let res = reqwest::Client::new()
+        .post(format!("http://{addr}/api/v1/plan"))
+        .header("content-type", "application/json")
+        .body(
+            r#"{"grid": {"rows": ["...."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 3, "y": 0}}"#,
         )
-    });
-    let probe = tokio::runtime::Runtime::new().unwrap();
-    probe.block_on(async {
-        tokio::time::sleep(Duration::from_millis(500)).await;
-        let t = Instant::now();
-        let res = reqwest::Client::new()
-            .post(format!("http://{addr}/api/v1/plan"))
-            .header("content-type", "application/json")
-            .body(r#"{"grid": {"rows": ["...."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 3, "y": 0}}"#)
-            .send()
-            .await
-            .unwrap();
-        let waited = t.elapsed();
-        assert_eq!(res.status().as_u16(), 503);
-        let body: Value = res.json().await.unwrap();
-        assert_eq!(body["type"], "urn:auv-planner:problem:deadline-exceeded");
-        eprintln!("queued plan answered after {waited:?}: {}", body["detail"]);
-        // Its 2 s deadline counts from arrival, queue time included.
-        assert!(waited < Duration::from_millis(2_500), "{waited:?}");
-    });
-    let (status, body, took) = rt.block_on(sim).unwrap();
+        .send()
+        .await
+        .unwrap();
+    let waited = t.elapsed();
+    assert_eq!(res.status().as_u16(), 503);
+    let body: Value = res.json().await.unwrap();
+    assert_eq!(body["type"], "urn:auv-planner:problem:deadline-exceeded");
+    eprintln!("queued plan answered after {waited:?}: {}", body["detail"]);
+    // Its 5 s deadline counts from arrival, queue time included.
+    assert!(waited < Duration::from_millis(5_500), "{waited:?}");
+    let (status, body, took) = sim.await.unwrap();
     assert_eq!(status, 503, "{body}");
     assert!(
         body["detail"]
             .as_str()
             .unwrap()
-            .starts_with("the simulation exceeded its deadline of 10000 ms"),
+            .starts_with("the simulation exceeded its deadline of 30000 ms"),
         "{body}"
     );
-    assert!(took < Duration::from_millis(11_000), "{took:?}");
-    probe.block_on(plans_normally(addr));
-    rt.block_on(server.stop());
+    eprintln!("simulation with a 30 s deadline answered after {took:?}");
+    assert!(took < Duration::from_millis(31_000), "{took:?}");
+    survived(server, "a plan queued behind a 30 s simulation").await;
 }
 
-#[test]
-fn a_client_that_never_reads_is_closed_after_the_write_timeout() {
-    let rt = server_runtime();
-    let server = rt.block_on(start(Config {
-        write_timeout_ms: 500,
-        session_queue_bytes: 64 * 1024,
-        ..Config::default()
-    }));
-    let addr = server.addr;
-    let probe = tokio::runtime::Runtime::new().unwrap();
-    probe.block_on(async {
-        // A tiny receive window, and nothing read after the handshake.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_client_that_never_reads_is_closed_after_the_write_timeout() {
+    let _serial = serial().await;
+    let server = Binary::start(&[
+        "--write-timeout-ms",
+        "500",
+        "--session-queue-bytes",
+        "65536",
+    ]);
+    let addr = server.addr.clone();
+    // A tiny receive window, and nothing read after the handshake.
+    let socket = tokio::net::TcpSocket::new_v4().unwrap();
+    socket.set_recv_buffer_size(4096).unwrap();
+    let stream = socket.connect(addr.parse().unwrap()).await.unwrap();
+    let (mut ws, _) =
+        tokio_tungstenite::client_async(format!("ws://{addr}/api/v1/sessions"), stream)
+            .await
+            .unwrap();
+    // A long mission at full speed, a state every tick: far more than
+    // the queue and the socket buffers hold.
+    let rows = vec![".".repeat(1200); 5];
+    // Thirty far-off buoys make every state frame a few kilobytes.
+    let buoys: Vec<Value> = (0..30)
+        .map(|i| {
+            json!({"id": format!("buoy-{i}"), "position_m": {"x": 40.0 * f64::from(i), "y": 500.0},
+            "velocity_mps": {"x": 0.0, "y": 0.0}, "radius_m": 0.5})
+        })
+        .collect();
+    let start = json!({"type": "start", "time_scale": 0, "grid": {"rows": rows},
+        "start": {"x": 2, "y": 2}, "goal": {"x": 1190, "y": 2}, "obstacles": buoys});
+    ws.send(Message::Text(start.to_string().into()))
+        .await
+        .unwrap();
+    let opened = Instant::now();
+    while readyz(&addr).await["sessions_active"] == 0 && opened.elapsed() < WAIT {
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    // The server lets it go: the session ends without the client reading.
+    let t = Instant::now();
+    while readyz(&addr).await["sessions_active"] != 0 {
+        assert!(
+            t.elapsed() < Duration::from_secs(20),
+            "the session is still open"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    eprintln!(
+        "a client that never reads was let go after {:?}",
+        t.elapsed()
+    );
+    assert!(healthz_p99(&addr, 10).await < HEALTHZ_P99);
+    drop(ws);
+    survived(server, "a session client that never reads").await;
+}
+
+/// The HTTP status of the first answer on `s`, if one comes within `wait`.
+async fn status_of(s: &mut tokio::net::TcpStream, wait: Duration) -> Option<String> {
+    let mut buf = vec![0u8; 4096];
+    let n = tokio::time::timeout(wait, s.read(&mut buf))
+        .await
+        .ok()?
+        .ok()?;
+    let text = String::from_utf8_lossy(&buf[..n]).to_string();
+    text.split(' ').nth(1).map(str::to_string)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn slow_bodies_cannot_pile_up_memory_and_time_out() {
+    let _serial = serial().await;
+    let server = Binary::start(&[
+        "--max-inflight-body-bytes",
+        "4194304",
+        "--body-read-timeout-ms",
+        "1000",
+    ]);
+    let addr = server.addr.clone();
+    // Forty uploads that each announce a 1 MiB body and send 10 bytes.
+    let mut slow = Vec::new();
+    for _ in 0..40 {
+        let mut s = tokio::net::TcpStream::connect(&addr).await.unwrap();
+        let head = format!(
+            "POST /api/v1/plan HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\ncontent-length: {}\r\n\r\n{{\"grid\": ",
+            1024 * 1024
+        );
+        s.write_all(head.as_bytes()).await.unwrap();
+        slow.push(s);
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    // Four fit the 4 MiB of bodies in flight; the others are answered
+    // 503 at once, without waiting for their bodies.
+    let mut statuses = Vec::new();
+    for s in &mut slow {
+        statuses.push(
+            status_of(s, Duration::from_secs(10))
+                .await
+                .unwrap_or_default(),
+        );
+    }
+    let count = |code: &str| statuses.iter().filter(|s| *s == code).count();
+    eprintln!(
+        "40 slow bodies: {} answered 503 at once, {} timed out with 408",
+        count("503"),
+        count("408")
+    );
+    assert_eq!(count("503"), 36, "{statuses:?}");
+    // The four admitted ones were cut off by the body timeout.
+    assert_eq!(count("408"), 4, "{statuses:?}");
+    assert!(healthz_p99(&addr, 20).await < HEALTHZ_P99);
+    drop(slow);
+    survived(server, "forty slow bodies").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn huge_and_fragmented_messages_are_decoded_in_bounded_memory() {
+    use tokio_tungstenite::tungstenite::protocol::frame::coding::{Data, OpCode};
+    use tokio_tungstenite::tungstenite::protocol::frame::Frame;
+    let _serial = serial().await;
+    let server = Binary::start(&[]);
+    let addr = server.addr.clone();
+    // A start frame just under the 8 MiB limit: a 1024² map and 380 000
+    // static cells to drop in later (before, one such frame took 57 times
+    // its size).
+    let rows = vec![".".repeat(1024); 1024];
+    let events: Vec<Value> = (0..380)
+        .map(|e| {
+            let cells: Vec<Value> = (0..1000)
+                .map(|i| json!({"x": 10 + i % 1000, "y": 10 + e}))
+                .collect();
+            json!({"at_s": 3000, "cells": cells})
+        })
+        .collect();
+    let start = json!({"type": "start", "time_scale": 1, "grid": {"rows": rows},
+        "start": {"x": 2, "y": 2}, "goal": {"x": 1000, "y": 2}, "max_time_s": 3600,
+        "static_events": events});
+    let text = start.to_string();
+    assert!(
+        text.len() > 7_500_000 && text.len() < 8 * 1024 * 1024,
+        "{}",
+        text.len()
+    );
+    let mut ws = connect(&addr).await;
+    ws.send(Message::Text(text.into())).await.unwrap();
+    let session = until(&mut ws, "session").await;
+    assert_eq!(session["plan"]["found"], true);
+    send(&mut ws, &json!({"type": "stop"})).await;
+    until(&mut ws, "summary").await;
+    // A 60 MB message in 1 MiB fragments: cut off at the 8 MiB limit.
+    let mut ws = connect(&addr).await;
+    let chunk = "a".repeat(1 << 20);
+    let mut sent = 0;
+    for k in 0..60 {
+        let (opcode, payload) = if k == 0 {
+            (
+                OpCode::Data(Data::Text),
+                format!("{{\"type\": \"start\", \"pad\": \"{chunk}"),
+            )
+        } else {
+            (OpCode::Data(Data::Continue), chunk.clone())
+        };
+        let frame = Frame::message(payload.into_bytes(), opcode, k == 59);
+        if ws.send(Message::Frame(frame)).await.is_err() {
+            break;
+        }
+        sent += 1;
+    }
+    let close = loop {
+        match tokio::time::timeout(WAIT, ws.next())
+            .await
+            .expect("an answer")
+        {
+            Some(Ok(Message::Close(Some(frame)))) => break Some(frame),
+            Some(Ok(_)) => continue,
+            _ => break None,
+        }
+    };
+    eprintln!("a 60 MB fragmented message: {sent} MiB sent before the close {close:?}");
+    let close = close.expect("a close frame");
+    assert_eq!(u16::from(close.code), 1009);
+    assert!(sent < 60, "the server read all of it");
+    assert!(healthz_p99(&addr, 10).await < HEALTHZ_P99);
+    survived(
+        server,
+        "an 8 MiB start frame and a 60 MB fragmented message",
+    )
+    .await;
+}
+
+/// A plan request on a 2048-wide serpentine, `corridors` corridors long:
+/// every planner's path runs the whole length.
+fn serpentine(corridors: usize) -> String {
+    let width = 2048;
+    let rows: Vec<String> = (0..corridors * 2 - 1)
+        .map(|y| {
+            if y % 2 == 0 {
+                ".".repeat(width)
+            } else {
+                let gap = if y % 4 == 1 { width - 1 } else { 0 };
+                (0..width)
+                    .map(|x| if x == gap { '.' } else { '@' })
+                    .collect()
+            }
+        })
+        .collect();
+    let goal_x = if corridors % 2 == 1 { width - 1 } else { 0 };
+    json!({"grid": {"rows": rows}, "start": {"x": 0, "y": 0},
+        "goal": {"x": goal_x, "y": corridors * 2 - 2}})
+    .to_string()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_largest_answers_to_clients_that_never_read_are_let_go() {
+    let _serial = serial().await;
+    let server = Binary::start(&["--write-timeout-ms", "2000"]);
+    let addr = server.addr.clone();
+    // Past the answer limit: refused with the reason, before any is built.
+    let too_big = reqwest::Client::new()
+        .post(format!("http://{addr}/api/v1/plan"))
+        .header("content-type", "application/json")
+        .body(serpentine(SERPENTINE_CORRIDORS + 40))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(too_big.status().as_u16(), 422);
+    let problem: Value = too_big.json().await.unwrap();
+    assert_eq!(
+        problem["type"],
+        "urn:auv-planner:problem:response-too-large"
+    );
+    // Just under it, four times over, from sockets that never read.
+    let body = serpentine(SERPENTINE_CORRIDORS);
+    let mut sockets = Vec::new();
+    for _ in 0..4 {
         let socket = tokio::net::TcpSocket::new_v4().unwrap();
         socket.set_recv_buffer_size(4096).unwrap();
-        let stream = socket.connect(addr).await.unwrap();
-        let (mut ws, _) =
-            tokio_tungstenite::client_async(format!("ws://{addr}/api/v1/sessions"), stream)
-                .await
-                .unwrap();
-        // A long mission at full speed, a state every tick: far more than
-        // the queue and the socket buffers hold.
-        let rows = vec![".".repeat(1200); 5];
-        // Thirty far-off buoys make every state frame a few kilobytes.
-        let buoys: Vec<Value> = (0..30)
-            .map(|i| json!({"id": format!("buoy-{i}"), "position_m": {"x": 40.0 * f64::from(i), "y": 500.0},
-                "velocity_mps": {"x": 0.0, "y": 0.0}, "radius_m": 0.5}))
-            .collect();
-        let start = json!({"type": "start", "time_scale": 0, "grid": {"rows": rows},
-            "start": {"x": 2, "y": 2}, "goal": {"x": 1190, "y": 2}, "obstacles": buoys});
-        ws.send(Message::Text(start.to_string().into())).await.unwrap();
-        let readyz = || async {
-            let v: Value = reqwest::get(format!("http://{addr}/readyz"))
-                .await
-                .unwrap()
-                .json()
-                .await
-                .unwrap();
-            v["sessions_active"].as_u64().unwrap()
-        };
-        let opened = Instant::now();
-        while readyz().await == 0 && opened.elapsed() < WAIT {
-            tokio::time::sleep(Duration::from_millis(20)).await;
+        let mut s = socket.connect(addr.parse().unwrap()).await.unwrap();
+        let head = format!(
+            "POST /api/v1/plan HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\ncontent-length: {}\r\n\r\n",
+            body.len()
+        );
+        s.write_all(head.as_bytes()).await.unwrap();
+        s.write_all(body.as_bytes()).await.unwrap();
+        sockets.push(s);
+    }
+    let baseline = 1; // the probe's own connection
+    let t = Instant::now();
+    // Each answer is built, stalls in the socket, and is dropped.
+    let mut seen_busy = false;
+    loop {
+        let open = readyz(&addr).await["connections_open"].as_u64().unwrap();
+        seen_busy |= open > baseline;
+        if seen_busy && open == baseline {
+            break;
         }
-        // The server lets it go: the session ends without the client reading.
-        let t = Instant::now();
-        while readyz().await > 0 {
-            assert!(t.elapsed() < Duration::from_secs(20), "the session is still open");
-            tokio::time::sleep(Duration::from_millis(50)).await;
-        }
-        eprintln!("a client that never reads was let go after {:?}", t.elapsed());
-        assert!(healthz_p99(addr, 10).await < HEALTHZ_P99);
-        drop(ws);
-    });
-    probe.block_on(plans_normally(addr));
-    rt.block_on(server.stop());
+        assert!(t.elapsed() < WAIT, "{open} connections still open");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    eprintln!(
+        "four unread answers of the largest size let go after {:?}",
+        t.elapsed()
+    );
+    assert!(healthz_p99(&addr, 10).await < HEALTHZ_P99);
+    drop(sockets);
+    survived(server, "four unread answers of the largest size").await;
 }
 
-#[test]
-fn slow_bodies_cannot_pile_up_memory_and_time_out() {
-    use tokio::io::{AsyncReadExt, AsyncWriteExt};
-    let rt = server_runtime();
-    let server = rt.block_on(start(Config {
-        max_inflight_body_bytes: 4 * 1024 * 1024,
-        body_read_timeout_ms: 1_000,
-        ..Config::default()
-    }));
-    let addr = server.addr;
-    let probe = tokio::runtime::Runtime::new().unwrap();
-    probe.block_on(async {
-        // Forty uploads that each announce a 1 MiB body and send 10 bytes.
-        let mut slow = Vec::new();
-        for _ in 0..40 {
-            let mut s = tokio::net::TcpStream::connect(addr).await.unwrap();
-            let head = format!(
-                "POST /api/v1/plan HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\ncontent-length: {}\r\n\r\n{{\"grid\": ",
-                1024 * 1024
-            );
-            s.write_all(head.as_bytes()).await.unwrap();
-            slow.push(s);
-            tokio::time::sleep(Duration::from_millis(5)).await;
+/// Corridors of the largest serpentine whose answer fits the limit.
+const SERPENTINE_CORRIDORS: usize = 320;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn made_up_methods_share_one_metrics_label() {
+    let _serial = serial().await;
+    let server = Binary::start(&[]);
+    let addr = server.addr.clone();
+    let metrics = || async {
+        reqwest::get(format!("http://{}/metrics", addr))
+            .await
+            .unwrap()
+            .text()
+            .await
+            .unwrap()
+    };
+    let before = metrics().await.len();
+    // 300 requests, each with its own 2000-letter method.
+    for i in 0..300u32 {
+        let method: String = (0..2000)
+            .map(|k| char::from(b'A' + ((i * 7 + k * 13) % 26) as u8))
+            .collect();
+        let mut s = tokio::net::TcpStream::connect(&addr).await.unwrap();
+        s.write_all(
+            format!("{method} /healthz HTTP/1.1\r\nhost: x\r\nconnection: close\r\n\r\n")
+                .as_bytes(),
+        )
+        .await
+        .unwrap();
+        let status = status_of(&mut s, WAIT).await;
+        assert!(status.is_some(), "no answer to a made-up method");
+    }
+    let text = metrics().await;
+    let other = text
+        .lines()
+        .find(|l| {
+            l.starts_with("auv_planner_http_requests_total{") && l.contains("method=\"other\"")
+        })
+        .expect("one line for the unknown methods");
+    eprintln!(
+        "/metrics grew from {before} to {} bytes: {other}",
+        text.len()
+    );
+    assert!(other.ends_with(" 300"), "{other}");
+    assert!(
+        text.len() < before + 4096,
+        "/metrics grew to {} bytes",
+        text.len()
+    );
+    survived(server, "300 made-up methods").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn idle_connections_cannot_exhaust_descriptors_or_the_cap() {
+    let _serial = serial().await;
+    // 256 descriptors, and 300 connections that send nothing.
+    let server = Binary::start_limited(&[], Some(256));
+    let addr = server.addr.clone();
+    let mut idle = Vec::new();
+    for _ in 0..300 {
+        idle.push(tokio::net::TcpStream::connect(&addr).await.unwrap());
+    }
+    let p99 = healthz_p99(&addr, 50).await;
+    eprintln!("healthz p99 beside 300 idle connections under ulimit -n 256: {p99:?}");
+    assert!(p99 < HEALTHZ_P99, "healthz p99 {p99:?}");
+    // The oldest quiet ones were closed to make room.
+    let mut closed = 0;
+    for s in &mut idle {
+        let mut buf = [0u8; 1];
+        if let Ok(Ok(0) | Err(_)) =
+            tokio::time::timeout(Duration::from_millis(5), s.read(&mut buf)).await
+        {
+            closed += 1;
         }
-        // Four fit the 4 MiB of bodies in flight; the others are answered
-        // 503 at once, without waiting for their bodies.
-        let mut statuses = Vec::new();
-        for s in &mut slow {
-            let mut buf = vec![0u8; 4096];
-            let n = tokio::time::timeout(Duration::from_secs(10), s.read(&mut buf))
-                .await
-                .expect("an answer")
-                .unwrap();
-            let text = String::from_utf8_lossy(&buf[..n]).to_string();
-            statuses.push(text.split(' ').nth(1).unwrap_or("").to_string());
+    }
+    eprintln!("{closed} of the 300 idle connections were closed to make room");
+    assert!(closed > 0);
+    drop(idle);
+    survived(server, "300 idle connections under ulimit -n 256").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn slow_headers_and_quiet_keep_alives_are_closed_and_busy_caps_answer_503() {
+    let _serial = serial().await;
+    let server = Binary::start(&[
+        "--max-connections",
+        "8",
+        "--header-read-timeout-ms",
+        "1000",
+        "--keep-alive-timeout-ms",
+        "1500",
+    ]);
+    let addr = server.addr.clone();
+    // Eight connections trickling a request's headers: busy, so none can
+    // be closed to make room.
+    let mut slow = Vec::new();
+    for _ in 0..8 {
+        let mut s = tokio::net::TcpStream::connect(&addr).await.unwrap();
+        s.write_all(b"GET /healthz HTTP/1.1\r\nhost: x\r\n")
+            .await
+            .unwrap();
+        slow.push(s);
+    }
+    tokio::time::sleep(Duration::from_millis(100)).await;
+    // A ninth is refused at once.
+    let mut ninth = tokio::net::TcpStream::connect(&addr).await.unwrap();
+    assert_eq!(
+        status_of(&mut ninth, Duration::from_secs(2))
+            .await
+            .as_deref(),
+        Some("503")
+    );
+    // The slow ones are cut off by the header timeout.
+    let t = Instant::now();
+    for s in &mut slow {
+        let mut buf = [0u8; 256];
+        let read = tokio::time::timeout(Duration::from_secs(5), s.read(&mut buf))
+            .await
+            .expect("closed within the header timeout");
+        assert!(matches!(read, Ok(0) | Err(_)), "{read:?}");
+    }
+    let cut = t.elapsed();
+    eprintln!("slow headers cut off {cut:?} after the refusal");
+    assert!(cut < Duration::from_millis(1500), "{cut:?}");
+    // A kept-alive connection that goes quiet is closed after 1.5 s.
+    let mut kept = tokio::net::TcpStream::connect(&addr).await.unwrap();
+    kept.write_all(b"GET /healthz HTTP/1.1\r\nhost: x\r\n\r\n")
+        .await
+        .unwrap();
+    assert_eq!(
+        status_of(&mut kept, Duration::from_secs(2))
+            .await
+            .as_deref(),
+        Some("200")
+    );
+    let t = Instant::now();
+    let mut buf = [0u8; 256];
+    let read = tokio::time::timeout(Duration::from_secs(5), kept.read(&mut buf))
+        .await
+        .expect("closed within the keep-alive timeout");
+    assert!(matches!(read, Ok(0) | Err(_)), "{read:?}");
+    let quiet = t.elapsed();
+    eprintln!("a quiet keep-alive connection closed after {quiet:?}");
+    assert!(
+        quiet > Duration::from_millis(1400) && quiet < Duration::from_millis(2500),
+        "{quiet:?}"
+    );
+    assert!(healthz_p99(&addr, 10).await < HEALTHZ_P99);
+    survived(server, "slow headers at the connection cap").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn sessions_hold_no_more_memory_than_they_reserve() {
+    let _serial = serial().await;
+    let server = Binary::start(&[]);
+    let addr = server.addr.clone();
+    // Paused missions on 2048 × 2048 maze-like maps until the sessions'
+    // 384 MiB are spoken for: each reserves its bound, and the server's
+    // memory grows by no more than that.
+    let comb: Value = serde_json::from_str(&common::comb_request(2048)).unwrap();
+    let start = json!({"type": "start", "time_scale": 1, "grid": comb["grid"],
+        "start": comb["start"], "goal": comb["goal"]});
+    let before = server.rss_bytes();
+    let mut live = Vec::new();
+    let refused = loop {
+        let mut ws = connect(&addr).await;
+        send(&mut ws, &start).await;
+        let first = loop {
+            let v = next_text(&mut ws).await;
+            if v["type"] == "session" || v["type"] == "error" {
+                break v;
+            }
+        };
+        if first["type"] == "error" {
+            break first["message"].as_str().unwrap().to_string();
         }
-        let count = |code: &str| statuses.iter().filter(|s| *s == code).count();
-        eprintln!("40 slow bodies: {} answered 503 at once, {} timed out with 408", count("503"), count("408"));
-        assert_eq!(count("503"), 36, "{statuses:?}");
-        // The four admitted ones were cut off by the body timeout.
-        assert_eq!(count("408"), 4, "{statuses:?}");
-        assert!(healthz_p99(addr, 20).await < HEALTHZ_P99);
-        drop(slow);
-    });
-    probe.block_on(plans_normally(addr));
-    rt.block_on(server.stop());
+        send(&mut ws, &json!({"type": "pause"})).await;
+        live.push(ws);
+        assert!(live.len() < 10, "the memory budget never filled");
+    };
+    let ready = readyz(&addr).await;
+    let reserved = ready["session_memory_reserved_bytes"].as_u64().unwrap();
+    let grown = server.rss_bytes().saturating_sub(before);
+    eprintln!(
+        "{} missions on 2048² mazes reserved {} MiB; resident memory grew {} MiB; the next: {refused}",
+        live.len(),
+        reserved >> 20,
+        grown >> 20
+    );
+    assert_eq!(live.len(), 2);
+    assert!(refused.contains("more than the"), "{refused}");
+    assert!(grown <= reserved, "grew {grown} bytes, reserved {reserved}");
+    // Their reservations come back as they end.
+    drop(live);
+    let t = Instant::now();
+    while readyz(&addr).await["session_memory_reserved_bytes"] != 0 {
+        assert!(t.elapsed() < WAIT);
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    survived(server, "missions up to the sessions' memory").await;
 }

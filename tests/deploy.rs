@@ -67,6 +67,23 @@ fn every_variable_is_read_by_the_server_and_documented() {
         .unwrap()
         .1;
     assert_eq!(addr["value"], "0.0.0.0:8080");
+    // What the sessions may hold together leaves half the pod's memory to
+    // the plans, the answers and the bodies (README, Limits).
+    let limit = container["resources"]["limits"]["memory"].as_str().unwrap();
+    let limit_bytes: u64 = limit.strip_suffix("Gi").unwrap().parse::<u64>().unwrap() << 30;
+    let sessions_bytes: u64 = env
+        .iter()
+        .find(|(n, _)| *n == "AUV_PLANNER_SESSION_MEMORY_BYTES")
+        .unwrap()
+        .1["value"]
+        .as_str()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        sessions_bytes <= limit_bytes / 2,
+        "{sessions_bytes} of {limit}"
+    );
     // SIGTERM's drain finishes before the kubelet's SIGKILL.
     let drain_ms: u64 = env
         .iter()

@@ -220,7 +220,8 @@ async fn limits_on_obstacles_and_time() {
     // The simulation's deadline names the simulation and how far it got.
     let detail = r.body["detail"].as_str().unwrap();
     assert!(
-        detail.starts_with("the simulation exceeded its deadline of 1 ms after"),
+        detail.starts_with("the simulation exceeded its deadline of 1 ms after")
+            || detail.ends_with("1 ms while planning its route, before its first tick"),
         "{detail}"
     );
     // A controller heavier than the cost model allows: 101 × 101 samples,

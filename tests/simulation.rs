@@ -338,3 +338,24 @@ proptest! {
         prop_assert!(s.reached_goal, "{:?}: {:?}", e, s);
     }
 }
+
+#[test]
+fn a_deadline_that_passes_while_planning_stops_the_simulation_before_its_first_tick() {
+    use auv_planner::plan::Budget;
+    use std::time::{Duration, Instant};
+    let body = serde_json::json!({
+        "grid": {"occupancy": {"width": 300, "height": 300, "data": vec![0; 300 * 300]}},
+        "start": {"x": 1, "y": 1}, "goal": {"x": 298, "y": 298}})
+    .to_string();
+    let passed = Budget::unlimited().with_deadline(
+        Instant::now() - Duration::from_secs(1),
+        Duration::from_millis(250),
+    );
+    let e =
+        auv_planner::sim::setup::simulate_json(body.as_bytes(), &LIMITS, 64, &passed).unwrap_err();
+    assert_eq!(e.kind, auv_planner::request::ErrorKind::DeadlineExceeded);
+    assert_eq!(
+        e.detail,
+        "the simulation exceeded its deadline of 250 ms while planning its route, before its first tick"
+    );
+}

@@ -12,7 +12,8 @@
 
 mod common;
 
-use std::process::{Child, Stdio};
+use common::Binary;
+
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -26,35 +27,9 @@ const PLANNERS: usize = 8;
 const WARM_UP: Duration = Duration::from_secs(10);
 const MEASURE: Duration = Duration::from_secs(45);
 
-struct Server {
-    child: Child,
-    addr: String,
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-fn start() -> Server {
+fn start() -> Binary {
     let max_sessions = (SESSIONS + 20).to_string();
-    let (child, addr) =
-        common::spawn_server(&["--max-sessions", &max_sessions], "warn", Stdio::inherit());
-    Server { child, addr }
-}
-
-fn rss_bytes(pid: u32) -> u64 {
-    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
-    let kb: u64 = status
-        .lines()
-        .find(|l| l.starts_with("VmRSS:"))
-        .and_then(|l| l.split_whitespace().nth(1))
-        .unwrap()
-        .parse()
-        .unwrap();
-    kb * 1024
+    Binary::start(&["--max-sessions", &max_sessions])
 }
 
 #[derive(Default)]
@@ -233,7 +208,6 @@ async fn session(
 #[ignore = "a minute long; .ci/run runs it"]
 async fn a_minute_of_mixed_load() {
     let server = start();
-    let pid = server.child.id();
     let stop = Arc::new(AtomicBool::new(false));
     let tally = Arc::new(Tally::default());
     let mut sessions = Vec::new();
@@ -261,13 +235,13 @@ async fn a_minute_of_mixed_load() {
     )));
 
     tokio::time::sleep(WARM_UP).await;
-    let warm = rss_bytes(pid);
+    let warm = server.rss_bytes();
     let mut peak = warm;
     let t = Instant::now();
     let mut samples = Vec::new();
     while t.elapsed() < MEASURE {
         tokio::time::sleep(Duration::from_secs(1)).await;
-        let now = rss_bytes(pid);
+        let now = server.rss_bytes();
         samples.push(now / 1024);
         peak = peak.max(now);
     }

@@ -32,6 +32,15 @@ pub const DEFAULT_BODY_READ_TIMEOUT_MS: u64 = 30_000;
 pub const DEFAULT_MAX_INFLIGHT_BODY_BYTES: usize = 64 * 1024 * 1024;
 /// Default `--write-timeout-ms`.
 pub const DEFAULT_WRITE_TIMEOUT_MS: u64 = 10_000;
+/// Default `--max-connections`.
+pub const DEFAULT_MAX_CONNECTIONS: usize = 1024;
+/// Default `--header-read-timeout-ms`.
+pub const DEFAULT_HEADER_READ_TIMEOUT_MS: u64 = 10_000;
+/// Default `--keep-alive-timeout-ms`.
+pub const DEFAULT_KEEP_ALIVE_TIMEOUT_MS: u64 = 60_000;
+/// Default `--session-memory-bytes`: with the rest of the server's work
+/// this stays within the shipped manifest's 1 GiB.
+pub const DEFAULT_SESSION_MEMORY_BYTES: usize = 384 * 1024 * 1024;
 /// Default time in-flight work and live sessions get to finish at shutdown.
 pub const DEFAULT_DRAIN_TIMEOUT_MS: u64 = 10_000;
 /// Default most moving obstacles in one simulation or session.
@@ -127,8 +136,8 @@ pub struct Config {
     /// summary wait.
     #[arg(long, env = "AUV_PLANNER_SESSION_QUEUE_BYTES", default_value_t = DEFAULT_SESSION_QUEUE_BYTES)]
     pub session_queue_bytes: usize,
-    /// A session whose client takes longer than this to accept one frame is
-    /// closed, in milliseconds.
+    /// A client that takes longer than this to accept one session frame, or
+    /// any byte of a response, is disconnected, in milliseconds.
     #[arg(long, env = "AUV_PLANNER_WRITE_TIMEOUT_MS", default_value_t = DEFAULT_WRITE_TIMEOUT_MS)]
     pub write_timeout_ms: u64,
     /// A request body that takes longer than this to arrive is refused
@@ -146,6 +155,27 @@ pub struct Config {
     /// client has answered nothing for 60 s is closed (code 1001).
     #[arg(long, env = "AUV_PLANNER_SESSION_IDLE_TIMEOUT_MS", default_value_t = DEFAULT_SESSION_IDLE_TIMEOUT_MS)]
     pub session_idle_timeout_ms: u64,
+    /// Memory all live sessions together may hold, in bytes. Each mission
+    /// reserves its bound at `start` (40 bytes a grid cell, 160 MiB
+    /// for a 2048 × 2048 map, plus its trajectory filled to the run's
+    /// limits); one that does not fit gets an `error` frame.
+    #[arg(long, env = "AUV_PLANNER_SESSION_MEMORY_BYTES", default_value_t = DEFAULT_SESSION_MEMORY_BYTES)]
+    pub session_memory_bytes: usize,
+    /// Connections open at once, WebSocket sessions included. At the cap
+    /// the connection quiet the longest is closed to make room; if every one
+    /// is busy a new connection gets 503 and is closed. Keep it under the
+    /// process's file descriptor limit (`ulimit -n`).
+    #[arg(long, env = "AUV_PLANNER_MAX_CONNECTIONS", default_value_t = DEFAULT_MAX_CONNECTIONS)]
+    pub max_connections: usize,
+    /// A request's headers must arrive within this long of their first byte
+    /// (for a new connection: of its opening), or the connection is closed,
+    /// in milliseconds.
+    #[arg(long, env = "AUV_PLANNER_HEADER_READ_TIMEOUT_MS", default_value_t = DEFAULT_HEADER_READ_TIMEOUT_MS)]
+    pub header_read_timeout_ms: u64,
+    /// A kept-alive connection with no request for this long is closed, in
+    /// milliseconds.
+    #[arg(long, env = "AUV_PLANNER_KEEP_ALIVE_TIMEOUT_MS", default_value_t = DEFAULT_KEEP_ALIVE_TIMEOUT_MS)]
+    pub keep_alive_timeout_ms: u64,
     /// On SIGTERM or Ctrl-C: how long in-flight requests and live sessions
     /// get to finish, in milliseconds.
     #[arg(long, env = "AUV_PLANNER_DRAIN_TIMEOUT_MS", default_value_t = DEFAULT_DRAIN_TIMEOUT_MS)]
@@ -175,6 +205,10 @@ impl Default for Config {
             body_read_timeout_ms: DEFAULT_BODY_READ_TIMEOUT_MS,
             max_inflight_body_bytes: DEFAULT_MAX_INFLIGHT_BODY_BYTES,
             session_idle_timeout_ms: DEFAULT_SESSION_IDLE_TIMEOUT_MS,
+            session_memory_bytes: DEFAULT_SESSION_MEMORY_BYTES,
+            max_connections: DEFAULT_MAX_CONNECTIONS,
+            header_read_timeout_ms: DEFAULT_HEADER_READ_TIMEOUT_MS,
+            keep_alive_timeout_ms: DEFAULT_KEEP_ALIVE_TIMEOUT_MS,
             drain_timeout_ms: DEFAULT_DRAIN_TIMEOUT_MS,
         }
     }
@@ -197,6 +231,16 @@ impl Config {
 
     pub fn plan_deadline(&self) -> Duration {
         Duration::from_millis(self.plan_deadline_ms)
+    }
+
+    /// The connection bounds.
+    pub fn connection_limits(&self) -> super::listen::Limits {
+        super::listen::Limits {
+            max_connections: self.max_connections.max(1),
+            header_read_timeout: Duration::from_millis(self.header_read_timeout_ms),
+            keep_alive_timeout: Duration::from_millis(self.keep_alive_timeout_ms),
+            write_timeout: Duration::from_millis(self.write_timeout_ms),
+        }
     }
 
     pub fn drain_timeout(&self) -> Duration {

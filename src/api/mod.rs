@@ -5,6 +5,7 @@ mod assets;
 pub mod auth;
 mod compute;
 pub mod config;
+mod listen;
 pub mod observe;
 pub mod problem;
 mod sessions;
@@ -44,6 +45,10 @@ pub struct AppState {
     pub metrics: observe::Metrics,
     /// Request body bytes that may be read at once (one permit a byte).
     pub body_bytes: Arc<Semaphore>,
+    /// Memory the live missions may still reserve (one permit a KiB).
+    pub session_memory: Arc<Semaphore>,
+    /// Open connections (WebSocket sessions included).
+    pub connections_open: Arc<std::sync::atomic::AtomicUsize>,
 }
 
 impl AppState {
@@ -52,6 +57,7 @@ impl AppState {
         let body_bytes = config
             .max_inflight_body_bytes
             .clamp(1, Semaphore::MAX_PERMITS);
+        let session_memory_kib = (config.session_memory_bytes / 1024).min(Semaphore::MAX_PERMITS);
         Arc::new(Self {
             compute: ComputePool::new(config.compute_threads(), config.max_queued_plans),
             config,
@@ -60,12 +66,20 @@ impl AppState {
             shutdown: tokio::sync::watch::Sender::new(false),
             metrics: observe::Metrics::default(),
             body_bytes: Arc::new(Semaphore::new(body_bytes)),
+            session_memory: Arc::new(Semaphore::new(session_memory_kib)),
+            connections_open: Arc::default(),
         })
     }
 
     /// Live WebSocket sessions.
     pub fn sessions_active(&self) -> usize {
         self.config.max_sessions - self.session_slots.available_permits()
+    }
+
+    /// Memory the live missions have reserved, in bytes.
+    pub fn session_memory_reserved(&self) -> usize {
+        let total_kib = (self.config.session_memory_bytes / 1024).min(Semaphore::MAX_PERMITS);
+        (total_kib - self.session_memory.available_permits()) * 1024
     }
 }
 
@@ -119,25 +133,26 @@ pub async fn serve(
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
     let signal_state = state.clone();
-    let server = axum::serve(listener, router(state.clone())).with_graceful_shutdown(async move {
-        shutdown.await;
-        tracing::info!("shutting down: no new connections; draining");
-        signal_state.shutdown.send_replace(true);
-    });
+    let server = listen::run(
+        listener,
+        router(state.clone()),
+        state.config.connection_limits(),
+        state.clone(),
+        async move {
+            shutdown.await;
+            tracing::info!("shutting down: no new connections; draining");
+            signal_state.shutdown.send_replace(true);
+        },
+    );
     let mut stopping = state.shutdown.subscribe();
-    let server = std::future::IntoFuture::into_future(server);
     tokio::pin!(server);
     // Until the signal the server runs unbounded; after it, within the drain time.
     let deadline = tokio::select! {
-        result = &mut server => {
-            result?;
-            tokio::time::Instant::now() + state.config.drain_timeout()
-        }
+        () = &mut server => tokio::time::Instant::now() + state.config.drain_timeout(),
         () = until_shutdown(&mut stopping) => {
             let deadline = tokio::time::Instant::now() + state.config.drain_timeout();
-            match tokio::time::timeout_at(deadline, &mut server).await {
-                Ok(result) => result?,
-                Err(_) => tracing::warn!("drain timeout: abandoning in-flight requests"),
+            if tokio::time::timeout_at(deadline, &mut server).await.is_err() {
+                tracing::warn!("drain timeout: abandoning in-flight requests");
             }
             deadline
         }
@@ -176,6 +191,10 @@ async fn readyz(State(state): State<Arc<AppState>>) -> Json<serde_json::Value> {
         "compute_queue_max": state.compute.capacity(),
         "sessions_active": state.sessions_active(),
         "sessions_max": state.config.max_sessions,
+        "session_memory_reserved_bytes": state.session_memory_reserved(),
+        "session_memory_bytes": state.config.session_memory_bytes,
+        "connections_open": state.connections_open.load(std::sync::atomic::Ordering::Relaxed),
+        "connections_max": state.config.max_connections,
     }))
 }
 

@@ -67,6 +67,11 @@ pub enum Shed {
     RateLimited,
     /// A request's deadline passed before its work was done (503 `deadline-exceeded`).
     Deadline,
+    /// `--max-connections` reached with every connection busy (503
+    /// `too-many-connections`), or a quiet connection closed to make room.
+    TooManyConnections,
+    /// A connection closed for sending its headers too slowly.
+    HeaderTimeout,
 }
 
 impl Shed {
@@ -76,6 +81,8 @@ impl Shed {
             Shed::TooManySessions => "too_many_sessions",
             Shed::RateLimited => "rate_limited",
             Shed::Deadline => "deadline",
+            Shed::TooManyConnections => "too_many_connections",
+            Shed::HeaderTimeout => "header_timeout",
         }
     }
 }

@@ -159,6 +159,8 @@ fn not_a_websocket(rejection: &WebSocketUpgradeRejection) -> Response {
 
 /// One session's mutable state.
 struct Live {
+    /// The mission's share of `--session-memory-bytes`, returned when it ends.
+    _memory: tokio::sync::OwnedSemaphorePermit,
     sim: Simulation,
     paused: bool,
     time_scale: f64,
@@ -359,6 +361,16 @@ impl Session {
         }
     }
 
+    /// Reserves the mission's memory bound, if it fits what is left.
+    fn reserve_memory(&self, sim: &Simulation) -> Option<tokio::sync::OwnedSemaphorePermit> {
+        let kib = u32::try_from(sim.memory_bound_bytes().div_ceil(1024)).ok()?;
+        self.state
+            .session_memory
+            .clone()
+            .try_acquire_many_owned(kib)
+            .ok()
+    }
+
     async fn error(&self, message: impl Into<String>) -> Result<(), Closed> {
         self.send(&ServerMessage::Error {
             message: message.into(),
@@ -426,10 +438,14 @@ impl Session {
                     max_cells: config.max_grid_cells,
                 };
                 let max_obstacles = config.max_obstacles;
+                // Setting up (the first plan) has the plan deadline.
+                let budget = crate::plan::Budget::unlimited()
+                    .with_deadline(std::time::Instant::now(), config.plan_deadline());
                 let submitted = self.state.compute.submit(move || {
                     let setup = request.validate(&limits, max_obstacles)?;
                     let parameters = RunParameters::of(&setup);
-                    Ok::<_, crate::request::RequestError>((parameters, Simulation::new(setup)))
+                    let sim = Simulation::new_within(setup, &budget)?;
+                    Ok::<_, crate::request::RequestError>((parameters, sim))
                 });
                 let built = match submitted {
                     Ok(answer) => answer.await,
@@ -444,6 +460,19 @@ impl Session {
                     Ok(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
                     Err(_) => return self.error("the mission could not be set up").await,
                 };
+                let Some(memory) = self.reserve_memory(&sim) else {
+                    let bound_mib = sim.memory_bound_bytes().div_ceil(1 << 20);
+                    let left_mib = self.state.session_memory.available_permits() / 1024;
+                    let total_mib = config.session_memory_bytes >> 20;
+                    return self
+                        .error(format!(
+                            "this mission may hold up to {bound_mib} MiB (its map, plan and \
+                             trajectory), more than the {left_mib} MiB of the server's {total_mib} \
+                             MiB for sessions still free; start it on a smaller map or with a \
+                             shorter max_time_s, or once other missions have ended"
+                        ))
+                        .await;
+                };
                 let grid = crate::request::GridSummary::of(sim.grid());
                 self.send(&ServerMessage::Session {
                     id: self.id.clone(),
@@ -455,6 +484,7 @@ impl Session {
                 })
                 .await?;
                 self.live = Some(Live {
+                    _memory: memory,
                     sim,
                     paused: false,
                     time_scale,

@@ -28,6 +28,16 @@ use obstacles::{analyse, Encounter, EncounterKind, MovingObstacle, Xy};
 use path::PathTracker;
 use vehicle::{Command, VehicleParams, VehicleState};
 
+/// Bytes a simulation holds per grid cell, at most: the grid, its
+/// distance field, the hull's configuration space and the planner's
+/// workspace, as measured on open and maze-like maps up to 2048 × 2048
+/// (the abuse tests check the bound against the server's RSS).
+pub const BYTES_PER_CELL: usize = 40;
+/// Bytes a simulation holds whatever its map.
+const MEMORY_FIXED_BYTES: usize = 256 * 1024;
+/// Bytes one moving obstacle holds, with its track.
+const OBSTACLE_BYTES: usize = 4096;
+
 /// Tolerance of the trail simplification before its turning points are
 /// counted, m: wobbles smaller than this are not turns.
 pub const TRAIL_SIMPLIFY_TOLERANCE_M: f64 = 0.2;
@@ -257,6 +267,12 @@ pub struct SimStopped {
 impl SimStopped {
     fn describe(&self) -> String {
         match self.stopped {
+            crate::plan::Stopped::DeadlineExceeded { deadline_ms, .. } if self.ticks == 0 => {
+                format!(
+                    "the simulation exceeded its deadline of {deadline_ms} ms while planning its \
+                     route, before its first tick"
+                )
+            }
             crate::plan::Stopped::DeadlineExceeded { deadline_ms, .. } => format!(
                 "the simulation exceeded its deadline of {deadline_ms} ms after {:.1} s of simulated time ({} ticks)",
                 self.t_s, self.ticks
@@ -315,7 +331,33 @@ pub struct Simulation {
 
 impl Simulation {
     /// Plans the global path and places the vehicle at the start.
+    /// An upper bound on the memory this simulation holds, and may grow to
+    /// by the end of its run, in bytes: its maps and the planner's workspace
+    /// ([`BYTES_PER_CELL`] a grid cell), the trajectory and the trail filled
+    /// to the run's limits, the obstacles and the static cells still to come.
+    pub fn memory_bound_bytes(&self) -> usize {
+        let cells = self.grid.width() as usize * self.grid.height() as usize;
+        let ticks = (self.params.max_time_s / self.params.dt_s).ceil() as usize + 1;
+        let samples = ticks / self.params.sample_every.max(1) as usize + 1;
+        MEMORY_FIXED_BYTES
+            + cells * BYTES_PER_CELL
+            + samples * std::mem::size_of::<TrajectorySample>()
+            + ticks * std::mem::size_of::<Point2<f64>>()
+            + self.obstacles.len() * OBSTACLE_BYTES
+            + self
+                .pending_static
+                .iter()
+                .map(|e| e.cells.len() * std::mem::size_of::<Cell>())
+                .sum::<usize>()
+    }
+
     pub fn new(setup: SimSetup) -> Self {
+        Self::new_within(setup, &Budget::unlimited()).expect("no budget: plans always finish")
+    }
+
+    /// [`Simulation::new`], with the first plan under `budget`: `Err` when
+    /// it stops the plan (a deadline, a cancel).
+    pub fn new_within(setup: SimSetup, budget: &Budget) -> Result<Self, SimStopped> {
         let SimSetup {
             grid,
             start,
@@ -341,8 +383,15 @@ impl Simulation {
                 options: &plan_options,
             };
             ImprovedAStar
-                .plan(&problem, &mut workspace, &Budget::unlimited())
-                .expect("no budget: plans always finish")
+                .plan(&problem, &mut workspace, budget)
+                .map_err(|e| match e {
+                    crate::plan::PlanError::Stopped(stopped) => SimStopped {
+                        stopped,
+                        t_s: 0.0,
+                        ticks: 0,
+                    },
+                    endpoint => panic!("a validated setup has valid endpoints: {endpoint}"),
+                })?
         };
         let to_world = |c: Cell| centre(c) * resolution_m;
         let points: Vec<Point2<f64>> = plan.path.iter().map(|&c| to_world(c)).collect();
@@ -408,7 +457,7 @@ impl Simulation {
                 ev.no_path = no_path;
             }
         }
-        sim
+        Ok(sim)
     }
 
     /// The first global plan.

@@ -3,7 +3,7 @@
 //! frames. See the README for the message list and an example session.
 
 use serde::{Deserialize, Serialize};
-use serde_json::{Map, Value};
+use serde_json::Value;
 
 use super::dwa::Mode;
 use super::obstacles::{MovingObstacle, ObstacleStateView};
@@ -43,90 +43,253 @@ pub enum ClientMessage {
     Stop,
 }
 
+/// The fields a message carries beside its body: its `type`, and for
+/// `start` the pacing.
+#[derive(Debug, Default)]
+struct Extras {
+    time_scale: Option<f64>,
+    state_every: Option<f64>,
+    /// Whether the body names `appear_at_s` (an obstacle without it appears now).
+    appear_at_given: bool,
+}
+
+/// Reads a message body `T` straight from the frame's object, taking the
+/// message's own fields (`type`, and with `pacing` the pacing) out on the
+/// way: one pass over the text, no intermediate JSON tree.
+struct Body<'x, T> {
+    extras: &'x mut Extras,
+    pacing: bool,
+    body: std::marker::PhantomData<T>,
+}
+
+impl<'de, T: Deserialize<'de>> serde::de::DeserializeSeed<'de> for Body<'_, T> {
+    type Value = T;
+    fn deserialize<D: serde::Deserializer<'de>>(self, de: D) -> Result<T, D::Error> {
+        de.deserialize_map(self)
+    }
+}
+
+impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for Body<'_, T> {
+    type Value = T;
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a JSON object")
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<T, A::Error> {
+        T::deserialize(serde::de::value::MapAccessDeserializer::new(Without {
+            map,
+            extras: self.extras,
+            pacing: self.pacing,
+        }))
+    }
+}
+
+/// The frame's object as the body sees it: without the message's own fields.
+struct Without<'x, A> {
+    map: A,
+    extras: &'x mut Extras,
+    pacing: bool,
+}
+
+impl<'de, A: serde::de::MapAccess<'de>> serde::de::MapAccess<'de> for Without<'_, A> {
+    type Error = A::Error;
+    fn next_key_seed<K: serde::de::DeserializeSeed<'de>>(
+        &mut self,
+        mut seed: K,
+    ) -> Result<Option<K::Value>, A::Error> {
+        loop {
+            let key = Key {
+                seed,
+                pacing: self.pacing,
+            };
+            // The body's own key is read inside the map's key, so an error
+            // in it (an unknown field) points at that key.
+            match self.map.next_key_seed(key)? {
+                None => return Ok(None),
+                Some(Keyed::Body(key, appear_at)) => {
+                    self.extras.appear_at_given |= appear_at;
+                    return Ok(Some(key));
+                }
+                Some(Keyed::Own(own, unused)) => {
+                    match own {
+                        Own::Type => {
+                            self.map.next_value::<serde::de::IgnoredAny>()?;
+                        }
+                        Own::TimeScale => self.extras.time_scale = self.map.next_value()?,
+                        Own::StateEvery => self.extras.state_every = self.map.next_value()?,
+                    }
+                    seed = unused;
+                }
+            }
+        }
+    }
+    fn next_value_seed<V: serde::de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: V,
+    ) -> Result<V::Value, A::Error> {
+        self.map.next_value_seed(seed)
+    }
+}
+
+/// A message's own field.
+enum Own {
+    Type,
+    TimeScale,
+    StateEvery,
+}
+
+/// A key: the message's own (with the body's key seed handed back), or the
+/// body's (and whether it is `appear_at_s`).
+enum Keyed<K, V> {
+    Own(Own, K),
+    Body(V, bool),
+}
+
+/// Reads a key, and hands it to the body's seed unless it is the message's own.
+struct Key<K> {
+    seed: K,
+    pacing: bool,
+}
+
+impl<'de, K: serde::de::DeserializeSeed<'de>> serde::de::DeserializeSeed<'de> for Key<K> {
+    type Value = Keyed<K, K::Value>;
+    fn deserialize<D: serde::Deserializer<'de>>(self, de: D) -> Result<Self::Value, D::Error> {
+        de.deserialize_str(self)
+    }
+}
+
+impl<'de, K: serde::de::DeserializeSeed<'de>> serde::de::Visitor<'de> for Key<K> {
+    type Value = Keyed<K, K::Value>;
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a field name")
+    }
+    fn visit_str<E: serde::de::Error>(self, key: &str) -> Result<Self::Value, E> {
+        use serde::de::IntoDeserializer;
+        let own = match key {
+            "type" => Some(Own::Type),
+            "time_scale" if self.pacing => Some(Own::TimeScale),
+            "state_every" if self.pacing => Some(Own::StateEvery),
+            _ => None,
+        };
+        match own {
+            Some(own) => Ok(Keyed::Own(own, self.seed)),
+            None => {
+                let appear_at = key == "appear_at_s";
+                let key = self.seed.deserialize(key.into_deserializer())?;
+                Ok(Keyed::Body(key, appear_at))
+            }
+        }
+    }
+}
+
+/// A message's `type`, read without building the rest.
+#[derive(Deserialize)]
+struct Tag {
+    #[serde(rename = "type", default)]
+    kind: Option<Value>,
+}
+
 fn bad(pointer: impl Into<String>, detail: impl Into<String>) -> RequestError {
     RequestError::new(ErrorKind::InvalidBody, pointer, detail)
 }
 
-fn take_f64(obj: &mut Map<String, Value>, key: &str, default: f64) -> Result<f64, RequestError> {
-    match obj.remove(key) {
-        None | Some(Value::Null) => Ok(default),
-        Some(v) => v
-            .as_f64()
-            .ok_or_else(|| bad(format!("/{key}"), format!("{key} must be a number"))),
-    }
-}
-
-/// Decodes the rest of a message (its `type` removed) into a typed body.
-fn decode<T: serde::de::DeserializeOwned>(v: Value) -> Result<T, RequestError> {
-    let text = serde_json::to_vec(&v).expect("a JSON value serialises");
-    crate::request::decode_json(&text)
+/// Decodes one message's body, and its pacing for `start`.
+fn body<T: serde::de::DeserializeOwned>(
+    text: &str,
+    pacing: bool,
+) -> Result<(T, Extras), RequestError> {
+    let mut extras = Extras::default();
+    let seed = Body {
+        extras: &mut extras,
+        pacing,
+        body: std::marker::PhantomData,
+    };
+    let body = crate::request::decode_json_seed(text.as_bytes(), seed)?;
+    Ok((body, extras))
 }
 
 fn time_scale(value: f64, pointer: &str) -> Result<f64, RequestError> {
     crate::request::check_range(value, pointer, 0.0, MAX_TIME_SCALE, true)
 }
 
-/// Decodes one text frame.
+/// A message that takes no fields.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Empty {}
+
+/// Decodes one text frame: its `type` first (skimming the rest), then its
+/// body in one pass, straight into the typed message.
 pub fn decode_client(text: &str) -> Result<ClientMessage, RequestError> {
-    let value: Value = crate::request::decode_json(text.as_bytes())?;
-    let Value::Object(mut obj) = value else {
+    let first = text.bytes().find(|b| !b.is_ascii_whitespace());
+    if first != Some(b'{') {
+        // Not JSON at all is a syntax error; other JSON, the wrong shape.
+        serde_json::from_str::<serde::de::IgnoredAny>(text)
+            .map_err(|e| RequestError::new(ErrorKind::Malformed, "", e.to_string()))?;
         return Err(bad("", "a message is a JSON object with a \"type\""));
-    };
-    let kind = match obj.remove("type") {
-        Some(Value::String(s)) => s,
-        _ => return Err(bad("/type", "a message needs a string \"type\"")),
-    };
-    let rest = |obj: Map<String, Value>| Value::Object(obj);
-    let no_fields = |obj: &Map<String, Value>, kind: &str| match obj.keys().next() {
-        Some(k) => Err(bad(
-            format!("/{k}"),
-            format!("`{kind}` takes no field `{k}`"),
-        )),
-        None => Ok(()),
+    }
+    let tag: Tag = crate::request::decode_json(text.as_bytes())?;
+    let Some(Value::String(kind)) = tag.kind else {
+        return Err(bad("/type", "a message needs a string \"type\""));
     };
     Ok(match kind.as_str() {
         "start" => {
-            let ts = time_scale(take_f64(&mut obj, "time_scale", 1.0)?, "/time_scale")?;
-            let every = take_f64(&mut obj, "state_every", 1.0)?;
+            let (request, extras) = body::<SimRequest>(text, true)?;
+            let ts = time_scale(extras.time_scale.unwrap_or(1.0), "/time_scale")?;
+            let every = extras.state_every.unwrap_or(1.0);
             if !((1.0..=10_000.0).contains(&every) && every.fract() == 0.0) {
-                return Err(RequestError::new(ErrorKind::InvalidOption, "/state_every", "state_every must be an integer in 1..=10000"));
+                return Err(RequestError::new(
+                    ErrorKind::InvalidOption,
+                    "/state_every",
+                    "state_every must be an integer in 1..=10000",
+                ));
             }
-            ClientMessage::Start { request: Box::new(decode(rest(obj))?), time_scale: ts, state_every: every as u32 }
+            ClientMessage::Start {
+                request: Box::new(request),
+                time_scale: ts,
+                state_every: every as u32,
+            }
         }
         "add_obstacle" => {
-            let appear_now = !obj.contains_key("appear_at_s");
-            let obstacle: MovingObstacle = decode(rest(obj))?;
+            let (obstacle, extras) = body::<MovingObstacle>(text, false)?;
             validate_obstacle(&obstacle, "")?;
-            ClientMessage::AddObstacle { obstacle, appear_now }
+            ClientMessage::AddObstacle {
+                obstacle,
+                appear_now: !extras.appear_at_given,
+            }
         }
         "remove_obstacle" => {
             #[derive(Deserialize)]
             #[serde(deny_unknown_fields)]
-            struct Body {
+            struct Remove {
                 id: String,
             }
-            let b: Body = decode(rest(obj))?;
+            let (b, _) = body::<Remove>(text, false)?;
             ClientMessage::RemoveObstacle { id: b.id }
         }
         "add_static" => {
             #[derive(Deserialize)]
             #[serde(deny_unknown_fields)]
-            struct Body {
+            struct AddStatic {
                 cells: Vec<CellInput>,
             }
-            let b: Body = decode(rest(obj))?;
+            let (b, _) = body::<AddStatic>(text, false)?;
             ClientMessage::AddStatic { cells: b.cells }
         }
         "set_time_scale" => {
-            let ts = match obj.remove("time_scale") {
-                Some(v) => v.as_f64().ok_or_else(|| bad("/time_scale", "time_scale must be a number"))?,
-                None => return Err(bad("/time_scale", "missing field `time_scale`")),
-            };
-            no_fields(&obj, "set_time_scale")?;
-            ClientMessage::SetTimeScale { time_scale: time_scale(ts, "/time_scale")? }
+            #[derive(Deserialize)]
+            #[serde(deny_unknown_fields)]
+            struct SetTimeScale {
+                time_scale: Option<f64>,
+            }
+            let (b, _) = body::<SetTimeScale>(text, false)?;
+            let value = b
+                .time_scale
+                .ok_or_else(|| bad("/time_scale", "missing field `time_scale`"))?;
+            ClientMessage::SetTimeScale {
+                time_scale: time_scale(value, "/time_scale")?,
+            }
         }
         "pause" | "resume" | "stop" => {
-            no_fields(&obj, &kind)?;
+            body::<Empty>(text, false)?;
             match kind.as_str() {
                 "pause" => ClientMessage::Pause,
                 "resume" => ClientMessage::Resume,
@@ -215,6 +378,34 @@ mod tests {
             }
             m => panic!("{m:?}"),
         }
+        // The tag may come anywhere; the body is read in the same pass as the pacing.
+        match decode_client(r#"{"state_every": 2, "scenario": "head-on", "type": "start"}"#)
+            .unwrap()
+        {
+            ClientMessage::Start {
+                request,
+                time_scale,
+                state_every,
+            } => {
+                assert_eq!(request.scenario.as_deref(), Some("head-on"));
+                assert_eq!((time_scale, state_every), (1.0, 2));
+            }
+            m => panic!("{m:?}"),
+        }
+        let later = decode_client(
+            r#"{"type": "add_obstacle", "id": "g", "position_m": {"x": 1, "y": 2}, "velocity_mps": {"x": 0, "y": 0.5}, "radius_m": 0.4, "appear_at_s": 7}"#,
+        )
+        .unwrap();
+        match later {
+            ClientMessage::AddObstacle {
+                obstacle,
+                appear_now,
+            } => {
+                assert!(!appear_now);
+                assert_eq!(obstacle.appear_at_s, 7.0);
+            }
+            m => panic!("{m:?}"),
+        }
         let m = decode_client(
             r#"{"type": "add_obstacle", "id": "f", "position_m": {"x": 1, "y": 2}, "velocity_mps": {"x": 0, "y": 0.5}, "radius_m": 0.4}"#,
         )
@@ -273,6 +464,20 @@ mod tests {
             ),
             (r#"{"type": "add_obstacle", "id": "a"}"#, ""),
             (r#"{"type": "remove_obstacle", "id": 3}"#, "/id"),
+            (
+                r#"{"scenario": "overtaking", "bogus": 1, "type": "start"}"#,
+                "/bogus",
+            ),
+            (r#"{"type": "start", "time_scale": "fast"}"#, "/time_scale"),
+            (r#"{"type": "start", "time_scale": 2000}"#, "/time_scale"),
+            (
+                r#"{"type": "add_static", "time_scale": 1, "cells": []}"#,
+                "/time_scale",
+            ),
+            (
+                r#"{"type": "start", "vehicle": {"max_surge_mps": "x"}}"#,
+                "/vehicle/max_surge_mps",
+            ),
         ] {
             let e = decode_client(text).unwrap_err();
             assert_eq!(e.pointer, pointer, "{text}: {e:?}");

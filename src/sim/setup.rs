@@ -479,7 +479,7 @@ pub fn simulate_json(
     let setup = request.validate(limits, max_obstacles)?;
     let parameters = RunParameters::of(&setup);
     let grid = GridSummary::of(&setup.grid);
-    let mut sim = Simulation::new(setup);
+    let mut sim = Simulation::new_within(setup, budget)?;
     sim.run_within(budget)?;
     let summary = sim.summary();
     Ok(SimResponse {

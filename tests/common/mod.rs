@@ -150,6 +150,17 @@ pub fn spawn_server(
     log: &str,
     stderr: std::process::Stdio,
 ) -> (std::process::Child, String) {
+    spawn_server_limited(args, log, stderr, None)
+}
+
+/// [`spawn_server`], with at most `max_fds` open file descriptors when given
+/// (through util-linux `prlimit`, which execs the server in place).
+pub fn spawn_server_limited(
+    args: &[&str],
+    log: &str,
+    stderr: std::process::Stdio,
+    max_fds: Option<u64>,
+) -> (std::process::Child, String) {
     let port = std::net::TcpListener::bind("127.0.0.1:0")
         .unwrap()
         .local_addr()
@@ -158,7 +169,15 @@ pub fn spawn_server(
     let addr = format!("127.0.0.1:{port}");
     let bin = std::env::var("AUV_PLANNER_BIN")
         .unwrap_or_else(|_| env!("CARGO_BIN_EXE_auv-planner").to_string());
-    let child = std::process::Command::new(bin)
+    let mut command = match max_fds {
+        Some(n) => {
+            let mut c = std::process::Command::new("prlimit");
+            c.arg(format!("--nofile={n}:{n}")).arg("--").arg(bin);
+            c
+        }
+        None => std::process::Command::new(bin),
+    };
+    let child = command
         .args(["serve", "--addr", &addr])
         .args(args)
         .env("RUST_LOG", log)
@@ -175,6 +194,54 @@ pub fn spawn_server(
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     (child, addr)
+}
+
+/// The real binary serving on loopback (warnings to stderr), killed when
+/// dropped.
+pub struct Binary {
+    pub child: std::process::Child,
+    pub addr: String,
+}
+
+impl Binary {
+    pub fn start(args: &[&str]) -> Self {
+        Self::start_limited(args, None)
+    }
+
+    /// With at most `max_fds` open file descriptors when given.
+    pub fn start_limited(args: &[&str], max_fds: Option<u64>) -> Self {
+        let (child, addr) =
+            spawn_server_limited(args, "warn", std::process::Stdio::inherit(), max_fds);
+        Self { child, addr }
+    }
+
+    /// Resident memory now, in bytes.
+    pub fn rss_bytes(&self) -> u64 {
+        self.status_kib("VmRSS:") * 1024
+    }
+
+    /// The most resident memory the server has held, in bytes.
+    pub fn peak_rss_bytes(&self) -> u64 {
+        self.status_kib("VmHWM:") * 1024
+    }
+
+    fn status_kib(&self, key: &str) -> u64 {
+        let status = std::fs::read_to_string(format!("/proc/{}/status", self.child.id())).unwrap();
+        status
+            .lines()
+            .find(|l| l.starts_with(key))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .unwrap()
+            .parse()
+            .unwrap()
+    }
+}
+
+impl Drop for Binary {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
 }
 
 pub fn test_config() -> Config {
