@@ -596,6 +596,7 @@ async fn made_up_methods_share_one_metrics_label() {
         text.len()
     );
     assert!(other.ends_with(" 300"), "{other}");
+    assert!(healthz_p99(&addr, 10).await < HEALTHZ_P99);
     assert!(
         text.len() < before + 4096,
         "/metrics grew to {} bytes",
@@ -744,6 +745,11 @@ async fn sessions_hold_no_more_memory_than_they_reserve() {
     assert_eq!(live.len(), 2);
     assert!(refused.contains("more than the"), "{refused}");
     assert!(grown <= reserved, "grew {grown} bytes, reserved {reserved}");
+    let p99 = healthz_p99(&addr, 20).await;
+    assert!(
+        p99 < HEALTHZ_P99,
+        "healthz p99 {p99:?} beside the big missions"
+    );
     // Their reservations come back as they end.
     drop(live);
     let t = Instant::now();

@@ -34,7 +34,7 @@ use vehicle::{Command, VehicleParams, VehicleState};
 /// (the abuse tests check the bound against the server's RSS).
 pub const BYTES_PER_CELL: usize = 40;
 /// Bytes a simulation holds whatever its map.
-const MEMORY_FIXED_BYTES: usize = 256 * 1024;
+const MEMORY_FIXED_BYTES: usize = 128 * 1024;
 /// Bytes one moving obstacle holds, with its track.
 const OBSTACLE_BYTES: usize = 4096;
 
