@@ -17,6 +17,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use auv_planner::grid::{Cell, Grid};
+use auv_planner::plan::jps::{jump_point_search, JpsWorkspace, WORKSPACE_BYTES_PER_CELL};
 use auv_planner::plan::{
     AStar, Budget, GlobalPlanner, ImprovedAStar, PlanOptions, PlanProblem, Workspace,
 };
@@ -118,6 +119,20 @@ fn run_ours(
         .sum()
 }
 
+/// Runs all of a case's queries with Jump Point Search; returns a checksum.
+fn run_jps(case: &Case, ws: &mut JpsWorkspace) -> f64 {
+    let bits = case.grid.bits();
+    case.queries
+        .iter()
+        .map(|s| {
+            jump_point_search(&bits, s.start, s.goal, ws, &Budget::unlimited())
+                .expect("no budget")
+                .path
+                .map_or(0.0, |p| p.length_cells)
+        })
+        .sum()
+}
+
 fn run_pathfinding(case: &Case) -> f64 {
     case.queries
         .iter()
@@ -154,6 +169,24 @@ fn check_lengths(case: &Case, ws: &mut Workspace, options: &PlanOptions) {
             s.optimal_length
         );
         assert_eq!(path.first(), Some(&(s.start.x as i32, s.start.y as i32)));
+        let jps = jump_point_search(
+            &case.grid.bits(),
+            s.start,
+            s.goal,
+            &mut JpsWorkspace::default(),
+            &Budget::unlimited(),
+        )
+        .unwrap()
+        .path
+        .expect("jps finds the path");
+        assert!(
+            (jps.length_cells - s.optimal_length).abs() <= tol,
+            "{} line {}: jps {} vs optimal {}",
+            case.label,
+            s.line,
+            jps.length_cells,
+            s.optimal_length
+        );
     }
 }
 
@@ -171,40 +204,49 @@ fn best_of<F: FnMut() -> f64>(rounds: usize, mut f: F) -> Duration {
 fn side_by_side(cases: &[Case]) {
     let options = PlanOptions::default();
     let mut ws = Workspace::new();
+    let mut jws = JpsWorkspace::default();
     println!();
     println!(
         "side by side, best of 5 interleaved rounds, ms per query ({QUERIES} queries per map):"
     );
     println!(
-        "{:<10} {:>12} {:>10} {:>12} {:>9} {:>12}",
-        "map", "pathfinding", "A*", "pf / A*", "improved", "pf / impr."
+        "{:<10} {:>12} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9}",
+        "map", "pathfinding", "A*", "pf / A*", "improved", "pf / impr.", "jps", "pf / jps"
     );
     let mut worst = f64::INFINITY;
     for case in cases {
-        let (mut pf, mut ours, mut improved) = (Duration::MAX, Duration::MAX, Duration::MAX);
+        let (mut pf, mut ours, mut improved, mut jps) =
+            (Duration::MAX, Duration::MAX, Duration::MAX, Duration::MAX);
         for _ in 0..5 {
             pf = pf.min(best_of(1, || run_pathfinding(case)));
             ours = ours.min(best_of(1, || run_ours(case, &AStar, &mut ws, &options)));
             improved = improved.min(best_of(1, || {
                 run_ours(case, &ImprovedAStar, &mut ws, &options)
             }));
+            jps = jps.min(best_of(1, || run_jps(case, &mut jws)));
         }
         let per = |d: Duration| d.as_secs_f64() * 1e3 / case.queries.len() as f64;
         let ratio = pf.as_secs_f64() / ours.as_secs_f64();
         worst = worst.min(ratio);
         println!(
-            "{:<10} {:>12.3} {:>10.3} {:>11.2}x {:>9.3} {:>11.2}x",
+            "{:<10} {:>12.3} {:>10.3} {:>8.2}x {:>9.3} {:>8.2}x {:>9.4} {:>8.1}x",
             case.label,
             per(pf),
             per(ours),
             ratio,
             per(improved),
-            pf.as_secs_f64() / improved.as_secs_f64()
+            pf.as_secs_f64() / improved.as_secs_f64(),
+            per(jps),
+            pf.as_secs_f64() / jps.as_secs_f64()
         );
     }
     println!(
         "classic A* vs pathfinding::astar, worst map: {worst:.2}x (target >= 3x: {})",
         if worst >= 3.0 { "met" } else { "NOT met" }
+    );
+    println!(
+        "jps search memory: {WORKSPACE_BYTES_PER_CELL} bytes a cell (g, parent, stamp), \
+         plus 2 bits a cell for the bit rows and columns"
     );
     println!();
 }
@@ -231,6 +273,8 @@ fn search(c: &mut Criterion) {
         group.bench_function("improved_astar", |b| {
             b.iter(|| run_ours(case, &ImprovedAStar, &mut ws, &options))
         });
+        let mut jws = JpsWorkspace::default();
+        group.bench_function("jps", |b| b.iter(|| run_jps(case, &mut jws)));
         group.finish();
     }
 }

@@ -108,3 +108,72 @@ fn scenario_sampling_spans_the_buckets() {
     let last = scenarios.last().unwrap().bucket;
     assert!(last >= first + 50, "buckets {first}..{last}");
 }
+
+/// Every map of `tests/data/movingai`, by name.
+fn all_maps() -> Vec<String> {
+    let mut maps: Vec<String> = std::fs::read_dir(data(""))
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().into_string().unwrap();
+            name.strip_suffix(".map").map(str::to_string)
+        })
+        .collect();
+    maps.sort();
+    maps
+}
+
+/// Jump Point Search on every query of `map`; returns how many there were.
+fn jps_against_the_published_optima(map: &str) -> usize {
+    use auv_planner::plan::jps::{jump_point_search, JpsWorkspace};
+    use auv_planner::plan::Budget;
+    let text = std::fs::read_to_string(data(&format!("{map}.map"))).unwrap();
+    let grid = Grid::from_movingai(&text, u64::MAX).unwrap();
+    let scenarios =
+        scen::parse(&std::fs::read_to_string(data(&format!("{map}.map.scen"))).unwrap()).unwrap();
+    scen::check_against(&grid, &scenarios).unwrap();
+    let bits = grid.bits();
+    let mut ws = JpsWorkspace::default();
+    for s in &scenarios {
+        let out = jump_point_search(&bits, s.start, s.goal, &mut ws, &Budget::unlimited()).unwrap();
+        let path = out
+            .path
+            .unwrap_or_else(|| panic!("{map} line {}: no path", s.line));
+        assert!(
+            (path.length_cells - s.optimal_length).abs()
+                <= scen::length_tolerance(s.optimal_length),
+            "{map} line {}: {} against the published {}",
+            s.line,
+            path.length_cells,
+            s.optimal_length
+        );
+        assert_eq!(
+            (path.cells[0], *path.cells.last().unwrap()),
+            (s.start, s.goal)
+        );
+    }
+    scenarios.len()
+}
+
+#[test]
+fn jump_point_search_lengths_equal_the_published_optima_on_every_query() {
+    let maps = all_maps();
+    // Two threads take the maps in turn.
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let total: usize = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..2)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut n = 0;
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(map) = maps.get(i) else { return n };
+                        n += jps_against_the_published_optima(map);
+                    }
+                })
+            })
+            .collect();
+        workers.into_iter().map(|w| w.join().unwrap()).sum()
+    });
+    // The 13 maps and all their queries.
+    assert_eq!((maps.len(), total), (13, 34_577));
+}

@@ -8,10 +8,11 @@ use std::path::PathBuf;
 use auv_planner::grid::Grid;
 use auv_planner::scen::{self, Scenario};
 
-/// The five maps the benchmarks compare on: a street map, a game map, a
+/// The maps the benchmarks compare on: two street maps, a game map, a
 /// maze, random 20 % and a room map.
-pub const MAPS: [(&str, &str); 5] = [
+pub const MAPS: [(&str, &str); 6] = [
     ("street", "Berlin_0_256.map"),
+    ("boston", "Boston_0_512.map"),
     ("game", "den520d.map"),
     ("maze", "maze512-1-0.map"),
     ("random20", "random512-20-0.map"),

@@ -6,6 +6,7 @@
 //! ("padded" layout), so that a search never needs a bounds check: every
 //! neighbour of an in-map cell has a valid index, and the border is blocked.
 
+pub mod bits;
 pub mod clearance;
 mod components;
 pub mod field;
@@ -64,6 +65,8 @@ pub struct Grid {
     blocked_count: usize,
     /// 4-connected components of the free cells, computed on first use.
     components: OnceLock<components::Components>,
+    /// The map as bit rows and columns, built on first use.
+    bits: OnceLock<Arc<bits::BitGrid>>,
     /// Configuration spaces of the hull radii planned for, built on first use.
     hulls: HullCache,
 }
@@ -120,6 +123,7 @@ impl Grid {
             blocked: padded,
             blocked_count,
             components: OnceLock::new(),
+            bits: OnceLock::new(),
             hulls: HullCache::default(),
         }
     }
@@ -184,8 +188,21 @@ impl Grid {
                 self.blocked_count -= 1;
             }
             self.components = OnceLock::new();
+            self.bits = OnceLock::new();
             self.hulls = HullCache::default();
         }
+    }
+
+    /// The map as bit rows (and columns) for block-based scans, built on
+    /// first use.
+    pub fn bits(&self) -> Arc<bits::BitGrid> {
+        self.bits
+            .get_or_init(|| {
+                Arc::new(bits::BitGrid::new(self.width, self.height, |x, y| {
+                    !self.is_free(Cell::new(x, y))
+                }))
+            })
+            .clone()
     }
 
     /// The configuration space of a hull of `radius_cells` (cells), its

@@ -8,6 +8,7 @@
 
 mod astar;
 mod improved;
+pub mod jps;
 pub mod metrics;
 mod open;
 pub mod search;

@@ -1,0 +1,429 @@
+//! Jump Point Search (Harabor & Grastien), the variant without corner
+//! cutting: optimal on the 8-connected grid where a diagonal step needs
+//! both cells beside it free, the same moves and costs as classic A*.
+//!
+//! Straight jumps scan 64 cells a step on the bit rows of [`BitGrid`] (and
+//! its transposed copy for columns), as in block-based JPS; a diagonal
+//! jump steps one cell at a time and looks both ways straight at each.
+//! Without corner cutting a diagonal move has no forced neighbours, and a
+//! straight move east has one at `n + (0, ±1)` when `n − (1, ∓0) + (0, ±1)`
+//! is blocked and `n + (0, ±1)` is free (and likewise for the other
+//! directions). No preprocessing: the map may change between queries.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use super::{Budget, Stopped};
+use crate::grid::bits::{BitGrid, Scan};
+use crate::grid::Cell;
+
+const SQRT_2: f64 = std::f64::consts::SQRT_2;
+
+/// How often the budget is checked, in expansions.
+const CHECK_EVERY: u64 = 256;
+
+/// A path found by [`jump_point_search`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct JpsPath {
+    /// The jump points from start to goal.
+    pub jump_points: Vec<Cell>,
+    /// Every cell from start to goal (the lines between jump points filled in).
+    pub cells: Vec<Cell>,
+    /// Length in cells (1 a straight step, √2 a diagonal one).
+    pub length_cells: f64,
+}
+
+/// What a search did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JpsOutcome {
+    pub path: Option<JpsPath>,
+    /// Jump points taken off the open list.
+    pub expanded: u64,
+}
+
+/// Reusable search memory: 16 bytes a cell, allocated once per map size.
+#[derive(Debug, Default)]
+pub struct JpsWorkspace {
+    g: Vec<f64>,
+    parent: Vec<u32>,
+    /// The search that last touched a cell; older values are stale.
+    stamp: Vec<u32>,
+    search: u32,
+    open: BinaryHeap<Reverse<(u64, u32)>>,
+}
+
+/// Bytes of search memory per cell of the map.
+pub const WORKSPACE_BYTES_PER_CELL: usize =
+    std::mem::size_of::<f64>() + 2 * std::mem::size_of::<u32>();
+
+const NO_PARENT: u32 = u32::MAX;
+/// Stamp bit: the cell was expanded in this search.
+const CLOSED: u32 = 1 << 31;
+
+impl JpsWorkspace {
+    fn reset(&mut self, cells: usize) {
+        if self.g.len() != cells {
+            self.g = vec![0.0; cells];
+            self.parent = vec![NO_PARENT; cells];
+            self.stamp = vec![0; cells];
+            self.search = 0;
+        }
+        self.search += 1;
+        if self.search >= CLOSED {
+            self.stamp.fill(0);
+            self.search = 1;
+        }
+        self.open.clear();
+    }
+
+    fn seen(&self, i: usize) -> bool {
+        self.stamp[i] & !CLOSED == self.search
+    }
+
+    fn closed(&self, i: usize) -> bool {
+        self.stamp[i] == self.search | CLOSED
+    }
+}
+
+/// The octile distance: the length of the shortest 8-connected path on an
+/// empty grid.
+fn octile(a: (i64, i64), b: (i64, i64)) -> f64 {
+    let (dx, dy) = ((a.0 - b.0).abs(), (a.1 - b.1).abs());
+    let (lo, hi) = (dx.min(dy), dx.max(dy));
+    (hi - lo) as f64 + SQRT_2 * lo as f64
+}
+
+/// An ordered key for a non-negative `f64`.
+fn key(f: f64) -> u64 {
+    f.to_bits()
+}
+
+struct Search<'a> {
+    map: &'a BitGrid,
+    goal: (i64, i64),
+}
+
+impl Search<'_> {
+    fn free(&self, x: i64, y: i64) -> bool {
+        !self.map.is_blocked(x, y)
+    }
+
+    /// The jump point straight from `(x, y)` towards `(dx, dy)`, if any.
+    fn straight(&self, x: i64, y: i64, dx: i64, dy: i64) -> Option<(i64, i64)> {
+        let (goal_along, goal_on_line, from) = if dy == 0 {
+            (self.goal.0, self.goal.1 == y, x)
+        } else {
+            (self.goal.1, self.goal.0 == x, y)
+        };
+        let dir = dx + dy;
+        let (stop, forced) = match self.map.scan(x, y, dx, dy) {
+            Scan::Forced(c) => (c, true),
+            Scan::Blocked(c) => (c, false),
+        };
+        // The goal ends the jump if the scan passes it.
+        if goal_on_line {
+            let ahead = (goal_along - from) * dir;
+            let reach = (stop - from) * dir;
+            if ahead > 0 && (ahead < reach || (ahead == reach && forced)) {
+                return Some(self.goal);
+            }
+        }
+        if !forced {
+            return None;
+        }
+        Some(if dy == 0 { (stop, y) } else { (x, stop) })
+    }
+
+    /// The jump point diagonally from `(x, y)` towards `(dx, dy)`, if any.
+    fn diagonal(&self, mut x: i64, mut y: i64, dx: i64, dy: i64) -> Option<(i64, i64)> {
+        loop {
+            // No corner cutting: both cells beside the step must be free.
+            if !(self.free(x + dx, y) && self.free(x, y + dy) && self.free(x + dx, y + dy)) {
+                return None;
+            }
+            x += dx;
+            y += dy;
+            if (x, y) == self.goal
+                || self.straight(x, y, dx, 0).is_some()
+                || self.straight(x, y, 0, dy).is_some()
+            {
+                return Some((x, y));
+            }
+        }
+    }
+
+    fn jump(&self, x: i64, y: i64, (dx, dy): (i64, i64)) -> Option<(i64, i64)> {
+        if dx != 0 && dy != 0 {
+            self.diagonal(x, y, dx, dy)
+        } else {
+            self.straight(x, y, dx, dy)
+        }
+    }
+
+    /// The directions worth jumping in from `(x, y)`, reached from `parent`:
+    /// all eight at the start, else the natural ones and the forced ones.
+    fn successors(&self, x: i64, y: i64, parent: Option<(i64, i64)>, out: &mut Vec<(i64, i64)>) {
+        out.clear();
+        let Some((px, py)) = parent else {
+            out.extend(crate::grid::DIRECTIONS);
+            return;
+        };
+        let (dx, dy) = ((x - px).signum(), (y - py).signum());
+        if dx != 0 && dy != 0 {
+            out.extend([(dx, 0), (0, dy), (dx, dy)]);
+            return;
+        }
+        out.push((dx, dy));
+        // The side axis of a straight move, both ways.
+        let (sx, sy) = (dy.abs(), dx.abs());
+        for s in [-1, 1] {
+            let (ox, oy) = (s * sx, s * sy);
+            let back_blocked = !self.free(x - dx + ox, y - dy + oy);
+            if back_blocked && self.free(x + ox, y + oy) {
+                out.push((ox, oy));
+                out.push((dx + ox, dy + oy));
+            }
+        }
+    }
+}
+
+/// Searches `map` from `start` to `goal` (both free), optimal for the
+/// 8-connected moves without corner cutting.
+pub fn jump_point_search(
+    map: &BitGrid,
+    start: Cell,
+    goal: Cell,
+    ws: &mut JpsWorkspace,
+    budget: &Budget,
+) -> Result<JpsOutcome, Stopped> {
+    let width = map.width() as usize;
+    ws.reset(width * map.height() as usize);
+    let at = |x: i64, y: i64| y as usize * width + x as usize;
+    let coords = |i: u32| ((i as usize % width) as i64, (i as usize / width) as i64);
+    let goal_xy = (i64::from(goal.x), i64::from(goal.y));
+    let search = Search { map, goal: goal_xy };
+    let s = at(i64::from(start.x), i64::from(start.y));
+    ws.g[s] = 0.0;
+    ws.parent[s] = NO_PARENT;
+    ws.stamp[s] = ws.search;
+    ws.open.push(Reverse((
+        key(octile((i64::from(start.x), i64::from(start.y)), goal_xy)),
+        s as u32,
+    )));
+    let mut expanded = 0u64;
+    let mut directions = Vec::with_capacity(8);
+    while let Some(Reverse((_, node))) = ws.open.pop() {
+        let n = node as usize;
+        if ws.closed(n) {
+            continue;
+        }
+        ws.stamp[n] = ws.search | CLOSED;
+        expanded += 1;
+        if expanded % CHECK_EVERY == 0 {
+            budget.check(expanded)?;
+        }
+        let (x, y) = coords(node);
+        if (x, y) == goal_xy {
+            return Ok(JpsOutcome {
+                path: Some(reconstruct(ws, node, width)),
+                expanded,
+            });
+        }
+        let parent = (ws.parent[n] != NO_PARENT).then(|| coords(ws.parent[n]));
+        search.successors(x, y, parent, &mut directions);
+        for &d in &directions {
+            let Some((jx, jy)) = search.jump(x, y, d) else {
+                continue;
+            };
+            let j = at(jx, jy);
+            if ws.closed(j) {
+                continue;
+            }
+            let g = ws.g[n] + octile((x, y), (jx, jy));
+            if !ws.seen(j) || g < ws.g[j] {
+                ws.g[j] = g;
+                ws.parent[j] = node;
+                ws.stamp[j] = ws.search;
+                ws.open
+                    .push(Reverse((key(g + octile((jx, jy), goal_xy)), j as u32)));
+            }
+        }
+    }
+    Ok(JpsOutcome {
+        path: None,
+        expanded,
+    })
+}
+
+/// The jump points back from `end`, and the cells between them.
+fn reconstruct(ws: &JpsWorkspace, end: u32, width: usize) -> JpsPath {
+    let cell = |i: u32| Cell::new((i as usize % width) as u32, (i as usize / width) as u32);
+    let mut jump_points = vec![cell(end)];
+    let mut i = end;
+    while ws.parent[i as usize] != NO_PARENT {
+        i = ws.parent[i as usize];
+        jump_points.push(cell(i));
+    }
+    jump_points.reverse();
+    let mut cells = vec![jump_points[0]];
+    for pair in jump_points.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let dx = i64::from(b.x).cmp(&i64::from(a.x)) as i64;
+        let dy = i64::from(b.y).cmp(&i64::from(a.y)) as i64;
+        let (mut x, mut y) = (i64::from(a.x), i64::from(a.y));
+        while (x, y) != (i64::from(b.x), i64::from(b.y)) {
+            x += dx;
+            y += dy;
+            cells.push(Cell::new(x as u32, y as u32));
+        }
+    }
+    JpsPath {
+        length_cells: ws.g[end as usize],
+        jump_points,
+        cells,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Dijkstra over the 8-connected moves without corner cutting: the
+    /// optimum JPS must match.
+    fn dijkstra(g: &BitGrid, start: Cell, goal: Cell) -> Option<f64> {
+        let (w, h) = (i64::from(g.width()), i64::from(g.height()));
+        let mut dist = vec![f64::INFINITY; (w * h) as usize];
+        let mut open = BinaryHeap::new();
+        let s = (i64::from(start.y) * w + i64::from(start.x)) as usize;
+        dist[s] = 0.0;
+        open.push(Reverse((key(0.0), s)));
+        while let Some(Reverse((k, i))) = open.pop() {
+            let d = f64::from_bits(k);
+            if d > dist[i] {
+                continue;
+            }
+            let (x, y) = (i as i64 % w, i as i64 / w);
+            if (x, y) == (i64::from(goal.x), i64::from(goal.y)) {
+                return Some(d);
+            }
+            for (dx, dy) in crate::grid::DIRECTIONS {
+                let (nx, ny) = (x + dx, y + dy);
+                if g.is_blocked(nx, ny)
+                    || (dx != 0 && dy != 0 && (g.is_blocked(x + dx, y) || g.is_blocked(x, y + dy)))
+                {
+                    continue;
+                }
+                let nd = d + if dx != 0 && dy != 0 { SQRT_2 } else { 1.0 };
+                let j = (ny * w + nx) as usize;
+                if nd < dist[j] {
+                    dist[j] = nd;
+                    open.push(Reverse((key(nd), j)));
+                }
+            }
+        }
+        None
+    }
+
+    /// The path is made of legal moves, and its length adds up.
+    fn check_path(g: &BitGrid, path: &JpsPath, start: Cell, goal: Cell) {
+        assert_eq!(path.cells.first(), Some(&start));
+        assert_eq!(path.cells.last(), Some(&goal));
+        let mut length = 0.0;
+        for pair in path.cells.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            let (x, y) = (i64::from(a.x), i64::from(a.y));
+            let (dx, dy) = (i64::from(b.x) - x, i64::from(b.y) - y);
+            assert!(dx.abs() <= 1 && dy.abs() <= 1 && (dx, dy) != (0, 0));
+            assert!(!g.is_blocked(x + dx, y + dy));
+            if dx != 0 && dy != 0 {
+                assert!(
+                    !g.is_blocked(x + dx, y) && !g.is_blocked(x, y + dy),
+                    "a cut corner at {a}"
+                );
+                length += SQRT_2;
+            } else {
+                length += 1.0;
+            }
+        }
+        assert!((length - path.length_cells).abs() < 1e-9);
+    }
+
+    #[test]
+    fn lengths_equal_dijkstra_on_random_grids() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut ws = JpsWorkspace::default();
+        let (mut found, mut none) = (0, 0);
+        for case in 0..400u64 {
+            let (w, h) = (1 + (next() % 90) as u32, 1 + (next() % 70) as u32);
+            let density = next() % 45;
+            let blocked: Vec<bool> = (0..w * h).map(|_| next() % 100 < density).collect();
+            let g = BitGrid::new(w, h, |x, y| blocked[(y * w + x) as usize]);
+            let free: Vec<Cell> = (0..h)
+                .flat_map(|y| (0..w).map(move |x| Cell::new(x, y)))
+                .filter(|c| !blocked[(c.y * w + c.x) as usize])
+                .collect();
+            if free.is_empty() {
+                continue;
+            }
+            for _ in 0..5 {
+                let start = free[(next() % free.len() as u64) as usize];
+                let goal = free[(next() % free.len() as u64) as usize];
+                let outcome =
+                    jump_point_search(&g, start, goal, &mut ws, &Budget::unlimited()).unwrap();
+                match (dijkstra(&g, start, goal), outcome.path) {
+                    (Some(best), Some(path)) => {
+                        assert!(
+                            (best - path.length_cells).abs() < 1e-9,
+                            "case {case}: {w}×{h} {start}→{goal}: {} against {best}",
+                            path.length_cells
+                        );
+                        check_path(&g, &path, start, goal);
+                        found += 1;
+                    }
+                    (None, None) => none += 1,
+                    (best, path) => {
+                        panic!("case {case}: {start}→{goal}: {best:?} against {path:?}")
+                    }
+                }
+            }
+        }
+        // Both kinds of answer were exercised.
+        assert!(
+            found > 1000 && none > 100,
+            "{found} found, {none} without a path"
+        );
+    }
+
+    #[test]
+    fn the_start_is_the_goal() {
+        let g = BitGrid::new(3, 3, |_, _| false);
+        let c = Cell::new(1, 1);
+        let out = jump_point_search(&g, c, c, &mut JpsWorkspace::default(), &Budget::unlimited())
+            .unwrap();
+        let path = out.path.unwrap();
+        assert_eq!(path.cells, vec![c]);
+        assert_eq!(path.length_cells, 0.0);
+    }
+
+    #[test]
+    fn a_passed_deadline_stops_the_search() {
+        use std::time::{Duration, Instant};
+        let g = BitGrid::new(400, 400, |x, y| x % 4 == 2 && y % 50 != 7);
+        let passed = Budget::unlimited()
+            .with_deadline(Instant::now() - Duration::from_secs(1), Duration::ZERO);
+        let r = jump_point_search(
+            &g,
+            Cell::new(0, 0),
+            Cell::new(399, 399),
+            &mut JpsWorkspace::default(),
+            &passed,
+        );
+        assert!(matches!(r, Err(Stopped::DeadlineExceeded { .. })), "{r:?}");
+    }
+}
