@@ -810,7 +810,13 @@ components:
           description: Treat unknown (-1) cells as free; by default they are blocked.
     PlannerKind:
       type: string
-      enum: [astar, improved_astar]
+      enum: [astar, improved_astar, jps]
+      description: |
+        `astar`: classic 8-connected A*. `improved_astar`: the paper's
+        improved A*. `jps`: Jump Point Search without corner cutting, the
+        same optimal lengths as `astar` (a point robot only: with a hull, a
+        margin, `clearance_weight` or `allow_corner_cutting` it is refused
+        with 422 at that option).
     Heuristic:
       type: string
       enum: [euclidean, octile]
@@ -906,7 +912,7 @@ components:
           minItems: 1
           uniqueItems: true
           items: { $ref: "#/components/schemas/PlannerKind" }
-          description: Planners to run, in this order (default both).
+          description: Planners to run, in this order (default `[astar, improved_astar]`).
         options: { $ref: "#/components/schemas/Options" }
     GridSummary:
       type: object

@@ -165,8 +165,8 @@ fn report(cases: &[Case]) {
         let cells = case.grid.cell_count();
         // The grid's own lazily built tables, once, outside the queries.
         let mut warm = Workspace::new();
-        let (_, grid_tables) = peak_during(|| plan(case, PlannerKind::AStar, &mut warm));
-        for kind in PlannerKind::ALL {
+        let (_, grid_tables) = peak_during(|| plan(case, PlannerKind::ASTAR, &mut warm));
+        for kind in PlannerKind::PAPER {
             let (outcome, cold) = peak_during(|| plan(case, kind, &mut Workspace::new()));
             let (_, warm_peak) = peak_during(|| plan(case, kind, &mut warm));
             let best = (0..5)
@@ -208,7 +208,7 @@ fn large_maps(c: &mut Criterion) {
             .sample_size(10)
             .warm_up_time(Duration::from_millis(500))
             .measurement_time(Duration::from_secs(3));
-        for kind in PlannerKind::ALL {
+        for kind in PlannerKind::PAPER {
             group.bench_function(kind.as_str(), |b| b.iter(|| plan(case, kind, &mut ws)));
         }
         group.finish();

@@ -122,7 +122,7 @@ struct PlanArgs {
     /// Goal cell `X,Y`.
     #[arg(long, value_parser = parse_cell)]
     goal: Option<CellInput>,
-    /// Planners to run (default: both).
+    /// Planners to run, comma-separated (default: astar,improved_astar).
     #[arg(long, value_delimiter = ',', value_parser = parse_planner)]
     planners: Option<Vec<PlannerKind>>,
     /// Print the JSON indented.
@@ -164,13 +164,7 @@ fn parse_cell(s: &str) -> Result<CellInput, String> {
 }
 
 fn parse_planner(s: &str) -> Result<PlannerKind, String> {
-    match s {
-        "astar" => Ok(PlannerKind::AStar),
-        "improved_astar" => Ok(PlannerKind::ImprovedAStar),
-        _ => Err(format!(
-            "unknown planner {s:?}: use astar or improved_astar"
-        )),
-    }
+    PlannerKind::named(s).map_err(|e| e.to_string())
 }
 
 /// Writes to standard output; a closed pipe (`| head`) ends the program
@@ -481,9 +475,9 @@ fn paper_table() -> String {
                 .expect("no budget")
                 .metrics
         };
-        let a = run(PlannerKind::AStar, &strict);
-        let c = run(PlannerKind::AStar, &cutting);
-        let b = run(PlannerKind::ImprovedAStar, &strict);
+        let a = run(PlannerKind::ASTAR, &strict);
+        let c = run(PlannerKind::ASTAR, &cutting);
+        let b = run(PlannerKind::IMPROVED_ASTAR, &strict);
         let pct = |x: f64, y: f64| if x == 0.0 { 0.0 } else { (y - x) / x * 100.0 };
         out.push_str(&format!(
             "{name}  start {} goal {}  P = {:.3}  w = 1 - ln P = {:.3}\n",

@@ -477,7 +477,7 @@ impl PlanRequest {
             false,
         )?;
         let planners = match &self.planners {
-            None => PlannerKind::ALL.to_vec(),
+            None => PlannerKind::PAPER.to_vec(),
             Some(list) if list.is_empty() => {
                 return Err(RequestError::new(
                     ErrorKind::InvalidOption,
@@ -499,6 +499,11 @@ impl PlanRequest {
             }
         };
         let options = self.options.to_options(resolution_m)?;
+        for kind in &planners {
+            kind.planner()
+                .check(&options)
+                .map_err(|u| RequestError::new(ErrorKind::InvalidOption, u.pointer, u.detail))?;
+        }
         for (cell, pointer) in [(start, "/start"), (goal, "/goal")] {
             if !grid.is_free(cell) {
                 return Err(RequestError::new(
@@ -620,7 +625,7 @@ mod tests {
         assert!((r.grid.obstacle_rate - 0.1).abs() < 1e-12);
         assert_eq!(r.results.len(), 2);
         let a = &r.results[0];
-        assert_eq!(a.planner, PlannerKind::AStar);
+        assert_eq!(a.planner, PlannerKind::ASTAR);
         assert!(a.found);
         assert!((a.metrics.raw_path_length_m - (3.0 + 2f64.sqrt())).abs() < 1e-9);
         assert_eq!(a.path.first(), Some(&Cell::new(0, 0)));

@@ -661,3 +661,105 @@ async fn an_answer_over_the_response_bound_is_refused_with_the_reason() {
     let raw = r.body["results"][0]["raw_path"].as_array().unwrap().len();
     assert!(raw > 999_000, "{raw}");
 }
+
+#[tokio::test]
+async fn jump_point_search_on_request_matches_classic_astar() {
+    // A 60×40 map with walls and gaps: every planner asked for, in order.
+    let rows: Vec<String> = (0..40)
+        .map(|y| {
+            (0..60)
+                .map(|x| {
+                    let wall = (x % 12 == 6 && y % 15 != 3) || (y % 10 == 5 && x % 17 == 2);
+                    if wall {
+                        '@'
+                    } else {
+                        '.'
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let body = json!({"grid": {"rows": rows}, "start": {"x": 0, "y": 0}, "goal": {"x": 59, "y": 39},
+        "resolution_m": 2.0, "planners": ["jps", "astar"], "options": {"return_expanded": true}});
+    let r = plan(&body.to_string()).await;
+    assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
+    let (jps, astar) = (&r.body["results"][0], &r.body["results"][1]);
+    assert_eq!(
+        (jps["planner"].as_str(), astar["planner"].as_str()),
+        (Some("jps"), Some("astar"))
+    );
+    assert_eq!(jps["found"], true);
+    let length = |v: &Value| v["metrics"]["raw_path_length_m"].as_f64().unwrap();
+    assert!(
+        (length(jps) - length(astar)).abs() < 1e-9,
+        "{} against {}",
+        length(jps),
+        length(astar)
+    );
+    // The raw path is every cell, start to goal; the expanded cells are the jump points.
+    let raw = jps["raw_path"].as_array().unwrap();
+    assert_eq!(
+        (raw.first().unwrap(), raw.last().unwrap()),
+        (&json!({"x": 0, "y": 0}), &json!({"x": 59, "y": 39}))
+    );
+    let expanded = jps["expanded"].as_array().unwrap().len() as u64;
+    assert_eq!(jps["metrics"]["expanded_nodes"].as_u64(), Some(expanded));
+    assert!(
+        expanded * 4 < astar["metrics"]["expanded_nodes"].as_u64().unwrap(),
+        "{expanded}"
+    );
+}
+
+#[tokio::test]
+async fn planners_refuse_options_they_cannot_honour_and_unknown_names() {
+    for (option, value) in [
+        ("vehicle_radius_m", json!(0.4)),
+        ("safety_margin_m", json!(0.2)),
+        ("clearance_weight", json!(1.0)),
+        ("allow_corner_cutting", json!(true)),
+    ] {
+        let body = json!({"grid": {"rows": ["....", "....", "...."]}, "start": {"x": 1, "y": 1},
+            "goal": {"x": 2, "y": 1}, "planners": ["astar", "jps"], "options": {option: value}});
+        let r = plan(&body.to_string()).await;
+        assert_problem(
+            &r,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-option",
+            Some(&format!("/options/{option}")),
+        );
+        assert!(
+            r.body["detail"].as_str().unwrap().starts_with("jps "),
+            "{:#}",
+            r.body
+        );
+    }
+    let r = plan(r#"{"grid": {"rows": ["..."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 2, "y": 0}, "planners": ["dijkstra"]}"#).await;
+    assert_problem(
+        &r,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "invalid-body",
+        Some("/planners/0"),
+    );
+    assert!(
+        r.body["detail"]
+            .as_str()
+            .unwrap()
+            .starts_with(r#"unknown planner "dijkstra"; planners are astar, improved_astar, jps"#),
+        "{:#}",
+        r.body
+    );
+}
+
+#[test]
+fn the_contract_lists_every_registered_planner() {
+    let documented: Vec<&str> = common::openapi()["components"]["schemas"]["PlannerKind"]["enum"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    let registered: Vec<&str> = auv_planner::plan::PlannerKind::all()
+        .map(|k| k.as_str())
+        .collect();
+    assert_eq!(documented, registered);
+}

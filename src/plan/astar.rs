@@ -15,7 +15,7 @@ pub struct AStar;
 
 impl GlobalPlanner for AStar {
     fn kind(&self) -> PlannerKind {
-        PlannerKind::AStar
+        PlannerKind::ASTAR
     }
 
     fn plan(

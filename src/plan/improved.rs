@@ -24,7 +24,7 @@ pub fn improved_weight(obstacle_rate: f64, min_obstacle_rate: f64) -> f64 {
 
 impl GlobalPlanner for ImprovedAStar {
     fn kind(&self) -> PlannerKind {
-        PlannerKind::ImprovedAStar
+        PlannerKind::IMPROVED_ASTAR
     }
 
     fn plan(

@@ -12,10 +12,113 @@
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
+use std::time::Instant;
 
-use super::{Budget, Stopped};
+use super::search::{SearchOutcome, Workspace};
+use super::{
+    finish, unreachable, Budget, GlobalPlanner, PlanError, PlanOptions, PlanOutcome, PlanProblem,
+    PlannerKind, Setting, Stopped, Unsupported,
+};
 use crate::grid::bits::{BitGrid, Scan};
 use crate::grid::Cell;
+
+impl PlannerKind {
+    /// Jump Point Search: classic A*'s optimal paths, far fewer expansions.
+    pub const JPS: Self = Self("jps");
+}
+
+/// Jump Point Search as a planner: the point robot on the grid's own
+/// moves, with uniform step costs (it refuses a hull, the soft clearance
+/// cost and corner cutting, which change the moves or their costs).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Jps;
+
+impl GlobalPlanner for Jps {
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::JPS
+    }
+
+    fn check(&self, options: &PlanOptions) -> Result<(), Unsupported> {
+        let why = "jps jumps over the grid's own moves at uniform cost; plan with astar or \
+                   improved_astar for this";
+        if options.vehicle_radius_m > 0.0 {
+            return Err(Unsupported {
+                pointer: "/options/vehicle_radius_m",
+                detail: format!("jps plans for a point, not a hull: {why}"),
+            });
+        }
+        if options.safety_margin_m > 0.0 {
+            return Err(Unsupported {
+                pointer: "/options/safety_margin_m",
+                detail: format!("jps plans for a point, without a margin: {why}"),
+            });
+        }
+        if options.clearance_weight > 0.0 {
+            return Err(Unsupported {
+                pointer: "/options/clearance_weight",
+                detail: format!("jps needs uniform step costs, not a clearance cost: {why}"),
+            });
+        }
+        if options.allow_corner_cutting {
+            return Err(Unsupported {
+                pointer: "/options/allow_corner_cutting",
+                detail: format!("jps never cuts corners: {why}"),
+            });
+        }
+        Ok(())
+    }
+
+    fn plan(
+        &self,
+        problem: &PlanProblem<'_>,
+        ws: &mut Workspace,
+        budget: &Budget,
+    ) -> Result<PlanOutcome, PlanError> {
+        if let Err(e) = self.check(problem.options) {
+            panic!("jps was asked for an option it refuses: {}", e.detail);
+        }
+        let started = Instant::now();
+        let obstacle_rate = problem
+            .grid
+            .obstacle_rate_between(problem.start, problem.goal);
+        let setting = Setting::of(problem);
+        if !setting.reachable(problem) {
+            let mut none = unreachable(problem, None, self.kind(), 1.0, obstacle_rate, started);
+            if problem.options.return_expanded {
+                none.expanded = Some(Vec::new());
+            }
+            return Ok(none);
+        }
+        let jws: &mut JpsWorkspace = ws.scratch();
+        let found = jump_point_search(
+            &problem.grid.bits(),
+            problem.start,
+            problem.goal,
+            jws,
+            budget,
+        )?;
+        let outcome = SearchOutcome {
+            cost_cells: found.path.as_ref().map_or(0.0, |p| p.length_cells),
+            path: found.path.map(|p| p.cells),
+            expanded: found.expanded,
+        };
+        let smoothing = problem.options.smoothing.unwrap_or(false);
+        let mut planned = finish(
+            problem,
+            self.kind(),
+            outcome,
+            smoothing,
+            1.0,
+            obstacle_rate,
+            false,
+            started,
+        );
+        if problem.options.return_expanded {
+            planned.expanded = Some(jws.expanded_cells());
+        }
+        Ok(planned)
+    }
+}
 
 const SQRT_2: f64 = std::f64::consts::SQRT_2;
 
@@ -49,6 +152,8 @@ pub struct JpsWorkspace {
     /// The search that last touched a cell; older values are stale.
     stamp: Vec<u32>,
     search: u32,
+    /// Width of the map last searched.
+    width: usize,
     open: BinaryHeap<Reverse<(u64, u32)>>,
 }
 
@@ -61,7 +166,8 @@ const NO_PARENT: u32 = u32::MAX;
 const CLOSED: u32 = 1 << 31;
 
 impl JpsWorkspace {
-    fn reset(&mut self, cells: usize) {
+    fn reset(&mut self, width: usize, cells: usize) {
+        self.width = width;
         if self.g.len() != cells {
             self.g = vec![0.0; cells];
             self.parent = vec![NO_PARENT; cells];
@@ -74,6 +180,17 @@ impl JpsWorkspace {
             self.search = 1;
         }
         self.open.clear();
+    }
+
+    /// The jump points the last search expanded, in index order.
+    pub fn expanded_cells(&self) -> Vec<Cell> {
+        let width = self.width.max(1);
+        self.stamp
+            .iter()
+            .enumerate()
+            .filter(|&(_, &s)| s == self.search | CLOSED)
+            .map(|(i, _)| Cell::new((i % width) as u32, (i / width) as u32))
+            .collect()
     }
 
     fn seen(&self, i: usize) -> bool {
@@ -197,7 +314,7 @@ pub fn jump_point_search(
     budget: &Budget,
 ) -> Result<JpsOutcome, Stopped> {
     let width = map.width() as usize;
-    ws.reset(width * map.height() as usize);
+    ws.reset(width, width * map.height() as usize);
     let at = |x: i64, y: i64| y as usize * width + x as usize;
     let coords = |i: u32| ((i as usize % width) as i64, (i as usize / width) as i64);
     let goal_xy = (i64::from(goal.x), i64::from(goal.y));

@@ -35,34 +35,77 @@ pub const DEFAULT_MIN_OBSTACLE_RATE: f64 = 0.05;
 /// Default distance over which the soft clearance cost falls to zero, m.
 pub const DEFAULT_CLEARANCE_DECAY_M: f64 = 1.0;
 
-/// The planners this crate provides.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PlannerKind {
-    /// Classic 8-connected A*.
-    #[serde(rename = "astar")]
-    AStar,
-    /// The paper's improved A*: weighted evaluation, five directions, smoothing.
-    #[serde(rename = "improved_astar")]
-    ImprovedAStar,
-}
+/// Every planner, by name: the one list a new planner joins (its own file
+/// holds the rest). The order is the order of `PlannerKind::all`.
+static PLANNERS: &[&dyn GlobalPlanner] = &[&AStar, &ImprovedAStar, &jps::Jps];
+
+/// A planner's name, as it appears on the wire (`"astar"`); only names of
+/// registered planners can be made from outside the crate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct PlannerKind(&'static str);
 
 impl PlannerKind {
-    pub const ALL: [PlannerKind; 2] = [PlannerKind::AStar, PlannerKind::ImprovedAStar];
+    /// Classic 8-connected A*.
+    pub const ASTAR: Self = Self("astar");
+    /// The paper's improved A*: weighted evaluation, five directions, smoothing.
+    pub const IMPROVED_ASTAR: Self = Self("improved_astar");
+    /// The paper's comparison, what a request without `planners` runs.
+    pub const PAPER: [Self; 2] = [Self::ASTAR, Self::IMPROVED_ASTAR];
+
+    /// Every registered planner.
+    pub fn all() -> impl Iterator<Item = Self> {
+        PLANNERS.iter().map(|p| p.kind())
+    }
+
+    /// The registered planner of this name.
+    pub fn named(name: &str) -> Result<Self, UnknownPlanner> {
+        Self::all()
+            .find(|k| k.0 == name)
+            .ok_or_else(|| UnknownPlanner(name.to_string()))
+    }
 
     /// The planner implementing this kind.
     pub fn planner(self) -> &'static dyn GlobalPlanner {
-        match self {
-            PlannerKind::AStar => &AStar,
-            PlannerKind::ImprovedAStar => &ImprovedAStar,
-        }
+        *PLANNERS
+            .iter()
+            .find(|p| p.kind() == self)
+            .expect("kinds are made from registered planners")
     }
 
     pub fn as_str(self) -> &'static str {
-        match self {
-            PlannerKind::AStar => "astar",
-            PlannerKind::ImprovedAStar => "improved_astar",
-        }
+        self.0
+    }
+}
+
+impl std::fmt::Display for PlannerKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.0)
+    }
+}
+
+/// A planner name no planner has.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown planner {:?}; planners are {}", .0, planner_names())]
+pub struct UnknownPlanner(pub String);
+
+/// The registered planners' names, comma-separated.
+fn planner_names() -> String {
+    PlannerKind::all()
+        .map(|k| k.0)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+impl Serialize for PlannerKind {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.0)
+    }
+}
+
+impl<'de> Deserialize<'de> for PlannerKind {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = std::borrow::Cow::<'de, str>::deserialize(d)?;
+        Self::named(&name).map_err(serde::de::Error::custom)
     }
 }
 
@@ -387,9 +430,23 @@ impl NoPath {
     }
 }
 
+/// An option a planner cannot honour: where it is and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unsupported {
+    /// JSON pointer under the request's `options`, e.g. `/options/vehicle_radius_m`.
+    pub pointer: &'static str,
+    pub detail: String,
+}
+
 /// A global planner: finds a path on the grid for one query.
 pub trait GlobalPlanner: Send + Sync {
     fn kind(&self) -> PlannerKind;
+
+    /// Whether the planner can honour `options`; checked before planning.
+    fn check(&self, options: &PlanOptions) -> Result<(), Unsupported> {
+        let _ = options;
+        Ok(())
+    }
 
     /// Plans the query. `ws` holds reusable buffers; `budget` can stop the search.
     fn plan(

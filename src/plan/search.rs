@@ -72,11 +72,26 @@ pub struct Workspace {
     tags: Vec<u32>,
     generation: u32,
     open: OpenList,
+    /// Other planners' own buffers, one of each type, made on first use.
+    scratch: Vec<Box<dyn std::any::Any + Send + Sync>>,
 }
 
 impl Workspace {
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A planner's own reusable buffers of type `T`, made on first use and
+    /// kept with the rest of the workspace.
+    pub fn scratch<T: std::any::Any + Send + Sync + Default>(&mut self) -> &mut T {
+        let i = match self.scratch.iter().position(|b| b.is::<T>()) {
+            Some(i) => i,
+            None => {
+                self.scratch.push(Box::new(T::default()));
+                self.scratch.len() - 1
+            }
+        };
+        self.scratch[i].downcast_mut().expect("found by its type")
     }
 
     /// Bytes held by the per-cell buffers and the open list.
