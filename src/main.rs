@@ -142,6 +142,11 @@ struct ScenArgs {
     /// Heuristic for both planners.
     #[arg(long, value_enum, default_value = "euclidean")]
     heuristic: HeuristicArg,
+    /// Run these planners instead (comma-separated, e.g. `astar,jps`) and
+    /// print one row each: time per query, expansions, lengths against the
+    /// optimum, and for the optimal planners how many are optimal.
+    #[arg(long, value_delimiter = ',', value_parser = parse_planner)]
+    planners: Option<Vec<PlannerKind>>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -425,6 +430,31 @@ fn run_scen(args: ScenArgs) -> Result<(), String> {
         .file_name()
         .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
     let show_progress = std::io::stderr().is_terminal();
+    if let Some(planners) = &args.planners {
+        let rows = scen::run_planners(&grid, &chosen, &options, planners, |done, total| {
+            if show_progress && (done % 100 == 0 || done == total) {
+                progress_line("queries", done, total);
+            }
+        });
+        if args.json {
+            let doc = serde_json::json!({"map": name, "scenarios": chosen.len(), "planners": rows});
+            outln!(
+                "{}",
+                serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?
+            );
+        } else {
+            outln!("map {name}, {} scenarios", chosen.len());
+            out!("{}", scen::PlannerTable(&rows));
+        }
+        let wrong: usize = rows.iter().map(|r| r.mismatched_lines.len()).sum();
+        return if wrong == 0 {
+            Ok(())
+        } else {
+            Err(format!(
+                "{wrong} lengths of optimal planners differ from the optimal length"
+            ))
+        };
+    }
     let summary = scen::run(&name, &grid, &chosen, &options, |done, total| {
         if show_progress && (done % 100 == 0 || done == total) {
             progress_line("scenarios", done, total);

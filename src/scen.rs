@@ -9,7 +9,8 @@ use serde::Serialize;
 
 use crate::grid::{Cell, Grid};
 use crate::plan::{
-    metrics, AStar, Budget, GlobalPlanner, ImprovedAStar, PlanOptions, PlanProblem, Workspace,
+    metrics, AStar, Budget, GlobalPlanner, ImprovedAStar, PlanOptions, PlanProblem, PlannerKind,
+    Workspace,
 };
 
 /// One query of a scenario file.
@@ -249,6 +250,131 @@ pub fn run(
     summary.time_per_query_astar_ms = astar_s * 1e3 / nf;
     summary.time_per_query_improved_ms = improved_s * 1e3 / nf;
     summary
+}
+
+/// One planner over a scenario file (`auv-planner scen --planners`).
+#[derive(Debug, Clone, Serialize)]
+pub struct PlannerScen {
+    pub planner: PlannerKind,
+    /// Queries where it found a path.
+    pub found: usize,
+    /// For a planner that is optimal on the point robot's moves (its raw
+    /// length is the shortest): queries whose raw length equals the file's
+    /// optimum. `null` for the others.
+    pub optimal: Option<usize>,
+    /// Lines (1-based) where an optimal planner's length differs.
+    pub mismatched_lines: Vec<usize>,
+    pub mean_expanded: f64,
+    /// Mean of returned length / optimal length, over the found paths.
+    pub mean_length_ratio: f64,
+    /// Mean of raw length / optimal length, over the found paths.
+    pub mean_raw_length_ratio: f64,
+    pub mean_turning_points: f64,
+    pub time_per_query_ms: f64,
+}
+
+/// Plans every scenario with each of `planners` in turn (each with its own
+/// pass over the file, so that each has the caches to itself) and
+/// summarises each. `progress` gets (done, total) over all passes.
+pub fn run_planners(
+    grid: &Grid,
+    scenarios: &[Scenario],
+    options: &PlanOptions,
+    planners: &[PlannerKind],
+    mut progress: impl FnMut(usize, usize),
+) -> Vec<PlannerScen> {
+    let mut ws = Workspace::new();
+    let budget = Budget::unlimited();
+    let total = scenarios.len() * planners.len();
+    let mut done = 0;
+    planners
+        .iter()
+        .map(|&kind| {
+            let planner = kind.planner();
+            let optimal = planner.optimal();
+            let mut row = PlannerScen {
+                planner: kind,
+                found: 0,
+                optimal: optimal.then_some(0),
+                mismatched_lines: Vec::new(),
+                mean_expanded: 0.0,
+                mean_length_ratio: 0.0,
+                mean_raw_length_ratio: 0.0,
+                mean_turning_points: 0.0,
+                time_per_query_ms: 0.0,
+            };
+            let (mut seconds, mut ratios) = (0.0, 0usize);
+            for s in scenarios {
+                let problem = PlanProblem {
+                    grid,
+                    start: s.start,
+                    goal: s.goal,
+                    resolution_m: 1.0,
+                    options,
+                };
+                let t = Instant::now();
+                let out = planner
+                    .plan(&problem, &mut ws, &budget)
+                    .expect("no budget, endpoints checked");
+                seconds += t.elapsed().as_secs_f64();
+                row.found += usize::from(out.found);
+                row.mean_expanded += out.metrics.expanded_nodes as f64;
+                row.mean_turning_points += f64::from(out.metrics.turning_points);
+                let raw = out.metrics.raw_path_length_m;
+                if let Some(n) = row.optimal.as_mut() {
+                    if out.found
+                        && (raw - s.optimal_length).abs() <= length_tolerance(s.optimal_length)
+                    {
+                        *n += 1;
+                    } else {
+                        row.mismatched_lines.push(s.line);
+                    }
+                }
+                if out.found && s.optimal_length > 0.0 {
+                    row.mean_length_ratio += out.metrics.path_length_m / s.optimal_length;
+                    row.mean_raw_length_ratio += raw / s.optimal_length;
+                    ratios += 1;
+                }
+                done += 1;
+                progress(done, total);
+            }
+            let n = scenarios.len().max(1) as f64;
+            row.mean_expanded /= n;
+            row.mean_turning_points /= n;
+            row.mean_length_ratio /= ratios.max(1) as f64;
+            row.mean_raw_length_ratio /= ratios.max(1) as f64;
+            row.time_per_query_ms = seconds * 1e3 / n;
+            row
+        })
+        .collect()
+}
+
+/// The rows of [`run_planners`] as a table.
+pub struct PlannerTable<'a>(pub &'a [PlannerScen]);
+
+impl std::fmt::Display for PlannerTable<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "{:<16} {:>7} {:>9} {:>13} {:>9} {:>9} {:>7} {:>12}",
+            "planner", "found", "optimal", "mean expanded", "length", "raw", "turns", "ms / query"
+        )?;
+        for r in self.0 {
+            writeln!(
+                f,
+                "{:<16} {:>7} {:>9} {:>13.1} {:>9.4} {:>9.4} {:>7.2} {:>12.4}",
+                r.planner.as_str(),
+                r.found,
+                r.optimal.map_or_else(|| "-".to_string(), |n| n.to_string()),
+                r.mean_expanded,
+                r.mean_length_ratio,
+                r.mean_raw_length_ratio,
+                r.mean_turning_points,
+                r.time_per_query_ms
+            )?;
+        }
+        writeln!(f, "(length and raw: mean ratio to the file's optimum)")
+    }
 }
 
 impl std::fmt::Display for ScenSummary {

@@ -100,6 +100,66 @@ fn scen_reports_every_length_optimal() {
 }
 
 #[test]
+fn scen_runs_the_planners_asked_for_and_counts_the_optimal_ones() {
+    let out = bin()
+        .args([
+            "scen",
+            &data("den520d.map"),
+            &data("den520d.map.scen"),
+            "--every",
+            "20",
+            "--planners",
+            "jps,improved_astar",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["scenarios"], 45);
+    let rows = v["planners"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(
+        (rows[0]["planner"].as_str(), rows[1]["planner"].as_str()),
+        (Some("jps"), Some("improved_astar"))
+    );
+    // JPS is optimal on every query; improved A* is not an optimal planner.
+    assert_eq!(
+        (rows[0]["found"].as_u64(), rows[0]["optimal"].as_u64()),
+        (Some(45), Some(45))
+    );
+    assert_eq!(
+        rows[0]["mean_raw_length_ratio"]
+            .as_f64()
+            .map(|r| (r - 1.0).abs() < 1e-4),
+        Some(true)
+    );
+    assert!(rows[1]["optimal"].is_null());
+    assert_eq!(rows[1]["found"], 45);
+    // An unknown name is refused with the list.
+    let out = bin()
+        .args([
+            "scen",
+            &data("den520d.map"),
+            &data("den520d.map.scen"),
+            "--planners",
+            "bfs",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("planners are astar, improved_astar, jps"),
+        "{err}"
+    );
+}
+
+#[test]
 fn scen_rejects_a_scenario_file_for_another_map() {
     let out = bin()
         .args(["scen", &data("den520d.map"), &data("Berlin_0_256.map.scen")])

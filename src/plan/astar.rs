@@ -18,6 +18,10 @@ impl GlobalPlanner for AStar {
         PlannerKind::ASTAR
     }
 
+    fn optimal(&self) -> bool {
+        true
+    }
+
     fn plan(
         &self,
         problem: &PlanProblem<'_>,

@@ -38,6 +38,10 @@ impl GlobalPlanner for Jps {
         PlannerKind::JPS
     }
 
+    fn optimal(&self) -> bool {
+        true
+    }
+
     fn check(&self, options: &PlanOptions) -> Result<(), Unsupported> {
         let why = "jps jumps over the grid's own moves at uniform cost; plan with astar or \
                    improved_astar for this";

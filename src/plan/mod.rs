@@ -442,6 +442,12 @@ pub struct Unsupported {
 pub trait GlobalPlanner: Send + Sync {
     fn kind(&self) -> PlannerKind;
 
+    /// Whether its raw paths are shortest on the point robot's moves (with
+    /// the default options), so that a benchmark can count optimal answers.
+    fn optimal(&self) -> bool {
+        false
+    }
+
     /// Whether the planner can honour `options`; checked before planning.
     fn check(&self, options: &PlanOptions) -> Result<(), Unsupported> {
         let _ = options;
