@@ -17,7 +17,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use auv_planner::grid::{Cell, Grid};
-use auv_planner::plan::jps::{jump_point_search, JpsWorkspace, WORKSPACE_BYTES_PER_CELL};
+use auv_planner::plan::jps::{jump_point_search, Jps, JpsWorkspace, WORKSPACE_BYTES_PER_CELL};
 use auv_planner::plan::{
     AStar, Budget, GlobalPlanner, ImprovedAStar, PlanOptions, PlanProblem, Workspace,
 };
@@ -119,8 +119,9 @@ fn run_ours(
         .sum()
 }
 
-/// Runs all of a case's queries with Jump Point Search; returns a checksum.
-fn run_jps(case: &Case, ws: &mut JpsWorkspace) -> f64 {
+/// Runs all of a case's queries with Jump Point Search alone (no metrics,
+/// no smoothing); returns a checksum.
+fn run_jps_search(case: &Case, ws: &mut JpsWorkspace) -> f64 {
     let bits = case.grid.bits();
     case.queries
         .iter()
@@ -210,26 +211,41 @@ fn side_by_side(cases: &[Case]) {
         "side by side, best of 5 interleaved rounds, ms per query ({QUERIES} queries per map):"
     );
     println!(
-        "{:<10} {:>12} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9}",
-        "map", "pathfinding", "A*", "pf / A*", "improved", "pf / impr.", "jps", "pf / jps"
+        "{:<10} {:>12} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9}",
+        "map",
+        "pathfinding",
+        "A*",
+        "pf / A*",
+        "improved",
+        "pf / impr.",
+        "jps",
+        "pf / jps",
+        "jps search",
+        "pf / jps s."
     );
     let mut worst = f64::INFINITY;
     for case in cases {
-        let (mut pf, mut ours, mut improved, mut jps) =
-            (Duration::MAX, Duration::MAX, Duration::MAX, Duration::MAX);
+        let (mut pf, mut ours, mut improved, mut jps, mut jps_search) = (
+            Duration::MAX,
+            Duration::MAX,
+            Duration::MAX,
+            Duration::MAX,
+            Duration::MAX,
+        );
         for _ in 0..5 {
             pf = pf.min(best_of(1, || run_pathfinding(case)));
             ours = ours.min(best_of(1, || run_ours(case, &AStar, &mut ws, &options)));
             improved = improved.min(best_of(1, || {
                 run_ours(case, &ImprovedAStar, &mut ws, &options)
             }));
-            jps = jps.min(best_of(1, || run_jps(case, &mut jws)));
+            jps = jps.min(best_of(1, || run_ours(case, &Jps, &mut ws, &options)));
+            jps_search = jps_search.min(best_of(1, || run_jps_search(case, &mut jws)));
         }
         let per = |d: Duration| d.as_secs_f64() * 1e3 / case.queries.len() as f64;
         let ratio = pf.as_secs_f64() / ours.as_secs_f64();
         worst = worst.min(ratio);
         println!(
-            "{:<10} {:>12.3} {:>10.3} {:>8.2}x {:>9.3} {:>8.2}x {:>9.4} {:>8.1}x",
+            "{:<10} {:>12.3} {:>10.3} {:>8.2}x {:>9.3} {:>8.2}x {:>9.4} {:>8.1}x {:>10.4} {:>8.1}x",
             case.label,
             per(pf),
             per(ours),
@@ -237,7 +253,9 @@ fn side_by_side(cases: &[Case]) {
             per(improved),
             pf.as_secs_f64() / improved.as_secs_f64(),
             per(jps),
-            pf.as_secs_f64() / jps.as_secs_f64()
+            pf.as_secs_f64() / jps.as_secs_f64(),
+            per(jps_search),
+            pf.as_secs_f64() / jps_search.as_secs_f64()
         );
     }
     println!(
@@ -273,8 +291,9 @@ fn search(c: &mut Criterion) {
         group.bench_function("improved_astar", |b| {
             b.iter(|| run_ours(case, &ImprovedAStar, &mut ws, &options))
         });
-        let mut jws = JpsWorkspace::default();
-        group.bench_function("jps", |b| b.iter(|| run_jps(case, &mut jws)));
+        group.bench_function("jps", |b| {
+            b.iter(|| run_ours(case, &Jps, &mut ws, &options))
+        });
         group.finish();
     }
 }

@@ -10,10 +10,9 @@
 //! is blocked and `n + (0, ±1)` is free (and likewise for the other
 //! directions). No preprocessing: the map may change between queries.
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 use std::time::Instant;
 
+use super::dense::{DenseSearch, NO_PARENT};
 use super::search::{SearchOutcome, Workspace};
 use super::{
     finish, unreachable, Budget, GlobalPlanner, PlanError, PlanOptions, PlanOutcome, PlanProblem,
@@ -148,63 +147,11 @@ pub struct JpsOutcome {
     pub expanded: u64,
 }
 
-/// Reusable search memory: 16 bytes a cell, allocated once per map size.
-#[derive(Debug, Default)]
-pub struct JpsWorkspace {
-    g: Vec<f64>,
-    parent: Vec<u32>,
-    /// The search that last touched a cell; older values are stale.
-    stamp: Vec<u32>,
-    search: u32,
-    /// Width of the map last searched.
-    width: usize,
-    open: BinaryHeap<Reverse<(u64, u32)>>,
-}
+/// Jump Point Search's memory: the dense search memory of [`DenseSearch`].
+pub type JpsWorkspace = DenseSearch;
 
 /// Bytes of search memory per cell of the map.
-pub const WORKSPACE_BYTES_PER_CELL: usize =
-    std::mem::size_of::<f64>() + 2 * std::mem::size_of::<u32>();
-
-const NO_PARENT: u32 = u32::MAX;
-/// Stamp bit: the cell was expanded in this search.
-const CLOSED: u32 = 1 << 31;
-
-impl JpsWorkspace {
-    fn reset(&mut self, width: usize, cells: usize) {
-        self.width = width;
-        if self.g.len() != cells {
-            self.g = vec![0.0; cells];
-            self.parent = vec![NO_PARENT; cells];
-            self.stamp = vec![0; cells];
-            self.search = 0;
-        }
-        self.search += 1;
-        if self.search >= CLOSED {
-            self.stamp.fill(0);
-            self.search = 1;
-        }
-        self.open.clear();
-    }
-
-    /// The jump points the last search expanded, in index order.
-    pub fn expanded_cells(&self) -> Vec<Cell> {
-        let width = self.width.max(1);
-        self.stamp
-            .iter()
-            .enumerate()
-            .filter(|&(_, &s)| s == self.search | CLOSED)
-            .map(|(i, _)| Cell::new((i % width) as u32, (i / width) as u32))
-            .collect()
-    }
-
-    fn seen(&self, i: usize) -> bool {
-        self.stamp[i] & !CLOSED == self.search
-    }
-
-    fn closed(&self, i: usize) -> bool {
-        self.stamp[i] == self.search | CLOSED
-    }
-}
+pub const WORKSPACE_BYTES_PER_CELL: usize = super::dense::BYTES_PER_CELL;
 
 /// The octile distance: the length of the shortest 8-connected path on an
 /// empty grid.
@@ -212,11 +159,6 @@ fn octile(a: (i64, i64), b: (i64, i64)) -> f64 {
     let (dx, dy) = ((a.0 - b.0).abs(), (a.1 - b.1).abs());
     let (lo, hi) = (dx.min(dy), dx.max(dy));
     (hi - lo) as f64 + SQRT_2 * lo as f64
-}
-
-/// An ordered key for a non-negative `f64`.
-fn key(f: f64) -> u64 {
-    f.to_bits()
 }
 
 struct Search<'a> {
@@ -317,57 +259,38 @@ pub fn jump_point_search(
     ws: &mut JpsWorkspace,
     budget: &Budget,
 ) -> Result<JpsOutcome, Stopped> {
-    let width = map.width() as usize;
-    ws.reset(width, width * map.height() as usize);
-    let at = |x: i64, y: i64| y as usize * width + x as usize;
-    let coords = |i: u32| ((i as usize % width) as i64, (i as usize / width) as i64);
+    ws.reset(
+        map.width() as usize,
+        map.width() as usize * map.height() as usize,
+    );
     let goal_xy = (i64::from(goal.x), i64::from(goal.y));
+    let start_xy = (i64::from(start.x), i64::from(start.y));
     let search = Search { map, goal: goal_xy };
-    let s = at(i64::from(start.x), i64::from(start.y));
-    ws.g[s] = 0.0;
-    ws.parent[s] = NO_PARENT;
-    ws.stamp[s] = ws.search;
-    ws.open.push(Reverse((
-        key(octile((i64::from(start.x), i64::from(start.y)), goal_xy)),
-        s as u32,
-    )));
+    let s = ws.index(start_xy.0, start_xy.1);
+    ws.relax(s, 0.0, NO_PARENT, octile(start_xy, goal_xy));
     let mut expanded = 0u64;
     let mut directions = Vec::with_capacity(8);
-    while let Some(Reverse((_, node))) = ws.open.pop() {
+    while let Some(node) = ws.pop() {
         let n = node as usize;
-        if ws.closed(n) {
-            continue;
-        }
-        ws.stamp[n] = ws.search | CLOSED;
         expanded += 1;
         if expanded % CHECK_EVERY == 0 {
             budget.check(expanded)?;
         }
-        let (x, y) = coords(node);
+        let (x, y) = ws.coords(node);
         if (x, y) == goal_xy {
             return Ok(JpsOutcome {
-                path: Some(reconstruct(ws, node, width)),
+                path: Some(reconstruct(ws, node)),
                 expanded,
             });
         }
-        let parent = (ws.parent[n] != NO_PARENT).then(|| coords(ws.parent[n]));
+        let parent = (ws.parent(n) != NO_PARENT).then(|| ws.coords(ws.parent(n)));
         search.successors(x, y, parent, &mut directions);
         for &d in &directions {
             let Some((jx, jy)) = search.jump(x, y, d) else {
                 continue;
             };
-            let j = at(jx, jy);
-            if ws.closed(j) {
-                continue;
-            }
-            let g = ws.g[n] + octile((x, y), (jx, jy));
-            if !ws.seen(j) || g < ws.g[j] {
-                ws.g[j] = g;
-                ws.parent[j] = node;
-                ws.stamp[j] = ws.search;
-                ws.open
-                    .push(Reverse((key(g + octile((jx, jy), goal_xy)), j as u32)));
-            }
+            let g = ws.g(n) + octile((x, y), (jx, jy));
+            ws.relax(ws.index(jx, jy), g, node, octile((jx, jy), goal_xy));
         }
     }
     Ok(JpsOutcome {
@@ -377,15 +300,8 @@ pub fn jump_point_search(
 }
 
 /// The jump points back from `end`, and the cells between them.
-fn reconstruct(ws: &JpsWorkspace, end: u32, width: usize) -> JpsPath {
-    let cell = |i: u32| Cell::new((i as usize % width) as u32, (i as usize / width) as u32);
-    let mut jump_points = vec![cell(end)];
-    let mut i = end;
-    while ws.parent[i as usize] != NO_PARENT {
-        i = ws.parent[i as usize];
-        jump_points.push(cell(i));
-    }
-    jump_points.reverse();
+fn reconstruct(ws: &JpsWorkspace, end: u32) -> JpsPath {
+    let jump_points = ws.chain(end);
     let mut cells = vec![jump_points[0]];
     for pair in jump_points.windows(2) {
         let (a, b) = (pair[0], pair[1]);
@@ -399,7 +315,7 @@ fn reconstruct(ws: &JpsWorkspace, end: u32, width: usize) -> JpsPath {
         }
     }
     JpsPath {
-        length_cells: ws.g[end as usize],
+        length_cells: ws.g(end as usize),
         jump_points,
         cells,
     }
@@ -408,6 +324,13 @@ fn reconstruct(ws: &JpsWorkspace, end: u32, width: usize) -> JpsPath {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+
+    /// An ordered key for a non-negative `f64`.
+    fn key(f: f64) -> u64 {
+        f.to_bits()
+    }
 
     /// Dijkstra over the 8-connected moves without corner cutting: the
     /// optimum JPS must match.

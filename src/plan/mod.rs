@@ -7,6 +7,7 @@
 //! error; errors are reserved for queries that cannot be answered.
 
 mod astar;
+pub mod dense;
 mod improved;
 pub mod jps;
 pub mod metrics;
