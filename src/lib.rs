@@ -9,9 +9,12 @@
 //! ## Layout
 //!
 //! - [`grid`]: cells, the grid and its three input forms, connected
-//!   components, conservative line of sight.
-//! - [`plan`]: the [`plan::GlobalPlanner`] trait, classic and improved A*,
-//!   the shared grid search, smoothing and metrics.
+//!   components, conservative line of sight, the bit rows and columns of
+//!   block-based scans.
+//! - [`plan`]: the [`plan::GlobalPlanner`] trait and the one registry of
+//!   planners (classic A*, improved A*, Jump Point Search: a new planner is
+//!   its own file plus a line in that list), the shared grid search, dense
+//!   search memory, smoothing and metrics.
 //! - [`request`]: the JSON request and response of a plan (shared by the REST
 //!   API and the command line), validation with JSON pointers to bad fields.
 //! - [`presets`]: built-in maps (the paper-style 20×20 and 30×30 grids).
@@ -23,7 +26,8 @@
 //! - [`suite`]: generated mission suites (cluttered maps from a fixed seed)
 //!   and their rates, behind `auv-planner evaluate`.
 //! - [`api`]: the axum router, problem+json errors, configuration, WebSocket
-//!   sessions and `serve`. The only module that knows about HTTP.
+//!   sessions, the connection bounds and `serve`. The only module that knows
+//!   about HTTP.
 //!
 //! The core (`grid`, `plan`, `request`, `presets`, `scen`, `sim`) is
 //! synchronous, deterministic and free of HTTP.

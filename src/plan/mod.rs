@@ -1,6 +1,8 @@
-//! Global planners on the grid: classic A* (the baseline) and the paper's
-//! improved A*, behind one [`GlobalPlanner`] trait, plus Floyd smoothing and
-//! the paper's path metrics.
+//! Global planners on the grid: classic A* (the baseline), the paper's
+//! improved A* and Jump Point Search, behind one [`GlobalPlanner`] trait
+//! and one registry (`PLANNERS`), plus Floyd smoothing and the paper's path
+//! metrics. A new planner is a file of its own (its kind, its options check,
+//! its search) and one line in the registry.
 //!
 //! A planner is handed the map and a [`Budget`] (deadline / cancel flag) per
 //! query; it owns neither. "No path" is a result (`found: false`), not an
