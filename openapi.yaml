@@ -810,13 +810,16 @@ components:
           description: Treat unknown (-1) cells as free; by default they are blocked.
     PlannerKind:
       type: string
-      enum: [astar, improved_astar, jps]
+      enum: [astar, improved_astar, jps, theta_star]
       description: |
         `astar`: classic 8-connected A*. `improved_astar`: the paper's
         improved A*. `jps`: Jump Point Search without corner cutting, the
         same optimal lengths as `astar` (a point robot only: with a hull, a
         margin, `clearance_weight` or `allow_corner_cutting` it is refused
-        with 422 at that option).
+        with 422 at that option). `theta_star`: Lazy Theta*, any-angle
+        paths between cell centres whose segments keep the hull's clearance
+        (smoothed by default; refused with `clearance_weight` or
+        `allow_corner_cutting`).
     Heuristic:
       type: string
       enum: [euclidean, octile]

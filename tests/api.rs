@@ -741,10 +741,9 @@ async fn planners_refuse_options_they_cannot_honour_and_unknown_names() {
         Some("/planners/0"),
     );
     assert!(
-        r.body["detail"]
-            .as_str()
-            .unwrap()
-            .starts_with(r#"unknown planner "dijkstra"; planners are astar, improved_astar, jps"#),
+        r.body["detail"].as_str().unwrap().starts_with(
+            r#"unknown planner "dijkstra"; planners are astar, improved_astar, jps, theta_star"#
+        ),
         "{:#}",
         r.body
     );
@@ -762,4 +761,51 @@ fn the_contract_lists_every_registered_planner() {
         .map(|k| k.as_str())
         .collect();
     assert_eq!(documented, registered);
+}
+
+#[tokio::test]
+async fn theta_star_keeps_the_hull_clear_and_cuts_the_grid_corners() {
+    // Open water with two islands; a hull of 0.6 m and a 0.2 m margin on 1 m cells.
+    let rows: Vec<String> = (0..30)
+        .map(|y| {
+            (0..40)
+                .map(|x| {
+                    let island = ((10..14).contains(&x) && (5..22).contains(&y))
+                        || ((24..28).contains(&x) && (9..30).contains(&y));
+                    if island {
+                        '@'
+                    } else {
+                        '.'
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let body = json!({"grid": {"rows": rows}, "start": {"x": 2, "y": 27}, "goal": {"x": 37, "y": 2},
+        "planners": ["theta_star", "astar"],
+        "options": {"vehicle_radius_m": 0.6, "safety_margin_m": 0.2}});
+    let r = plan(&body.to_string()).await;
+    assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
+    let (theta, astar) = (&r.body["results"][0], &r.body["results"][1]);
+    assert_eq!(
+        (theta["found"].as_bool(), astar["found"].as_bool()),
+        (Some(true), Some(true))
+    );
+    let clearance = theta["metrics"]["min_clearance_m"].as_f64().unwrap();
+    assert!(clearance >= 0.8 - 1e-9, "{clearance}");
+    let (t, a) = (
+        theta["metrics"]["path_length_m"].as_f64().unwrap(),
+        astar["metrics"]["path_length_m"].as_f64().unwrap(),
+    );
+    assert!(t < a, "theta_star {t} against astar {a}");
+    // Refused options name themselves.
+    let body = json!({"grid": {"rows": ["....", "...."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 3, "y": 1},
+        "planners": ["theta_star"], "options": {"clearance_weight": 0.5}});
+    let r = plan(&body.to_string()).await;
+    assert_problem(
+        &r,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "invalid-option",
+        Some("/options/clearance_weight"),
+    );
 }

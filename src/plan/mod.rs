@@ -16,6 +16,7 @@ pub mod metrics;
 mod open;
 pub mod search;
 pub mod smoothing;
+pub mod theta;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -40,7 +41,7 @@ pub const DEFAULT_CLEARANCE_DECAY_M: f64 = 1.0;
 
 /// Every planner, by name: the one list a new planner joins (its own file
 /// holds the rest). The order is the order of `PlannerKind::all`.
-static PLANNERS: &[&dyn GlobalPlanner] = &[&AStar, &ImprovedAStar, &jps::Jps];
+static PLANNERS: &[&dyn GlobalPlanner] = &[&AStar, &ImprovedAStar, &jps::Jps, &theta::ThetaStar];
 
 /// A planner's name, as it appears on the wire (`"astar"`); only names of
 /// registered planners can be made from outside the crate.
