@@ -134,6 +134,18 @@ paths:
           $ref: "#/components/responses/Problem"
         "503":
           $ref: "#/components/responses/Problem"
+  /api/v1/planners:
+    get:
+      summary: The planners a plan request may name
+      operationId: listPlanners
+      responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "200":
+          description: Every planner, in the order of `PlannerKind`.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/PlannerList" }
   /api/v1/presets:
     get:
       summary: List the built-in preset scenarios
@@ -808,6 +820,22 @@ components:
           type: [boolean, "null"]
           default: false
           description: Treat unknown (-1) cells as free; by default they are blocked.
+    PlannerList:
+      type: object
+      additionalProperties: false
+      required: [planners]
+      properties:
+        planners:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [name, description, default, optimal]
+            properties:
+              name: { $ref: "#/components/schemas/PlannerKind" }
+              description: { type: string }
+              default: { type: boolean, description: Run when a request names no `planners`. }
+              optimal: { type: boolean, description: Its raw paths are shortest on the grid's 8-connected moves (for the point robot). }
     PlannerKind:
       type: string
       enum: [astar, improved_astar, jps, theta_star]

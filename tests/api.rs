@@ -809,3 +809,26 @@ async fn theta_star_keeps_the_hull_clear_and_cuts_the_grid_corners() {
         Some("/options/clearance_weight"),
     );
 }
+
+#[tokio::test]
+async fn the_planner_list_names_every_planner_and_the_defaults() {
+    let r = call(test_config(), Method::GET, "/api/v1/planners", None).await;
+    assert_conforms("/api/v1/planners", "get", &r);
+    assert_eq!(r.status, StatusCode::OK);
+    let rows = r.body["planners"].as_array().unwrap();
+    let names: Vec<&str> = rows.iter().map(|p| p["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["astar", "improved_astar", "jps", "theta_star"]);
+    let flags: Vec<(bool, bool)> = rows
+        .iter()
+        .map(|p| {
+            (
+                p["default"].as_bool().unwrap(),
+                p["optimal"].as_bool().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        flags,
+        [(true, true), (true, false), (false, true), (false, false)]
+    );
+}

@@ -92,6 +92,7 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/api/v1/sessions", get(sessions::sessions))
         .route("/api/v1/scenarios", get(list_scenarios))
         .route("/api/v1/scenarios/{id}", get(get_scenario))
+        .route("/api/v1/planners", get(list_planners))
         .route("/api/v1/presets", get(list_presets))
         .route("/api/v1/presets/{name}", get(get_preset))
         .route_layer(axum::middleware::from_fn_with_state(
@@ -208,6 +209,22 @@ fn preset_summary(p: &Preset) -> serde_json::Value {
         "goal": CellInput::from(p.goal),
         "resolution_m": p.resolution_m,
     })
+}
+
+/// The registered planners, in registry order: what `planners` may name.
+async fn list_planners() -> Json<serde_json::Value> {
+    let planners: Vec<serde_json::Value> = crate::plan::PlannerKind::all()
+        .map(|kind| {
+            let p = kind.planner();
+            json!({
+                "name": kind,
+                "description": p.description(),
+                "default": crate::plan::PlannerKind::PAPER.contains(&kind),
+                "optimal": p.optimal(),
+            })
+        })
+        .collect();
+    Json(json!({ "planners": planners }))
 }
 
 async fn list_presets() -> Json<serde_json::Value> {

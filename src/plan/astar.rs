@@ -18,6 +18,10 @@ impl GlobalPlanner for AStar {
         PlannerKind::ASTAR
     }
 
+    fn description(&self) -> &'static str {
+        "Classic 8-connected A*: shortest paths on the grid, the paper's baseline."
+    }
+
     fn optimal(&self) -> bool {
         true
     }

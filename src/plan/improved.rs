@@ -27,6 +27,10 @@ impl GlobalPlanner for ImprovedAStar {
         PlannerKind::IMPROVED_ASTAR
     }
 
+    fn description(&self) -> &'static str {
+        "The paper's improved A*: weighted evaluation 1 − ln P, five search directions, Floyd smoothing."
+    }
+
     fn plan(
         &self,
         problem: &PlanProblem<'_>,

@@ -37,6 +37,10 @@ impl GlobalPlanner for Jps {
         PlannerKind::JPS
     }
 
+    fn description(&self) -> &'static str {
+        "Jump Point Search: the same shortest paths as classic A* from far fewer expansions (a point robot only)."
+    }
+
     fn optimal(&self) -> bool {
         true
     }

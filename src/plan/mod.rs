@@ -446,6 +446,9 @@ pub struct Unsupported {
 pub trait GlobalPlanner: Send + Sync {
     fn kind(&self) -> PlannerKind;
 
+    /// One line on what it does, for clients choosing planners.
+    fn description(&self) -> &'static str;
+
     /// Whether its raw paths are shortest on the point robot's moves (with
     /// the default options), so that a benchmark can count optimal answers.
     fn optimal(&self) -> bool {

@@ -35,6 +35,10 @@ impl GlobalPlanner for ThetaStar {
         PlannerKind::THETA_STAR
     }
 
+    fn description(&self) -> &'static str {
+        "Lazy Theta*: any-angle paths between cell centres, shorter than the grid's, keeping the hull's clearance."
+    }
+
     fn check(&self, options: &PlanOptions) -> Result<(), Unsupported> {
         let why = "plan with astar or improved_astar for this";
         if options.clearance_weight > 0.0 {
