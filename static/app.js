@@ -199,6 +199,40 @@ function toCell(ev) {
 
 // ---------- drawing ----------
 const COLORS = { astar: "#f5b700", improved_astar: "#c04cfd", raw: "#5bc0eb", trail: "#3ddc97", obstacle: "#ff5964" };
+// Planners beyond the paper's two take these colours in registry order.
+const PLANNER_PALETTE = ["#ff70a6", "#00a6a6", "#e07a00", "#6a4c93", "#2a9d8f"];
+// The server's planners (`GET /api/v1/planners`): name, description, default, optimal.
+let PLANNERS = [
+  { name: "astar", description: "classic A*", default: true },
+  { name: "improved_astar", description: "improved A*", default: true },
+];
+const PLANNER_LABELS = { astar: "classic A*", improved_astar: "improved A*", jps: "JPS", theta_star: "Theta*" };
+const plannerLabel = (name) => PLANNER_LABELS[name] || name;
+function plannerColour(name) {
+  if (COLORS[name]) return COLORS[name];
+  const others = PLANNERS.map((p) => p.name).filter((n) => !(n in COLORS));
+  const i = Math.max(0, others.indexOf(name));
+  return PLANNER_PALETTE[i % PLANNER_PALETTE.length];
+}
+const hexToRgba = (hex, a) => `rgba(${[1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16)).join(",")},${a})`;
+
+/** Checkboxes for the planners, the paper's two ticked. */
+function renderPlannerChoice() {
+  $("planners").innerHTML = PLANNERS.map((p) =>
+    `<label title="${p.description.replace(/"/g, "&quot;")}"><input type="checkbox" data-planner="${p.name}"${p.default ? " checked" : ""}>` +
+    `<i class="sw" style="background:${plannerColour(p.name)}"></i>${plannerLabel(p.name)}</label>`).join("");
+}
+
+function chosenPlanners() {
+  return [...$("planners").querySelectorAll("input[data-planner]")].filter((i) => i.checked).map((i) => i.dataset.planner);
+}
+
+/** Legend entries for the planners on screen. */
+function renderPlannerLegend() {
+  const names = S.plan ? S.plan.results.map((r) => r.planner) : ["astar", "improved_astar"];
+  $("legend-planners").innerHTML = names.map((n) =>
+    `<span data-planner="${n}"><i class="sw" style="background:${plannerColour(n)}"></i>${plannerLabel(n)}</span>`).join("");
+}
 
 function polyline(points, color, width, dash = []) {
   if (points.length < 2) return;
@@ -234,14 +268,14 @@ function draw() {
     // Expanded cells, translucent in each planner's colour (improved on top).
     for (const r of S.plan.results) {
       if (!r.expanded) continue;
-      ctx.fillStyle = r.planner === "astar" ? "rgba(245,183,0,0.28)" : "rgba(192,76,253,0.35)";
+      ctx.fillStyle = hexToRgba(plannerColour(r.planner), r.planner === "astar" ? 0.28 : 0.35);
       for (const c of r.expanded) ctx.fillRect(c.x, c.y, 1, 1);
     }
   }
   if (S.plan) {
     for (const r of S.plan.results) {
       if ($("show-raw").checked) polyline(r.raw_path.map(centre), COLORS.raw, 1.5, [4, 3]);
-      polyline(r.path.map(centre), COLORS[r.planner], w);
+      polyline(r.path.map(centre), plannerColour(r.planner), w);
     }
   }
   const s = S.session;
@@ -344,8 +378,10 @@ async function plan() {
   if (!S.width) return;
   status("Planning…");
   const radius = Number($("hull-radius").value) || 0, margin = Number($("hull-margin").value) || 0;
+  const planners = chosenPlanners();
+  if (!planners.length) { status("Choose at least one planner.", true); return; }
   const body = {
-    grid: { rows: rows() }, start: S.start, goal: S.goal, resolution_m: S.resolution,
+    grid: { rows: rows() }, start: S.start, goal: S.goal, resolution_m: S.resolution, planners,
     options: {
       allow_corner_cutting: $("corner").checked, return_expanded: $("show-expanded").checked,
       vehicle_radius_m: radius, safety_margin_m: margin,
@@ -359,16 +395,25 @@ async function plan() {
   draw();
   const missing = S.plan.results.find((r) => !r.found);
   const hull = radius + margin > 0 ? ` for a hull of ${radius} m + ${margin} m margin` : "";
+  const paper = planners.length === 2 && planners.includes("astar") && planners.includes("improved_astar");
+  const which = paper ? "both planners" : planners.map(plannerLabel).join(", ");
   status(missing ? `No path${hull}: ${missing.no_path ? missing.no_path.detail : "start and goal are not connected"}.`
-    : `Planned with both planners${hull}.`, !!missing);
+    : `Planned with ${which}${hull}.`, !!missing);
 }
 
+/** One column per planner in the answer, and the change of the last
+ * against the first (the paper's improved A* against classic A*). */
 function renderMetrics() {
-  const tbody = $("metrics").querySelector("tbody");
+  renderPlannerLegend();
+  const table = $("metrics");
+  const tbody = table.querySelector("tbody");
   tbody.innerHTML = "";
   if (!S.plan) return;
-  const [a, b] = ["astar", "improved_astar"].map((k) => S.plan.results.find((r) => r.planner === k));
-  if (!a.found || !b.found) return;
+  const results = S.plan.results.filter((r) => r.found);
+  table.querySelector("thead").innerHTML = "<tr><th></th>" +
+    results.map((r) => `<th data-planner="${r.planner}">${plannerLabel(r.planner)}</th>`).join("") +
+    (results.length > 1 ? "<th>change</th>" : "") + "</tr>";
+  if (!results.length) return;
   const rowsDef = [
     ["Expanded nodes", "expanded_nodes", 0],
     ["Path length (m)", "path_length_m", 2],
@@ -376,13 +421,17 @@ function renderMetrics() {
     ["Turning angle (°)", "turning_angle_deg", 2],
     ["Planning time (ms)", "planning_time_ms", 3],
   ];
+  const first = results[0], last = results[results.length - 1];
   for (const [label, key, d] of rowsDef) {
-    const x = a.metrics[key], y = b.metrics[key];
-    const change = x === 0 ? 0 : ((y - x) / x) * 100;
     const tr = document.createElement("tr");
     tr.dataset.metric = key;
-    tr.innerHTML = `<td>${label}</td><td data-planner="astar">${x.toFixed(d)}</td><td data-planner="improved_astar">${y.toFixed(d)}</td>` +
-      `<td class="${change < 0 ? "better" : change > 0 ? "worse" : ""}">${change > 0 ? "+" : ""}${change.toFixed(1)} %</td>`;
+    let html = `<td>${label}</td>` + results.map((r) => `<td data-planner="${r.planner}">${r.metrics[key].toFixed(d)}</td>`).join("");
+    if (results.length > 1) {
+      const x = first.metrics[key], y = last.metrics[key];
+      const change = x === 0 ? 0 : ((y - x) / x) * 100;
+      html += `<td class="${change < 0 ? "better" : change > 0 ? "worse" : ""}" title="${plannerLabel(last.planner)} against ${plannerLabel(first.planner)}">${change > 0 ? "+" : ""}${change.toFixed(1)} %</td>`;
+    }
+    tr.innerHTML = html;
     tbody.appendChild(tr);
   }
 }
@@ -744,6 +793,11 @@ async function init() {
   $("load-scenario").onclick = () => loadScenario($("scenario").value);
   $("file").onchange = (ev) => ev.target.files[0] && loadFile(ev.target.files[0]);
   resize();
+  renderPlannerChoice();
+  try {
+    const listed = await api("/api/v1/planners");
+    if (listed.ok) { PLANNERS = (await listed.json()).planners; renderPlannerChoice(); }
+  } catch (e) { /* the scenarios request below reports a server that cannot be reached */ }
   try {
     const res = await api("/api/v1/scenarios");
     if (!res.ok) throw new Error(await problemText(res));

@@ -118,6 +118,41 @@ test("a preset plans and the table shows the REST API's numbers; both paths are 
   await page.close();
 });
 
+test("the planners offered are the server's; each one chosen gets a column, a legend entry and its own colour", async () => {
+  const { page, errors } = await openViewer();
+  await page.selectOption("#scenario", "paper-30x30");
+  await page.click("#load-scenario");
+  await page.waitForFunction(() => window.viewer.S.scenario && window.viewer.S.width === 30);
+  const listed = await (await fetch(base + "/api/v1/planners")).json();
+  const offered = await page.locator("#planners input[data-planner]").evaluateAll((els) => els.map((e) => [e.dataset.planner, e.checked]));
+  assert.deepEqual(offered, listed.planners.map((p) => [p.name, p.default]));
+  await page.check('#planners input[data-planner="jps"]');
+  await page.check('#planners input[data-planner="theta_star"]');
+  await page.uncheck('#planners input[data-planner="improved_astar"]');
+  await page.click("#plan");
+  await page.waitForFunction(() => window.viewer.S.plan && /Planned with/.test(document.getElementById("status").textContent));
+  const results = await page.evaluate(() => window.viewer.S.plan.results.map((r) => r.planner));
+  assert.deepEqual(results, ["astar", "jps", "theta_star"]);
+  const columns = await page.locator("#metrics thead th[data-planner]").evaluateAll((els) => els.map((e) => e.dataset.planner));
+  assert.deepEqual(columns, results);
+  const legend = await page.locator("#legend-planners [data-planner]").evaluateAll((els) => els.map((e) => e.dataset.planner));
+  assert.deepEqual(legend, results);
+  // JPS's optimal length equals classic A*'s, in the table.
+  const lengths = await page.locator('#metrics tr[data-metric="path_length_m"] td[data-planner]').allInnerTexts();
+  assert.equal(lengths[0], lengths[1]);
+  // Theta*'s any-angle path is drawn in its own colour at its waypoints.
+  const theta = await page.evaluate(() => window.viewer.S.plan.results[2].path);
+  const swatch = await page.locator('#legend-planners [data-planner="theta_star"] i').evaluate((e) => getComputedStyle(e).backgroundColor);
+  const rgb = swatch.match(/\d+/g).slice(0, 3).map(Number);
+  const hex = "#" + rgb.map((v) => v.toString(16).padStart(2, "0")).join("");
+  let drawn = 0;
+  for (const c of theta.slice(1, -1)) if (near(await pixelAtCell(page, c.x, c.y), hex)) drawn++;
+  assert.ok(theta.length <= 2 || drawn >= 1, `theta_star drawn at ${drawn} of ${theta.length - 2} waypoints`);
+  await page.screenshot({ path: join(out, "planners.png") });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test("a simulation runs to the goal and an obstacle injected by drag produces an encounter", async () => {
   const { page, errors } = await openViewer();
   await page.selectOption("#scenario", "crossing-port");
