@@ -1,11 +1,8 @@
 //! Search memory over a whole map, for the planners that keep their own
 //! (Jump Point Search, Theta*): `g`, the parent and a stamp per cell (16
-//! bytes a cell, allocated once per map size and reused), and an open list
-//! of `(f, cell)`. Stamps tell this search's cells from older ones, so a
+//! bytes a cell, allocated once per map size and reused), and a monotone
+//! open list of `(f, cell)`. Stamps tell this search's cells from older ones, so a
 //! new search clears nothing.
-
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 use crate::grid::Cell;
 
@@ -27,7 +24,77 @@ pub struct DenseSearch {
     search: u32,
     /// Width of the map searched.
     width: usize,
-    open: BinaryHeap<Reverse<(u64, u32)>>,
+    open: RadixHeap,
+}
+
+/// A monotone priority queue (a radix heap) on the bits of non-negative
+/// `f64` keys, whose order they keep: push is O(1), pop amortised
+/// O(log range). A key below the last one popped (a float rounding a
+/// consistent heuristic's `f` down by an ulp, or a planner whose keys are
+/// not monotone) is taken as that one.
+#[derive(Debug)]
+struct RadixHeap {
+    /// Bucket `i > 0` holds keys whose highest bit differing from `last`
+    /// is bit `i − 1`; bucket 0 holds keys equal to `last`.
+    buckets: Vec<Vec<(u64, u32)>>,
+    last: u64,
+    len: usize,
+}
+
+impl Default for RadixHeap {
+    fn default() -> Self {
+        Self {
+            buckets: vec![Vec::new(); 65],
+            last: 0,
+            len: 0,
+        }
+    }
+}
+
+impl RadixHeap {
+    fn bucket(&self, key: u64) -> usize {
+        (64 - (key ^ self.last).leading_zeros()) as usize
+    }
+
+    fn clear(&mut self) {
+        for b in &mut self.buckets {
+            b.clear();
+        }
+        self.last = 0;
+        self.len = 0;
+    }
+
+    fn push(&mut self, key: u64, value: u32) {
+        let key = key.max(self.last);
+        let b = self.bucket(key);
+        self.buckets[b].push((key, value));
+        self.len += 1;
+    }
+
+    fn pop(&mut self) -> Option<(u64, u32)> {
+        if self.len == 0 {
+            return None;
+        }
+        if self.buckets[0].is_empty() {
+            let i = (1..65)
+                .find(|&i| !self.buckets[i].is_empty())
+                .expect("len counts the entries");
+            let items = std::mem::take(&mut self.buckets[i]);
+            self.last = items.iter().map(|&(k, _)| k).min().expect("not empty");
+            for &(k, v) in &items {
+                let b = self.bucket(k);
+                self.buckets[b].push((k, v));
+            }
+            // Hand the emptied vector's memory back to its bucket.
+            let mut items = items;
+            items.clear();
+            if self.buckets[i].is_empty() {
+                self.buckets[i] = items;
+            }
+        }
+        self.len -= 1;
+        self.buckets[0].pop()
+    }
 }
 
 impl DenseSearch {
@@ -97,13 +164,13 @@ impl DenseSearch {
             return false;
         }
         self.set(i, g, parent);
-        self.open.push(Reverse(((g + h).to_bits(), i as u32)));
+        self.open.push((g + h).to_bits(), i as u32);
         true
     }
 
     /// The open cell of least `f`, closed now; `None` when none is left.
     pub fn pop(&mut self) -> Option<u32> {
-        while let Some(Reverse((_, i))) = self.open.pop() {
+        while let Some((_, i)) = self.open.pop() {
             if !self.closed(i as usize) {
                 self.stamp[i as usize] = self.search | CLOSED;
                 return Some(i);
@@ -131,5 +198,45 @@ impl DenseSearch {
             .filter(|&i| self.stamp[i] == closed)
             .map(|i| self.cell(i as u32))
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_radix_heap_pops_in_key_order_while_keys_only_grow() {
+        // Pushes interleaved with pops, every key at or above the last
+        // popped, as in A* with a consistent heuristic; a sorted list is
+        // the oracle.
+        let mut seed = 0x1234_5678_9abc_def1u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut heap = RadixHeap::default();
+        let mut oracle: Vec<u64> = Vec::new();
+        let mut last = 0.0f64;
+        for round in 0..20_000u32 {
+            if next() % 3 != 0 || oracle.is_empty() {
+                let key = last + (next() % 1000) as f64 / 7.0;
+                heap.push(key.to_bits(), round);
+                oracle.push(key.to_bits());
+            } else {
+                oracle.sort_unstable_by(|a, b| b.cmp(a));
+                let want = oracle.pop().unwrap();
+                let (got, _) = heap.pop().unwrap();
+                assert_eq!(got, want, "round {round}");
+                last = f64::from_bits(got);
+            }
+        }
+        oracle.sort_unstable();
+        for want in oracle {
+            assert_eq!(heap.pop().map(|(k, _)| k), Some(want));
+        }
+        assert_eq!(heap.pop(), None);
     }
 }
