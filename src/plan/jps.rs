@@ -104,9 +104,15 @@ impl GlobalPlanner for Jps {
             jws,
             budget,
         )?;
+        // The path is the jump points (the same polyline as every cell of
+        // it, measured in far fewer segments); the raw path lists every cell.
+        let (cost_cells, jump_points, cells) = match found.path {
+            Some(p) => (p.length_cells, Some(p.jump_points), Some(p.cells)),
+            None => (0.0, None, None),
+        };
         let outcome = SearchOutcome {
-            cost_cells: found.path.as_ref().map_or(0.0, |p| p.length_cells),
-            path: found.path.map(|p| p.cells),
+            cost_cells,
+            path: jump_points,
             expanded: found.expanded,
         };
         let smoothing = problem.options.smoothing.unwrap_or(false);
@@ -120,6 +126,9 @@ impl GlobalPlanner for Jps {
             false,
             started,
         );
+        if let Some(cells) = cells {
+            planned.raw_path = cells;
+        }
         if problem.options.return_expanded {
             planned.expanded = Some(jws.expanded_cells());
         }
