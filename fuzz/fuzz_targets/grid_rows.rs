@@ -1,5 +1,5 @@
 //! Rows of MovingAI characters: any text parses or is refused, and a grid
-//! that parses can be planned on with both planners.
+//! that parses can be planned on with every planner.
 #![no_main]
 
 use auv_planner::grid::{Cell, Grid};
@@ -17,7 +17,7 @@ fuzz_target!(|text: &str| {
     let options = PlanOptions::default();
     if let Ok(problem) = PlanProblem::new(&grid, a, b, 1.0, &options) {
         let mut ws = Workspace::new();
-        for kind in PlannerKind::ALL {
+        for kind in PlannerKind::all() {
             let outcome = kind.planner().plan(&problem, &mut ws, &Budget::unlimited()).unwrap();
             assert_eq!(outcome.found, grid.connected(a, b));
         }
