@@ -15,8 +15,8 @@ use std::time::Instant;
 use super::dense::{DenseSearch, NO_PARENT};
 use super::search::{SearchOutcome, Workspace};
 use super::{
-    finish, unreachable, Budget, GlobalPlanner, PlanError, PlanOptions, PlanOutcome, PlanProblem,
-    PlannerKind, Setting, Stopped, Unsupported,
+    finish, unreachable, with_expanded, Budget, GlobalPlanner, PlanError, PlanOptions, PlanOutcome,
+    PlanProblem, PlannerKind, Setting, Stopped, Unsupported,
 };
 use crate::grid::bits::{BitGrid, Scan};
 use crate::grid::Cell;
@@ -90,11 +90,15 @@ impl GlobalPlanner for Jps {
             .obstacle_rate_between(problem.start, problem.goal);
         let setting = Setting::of(problem);
         if !setting.reachable(problem) {
-            let mut none = unreachable(problem, None, self.kind(), 1.0, obstacle_rate, started);
-            if problem.options.return_expanded {
-                none.expanded = Some(Vec::new());
-            }
-            return Ok(none);
+            let none = unreachable(
+                problem,
+                setting.hull(),
+                self.kind(),
+                1.0,
+                obstacle_rate,
+                started,
+            );
+            return Ok(with_expanded(none, problem, ws));
         }
         let jws: &mut JpsWorkspace = ws.scratch();
         let found = jump_point_search(

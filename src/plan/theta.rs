@@ -11,8 +11,8 @@ use std::time::Instant;
 use super::dense::{DenseSearch, NO_PARENT};
 use super::search::{SearchOutcome, Workspace};
 use super::{
-    finish, unreachable, Budget, GlobalPlanner, PlanError, PlanOptions, PlanOutcome, PlanProblem,
-    PlannerKind, Setting, Unsupported,
+    finish, unreachable, with_expanded, Budget, GlobalPlanner, PlanError, PlanOptions, PlanOutcome,
+    PlanProblem, PlannerKind, Setting, Unsupported,
 };
 use crate::grid::hull::HullMap;
 use crate::grid::los::cells_visible;
@@ -77,7 +77,7 @@ impl GlobalPlanner for ThetaStar {
             .obstacle_rate_between(problem.start, problem.goal);
         let setting = Setting::of(problem);
         if !setting.reachable(problem) {
-            let mut none = unreachable(
+            let none = unreachable(
                 problem,
                 setting.hull(),
                 self.kind(),
@@ -85,10 +85,7 @@ impl GlobalPlanner for ThetaStar {
                 obstacle_rate,
                 started,
             );
-            if problem.options.return_expanded {
-                none.expanded = Some(Vec::new());
-            }
-            return Ok(none);
+            return Ok(with_expanded(none, problem, ws));
         }
         let options = problem.options;
         // Segments keep the hull's clearance, or the asked-for one if larger.
