@@ -161,6 +161,29 @@ pub fn check_against(grid: &Grid, scenarios: &[Scenario]) -> Result<(), ScenErro
     Ok(())
 }
 
+/// One scenario planned with `planner` on cells of 1, and the seconds it took.
+fn plan_timed(
+    planner: &dyn GlobalPlanner,
+    grid: &Grid,
+    s: &Scenario,
+    options: &PlanOptions,
+    ws: &mut Workspace,
+    budget: &Budget,
+) -> (crate::plan::PlanOutcome, f64) {
+    let problem = PlanProblem {
+        grid,
+        start: s.start,
+        goal: s.goal,
+        resolution_m: 1.0,
+        options,
+    };
+    let t = Instant::now();
+    let out = planner
+        .plan(&problem, ws, budget)
+        .expect("no budget, endpoints checked");
+    (out, t.elapsed().as_secs_f64())
+}
+
 /// Plans every scenario with both planners (classic raw, improved smoothed)
 /// and summarises. `progress` is called after each query with (done, total).
 pub fn run(
@@ -193,23 +216,10 @@ pub fn run(
     let (mut astar_s, mut improved_s) = (0.0, 0.0);
     let mut ratio_count = 0usize;
     for (done, s) in scenarios.iter().enumerate() {
-        let problem = PlanProblem {
-            grid,
-            start: s.start,
-            goal: s.goal,
-            resolution_m: 1.0,
-            options,
-        };
-        let t = Instant::now();
-        let a = AStar
-            .plan(&problem, &mut ws, &budget)
-            .expect("no budget, endpoints checked");
-        astar_s += t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let b = ImprovedAStar
-            .plan(&problem, &mut ws, &budget)
-            .expect("no budget, endpoints checked");
-        improved_s += t.elapsed().as_secs_f64();
+        let (a, seconds) = plan_timed(&AStar, grid, s, options, &mut ws, &budget);
+        astar_s += seconds;
+        let (b, seconds) = plan_timed(&ImprovedAStar, grid, s, options, &mut ws, &budget);
+        improved_s += seconds;
 
         let length = a.found.then_some(a.metrics.raw_path_length_m);
         match length {
@@ -305,18 +315,8 @@ pub fn run_planners(
             };
             let (mut seconds, mut ratios) = (0.0, 0usize);
             for s in scenarios {
-                let problem = PlanProblem {
-                    grid,
-                    start: s.start,
-                    goal: s.goal,
-                    resolution_m: 1.0,
-                    options,
-                };
-                let t = Instant::now();
-                let out = planner
-                    .plan(&problem, &mut ws, &budget)
-                    .expect("no budget, endpoints checked");
-                seconds += t.elapsed().as_secs_f64();
+                let (out, took) = plan_timed(planner, grid, s, options, &mut ws, &budget);
+                seconds += took;
                 row.found += usize::from(out.found);
                 row.mean_expanded += out.metrics.expanded_nodes as f64;
                 row.mean_turning_points += f64::from(out.metrics.turning_points);
