@@ -28,42 +28,32 @@ impl World {
     /// width zero). Touching an edge or a corner otherwise is allowed: the
     /// optimum is the infimum over paths that keep strictly clear.
     fn segment_ok(&self, a: P, b: P) -> bool {
-        let (x0, x1) = (
-            a.0.min(b.0).floor() as i64 - 1,
-            a.0.max(b.0).ceil() as i64 + 1,
-        );
-        let (y0, y1) = (
-            a.1.min(b.1).floor() as i64 - 1,
-            a.1.max(b.1).ceil() as i64 + 1,
-        );
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                if self.blocked(x, y) && enters_square(a, b, x as f64, y as f64) {
-                    return false;
-                }
-                // Along an edge between two blocked squares (width zero).
-                let horizontal = (a.1 - y as f64).abs() < EPS && (b.1 - y as f64).abs() < EPS;
-                if horizontal
-                    && self.blocked(x, y - 1)
-                    && self.blocked(x, y)
-                    && overlap(a.0, b.0, x as f64)
-                {
-                    return false;
-                }
-                let vertical = (a.0 - x as f64).abs() < EPS && (b.0 - x as f64).abs() < EPS;
-                if vertical
-                    && self.blocked(x - 1, y)
-                    && self.blocked(x, y)
-                    && overlap(a.1, b.1, y as f64)
-                {
-                    return false;
-                }
-                // The grid point (x, y) as a pinch between diagonal squares.
-                let pinch = (self.blocked(x - 1, y - 1) && self.blocked(x, y))
-                    || (self.blocked(x, y - 1) && self.blocked(x - 1, y));
-                if pinch && passes_through(a, b, (x as f64, y as f64)) {
-                    return false;
-                }
+        for (x, y) in around(a, b) {
+            if self.blocked(x, y) && enters_square(a, b, x as f64, y as f64) {
+                return false;
+            }
+            // Along an edge between two blocked squares (width zero).
+            let horizontal = (a.1 - y as f64).abs() < EPS && (b.1 - y as f64).abs() < EPS;
+            if horizontal
+                && self.blocked(x, y - 1)
+                && self.blocked(x, y)
+                && overlap(a.0, b.0, x as f64)
+            {
+                return false;
+            }
+            let vertical = (a.0 - x as f64).abs() < EPS && (b.0 - x as f64).abs() < EPS;
+            if vertical
+                && self.blocked(x - 1, y)
+                && self.blocked(x, y)
+                && overlap(a.1, b.1, y as f64)
+            {
+                return false;
+            }
+            // The grid point (x, y) as a pinch between diagonal squares.
+            let pinch = (self.blocked(x - 1, y - 1) && self.blocked(x, y))
+                || (self.blocked(x, y - 1) && self.blocked(x - 1, y));
+            if pinch && passes_through(a, b, (x as f64, y as f64)) {
+                return false;
             }
         }
         true
@@ -94,25 +84,15 @@ impl World {
     /// Whether the closed segment keeps off every closed blocked square:
     /// the conservative line of sight, where touching a corner is a hit.
     fn segment_clear(&self, a: P, b: P) -> bool {
-        let (x0, x1) = (
-            a.0.min(b.0).floor() as i64 - 1,
-            a.0.max(b.0).ceil() as i64 + 1,
-        );
-        let (y0, y1) = (
-            a.1.min(b.1).floor() as i64 - 1,
-            a.1.max(b.1).ceil() as i64 + 1,
-        );
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                if x >= 0
-                    && y >= 0
-                    && x < self.w
-                    && y < self.h
-                    && self.blocked(x, y)
-                    && touches_square(a, b, x as f64, y as f64)
-                {
-                    return false;
-                }
+        for (x, y) in around(a, b) {
+            if x >= 0
+                && y >= 0
+                && x < self.w
+                && y < self.h
+                && self.blocked(x, y)
+                && touches_square(a, b, x as f64, y as f64)
+            {
+                return false;
             }
         }
         true
@@ -205,6 +185,20 @@ fn touches_square(a: P, b: P, x: f64, y: f64) -> bool {
 /// Whether `[min(u, v), max(u, v)]` overlaps `[k, k + 1]` over a positive length.
 fn overlap(u: f64, v: f64, k: f64) -> bool {
     u.max(v).min(k + 1.0) - u.min(v).max(k) > EPS
+}
+
+/// The grid points and squares (by their lower corner) within one cell of
+/// the segment's bounding box.
+fn around(a: P, b: P) -> impl Iterator<Item = (i64, i64)> {
+    let (x0, x1) = (
+        a.0.min(b.0).floor() as i64 - 1,
+        a.0.max(b.0).ceil() as i64 + 1,
+    );
+    let (y0, y1) = (
+        a.1.min(b.1).floor() as i64 - 1,
+        a.1.max(b.1).ceil() as i64 + 1,
+    );
+    (y0..=y1).flat_map(move |y| (x0..=x1).map(move |x| (x, y)))
 }
 
 fn len(a: P, b: P) -> f64 {
