@@ -12,15 +12,15 @@ use std::time::Instant;
 
 use auv_planner::grid::los::centre;
 use auv_planner::grid::{Cell, Grid};
-use auv_planner::request::Limits;
 use auv_planner::sim::dwa::{ControlContext, Dwa, DwaParams, LocalController};
 use auv_planner::sim::field::DistanceField;
 use auv_planner::sim::obstacles::{MovingObstacle, Xy};
 use auv_planner::sim::path::PathTracker;
-use auv_planner::sim::scenarios;
 use auv_planner::sim::vehicle::{VehicleParams, VehicleState};
 use auv_planner::sim::Simulation;
 use auv_planner::suite::{self, MapKind, SuiteConfig, SuiteReport};
+use auv_planner::wire::scenarios;
+use auv_planner::wire::Limits;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Point2;
 

@@ -34,11 +34,10 @@
 
 pub mod api;
 pub mod grid;
-pub(crate) mod objects;
 pub mod plan;
 pub mod pool;
 pub mod presets;
-pub mod request;
 pub mod scen;
 pub mod sim;
 pub mod suite;
+pub mod wire;

@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand};
 use auv_planner::api::{self, AppState, Config};
 use auv_planner::grid::Grid;
 use auv_planner::plan::{Budget, Heuristic, PlanOptions, PlannerKind, Workspace};
-use auv_planner::request::{self, CellInput, GridInput, Limits, PlanRequest};
+use auv_planner::wire::{self, CellInput, GridInput, Limits, PlanRequest};
 use auv_planner::{presets, scen};
 
 #[derive(Debug, Parser)]
@@ -317,7 +317,7 @@ async fn shutdown_signal() {
 }
 
 /// A request error as one line: what is wrong, and where.
-fn describe(e: &request::RequestError) -> String {
+fn describe(e: &wire::RequestError) -> String {
     if e.pointer.is_empty() {
         e.detail.clone()
     } else {
@@ -394,7 +394,7 @@ fn plan(args: PlanArgs) -> Result<(), String> {
     let limits = Limits {
         max_cells: u64::MAX,
     };
-    let response = request::plan_json(
+    let response = wire::plan_json(
         body.as_bytes(),
         &limits,
         &mut Workspace::new(),
@@ -577,10 +577,8 @@ fn evaluate(args: EvaluateArgs) -> Result<(), String> {
         .iter()
         .map(|p| read_movingai(p))
         .collect::<Result<Vec<_>, _>>()?;
-    let settings: auv_planner::sim::setup::SimRequest = match &args.settings {
-        Some(path) => {
-            request::decode_json(read_input(path)?.as_bytes()).map_err(|e| describe(&e))?
-        }
+    let settings: auv_planner::wire::simulate::SimRequest = match &args.settings {
+        Some(path) => wire::decode_json(read_input(path)?.as_bytes()).map_err(|e| describe(&e))?,
         None => Default::default(),
     };
     if settings.grid.is_some() || settings.start.is_some() || settings.goal.is_some() {
@@ -626,7 +624,7 @@ fn evaluate(args: EvaluateArgs) -> Result<(), String> {
 }
 
 fn simulate(args: SimulateArgs) -> Result<(), String> {
-    use auv_planner::sim::{scenarios, setup};
+    use auv_planner::wire::scenarios;
     let body = match (&args.request, &args.scenario) {
         (_, Some(name)) if name == "list" => {
             for s in scenarios::list() {
@@ -642,7 +640,7 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
         max_cells: u64::MAX,
     };
     let started = std::time::Instant::now();
-    let response = setup::simulate_json(body.as_bytes(), &limits, usize::MAX, &Budget::unlimited())
+    let response = wire::simulate_json(body.as_bytes(), &limits, usize::MAX, &Budget::unlimited())
         .map_err(|e| describe(&e))?;
     let wall_s = started.elapsed().as_secs_f64();
     if args.json {

@@ -20,10 +20,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::grid::{Cell, Grid};
 use crate::plan::NoPathReason;
-use crate::request::{CellInput, GridInput, Limits, RequestError};
 use crate::sim::obstacles::{MovingObstacle, Xy};
-use crate::sim::setup::SimRequest;
 use crate::sim::{EndReason, EventKind, Simulation};
+use crate::wire::simulate::SimRequest;
+use crate::wire::{CellInput, GridInput, Limits, RequestError};
 
 /// Kinds of generated map.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -152,7 +152,7 @@ impl Mission {
         });
         req.resolution_m = Some(self.resolution_m);
         if !self.obstacles.is_empty() {
-            req.obstacles = Some(self.obstacles.clone());
+            req.obstacles = Some(self.obstacles.iter().cloned().map(Into::into).collect());
         }
         req
     }

@@ -7,7 +7,7 @@ use std::collections::BinaryHeap;
 use auv_planner::grid::{Cell, Grid};
 use auv_planner::plan::{AStar, GlobalPlanner, NoPathReason, PlanOptions, PlanProblem, Workspace};
 use auv_planner::plan::{Budget, ImprovedAStar};
-use auv_planner::request::{plan_json, Limits, PlanResponse};
+use auv_planner::wire::{plan_json, Limits, PlanResponse};
 
 /// Plans a request body through the same decoder and validation as the API.
 fn plan(body: &str) -> PlanResponse {

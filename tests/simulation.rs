@@ -3,13 +3,13 @@
 
 use std::sync::OnceLock;
 
-use auv_planner::request::CellInput;
-use auv_planner::request::Limits;
 use auv_planner::sim::obstacles::{EncounterKind, MovingObstacle};
-use auv_planner::sim::scenarios::{self, Reference};
-use auv_planner::sim::setup::{SimRequest, StaticEventInput};
 use auv_planner::sim::vehicle::VehicleParams;
 use auv_planner::sim::{EventKind, SimSummary, Simulation};
+use auv_planner::wire::scenarios::{self, Reference};
+use auv_planner::wire::simulate::{SimRequest, StaticEventInput};
+use auv_planner::wire::CellInput;
+use auv_planner::wire::Limits;
 use nalgebra::Vector2;
 use proptest::prelude::*;
 
@@ -331,7 +331,7 @@ proptest! {
     fn avoidable_encounters_never_collide(e in encounter()) {
         let (base, _) = open_water();
         let mut req = base.clone();
-        req.obstacles = Some(vec![build(&e)]);
+        req.obstacles = Some(vec![build(&e).into()]);
         let sim = run(req);
         let s = sim.summary();
         prop_assert!(!s.collided, "{:?}: {:?}", e, sim.events());
@@ -351,9 +351,8 @@ fn a_deadline_that_passes_while_planning_stops_the_simulation_before_its_first_t
         Instant::now() - Duration::from_secs(1),
         Duration::from_millis(250),
     );
-    let e =
-        auv_planner::sim::setup::simulate_json(body.as_bytes(), &LIMITS, 64, &passed).unwrap_err();
-    assert_eq!(e.kind, auv_planner::request::ErrorKind::DeadlineExceeded);
+    let e = auv_planner::wire::simulate_json(body.as_bytes(), &LIMITS, 64, &passed).unwrap_err();
+    assert_eq!(e.kind, auv_planner::wire::ErrorKind::DeadlineExceeded);
     assert_eq!(
         e.detail,
         "the simulation exceeded its deadline of 250 ms while planning its route, before its first tick"

@@ -5,7 +5,7 @@
 use std::time::{Duration, Instant};
 
 use auv_planner::plan::{Budget, Workspace};
-use auv_planner::request::{plan_json, Limits};
+use auv_planner::wire::{plan_json, Limits};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|body: &[u8]| {

@@ -1,7 +1,7 @@
 //! WebSocket client frames: decoded or refused with an error; never a panic.
 #![no_main]
 
-use auv_planner::sim::protocol::decode_client;
+use auv_planner::wire::session::decode_client;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|text: &str| {

@@ -15,7 +15,7 @@ use axum::response::{IntoResponse, Response};
 
 use super::{AppState, Problem};
 use crate::plan::{Budget, Workspace};
-use crate::request::{self, Limits};
+use crate::wire::{self, Limits};
 
 /// Workspaces up to this many cells stay with their thread between requests
 /// (12 bytes per cell: 12 MiB); larger ones are freed after use.
@@ -48,7 +48,7 @@ pub(super) async fn plan(
         compute(&state, &headers, body, deadline, move |bytes, budget| {
             WORKSPACE.with(|cell| {
                 let mut ws = cell.borrow_mut();
-                let result = request::plan_json(bytes, &limits, &mut ws, budget).map(|response| {
+                let result = wire::plan_json(bytes, &limits, &mut ws, budget).map(|response| {
                     observed.metrics.record_plans(&response.results);
                     serde_json::to_vec(&response).expect("plan responses serialise")
                 });
@@ -74,9 +74,9 @@ pub(super) async fn simulate(
     let deadline = state.config.simulate_deadline();
     respond(
         compute(&state, &headers, body, deadline, move |bytes, budget| {
-            crate::sim::setup::simulate_json(bytes, &limits, max_obstacles, budget).map(
-                |response| serde_json::to_vec(&response).expect("simulation responses serialise"),
-            )
+            crate::wire::simulate_json(bytes, &limits, max_obstacles, budget).map(|response| {
+                serde_json::to_vec(&response).expect("simulation responses serialise")
+            })
         })
         .await,
     )
@@ -106,7 +106,7 @@ async fn compute<F>(
     work: F,
 ) -> Result<Vec<u8>, Problem>
 where
-    F: FnOnce(&[u8], &Budget) -> Result<Vec<u8>, request::RequestError> + Send + 'static,
+    F: FnOnce(&[u8], &Budget) -> Result<Vec<u8>, wire::RequestError> + Send + 'static,
 {
     let arrived = Instant::now();
     check_content_type(headers)?;
@@ -139,8 +139,8 @@ where
         }
         Err(_) => {
             state.metrics.record_shed(super::observe::Shed::Deadline);
-            Err(Problem::from(request::RequestError::new(
-                request::ErrorKind::DeadlineExceeded,
+            Err(Problem::from(wire::RequestError::new(
+                wire::ErrorKind::DeadlineExceeded,
                 "",
                 format!(
                     "the request's deadline of {} ms passed before a compute thread finished it \

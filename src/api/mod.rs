@@ -27,7 +27,7 @@ pub use problem::Problem;
 
 use crate::pool::ComputePool;
 use crate::presets::{self, Preset};
-use crate::request::{CellInput, GridInput, PlanRequest};
+use crate::wire::{CellInput, GridInput, PlanRequest};
 
 /// State shared by all handlers.
 #[derive(Debug)]
@@ -254,20 +254,20 @@ async fn get_preset(Path(name): Path<String>) -> Result<Json<PlanRequest>, Probl
 }
 
 async fn list_scenarios() -> Json<serde_json::Value> {
-    Json(json!({"scenarios": crate::sim::scenarios::list()}))
+    Json(json!({"scenarios": crate::wire::scenarios::list()}))
 }
 
 /// A scenario as a ready-to-send simulation request body.
 async fn get_scenario(
     State(state): State<Arc<AppState>>,
     Path(id): Path<String>,
-) -> Result<Json<crate::sim::setup::SimRequest>, Problem> {
+) -> Result<Json<crate::wire::simulate::SimRequest>, Problem> {
     // The first request for a scenario builds it (one obstacle-free run):
     // CPU work, kept off the async executor.
     let lookup = id.clone();
     let found = state
         .compute
-        .submit(move || crate::sim::scenarios::request(&lookup))
+        .submit(move || crate::wire::scenarios::request(&lookup))
         .map_err(|full| {
             state.metrics.record_shed(observe::Shed::Overloaded);
             Problem::overloaded(format!("{full}; try again shortly"))
@@ -277,7 +277,7 @@ async fn get_scenario(
     found.map(Json).ok_or_else(|| {
         Problem::not_found(format!(
             "no scenario named {id:?}; scenarios are {}",
-            crate::sim::scenarios::names().join(", ")
+            crate::wire::scenarios::names().join(", ")
         ))
     })
 }

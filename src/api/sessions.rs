@@ -19,10 +19,11 @@ use tokio::sync::mpsc;
 use tokio::time::Instant;
 
 use super::{until_shutdown, AppState, Problem};
-use crate::request::{endpoint, Limits};
-use crate::sim::protocol::{decode_client, ClientMessage, ServerMessage};
-use crate::sim::setup::RunParameters;
 use crate::sim::Simulation;
+use crate::wire::grid::endpoint;
+use crate::wire::session::{decode_client, ClientMessage, ServerMessage};
+use crate::wire::simulate::RunParameters;
+use crate::wire::Limits;
 
 /// At `time_scale` 0 a session computes at most this long before it looks at its socket again.
 const FAST_BATCH: Duration = Duration::from_millis(5);
@@ -405,7 +406,7 @@ impl Session {
     async fn decode(
         &self,
         text: axum::extract::ws::Utf8Bytes,
-    ) -> Option<Result<ClientMessage, crate::request::RequestError>> {
+    ) -> Option<Result<ClientMessage, crate::wire::RequestError>> {
         if text.len() <= DECODE_ON_POOL_BYTES {
             return Some(decode_client(text.as_str()));
         }
@@ -442,10 +443,11 @@ impl Session {
                 let budget = crate::plan::Budget::unlimited()
                     .with_deadline(std::time::Instant::now(), config.plan_deadline());
                 let submitted = self.state.compute.submit(move || {
-                    let setup = request.validate(&limits, max_obstacles)?;
+                    let setup = crate::wire::scenarios::resolve(*request)?
+                        .validate(&limits, max_obstacles)?;
                     let parameters = RunParameters::of(&setup);
                     let sim = Simulation::new_within(setup, &budget)?;
-                    Ok::<_, crate::request::RequestError>((parameters, sim))
+                    Ok::<_, crate::wire::RequestError>((parameters, sim))
                 });
                 let built = match submitted {
                     Ok(answer) => answer.await,
@@ -473,7 +475,7 @@ impl Session {
                         ))
                         .await;
                 };
-                let grid = crate::request::GridSummary::of(sim.grid());
+                let grid = crate::wire::GridSummary::of(sim.grid());
                 self.send(&ServerMessage::Session {
                     id: self.id.clone(),
                     grid,

@@ -24,8 +24,8 @@ impl Default for OccupancyOptions {
     }
 }
 
-/// Why a grid could not be built. [`GridError::pointer`] names the offending
-/// field relative to the grid object of a request.
+/// Why a grid could not be built: what is wrong and where (row, column,
+/// index or field).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GridError {
     #[error("the grid has no rows")]
@@ -58,26 +58,6 @@ pub enum GridError {
     Threshold { value: i64 },
     #[error("MovingAI map, line {line}: {message}")]
     MovingAi { line: usize, message: String },
-}
-
-impl GridError {
-    /// A JSON pointer to the bad field, relative to the request's `grid` object.
-    pub fn pointer(&self) -> String {
-        match self {
-            Self::NoRows => "/rows".into(),
-            Self::EmptyRow { row }
-            | Self::RaggedRow { row, .. }
-            | Self::UnknownCharacter { row, .. } => {
-                format!("/rows/{row}")
-            }
-            Self::TooLarge { field, .. } => (*field).into(),
-            Self::NonPositiveSide { field, .. } => format!("/occupancy/{field}"),
-            Self::DataLength { .. } => "/occupancy/data".into(),
-            Self::OccupancyValue { index, .. } => format!("/occupancy/data/{index}"),
-            Self::Threshold { .. } => "/occupancy/occupied_threshold".into(),
-            Self::MovingAi { .. } => "/movingai".into(),
-        }
-    }
 }
 
 /// Whether a MovingAI terrain character is blocked, or `None` when unknown.
@@ -314,7 +294,6 @@ mod tests {
                 found: 2
             }
         );
-        assert_eq!(e.pointer(), "/rows/1");
     }
 
     #[test]
@@ -387,9 +366,21 @@ mod tests {
             }
         );
         let e = Grid::from_occupancy(2, 1, &[0, 101], o, 100).unwrap_err();
-        assert_eq!(e.pointer(), "/occupancy/data/1");
+        assert_eq!(
+            e,
+            GridError::OccupancyValue {
+                index: 1,
+                value: 101
+            }
+        );
         let e = Grid::from_occupancy(0, 1, &[], o, 100).unwrap_err();
-        assert_eq!(e.pointer(), "/occupancy/width");
+        assert_eq!(
+            e,
+            GridError::NonPositiveSide {
+                field: "width",
+                value: 0
+            }
+        );
         let e = Grid::from_occupancy(1 << 31, 1 << 31, &[], o, 1 << 22).unwrap_err();
         assert!(matches!(e, GridError::TooLarge { .. }));
     }

@@ -46,33 +46,38 @@ impl GlobalPlanner for Jps {
     }
 
     fn check(&self, options: &PlanOptions) -> Result<(), Unsupported> {
-        let why = "jps jumps over the grid's own moves at uniform cost; plan with astar or \
-                   improved_astar for this";
-        if options.vehicle_radius_m > 0.0 {
-            return Err(Unsupported {
-                pointer: "/options/vehicle_radius_m",
-                detail: format!("jps plans for a point, not a hull: {why}"),
-            });
+        let refused = [
+            (
+                options.vehicle_radius_m > 0.0,
+                "vehicle_radius_m",
+                "plans for a point, not a hull",
+            ),
+            (
+                options.safety_margin_m > 0.0,
+                "safety_margin_m",
+                "plans for a point, without a margin",
+            ),
+            (
+                options.clearance_weight > 0.0,
+                "clearance_weight",
+                "needs uniform step costs, not a clearance cost",
+            ),
+            (
+                options.allow_corner_cutting,
+                "allow_corner_cutting",
+                "never cuts corners",
+            ),
+        ];
+        match refused.into_iter().find(|(set, _, _)| *set) {
+            Some((_, option, what)) => Err(Unsupported {
+                option,
+                detail: format!(
+                    "jps {what}: it jumps over the grid's own moves at uniform cost; plan with \
+                     astar or improved_astar for this"
+                ),
+            }),
+            None => Ok(()),
         }
-        if options.safety_margin_m > 0.0 {
-            return Err(Unsupported {
-                pointer: "/options/safety_margin_m",
-                detail: format!("jps plans for a point, without a margin: {why}"),
-            });
-        }
-        if options.clearance_weight > 0.0 {
-            return Err(Unsupported {
-                pointer: "/options/clearance_weight",
-                detail: format!("jps needs uniform step costs, not a clearance cost: {why}"),
-            });
-        }
-        if options.allow_corner_cutting {
-            return Err(Unsupported {
-                pointer: "/options/allow_corner_cutting",
-                detail: format!("jps never cuts corners: {why}"),
-            });
-        }
-        Ok(())
     }
 
     fn plan(

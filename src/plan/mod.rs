@@ -437,8 +437,8 @@ impl NoPath {
 /// An option a planner cannot honour: where it is and why.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Unsupported {
-    /// JSON pointer under the request's `options`, e.g. `/options/vehicle_radius_m`.
-    pub pointer: &'static str,
+    /// The option's name, e.g. `vehicle_radius_m`.
+    pub option: &'static str,
     pub detail: String,
 }
 

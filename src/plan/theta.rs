@@ -43,7 +43,7 @@ impl GlobalPlanner for ThetaStar {
         let why = "plan with astar or improved_astar for this";
         if options.clearance_weight > 0.0 {
             return Err(Unsupported {
-                pointer: "/options/clearance_weight",
+                option: "clearance_weight",
                 detail: format!(
                     "theta_star measures paths by their length only, without a clearance \
                      cost: {why}"
@@ -52,7 +52,7 @@ impl GlobalPlanner for ThetaStar {
         }
         if options.allow_corner_cutting {
             return Err(Unsupported {
-                pointer: "/options/allow_corner_cutting",
+                option: "allow_corner_cutting",
                 detail: format!("theta_star never cuts corners: {why}"),
             });
         }

@@ -9,9 +9,6 @@ pub mod dwa;
 pub use crate::grid::field;
 pub mod obstacles;
 pub mod path;
-pub mod protocol;
-pub mod scenarios;
-pub mod setup;
 pub mod vehicle;
 
 use nalgebra::Point2;

@@ -38,12 +38,9 @@ impl From<Vector2<f64>> for Xy {
 /// A moving obstacle: a circle moving at constant velocity from `position_m`
 /// (its position at `appear_at_s`), absent before `appear_at_s`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct MovingObstacle {
     pub id: String,
-    #[serde(deserialize_with = "crate::objects::one")]
     pub position_m: Xy,
-    #[serde(deserialize_with = "crate::objects::one")]
     pub velocity_mps: Xy,
     pub radius_m: f64,
     #[serde(default)]
@@ -74,9 +71,7 @@ impl MovingObstacle {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObstacleStateView {
     pub id: String,
-    #[serde(deserialize_with = "crate::objects::one")]
     pub position_m: Xy,
-    #[serde(deserialize_with = "crate::objects::one")]
     pub velocity_mps: Xy,
     pub radius_m: f64,
 }

@@ -14,12 +14,13 @@ use std::sync::OnceLock;
 use nalgebra::{Point2, Vector2};
 use serde::Serialize;
 
-use super::obstacles::{MovingObstacle, Xy};
-use super::path::PathTracker;
-use super::setup::{SimRequest, StaticEventInput};
-use super::Simulation;
+use super::error::{ErrorKind, Limits, RequestError};
+use super::grid::{CellInput, GridInput};
+use super::simulate::{SimRequest, StaticEventInput};
 use crate::presets;
-use crate::request::{CellInput, GridInput, Limits};
+use crate::sim::obstacles::{MovingObstacle, Xy};
+use crate::sim::path::PathTracker;
+use crate::sim::Simulation;
 
 /// A scenario's name and what it shows.
 #[derive(Debug, Clone, Serialize)]
@@ -191,6 +192,25 @@ pub fn request(name: &str) -> Option<SimRequest> {
     Some(BUILT[i].get_or_init(|| build(INFO[i].id)).clone())
 }
 
+/// A request with its `scenario` resolved: the scenario's full request with
+/// the request's own fields on top. Requests without one pass unchanged.
+pub fn resolve(request: SimRequest) -> Result<SimRequest, RequestError> {
+    let Some(name) = request.scenario.clone() else {
+        return Ok(request);
+    };
+    let base = self::request(&name).ok_or_else(|| {
+        RequestError::new(
+            ErrorKind::InvalidOption,
+            "/scenario",
+            format!(
+                "no scenario named {name:?}; scenarios are {}",
+                names().join(", ")
+            ),
+        )
+    })?;
+    Ok(request.over(base))
+}
+
 /// Number of built-in scenarios.
 const SCENARIOS: usize = 9;
 
@@ -325,7 +345,7 @@ fn build(name: &str) -> SimRequest {
             let mut req = preset_base("paper-30x30");
             let r = Reference::of(&req);
             let (p, d) = r.on_longest_segment(0.45);
-            req.obstacles = Some(vec![crosser("fish-1", &r, p, d, -1.0, 0.4)]);
+            req.obstacles = Some(vec![crosser("fish-1", &r, p, d, -1.0, 0.4).into()]);
             // A static block dropped on the path 7 m further on, while the vehicle is 5 m short of it.
             let s_block = (r.path.arc_length_of(p) + 7.0).min(r.path.length_m() - 4.0);
             let q = r.path.point_at(s_block);
@@ -338,14 +358,14 @@ fn build(name: &str) -> SimRequest {
             let mut req = preset_base("paper-30x30");
             let r = Reference::of(&req);
             let (p, d) = r.on_longest_segment(0.7);
-            req.obstacles = Some(vec![oncoming("vehicle-2", &r, p, d, 0.3)]);
+            req.obstacles = Some(vec![oncoming("vehicle-2", &r, p, d, 0.3).into()]);
             req
         }
         "overtaking" => {
             let mut req = base(OPEN_40X20, (2, 10), (37, 10));
             let r = Reference::of(&req);
             let (p, d) = r.on_longest_segment(0.25);
-            req.obstacles = Some(vec![obstacle("slow-1", p, d * 0.3, 0.6)]);
+            req.obstacles = Some(vec![obstacle("slow-1", p, d * 0.3, 0.6).into()]);
             req
         }
         "crossing-port" | "crossing-starboard" => {
@@ -353,7 +373,7 @@ fn build(name: &str) -> SimRequest {
             let r = Reference::of(&req);
             let (p, d) = r.on_longest_segment(0.5);
             let side = if name == "crossing-port" { -1.0 } else { 1.0 };
-            req.obstacles = Some(vec![crosser("crosser-1", &r, p, d, side, 0.5)]);
+            req.obstacles = Some(vec![crosser("crosser-1", &r, p, d, side, 0.5).into()]);
             req
         }
         "cluttered-field" => base(CLUTTERED_40X40, (2, 2), (37, 37)),

@@ -4,10 +4,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::grid::{Cell, Grid, GridError, OccupancyOptions};
+use super::error::{check_range, decode_json, ErrorKind, Limits, RequestError};
+use super::grid::{endpoint, CellInput, GridInput, GridSummary};
+use crate::grid::{Cell, Grid};
 use crate::plan::{
-    Budget, Heuristic, PlanError, PlanOptions, PlanOutcome, PlanProblem, PlannerKind, Stopped,
-    Workspace, DEFAULT_MIN_OBSTACLE_RATE,
+    Budget, Heuristic, PlanError, PlanOptions, PlanOutcome, PlanProblem, PlannerKind, Workspace,
+    DEFAULT_MIN_OBSTACLE_RATE,
 };
 
 /// Largest accepted `resolution_m`, metres.
@@ -17,16 +19,15 @@ pub const MAX_RESOLUTION_M: f64 = 1.0e6;
 pub const MAX_CLEARANCE_CELLS: f64 = 32.0;
 /// Largest accepted `heuristic_weight`.
 pub const MAX_HEURISTIC_WEIGHT: f64 = 1000.0;
-
 /// A plan request.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanRequest {
-    #[serde(deserialize_with = "crate::objects::one")]
+    #[serde(deserialize_with = "super::objects::one")]
     pub grid: GridInput,
-    #[serde(deserialize_with = "crate::objects::one")]
+    #[serde(deserialize_with = "super::objects::one")]
     pub start: CellInput,
-    #[serde(deserialize_with = "crate::objects::one")]
+    #[serde(deserialize_with = "super::objects::one")]
     pub goal: CellInput,
     /// Cell side in metres (default 1).
     #[serde(default = "default_resolution_m")]
@@ -34,63 +35,12 @@ pub struct PlanRequest {
     /// Planners to run, in this order (default: both).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub planners: Option<Vec<PlannerKind>>,
-    #[serde(default, deserialize_with = "crate::objects::one")]
+    #[serde(default, deserialize_with = "super::objects::one")]
     pub options: OptionsInput,
 }
 
 fn default_resolution_m() -> f64 {
     1.0
-}
-
-/// A cell as given by a client: signed, so that `-1` is "out of bounds", not a parse error.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CellInput {
-    pub x: i64,
-    pub y: i64,
-}
-
-impl From<Cell> for CellInput {
-    fn from(c: Cell) -> Self {
-        Self {
-            x: i64::from(c.x),
-            y: i64::from(c.y),
-        }
-    }
-}
-
-/// Exactly one of the three grid forms.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GridInput {
-    /// Equal-length rows of MovingAI characters.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rows: Option<Vec<String>>,
-    /// A ROS `nav_msgs/OccupancyGrid`-style grid.
-    #[serde(
-        default,
-        skip_serializing_if = "Option::is_none",
-        deserialize_with = "crate::objects::optional"
-    )]
-    pub occupancy: Option<OccupancyInput>,
-    /// The text of a MovingAI `.map` file.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub movingai: Option<String>,
-}
-
-/// ROS-style occupancy grid: row-major `data`, `-1` unknown, `0..=100` occupancy.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OccupancyInput {
-    pub width: i64,
-    pub height: i64,
-    pub data: Vec<i64>,
-    /// Values `>=` this are blocked (default 65).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub occupied_threshold: Option<i64>,
-    /// Treat unknown (`-1`) as free (default false: blocked).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub unknown_is_free: Option<bool>,
 }
 
 /// Planner options; every field optional, `null` meaning the default.
@@ -136,224 +86,9 @@ pub struct PlanResponse {
     pub results: Vec<PlanOutcome>,
 }
 
-/// Size and whole-map obstacle rate of the planned grid.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct GridSummary {
-    pub width: u32,
-    pub height: u32,
-    /// Blocked cells / all cells of the map.
-    pub obstacle_rate: f64,
-}
-
-impl GridSummary {
-    pub fn of(grid: &Grid) -> Self {
-        Self {
-            width: grid.width(),
-            height: grid.height(),
-            obstacle_rate: grid.obstacle_rate(),
-        }
-    }
-}
-
-/// What went wrong with a request.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ErrorKind {
-    /// Not JSON (syntax error, truncated).
-    Malformed,
-    /// JSON of the wrong shape: missing or unknown field, wrong type, unknown planner.
-    InvalidBody,
-    /// The grid cannot be built (ragged rows, unknown characters...).
-    InvalidGrid,
-    /// The grid has more cells than the configured limit.
-    GridTooLarge,
-    /// Start or goal out of bounds or blocked.
-    InvalidEndpoint,
-    /// A number or option out of its range.
-    InvalidOption,
-    /// The planning deadline passed.
-    DeadlineExceeded,
-    /// The request was cancelled (the client went away, the server is stopping).
-    Cancelled,
-    /// The answer would be larger than the documented bound.
-    ResponseTooLarge,
-}
-
 /// Most cells one plan answer lists (paths, raw paths and expanded cells
 /// of all its planners): about 45 MB of JSON.
 pub const MAX_RESPONSE_CELLS: usize = 2_000_000;
-
-/// A request error: kind, a JSON pointer to the bad field, and what to fix.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{detail}")]
-pub struct RequestError {
-    pub kind: ErrorKind,
-    /// JSON pointer (RFC 6901) into the request; empty for the whole document.
-    pub pointer: String,
-    pub detail: String,
-}
-
-impl RequestError {
-    pub fn new(kind: ErrorKind, pointer: impl Into<String>, detail: impl Into<String>) -> Self {
-        Self {
-            kind,
-            pointer: pointer.into(),
-            detail: detail.into(),
-        }
-    }
-}
-
-impl From<crate::sim::SimStopped> for RequestError {
-    fn from(s: crate::sim::SimStopped) -> Self {
-        // The planner's kind of stop, told as the simulation's.
-        Self {
-            detail: s.to_string(),
-            ..Self::from(s.stopped)
-        }
-    }
-}
-
-impl From<Stopped> for RequestError {
-    fn from(s: Stopped) -> Self {
-        let kind = match s {
-            Stopped::DeadlineExceeded { .. } => ErrorKind::DeadlineExceeded,
-            Stopped::Cancelled { .. } => ErrorKind::Cancelled,
-        };
-        Self::new(kind, "", s.to_string())
-    }
-}
-
-/// Limits applied while validating and planning.
-#[derive(Debug, Clone, Copy)]
-pub struct Limits {
-    /// Largest grid accepted, in cells.
-    pub max_cells: u64,
-}
-
-/// Decodes a JSON body into a type, classifying the error (syntax → malformed,
-/// shape → invalid body) and pointing at the field serde stopped on.
-pub fn decode_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, RequestError> {
-    decode_json_seed(bytes, std::marker::PhantomData::<T>)
-}
-
-/// [`decode_json`] through a seed: for documents read in one pass by a
-/// hand-written visitor (the session protocol's tagged messages).
-pub fn decode_json_seed<'de, S>(bytes: &'de [u8], seed: S) -> Result<S::Value, RequestError>
-where
-    S: serde::de::DeserializeSeed<'de>,
-{
-    // A request is an object; serde would also take an array of its fields.
-    let first = bytes.iter().find(|b| !b.is_ascii_whitespace());
-    if first == Some(&b'[') {
-        return Err(RequestError::new(
-            ErrorKind::InvalidBody,
-            "",
-            "the request must be a JSON object, not an array",
-        ));
-    }
-    let mut de = serde_json::Deserializer::from_slice(bytes);
-    let mut track = serde_path_to_error::Track::new();
-    let result = seed.deserialize(serde_path_to_error::Deserializer::new(&mut de, &mut track));
-    if let Ok(value) = result {
-        // Trailing characters after the document are a syntax error.
-        return match de.end() {
-            Ok(()) => Ok(value),
-            Err(e) => Err(RequestError::new(ErrorKind::Malformed, "", e.to_string())),
-        };
-    }
-    result.map_err(|inner| {
-        let pointer = path_to_pointer(&track.path());
-        let message = inner.to_string();
-        let kind = match inner.classify() {
-            serde_json::error::Category::Data => ErrorKind::InvalidBody,
-            // serde_json reports a number it cannot hold (1e999) as a syntax error;
-            // it is well-formed JSON with a non-finite value.
-            _ if message.starts_with("number out of range") => ErrorKind::InvalidOption,
-            _ => ErrorKind::Malformed,
-        };
-        RequestError::new(kind, pointer, message)
-    })
-}
-
-fn escape_pointer(token: &str) -> String {
-    token.replace('~', "~0").replace('/', "~1")
-}
-
-fn path_to_pointer(path: &serde_path_to_error::Path) -> String {
-    use serde_path_to_error::Segment;
-    let mut out = String::new();
-    for segment in path.iter() {
-        match segment {
-            Segment::Seq { index } => out.push_str(&format!("/{index}")),
-            Segment::Map { key } | Segment::Enum { variant: key } => {
-                out.push('/');
-                out.push_str(&escape_pointer(key));
-            }
-            Segment::Unknown => {}
-        }
-    }
-    out
-}
-
-impl GridInput {
-    /// Builds the grid from whichever single form is present.
-    pub fn build(&self, limits: &Limits) -> Result<Grid, RequestError> {
-        let grid_err = |e: GridError| {
-            let kind = if matches!(e, GridError::TooLarge { .. }) {
-                ErrorKind::GridTooLarge
-            } else {
-                ErrorKind::InvalidGrid
-            };
-            RequestError::new(kind, format!("/grid{}", e.pointer()), e.to_string())
-        };
-        match (&self.rows, &self.occupancy, &self.movingai) {
-            (Some(rows), None, None) => Grid::from_rows(rows, limits.max_cells).map_err(grid_err),
-            (None, Some(o), None) => {
-                let options = OccupancyOptions {
-                    occupied_threshold: o
-                        .occupied_threshold
-                        .unwrap_or(crate::grid::DEFAULT_OCCUPIED_THRESHOLD),
-                    unknown_is_free: o.unknown_is_free.unwrap_or(false),
-                };
-                Grid::from_occupancy(o.width, o.height, &o.data, options, limits.max_cells)
-                    .map_err(grid_err)
-            }
-            (None, None, Some(text)) => {
-                Grid::from_movingai(text, limits.max_cells).map_err(grid_err)
-            }
-            _ => Err(RequestError::new(
-                ErrorKind::InvalidGrid,
-                "/grid",
-                "give exactly one of `rows`, `occupancy` or `movingai`",
-            )),
-        }
-    }
-}
-
-pub(crate) fn check_range(
-    value: f64,
-    pointer: &str,
-    lo: f64,
-    hi: f64,
-    lo_inclusive: bool,
-) -> Result<f64, RequestError> {
-    let above_lo = if lo_inclusive {
-        value >= lo
-    } else {
-        value > lo
-    };
-    if value.is_finite() && above_lo && value <= hi {
-        return Ok(value);
-    }
-    let open = if lo_inclusive { '[' } else { '(' };
-    Err(RequestError::new(
-        ErrorKind::InvalidOption,
-        pointer,
-        format!(
-            "{} must be a finite number in {open}{lo}, {hi}], got {value}",
-            &pointer[pointer.rfind('/').map_or(0, |i| i + 1)..]
-        ),
-    ))
-}
 
 impl OptionsInput {
     /// Validated core options; `resolution_m` is needed to bound the clearance.
@@ -432,26 +167,6 @@ impl OptionsInput {
     }
 }
 
-pub(crate) fn endpoint(grid: &Grid, input: CellInput, pointer: &str) -> Result<Cell, RequestError> {
-    if !grid.contains(input.x, input.y) {
-        return Err(RequestError::new(
-            ErrorKind::InvalidEndpoint,
-            pointer,
-            format!(
-                "{} ({}, {}) is outside the {}×{} grid (x in 0..{}, y in 0..{})",
-                &pointer[1..],
-                input.x,
-                input.y,
-                grid.width(),
-                grid.height(),
-                grid.width(),
-                grid.height()
-            ),
-        ));
-    }
-    Ok(Cell::new(input.x as u32, input.y as u32))
-}
-
 /// A request checked and turned into core types, ready to plan.
 #[derive(Debug, Clone)]
 pub struct ValidatedPlan {
@@ -500,9 +215,13 @@ impl PlanRequest {
         };
         let options = self.options.to_options(resolution_m)?;
         for kind in &planners {
-            kind.planner()
-                .check(&options)
-                .map_err(|u| RequestError::new(ErrorKind::InvalidOption, u.pointer, u.detail))?;
+            kind.planner().check(&options).map_err(|u| {
+                RequestError::new(
+                    ErrorKind::InvalidOption,
+                    format!("/options/{}", u.option),
+                    u.detail,
+                )
+            })?;
         }
         for (cell, pointer) in [(start, "/start"), (goal, "/goal")] {
             if !grid.is_free(cell) {

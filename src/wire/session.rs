@@ -5,12 +5,13 @@
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use super::dwa::Mode;
-use super::obstacles::{MovingObstacle, ObstacleStateView};
-use super::setup::{validate_obstacle, RunParameters, SimRequest};
-use super::{SimEvent, SimSummary, TrajectorySample};
+use super::error::{ErrorKind, RequestError};
+use super::grid::{CellInput, GridSummary};
+use super::simulate::{validate_obstacle, ObstacleInput, RunParameters, SimRequest};
 use crate::plan::PlanOutcome;
-use crate::request::{CellInput, ErrorKind, GridSummary, RequestError};
+use crate::sim::dwa::Mode;
+use crate::sim::obstacles::{MovingObstacle, ObstacleStateView};
+use crate::sim::{SimEvent, SimSummary, TrajectorySample};
 
 /// Largest accepted `time_scale` (simulated seconds per wall second).
 pub const MAX_TIME_SCALE: f64 = 1000.0;
@@ -203,12 +204,12 @@ fn body<T: serde::de::DeserializeOwned>(
         pacing,
         body: std::marker::PhantomData,
     };
-    let body = crate::request::decode_json_seed(text.as_bytes(), seed)?;
+    let body = super::error::decode_json_seed(text.as_bytes(), seed)?;
     Ok((body, extras))
 }
 
 fn time_scale(value: f64, pointer: &str) -> Result<f64, RequestError> {
-    crate::request::check_range(value, pointer, 0.0, MAX_TIME_SCALE, true)
+    super::error::check_range(value, pointer, 0.0, MAX_TIME_SCALE, true)
 }
 
 /// A message that takes no fields.
@@ -226,7 +227,7 @@ pub fn decode_client(text: &str) -> Result<ClientMessage, RequestError> {
             .map_err(|e| RequestError::new(ErrorKind::Malformed, "", e.to_string()))?;
         return Err(bad("", "a message is a JSON object with a \"type\""));
     }
-    let tag: Tag = crate::request::decode_json(text.as_bytes())?;
+    let tag: Tag = super::error::decode_json(text.as_bytes())?;
     let Some(Value::String(kind)) = tag.kind else {
         return Err(bad("/type", "a message needs a string \"type\""));
     };
@@ -249,10 +250,10 @@ pub fn decode_client(text: &str) -> Result<ClientMessage, RequestError> {
             }
         }
         "add_obstacle" => {
-            let (obstacle, extras) = body::<MovingObstacle>(text, false)?;
+            let (obstacle, extras) = body::<ObstacleInput>(text, false)?;
             validate_obstacle(&obstacle, "")?;
             ClientMessage::AddObstacle {
-                obstacle,
+                obstacle: obstacle.into(),
                 appear_now: !extras.appear_at_given,
             }
         }

@@ -4,14 +4,16 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::dwa::DwaParams;
-use super::obstacles::MovingObstacle;
-use super::vehicle::VehicleParams;
-use super::{SimEvent, SimParams, SimSetup, SimSummary, Simulation, StaticEvent, TrajectorySample};
-use crate::plan::{Budget, PlanOutcome};
-use crate::request::{
-    check_range, decode_json, endpoint, CellInput, ErrorKind, GridInput, GridSummary, Limits,
-    OptionsInput, RequestError,
+use super::error::{check_range, ErrorKind, Limits, RequestError};
+use super::grid::{endpoint, CellInput, GridInput, GridSummary};
+use super::plan::{OptionsInput, MAX_CLEARANCE_CELLS};
+use crate::plan::PlanOutcome;
+use crate::sim::dwa::DwaParams;
+use crate::sim::obstacles::{MovingObstacle, Xy};
+use crate::sim::vehicle::VehicleParams;
+use crate::sim::{
+    SimEvent, SimParams, SimSetup, SimSummary, StaticEvent, TrajectorySample,
+    DEFAULT_CLEARANCE_WEIGHT, DEFAULT_SAFETY_MARGIN_M,
 };
 
 /// Longest simulated mission accepted, s.
@@ -30,8 +32,61 @@ pub const MAX_ID_BYTES: usize = 64;
 #[serde(deny_unknown_fields)]
 pub struct StaticEventInput {
     pub at_s: f64,
-    #[serde(deserialize_with = "crate::objects::list")]
+    #[serde(deserialize_with = "super::objects::list")]
     pub cells: Vec<CellInput>,
+}
+
+/// A moving obstacle as a client gives it: a circle moving at constant
+/// velocity from `position_m`, its position at `appear_at_s`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleInput {
+    pub id: String,
+    #[serde(deserialize_with = "super::objects::one")]
+    pub position_m: Xy,
+    #[serde(deserialize_with = "super::objects::one")]
+    pub velocity_mps: Xy,
+    pub radius_m: f64,
+    #[serde(default)]
+    pub appear_at_s: f64,
+}
+
+impl From<MovingObstacle> for ObstacleInput {
+    fn from(o: MovingObstacle) -> Self {
+        let MovingObstacle {
+            id,
+            position_m,
+            velocity_mps,
+            radius_m,
+            appear_at_s,
+        } = o;
+        Self {
+            id,
+            position_m,
+            velocity_mps,
+            radius_m,
+            appear_at_s,
+        }
+    }
+}
+
+impl From<ObstacleInput> for MovingObstacle {
+    fn from(o: ObstacleInput) -> Self {
+        let ObstacleInput {
+            id,
+            position_m,
+            velocity_mps,
+            radius_m,
+            appear_at_s,
+        } = o;
+        Self {
+            id,
+            position_m,
+            velocity_mps,
+            radius_m,
+            appear_at_s,
+        }
+    }
 }
 
 /// A simulation request: a full setup, or a built-in `scenario` with any of
@@ -44,19 +99,19 @@ pub struct SimRequest {
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
-        deserialize_with = "crate::objects::optional"
+        deserialize_with = "super::objects::optional"
     )]
     pub grid: Option<GridInput>,
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
-        deserialize_with = "crate::objects::optional"
+        deserialize_with = "super::objects::optional"
     )]
     pub start: Option<CellInput>,
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
-        deserialize_with = "crate::objects::optional"
+        deserialize_with = "super::objects::optional"
     )]
     pub goal: Option<CellInput>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -67,13 +122,13 @@ pub struct SimRequest {
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
-        deserialize_with = "crate::objects::optional"
+        deserialize_with = "super::objects::optional"
     )]
     pub vehicle: Option<VehicleParams>,
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
-        deserialize_with = "crate::objects::optional"
+        deserialize_with = "super::objects::optional"
     )]
     pub dwa: Option<DwaParams>,
     /// Options of the improved-A* plan; `clearance_m` defaults to the hull
@@ -81,19 +136,19 @@ pub struct SimRequest {
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
-        deserialize_with = "crate::objects::optional"
+        deserialize_with = "super::objects::optional"
     )]
     pub options: Option<OptionsInput>,
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
-        deserialize_with = "crate::objects::optional_list"
+        deserialize_with = "super::objects::optional_list"
     )]
-    pub obstacles: Option<Vec<MovingObstacle>>,
+    pub obstacles: Option<Vec<ObstacleInput>>,
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
-        deserialize_with = "crate::objects::optional_list"
+        deserialize_with = "super::objects::optional_list"
     )]
     pub static_events: Option<Vec<StaticEventInput>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -121,7 +176,7 @@ fn invalid(pointer: impl Into<String>, detail: impl Into<String>) -> RequestErro
 }
 
 /// Checks one moving obstacle (at index `i` of `/obstacles`, or `pointer` itself).
-pub fn validate_obstacle(o: &MovingObstacle, pointer: &str) -> Result<(), RequestError> {
+pub fn validate_obstacle(o: &ObstacleInput, pointer: &str) -> Result<(), RequestError> {
     if o.id.is_empty() || o.id.len() > MAX_ID_BYTES {
         return Err(invalid(
             format!("{pointer}/id"),
@@ -155,7 +210,7 @@ pub fn validate_obstacle(o: &MovingObstacle, pointer: &str) -> Result<(), Reques
 
 impl SimRequest {
     /// This request on top of a base (the scenario's): present fields win.
-    fn over(self, base: SimRequest) -> SimRequest {
+    pub(crate) fn over(self, base: SimRequest) -> SimRequest {
         SimRequest {
             scenario: None,
             grid: self.grid.or(base.grid),
@@ -179,24 +234,17 @@ impl SimRequest {
         }
     }
 
-    /// Resolves the scenario (if any) and validates every field.
+    /// Validates every field of a full request (a scenario's already
+    /// resolved: see [`super::scenarios::resolve`]).
     pub fn validate(self, limits: &Limits, max_obstacles: usize) -> Result<SimSetup, RequestError> {
-        let request = match self.scenario.clone() {
-            Some(name) => {
-                let base = super::scenarios::request(&name).ok_or_else(|| {
-                    RequestError::new(
-                        ErrorKind::InvalidOption,
-                        "/scenario",
-                        format!(
-                            "no scenario named {name:?}; scenarios are {}",
-                            super::scenarios::names().join(", ")
-                        ),
-                    )
-                })?;
-                self.over(base)
-            }
-            None => self,
-        };
+        let request = self;
+        if let Some(name) = &request.scenario {
+            return Err(RequestError::new(
+                ErrorKind::InvalidOption,
+                "/scenario",
+                format!("scenario {name:?} was not resolved before validation"),
+            ));
+        }
         let missing = |field: &str| {
             RequestError::new(
                 ErrorKind::InvalidBody,
@@ -259,12 +307,12 @@ impl SimRequest {
         let mut plan_options = options_input.to_options(resolution_m)?;
         plan_options.vehicle_radius_m = vehicle.radius_m;
         if options_input.safety_margin_m.is_none() {
-            plan_options.safety_margin_m = super::DEFAULT_SAFETY_MARGIN_M;
+            plan_options.safety_margin_m = DEFAULT_SAFETY_MARGIN_M;
         }
         if options_input.clearance_weight.is_none() {
-            plan_options.clearance_weight = super::DEFAULT_CLEARANCE_WEIGHT;
+            plan_options.clearance_weight = DEFAULT_CLEARANCE_WEIGHT;
         }
-        let max_m = crate::request::MAX_CLEARANCE_CELLS * resolution_m;
+        let max_m = MAX_CLEARANCE_CELLS * resolution_m;
         if plan_options.required_clearance_m() > max_m {
             return Err(invalid(
                 "/vehicle/radius_m",
@@ -272,13 +320,13 @@ impl SimRequest {
                     "the hull's radius plus the safety margin ({} m) must be at most {} cells \
                      ({max_m} m at this resolution)",
                     plan_options.required_clearance_m(),
-                    crate::request::MAX_CLEARANCE_CELLS
+                    MAX_CLEARANCE_CELLS
                 ),
             ));
         }
         if options_input.clearance_m.is_none() {
-            plan_options.clearance_m = (vehicle.radius_m + dwa.static_margin_m)
-                .min(crate::request::MAX_CLEARANCE_CELLS * resolution_m);
+            plan_options.clearance_m =
+                (vehicle.radius_m + dwa.static_margin_m).min(MAX_CLEARANCE_CELLS * resolution_m);
         }
         let obstacles = request.obstacles.unwrap_or_default();
         if obstacles.len() > max_obstacles {
@@ -334,7 +382,7 @@ impl SimRequest {
             MAX_MISSION_S,
             false,
         )?;
-        super::dwa::check_cost(&dwa, obstacles.len(), dt_s).map_err(|e| invalid("/dwa", e))?;
+        crate::sim::dwa::check_cost(&dwa, obstacles.len(), dt_s).map_err(|e| invalid("/dwa", e))?;
         if max_time_s / dt_s > MAX_TICKS {
             return Err(invalid(
                 "/max_time_s",
@@ -410,7 +458,7 @@ impl SimRequest {
             vehicle,
             dwa,
             plan_options,
-            obstacles,
+            obstacles: obstacles.into_iter().map(MovingObstacle::from).collect(),
             static_events,
             params: SimParams {
                 dt_s,
@@ -466,30 +514,4 @@ impl RunParameters {
             plan_clearance_weight: setup.plan_options.clearance_weight,
         }
     }
-}
-
-/// Decodes, validates and runs a simulation request to its end.
-pub fn simulate_json(
-    body: &[u8],
-    limits: &Limits,
-    max_obstacles: usize,
-    budget: &Budget,
-) -> Result<SimResponse, RequestError> {
-    let request: SimRequest = decode_json(body)?;
-    let setup = request.validate(limits, max_obstacles)?;
-    let parameters = RunParameters::of(&setup);
-    let grid = GridSummary::of(&setup.grid);
-    let mut sim = Simulation::new_within(setup, budget)?;
-    sim.run_within(budget)?;
-    let summary = sim.summary();
-    Ok(SimResponse {
-        reached_goal: summary.reached_goal,
-        collided: summary.collided,
-        grid,
-        plan: sim.plan().clone(),
-        parameters,
-        trajectory: sim.trajectory().to_vec(),
-        events: sim.events().to_vec(),
-        summary,
-    })
 }

@@ -1,0 +1,167 @@
+//! Errors of the wire layer and the decoding of JSON documents: every error
+//! has a kind and a JSON pointer (RFC 6901) to the offending field.
+
+use crate::plan::Stopped;
+
+/// What went wrong with a request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// Not JSON (syntax error, truncated).
+    Malformed,
+    /// JSON of the wrong shape: missing or unknown field, wrong type, unknown planner.
+    InvalidBody,
+    /// The grid cannot be built (ragged rows, unknown characters...).
+    InvalidGrid,
+    /// The grid has more cells than the configured limit.
+    GridTooLarge,
+    /// Start or goal out of bounds or blocked.
+    InvalidEndpoint,
+    /// A number or option out of its range.
+    InvalidOption,
+    /// The planning deadline passed.
+    DeadlineExceeded,
+    /// The request was cancelled (the client went away, the server is stopping).
+    Cancelled,
+    /// The answer would be larger than the documented bound.
+    ResponseTooLarge,
+}
+
+/// A request error: kind, a JSON pointer to the bad field, and what to fix.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{detail}")]
+pub struct RequestError {
+    pub kind: ErrorKind,
+    /// JSON pointer (RFC 6901) into the request; empty for the whole document.
+    pub pointer: String,
+    pub detail: String,
+}
+
+impl RequestError {
+    pub fn new(kind: ErrorKind, pointer: impl Into<String>, detail: impl Into<String>) -> Self {
+        Self {
+            kind,
+            pointer: pointer.into(),
+            detail: detail.into(),
+        }
+    }
+}
+
+impl From<crate::sim::SimStopped> for RequestError {
+    fn from(s: crate::sim::SimStopped) -> Self {
+        // The planner's kind of stop, told as the simulation's.
+        Self {
+            detail: s.to_string(),
+            ..Self::from(s.stopped)
+        }
+    }
+}
+
+impl From<Stopped> for RequestError {
+    fn from(s: Stopped) -> Self {
+        let kind = match s {
+            Stopped::DeadlineExceeded { .. } => ErrorKind::DeadlineExceeded,
+            Stopped::Cancelled { .. } => ErrorKind::Cancelled,
+        };
+        Self::new(kind, "", s.to_string())
+    }
+}
+
+/// Limits applied while validating and planning.
+#[derive(Debug, Clone, Copy)]
+pub struct Limits {
+    /// Largest grid accepted, in cells.
+    pub max_cells: u64,
+}
+
+/// Decodes a JSON body into a type, classifying the error (syntax → malformed,
+/// shape → invalid body) and pointing at the field serde stopped on.
+pub fn decode_json<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, RequestError> {
+    decode_json_seed(bytes, std::marker::PhantomData::<T>)
+}
+
+/// [`decode_json`] through a seed: for documents read in one pass by a
+/// hand-written visitor (the session protocol's tagged messages).
+pub fn decode_json_seed<'de, S>(bytes: &'de [u8], seed: S) -> Result<S::Value, RequestError>
+where
+    S: serde::de::DeserializeSeed<'de>,
+{
+    // A request is an object; serde would also take an array of its fields.
+    let first = bytes.iter().find(|b| !b.is_ascii_whitespace());
+    if first == Some(&b'[') {
+        return Err(RequestError::new(
+            ErrorKind::InvalidBody,
+            "",
+            "the request must be a JSON object, not an array",
+        ));
+    }
+    let mut de = serde_json::Deserializer::from_slice(bytes);
+    let mut track = serde_path_to_error::Track::new();
+    let result = seed.deserialize(serde_path_to_error::Deserializer::new(&mut de, &mut track));
+    if let Ok(value) = result {
+        // Trailing characters after the document are a syntax error.
+        return match de.end() {
+            Ok(()) => Ok(value),
+            Err(e) => Err(RequestError::new(ErrorKind::Malformed, "", e.to_string())),
+        };
+    }
+    result.map_err(|inner| {
+        let pointer = path_to_pointer(&track.path());
+        let message = inner.to_string();
+        let kind = match inner.classify() {
+            serde_json::error::Category::Data => ErrorKind::InvalidBody,
+            // serde_json reports a number it cannot hold (1e999) as a syntax error;
+            // it is well-formed JSON with a non-finite value.
+            _ if message.starts_with("number out of range") => ErrorKind::InvalidOption,
+            _ => ErrorKind::Malformed,
+        };
+        RequestError::new(kind, pointer, message)
+    })
+}
+
+fn escape_pointer(token: &str) -> String {
+    token.replace('~', "~0").replace('/', "~1")
+}
+
+fn path_to_pointer(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    let mut out = String::new();
+    for segment in path.iter() {
+        match segment {
+            Segment::Seq { index } => out.push_str(&format!("/{index}")),
+            Segment::Map { key } | Segment::Enum { variant: key } => {
+                out.push('/');
+                out.push_str(&escape_pointer(key));
+            }
+            Segment::Unknown => {}
+        }
+    }
+    out
+}
+
+/// `value` when it is finite and in range (`lo` inclusive or not, `hi`
+/// inclusive), else an `invalid-option` error at `pointer`.
+pub(crate) fn check_range(
+    value: f64,
+    pointer: &str,
+    lo: f64,
+    hi: f64,
+    lo_inclusive: bool,
+) -> Result<f64, RequestError> {
+    let above_lo = if lo_inclusive {
+        value >= lo
+    } else {
+        value > lo
+    };
+    if value.is_finite() && above_lo && value <= hi {
+        return Ok(value);
+    }
+    let open = if lo_inclusive { '[' } else { '(' };
+    Err(RequestError::new(
+        ErrorKind::InvalidOption,
+        pointer,
+        format!(
+            "{} must be a finite number in {open}{lo}, {hi}], got {value}",
+            &pointer[pointer.rfind('/').map_or(0, |i| i + 1)..]
+        ),
+    ))
+}

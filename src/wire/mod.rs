@@ -1,0 +1,58 @@
+//! The wire layer: what clients send and get back, between the pure core
+//! (grid → plan → sim) and its two front ends (the HTTP API and the command
+//! line).
+//!
+//! - [`error`]: request errors with a kind and a JSON pointer to the bad
+//!   field, and the decoding of JSON documents that classifies them.
+//! - [`grid`]: the grid forms, cells and grid summaries as clients give and
+//!   get them.
+//! - [`plan`]: the plan request and response and their validation.
+//! - [`simulate`]: the simulation request, its validation into a
+//!   [`crate::sim::SimSetup`], and the simulation response.
+//! - [`scenarios`]: the catalogue of built-in missions, and their
+//!   resolution into full requests, a step of its own before validation.
+//! - [`session`]: the WebSocket session protocol, decoded in one pass.
+//!
+//! Nothing in the core depends on this module.
+
+pub mod error;
+pub mod grid;
+pub(crate) mod objects;
+pub mod plan;
+pub mod scenarios;
+pub mod session;
+pub mod simulate;
+
+pub use error::{decode_json, decode_json_seed, ErrorKind, Limits, RequestError};
+pub use grid::{CellInput, GridInput, GridSummary, OccupancyInput};
+pub use plan::{plan_json, OptionsInput, PlanRequest, PlanResponse, ValidatedPlan};
+pub use simulate::{RunParameters, SimRequest, SimResponse};
+
+use crate::plan::Budget;
+use crate::sim::Simulation;
+
+/// Decodes, validates and runs a simulation request to its end.
+pub fn simulate_json(
+    body: &[u8],
+    limits: &Limits,
+    max_obstacles: usize,
+    budget: &Budget,
+) -> Result<SimResponse, RequestError> {
+    let request: SimRequest = decode_json(body)?;
+    let setup = scenarios::resolve(request)?.validate(limits, max_obstacles)?;
+    let parameters = RunParameters::of(&setup);
+    let grid = GridSummary::of(&setup.grid);
+    let mut sim = Simulation::new_within(setup, budget)?;
+    sim.run_within(budget)?;
+    let summary = sim.summary();
+    Ok(SimResponse {
+        reached_goal: summary.reached_goal,
+        collided: summary.collided,
+        grid,
+        plan: sim.plan().clone(),
+        parameters,
+        trajectory: sim.trajectory().to_vec(),
+        events: sim.events().to_vec(),
+        summary,
+    })
+}
