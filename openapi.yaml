@@ -544,12 +544,18 @@ components:
           oneOf: [{ $ref: "#/components/schemas/VehicleParams" }, { type: "null" }]
         dwa:
           oneOf: [{ $ref: "#/components/schemas/DwaParams" }, { type: "null" }]
+        planner:
+          oneOf: [{ $ref: "#/components/schemas/PlannerKind" }, { type: "null" }]
+          description: |
+            The global planner of the first plan and every replan (default
+            `improved_astar`). It must plan for a hull: `jps` is refused.
         options:
           description: |
-            Options of the improved-A* plan. The plan is always for the
+            Options of the plans. The plan is always for the
             vehicle's hull (`vehicle.radius_m`; `vehicle_radius_m` here is
             refused), `safety_margin_m` defaults to 0.1 m,
-            `clearance_weight` to 5 and `clearance_m` to the hull radius
+            `clearance_weight` to 5 (0 for planners without a clearance
+            cost) and `clearance_m` to the hull radius
             plus the static margin.
           oneOf: [{ $ref: "#/components/schemas/Options" }, { type: "null" }]
         obstacles:
@@ -592,8 +598,9 @@ components:
     RunParameters:
       type: object
       additionalProperties: false
-      required: [vehicle, dwa, sim, plan_clearance_m, plan_required_clearance_m, plan_safety_margin_m, plan_clearance_weight]
+      required: [planner, vehicle, dwa, sim, plan_clearance_m, plan_required_clearance_m, plan_safety_margin_m, plan_clearance_weight]
       properties:
+        planner: { $ref: "#/components/schemas/PlannerKind" }
         vehicle: { $ref: "#/components/schemas/VehicleParams" }
         dwa: { $ref: "#/components/schemas/DwaParams" }
         sim: { $ref: "#/components/schemas/SimParams" }

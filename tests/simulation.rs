@@ -135,7 +135,7 @@ fn encounter_presets_are_avoided_with_the_right_type() {
         let s = sim.summary();
         assert_safe_arrival(name, &s);
         assert_eq!(first_encounter(&sim), kind, "{name}");
-        let safety = sim.dwa_params().safety_distance_m;
+        let safety = sim.controller().safety_distance_m();
         let gap = s.min_obstacle_clearance_m.expect("a moving obstacle");
         assert!(
             gap >= safety,
@@ -356,5 +356,93 @@ fn a_deadline_that_passes_while_planning_stops_the_simulation_before_its_first_t
     assert_eq!(
         e.detail,
         "the simulation exceeded its deadline of 250 ms while planning its route, before its first tick"
+    );
+}
+
+#[test]
+fn a_request_chooses_the_global_planner_of_the_mission_and_its_replans() {
+    use auv_planner::plan::PlannerKind;
+    // A wall dropped across the straight path: both plans by Theta*.
+    let mut request = scenarios::base(scenarios::OPEN_40X20, (2, 10), (37, 10));
+    let cells = (5..15).map(|y| CellInput { x: 20, y }).collect();
+    request.static_events = Some(vec![StaticEventInput { at_s: 5.0, cells }]);
+    request.planner = Some(PlannerKind::THETA_STAR);
+    let setup = request.clone().validate(&LIMITS, 64).expect("valid");
+    // Theta* has no clearance cost: the simulation's default weight is dropped for it.
+    assert_eq!(setup.plan_options.clearance_weight, 0.0);
+    let mut sim = Simulation::new(setup);
+    sim.run();
+    assert_eq!(sim.plan().planner, PlannerKind::THETA_STAR);
+    assert_eq!(sim.planner().kind(), PlannerKind::THETA_STAR);
+    assert_safe_arrival("wall, theta_star", &sim.summary());
+    assert_eq!(sim.summary().replans, 1, "{:?}", sim.events());
+    // Theta*'s first plan is one straight segment across open water.
+    assert_eq!(sim.plan().path.len(), 2, "{:?}", sim.plan().path);
+    assert!(sim.current_path().iter().any(|p| p.y < 5.0 || p.y > 15.0));
+
+    // Jump Point Search plans for a point, and a simulated vehicle has a hull.
+    request.planner = Some(PlannerKind::JPS);
+    let e = request.validate(&LIMITS, 64).unwrap_err();
+    assert_eq!(e.pointer, "/vehicle/radius_m");
+    assert!(e.detail.contains("planner jps"), "{}", e.detail);
+}
+
+/// A controller that never moves: the seam takes any controller, and the
+/// engine's stall handling sees one that makes no progress.
+struct StandStill;
+
+impl auv_planner::sim::dwa::LocalController for StandStill {
+    fn compute(
+        &mut self,
+        ctx: &auv_planner::sim::dwa::ControlContext<'_>,
+    ) -> auv_planner::sim::dwa::ControlOutput {
+        auv_planner::sim::dwa::ControlOutput {
+            command: Default::default(),
+            admissible: 1,
+            chosen_dynamic_gap_m: f64::INFINITY,
+            lookahead: ctx.path.lookahead(0.0),
+        }
+    }
+    fn admissible(
+        &mut self,
+        _: &auv_planner::sim::dwa::ControlContext<'_>,
+        _: auv_planner::sim::vehicle::Command,
+    ) -> bool {
+        false
+    }
+    fn static_margin_m(&self) -> f64 {
+        0.2
+    }
+    fn safety_distance_m(&self) -> f64 {
+        1.0
+    }
+    fn tick_cost(&self, _: usize) -> u64 {
+        1
+    }
+}
+
+#[test]
+fn a_simulation_runs_any_planner_and_controller() {
+    use auv_planner::plan::{AStar, Budget};
+    let setup = scenario("paper-20x20").validate(&LIMITS, 64).unwrap();
+    let stall_s = setup.params.stall_time_s;
+    let recoveries = setup.params.max_recoveries;
+    let mut sim = Simulation::with(
+        setup,
+        Box::new(AStar),
+        Box::new(StandStill),
+        &Budget::unlimited(),
+    )
+    .unwrap();
+    sim.run();
+    let s = sim.summary();
+    assert_eq!(sim.plan().planner, auv_planner::plan::PlannerKind::ASTAR);
+    assert_eq!(s.end_reason, Some(auv_planner::sim::EndReason::Stalled));
+    assert_eq!(s.distance_travelled_m, 0.0);
+    // One stall per recovery plus the last: every `stall_time_s` without progress.
+    assert_eq!(s.stalls, recoveries + 1);
+    assert!(
+        (s.total_time_s - f64::from(recoveries + 1) * stall_s).abs() < 1e-6,
+        "{s:?}"
     );
 }

@@ -512,9 +512,9 @@ impl Session {
                         ))
                         .await;
                 }
-                let (dwa, dt_s) = (live.sim.dwa_params(), live.sim.sim_params().dt_s);
-                if let Err(e) =
-                    crate::sim::dwa::check_cost(dwa, live.sim.obstacle_count() + 1, dt_s)
+                let dt_s = live.sim.sim_params().dt_s;
+                let obstacles = live.sim.obstacle_count() + 1;
+                if let Err(e) = crate::sim::dwa::check_cost(live.sim.controller(), obstacles, dt_s)
                 {
                     return self.error(format!("this obstacle is refused: {e}")).await;
                 }

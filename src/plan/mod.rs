@@ -470,6 +470,35 @@ pub trait GlobalPlanner: Send + Sync {
     ) -> Result<PlanOutcome, PlanError>;
 }
 
+/// A reference to a planner plans as the planner does (so that registered
+/// planners, `&'static`, can be boxed where an owned planner is wanted).
+impl<P: GlobalPlanner + ?Sized> GlobalPlanner for &P {
+    fn kind(&self) -> PlannerKind {
+        (**self).kind()
+    }
+
+    fn description(&self) -> &'static str {
+        (**self).description()
+    }
+
+    fn optimal(&self) -> bool {
+        (**self).optimal()
+    }
+
+    fn check(&self, options: &PlanOptions) -> Result<(), Unsupported> {
+        (**self).check(options)
+    }
+
+    fn plan(
+        &self,
+        problem: &PlanProblem<'_>,
+        ws: &mut Workspace,
+        budget: &Budget,
+    ) -> Result<PlanOutcome, PlanError> {
+        (**self).plan(problem, ws, budget)
+    }
+}
+
 /// What one query plans on: the hull's configuration space (when it has a
 /// hull) and the soft clearance cost (when asked for).
 pub(crate) struct Setting {

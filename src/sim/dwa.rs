@@ -194,9 +194,27 @@ pub struct ControlOutput {
     pub lookahead: Point2<f64>,
 }
 
-/// A local controller: one command per tick.
-pub trait LocalController {
+/// A local controller: one command per tick, and what the engine needs to
+/// know of its safety rules.
+pub trait LocalController: Send + Sync {
+    /// The command for this tick.
     fn compute(&mut self, ctx: &ControlContext<'_>) -> ControlOutput;
+
+    /// Whether holding `command` now is safe by the controller's own rules
+    /// (a recovery's turn in place asks before it turns).
+    fn admissible(&mut self, ctx: &ControlContext<'_>, command: Command) -> bool;
+
+    /// Clearance the controller keeps from blocked cells beyond the hull, m:
+    /// static cells that come closer to the path than this replan it.
+    fn static_margin_m(&self) -> f64;
+
+    /// Surface-to-surface gap under which a moving obstacle's closest
+    /// approach is an encounter, m.
+    fn safety_distance_m(&self) -> f64;
+
+    /// The work of one tick with `obstacles` moving obstacles, in the units
+    /// of [`MAX_TICK_COST`]: what the server's cost bounds count.
+    fn tick_cost(&self, obstacles: usize) -> u64;
 }
 
 /// The DWA controller.
@@ -264,8 +282,12 @@ pub const MAX_COST_PER_SIMULATED_S: f64 = 40_000_000.0;
 
 /// Checks a run's controller cost against [`MAX_TICK_COST`] and
 /// [`MAX_COST_PER_SIMULATED_S`]; the error says which bound and by how much.
-pub fn check_cost(params: &DwaParams, obstacles: usize, dt_s: f64) -> Result<(), String> {
-    let cost = tick_cost(params, obstacles);
+pub fn check_cost(
+    controller: &dyn LocalController,
+    obstacles: usize,
+    dt_s: f64,
+) -> Result<(), String> {
+    let cost = controller.tick_cost(obstacles);
     let per_s = cost as f64 / dt_s;
     if cost > MAX_TICK_COST {
         return Err(format!(
@@ -476,7 +498,7 @@ impl Dwa {
 
     /// Whether a command is admissible: its roll-out hits nothing and the
     /// vehicle can still stop clear after it.
-    pub fn admissible(&mut self, ctx: &ControlContext<'_>, cmd: Command) -> bool {
+    fn admits(&mut self, ctx: &ControlContext<'_>, cmd: Command) -> bool {
         self.see(ctx);
         self.rollout(ctx, cmd)
             .is_some_and(|r| r.contact_s.is_none() && self.stop(ctx, &r, cmd) == Some(None))
@@ -537,6 +559,22 @@ impl Dwa {
 }
 
 impl LocalController for Dwa {
+    fn admissible(&mut self, ctx: &ControlContext<'_>, command: Command) -> bool {
+        self.admits(ctx, command)
+    }
+
+    fn static_margin_m(&self) -> f64 {
+        self.params.static_margin_m
+    }
+
+    fn safety_distance_m(&self) -> f64 {
+        self.params.safety_distance_m
+    }
+
+    fn tick_cost(&self, obstacles: usize) -> u64 {
+        tick_cost(&self.params, obstacles)
+    }
+
     fn compute(&mut self, ctx: &ControlContext<'_>) -> ControlOutput {
         self.see(ctx);
         let p = self.params;

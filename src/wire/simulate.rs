@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::error::{check_range, ErrorKind, Limits, RequestError};
 use super::grid::{endpoint, CellInput, GridInput, GridSummary};
 use super::plan::{OptionsInput, MAX_CLEARANCE_CELLS};
-use crate::plan::PlanOutcome;
+use crate::plan::{PlanOutcome, PlannerKind};
 use crate::sim::dwa::DwaParams;
 use crate::sim::obstacles::{MovingObstacle, Xy};
 use crate::sim::vehicle::VehicleParams;
@@ -131,7 +131,11 @@ pub struct SimRequest {
         deserialize_with = "super::objects::optional"
     )]
     pub dwa: Option<DwaParams>,
-    /// Options of the improved-A* plan; `clearance_m` defaults to the hull
+    /// The global planner of the first plan and every replan (default
+    /// `improved_astar`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planner: Option<PlannerKind>,
+    /// Options of the plans; `clearance_m` defaults to the hull
     /// radius plus the DWA static margin.
     #[serde(
         default,
@@ -220,6 +224,7 @@ impl SimRequest {
             start_heading_rad: self.start_heading_rad.or(base.start_heading_rad),
             vehicle: self.vehicle.or(base.vehicle),
             dwa: self.dwa.or(base.dwa),
+            planner: self.planner.or(base.planner),
             options: self.options.or(base.options),
             obstacles: self.obstacles.or(base.obstacles),
             static_events: self.static_events.or(base.static_events),
@@ -309,8 +314,13 @@ impl SimRequest {
         if options_input.safety_margin_m.is_none() {
             plan_options.safety_margin_m = DEFAULT_SAFETY_MARGIN_M;
         }
+        let planner = request.planner.unwrap_or(PlannerKind::IMPROVED_ASTAR);
+        // The default soft clearance cost, for planners that have one.
         if options_input.clearance_weight.is_none() {
             plan_options.clearance_weight = DEFAULT_CLEARANCE_WEIGHT;
+            if planner.planner().check(&plan_options).is_err() {
+                plan_options.clearance_weight = 0.0;
+            }
         }
         let max_m = MAX_CLEARANCE_CELLS * resolution_m;
         if plan_options.required_clearance_m() > max_m {
@@ -328,6 +338,13 @@ impl SimRequest {
             plan_options.clearance_m =
                 (vehicle.radius_m + dwa.static_margin_m).min(MAX_CLEARANCE_CELLS * resolution_m);
         }
+        planner.planner().check(&plan_options).map_err(|u| {
+            let pointer = match u.option {
+                "vehicle_radius_m" => "/vehicle/radius_m".to_string(),
+                option => format!("/options/{option}"),
+            };
+            invalid(pointer, format!("{} (planner {planner})", u.detail))
+        })?;
         let obstacles = request.obstacles.unwrap_or_default();
         if obstacles.len() > max_obstacles {
             return Err(invalid(
@@ -382,7 +399,8 @@ impl SimRequest {
             MAX_MISSION_S,
             false,
         )?;
-        crate::sim::dwa::check_cost(&dwa, obstacles.len(), dt_s).map_err(|e| invalid("/dwa", e))?;
+        crate::sim::dwa::check_cost(&crate::sim::dwa::Dwa::new(dwa), obstacles.len(), dt_s)
+            .map_err(|e| invalid("/dwa", e))?;
         if max_time_s / dt_s > MAX_TICKS {
             return Err(invalid(
                 "/max_time_s",
@@ -457,6 +475,7 @@ impl SimRequest {
             start_heading_rad,
             vehicle,
             dwa,
+            planner,
             plan_options,
             obstacles: obstacles.into_iter().map(MovingObstacle::from).collect(),
             static_events,
@@ -477,6 +496,8 @@ impl SimRequest {
 /// The parameters a run used, defaults filled in.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunParameters {
+    /// The global planner of the first plan and every replan.
+    pub planner: PlannerKind,
     pub vehicle: VehicleParams,
     pub dwa: DwaParams,
     pub sim: SimParams,
@@ -505,6 +526,7 @@ pub struct SimResponse {
 impl RunParameters {
     pub fn of(setup: &SimSetup) -> Self {
         Self {
+            planner: setup.planner,
             vehicle: setup.vehicle,
             dwa: setup.dwa,
             sim: setup.params,

@@ -1,0 +1,162 @@
+//! What a run produces: its events, trajectory samples and summary, and
+//! how a budget stopped it.
+
+use serde::{Deserialize, Serialize};
+
+use super::dwa::Mode;
+use super::obstacles::{Encounter, Xy};
+use crate::grid::Cell;
+
+/// Kinds of mission events.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EventKind {
+    /// A moving obstacle is predicted to pass closer than the safety distance.
+    Encounter,
+    /// The controller started avoiding (the first active encounter).
+    AvoidanceStarted,
+    /// No encounter is active any more.
+    AvoidanceCleared,
+    /// Static cells were added.
+    StaticAdded,
+    /// A new static obstacle blocked the remaining path: a new global plan.
+    Replanned,
+    /// A replan found no path; the vehicle keeps its old path.
+    ReplanFailed,
+    /// A moving obstacle was added or removed during the run.
+    ObstacleAdded,
+    ObstacleRemoved,
+    GoalReached,
+    Collision,
+    Timeout,
+    /// The first plan found no path: the mission cannot start.
+    NoPath,
+    /// No progress along the path for `stall_time_s`.
+    Stalled,
+    /// A recovery began: a replan around the stalled area, then a turn in place.
+    RecoveryStarted,
+    /// The client stopped the run.
+    Stopped,
+}
+
+/// One mission event.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimEvent {
+    pub t_s: f64,
+    pub kind: EventKind,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacle_id: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encounter: Option<Encounter>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cells: Option<Vec<Cell>>,
+    /// For `replanned`: the new global plan.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub replan: Option<ReplanInfo>,
+    /// For `no_path` (and a failed recovery): why no path exists.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub no_path: Option<crate::plan::NoPath>,
+    /// The vehicle's position when it happened.
+    pub position_m: Xy,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detail: Option<String>,
+}
+
+/// The new global plan of a `replanned` event.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReplanInfo {
+    /// Waypoints (cells) from the vehicle's cell to the goal.
+    pub path: Vec<Cell>,
+    pub path_length_m: f64,
+    pub expanded_nodes: u64,
+    pub planning_time_ms: f64,
+}
+
+/// One trajectory sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrajectorySample {
+    pub t_s: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub heading_rad: f64,
+    pub surge_mps: f64,
+    pub yaw_rate_radps: f64,
+    pub commanded_surge_mps: f64,
+    pub commanded_yaw_rate_radps: f64,
+    /// Heading of the global path segment being followed.
+    pub planned_heading_rad: f64,
+    /// Distance from the vehicle to the global path.
+    pub cross_track_error_m: f64,
+    pub mode: Mode,
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    GoalReached,
+    Collision,
+    Timeout,
+    NoPath,
+    /// Stalled, and every recovery failed.
+    Stalled,
+    Stopped,
+}
+
+/// The mission metrics (the paper's Tables III–IV and more).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimSummary {
+    pub total_time_s: f64,
+    pub distance_travelled_m: f64,
+    /// Turning points of the travelled path (simplified to 0.2 m first).
+    pub turning_points: u32,
+    pub turning_angle_deg: f64,
+    /// Smallest surface-to-surface gap to any obstacle, static or moving, m.
+    pub min_clearance_m: f64,
+    /// Smallest surface-to-surface gap to a moving obstacle, m (`null` without any).
+    pub min_obstacle_clearance_m: Option<f64>,
+    /// Largest distance from the vehicle to the global path, m.
+    pub max_cross_track_error_m: f64,
+    pub encounters: u32,
+    pub replans: u32,
+    /// Times the vehicle stalled (each followed by a recovery while attempts remain).
+    pub stalls: u32,
+    /// Planning time of the first plan and every replan, ms.
+    pub planning_time_ms: f64,
+    /// Nodes expanded by the first plan and every replan.
+    pub expanded_nodes: u64,
+    pub reached_goal: bool,
+    pub collided: bool,
+    pub end_reason: Option<EndReason>,
+}
+
+/// A simulation stopped by its budget, and how far it had got.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("{}", self.describe())]
+pub struct SimStopped {
+    pub stopped: crate::plan::Stopped,
+    /// Simulated time reached, s.
+    pub t_s: f64,
+    pub ticks: u64,
+}
+
+impl SimStopped {
+    fn describe(&self) -> String {
+        match self.stopped {
+            crate::plan::Stopped::DeadlineExceeded { deadline_ms, .. } if self.ticks == 0 => {
+                format!(
+                    "the simulation exceeded its deadline of {deadline_ms} ms while planning its \
+                     route, before its first tick"
+                )
+            }
+            crate::plan::Stopped::DeadlineExceeded { deadline_ms, .. } => format!(
+                "the simulation exceeded its deadline of {deadline_ms} ms after {:.1} s of simulated time ({} ticks)",
+                self.t_s, self.ticks
+            ),
+            crate::plan::Stopped::Cancelled { .. } => format!(
+                "the simulation was cancelled after {:.1} s of simulated time ({} ticks)",
+                self.t_s, self.ticks
+            ),
+        }
+    }
+}
