@@ -40,4 +40,5 @@ pub mod presets;
 pub mod scen;
 pub mod sim;
 pub mod suite;
+pub mod tables;
 pub mod wire;

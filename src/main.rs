@@ -203,12 +203,12 @@ fn main() -> ExitCode {
         Some(Command::Plan(args)) => plan(args),
         Some(Command::Scen(args)) => run_scen(args),
         Some(Command::Paper) => {
-            out!("{}", paper_table());
+            out!("{}", auv_planner::tables::PaperTable::plan());
             Ok(())
         }
         Some(Command::Simulate(args)) => simulate(args),
         Some(Command::Evaluate(args)) => evaluate(args),
-        Some(Command::Probe(args)) => probe(&args),
+        Some(Command::Probe(args)) => api::process::probe(args.addr, args.timeout_ms),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -222,22 +222,7 @@ fn main() -> ExitCode {
 fn serve(config: Config) -> Result<(), String> {
     let config = config.resolve_token()?;
     api::auth::cors(&config.cors_origins)?;
-    let filter =
-        tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into());
-    match config.log_format {
-        api::config::LogFormat::Text => tracing_subscriber::fmt()
-            .with_writer(std::io::stderr)
-            .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-            .with_env_filter(filter)
-            .init(),
-        api::config::LogFormat::Json => tracing_subscriber::fmt()
-            .json()
-            .with_writer(std::io::stderr)
-            .with_current_span(true)
-            .with_span_list(false)
-            .with_env_filter(filter)
-            .init(),
-    }
+    api::process::init_logging(config.log_format);
     let runtime =
         tokio::runtime::Runtime::new().map_err(|e| format!("cannot start the runtime: {e}"))?;
     runtime.block_on(async move {
@@ -251,69 +236,14 @@ fn serve(config: Config) -> Result<(), String> {
             cors_origins = config.cors_origins.len(),
             "auv-planner listening"
         );
-        api::serve(listener, AppState::new(config), shutdown_signal())
-            .await
-            .map_err(|e| e.to_string())
+        api::serve(
+            listener,
+            AppState::new(config),
+            api::process::shutdown_signal(),
+        )
+        .await
+        .map_err(|e| e.to_string())
     })
-}
-
-/// `GET /healthz` over a plain socket: 200 or an error saying what happened.
-fn probe(args: &ProbeArgs) -> Result<(), String> {
-    use std::io::{Read, Write};
-    let mut addr = args.addr;
-    if addr.ip().is_unspecified() {
-        addr.set_ip(if addr.is_ipv4() {
-            std::net::Ipv4Addr::LOCALHOST.into()
-        } else {
-            std::net::Ipv6Addr::LOCALHOST.into()
-        });
-    }
-    let timeout = std::time::Duration::from_millis(args.timeout_ms.max(1));
-    let mut stream = std::net::TcpStream::connect_timeout(&addr, timeout)
-        .map_err(|e| format!("cannot connect to {addr}: {e}"))?;
-    stream
-        .set_read_timeout(Some(timeout))
-        .and_then(|()| stream.set_write_timeout(Some(timeout)))
-        .and_then(|()| {
-            stream.write_all(
-                format!("GET /healthz HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n")
-                    .as_bytes(),
-            )
-        })
-        .map_err(|e| format!("cannot send to {addr}: {e}"))?;
-    let mut head = [0u8; 12];
-    stream
-        .read_exact(&mut head)
-        .map_err(|e| format!("no answer from {addr}: {e}"))?;
-    let status = String::from_utf8_lossy(&head[9..12]).to_string();
-    if status == "200" {
-        Ok(())
-    } else {
-        Err(format!("{addr} answered /healthz with status {status}"))
-    }
-}
-
-/// Completes on Ctrl-C or SIGTERM.
-async fn shutdown_signal() {
-    let ctrl_c = async {
-        let _ = tokio::signal::ctrl_c().await;
-    };
-    #[cfg(unix)]
-    let term = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut s) => {
-                s.recv().await;
-            }
-            Err(_) => std::future::pending::<()>().await,
-        }
-    };
-    #[cfg(not(unix))]
-    let term = std::future::pending::<()>();
-    tokio::select! {
-        () = ctrl_c => {},
-        () = term => {},
-    }
-    tracing::info!("shutting down");
 }
 
 /// A request error as one line: what is wrong, and where.
@@ -356,36 +286,38 @@ fn read_file(path: &Path) -> Result<String, String> {
 }
 
 fn plan(args: PlanArgs) -> Result<(), String> {
-    let body = match (&args.request, &args.map, &args.preset) {
-        (Some(path), _, _) => read_input(path)?,
-        (None, Some(map), _) => {
-            let request = PlanRequest {
-                grid: GridInput {
-                    movingai: Some(read_file(map)?),
-                    ..GridInput::default()
-                },
-                start: args.start.ok_or("--start is required with --map")?,
-                goal: args.goal.ok_or("--goal is required with --map")?,
-                resolution_m: 1.0,
-                planners: args.planners.clone(),
-                options: Default::default(),
-            };
-            serde_json::to_string(&request).map_err(|e| e.to_string())?
+    let grid_request = |grid: GridInput, start, goal, resolution_m| PlanRequest {
+        grid,
+        start,
+        goal,
+        resolution_m,
+        planners: args.planners.clone(),
+        options: Default::default(),
+    };
+    let request = match (&args.request, &args.map, &args.preset) {
+        (Some(path), _, _) => {
+            wire::decode_json(read_input(path)?.as_bytes()).map_err(|e| describe(&e))?
         }
+        (None, Some(map), _) => grid_request(
+            GridInput {
+                movingai: Some(read_file(map)?),
+                ..GridInput::default()
+            },
+            args.start.ok_or("--start is required with --map")?,
+            args.goal.ok_or("--goal is required with --map")?,
+            1.0,
+        ),
         (None, None, Some(name)) => {
             let p = presets::find(name).ok_or_else(|| format!("no preset named {name:?}"))?;
-            let request = PlanRequest {
-                grid: GridInput {
+            grid_request(
+                GridInput {
                     rows: Some(p.rows.iter().map(|r| r.to_string()).collect()),
                     ..GridInput::default()
                 },
-                start: args.start.unwrap_or(p.start.into()),
-                goal: args.goal.unwrap_or(p.goal.into()),
-                resolution_m: p.resolution_m,
-                planners: args.planners.clone(),
-                options: Default::default(),
-            };
-            serde_json::to_string(&request).map_err(|e| e.to_string())?
+                args.start.unwrap_or(p.start.into()),
+                args.goal.unwrap_or(p.goal.into()),
+                p.resolution_m,
+            )
         }
         (None, None, None) => {
             return Err("give a request file (or -), --map with --start/--goal, or --preset".into())
@@ -394,13 +326,10 @@ fn plan(args: PlanArgs) -> Result<(), String> {
     let limits = Limits {
         max_cells: u64::MAX,
     };
-    let response = wire::plan_json(
-        body.as_bytes(),
-        &limits,
-        &mut Workspace::new(),
-        &Budget::unlimited(),
-    )
-    .map_err(|e| describe(&e))?;
+    let response = request
+        .validate(&limits)
+        .and_then(|plan| plan.run(&mut Workspace::new(), &Budget::unlimited()))
+        .map_err(|e| describe(&e))?;
     let json = if args.pretty {
         serde_json::to_string_pretty(&response)
     } else {
@@ -437,7 +366,11 @@ fn run_scen(args: ScenArgs) -> Result<(), String> {
             }
         });
         if args.json {
-            let doc = serde_json::json!({"map": name, "scenarios": chosen.len(), "planners": rows});
+            let doc = scen::PlannerReport {
+                map: &name,
+                scenarios: chosen.len(),
+                planners: &rows,
+            };
             outln!(
                 "{}",
                 serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?
@@ -476,82 +409,6 @@ fn run_scen(args: ScenArgs) -> Result<(), String> {
             summary.mismatches.len()
         ))
     }
-}
-
-/// The paper's four rows (Tables I–II) for classic A* (without and with
-/// corner cutting, the paper's "traditional A*") and improved A* on both presets.
-fn paper_table() -> String {
-    let mut out = String::new();
-    for name in ["paper-20x20", "paper-30x30"] {
-        let p = presets::find(name).expect("built-in preset");
-        let grid = p.grid();
-        let strict = PlanOptions::default();
-        let cutting = PlanOptions {
-            allow_corner_cutting: true,
-            ..PlanOptions::default()
-        };
-        let mut ws = Workspace::new();
-        let mut run = |kind: PlannerKind, options: &PlanOptions| {
-            let problem = auv_planner::plan::PlanProblem::new(
-                &grid,
-                p.start,
-                p.goal,
-                p.resolution_m,
-                options,
-            )
-            .expect("preset endpoints are free");
-            kind.planner()
-                .plan(&problem, &mut ws, &Budget::unlimited())
-                .expect("no budget")
-                .metrics
-        };
-        let a = run(PlannerKind::ASTAR, &strict);
-        let c = run(PlannerKind::ASTAR, &cutting);
-        let b = run(PlannerKind::IMPROVED_ASTAR, &strict);
-        let pct = |x: f64, y: f64| if x == 0.0 { 0.0 } else { (y - x) / x * 100.0 };
-        out.push_str(&format!(
-            "{name}  start {} goal {}  P = {:.3}  w = 1 - ln P = {:.3}\n",
-            p.start, p.goal, b.obstacle_rate, b.heuristic_weight
-        ));
-        out.push_str(&format!(
-            "| {:<20} | {:>9} | {:>17} | {:>11} | {:>14} |\n",
-            "", "A*", "A* (cuts corners)", "Improved A*", "improved vs A*"
-        ));
-        let rows: [(&str, [f64; 3], usize); 4] = [
-            (
-                "Traversed nodes",
-                [a.expanded_nodes, c.expanded_nodes, b.expanded_nodes].map(|n| n as f64),
-                0,
-            ),
-            (
-                "Path length (m)",
-                [a.path_length_m, c.path_length_m, b.path_length_m],
-                2,
-            ),
-            (
-                "Turning points",
-                [a.turning_points, c.turning_points, b.turning_points].map(f64::from),
-                0,
-            ),
-            (
-                "Turning angle (deg)",
-                [
-                    a.turning_angle_deg,
-                    c.turning_angle_deg,
-                    b.turning_angle_deg,
-                ],
-                2,
-            ),
-        ];
-        for (label, [x, z, y], d) in rows {
-            out.push_str(&format!(
-                "| {label:<20} | {x:>9.d$} | {z:>17.d$} | {y:>11.d$} | {:>+13.1}% |\n",
-                pct(x, y)
-            ));
-        }
-        out.push('\n');
-    }
-    out
 }
 
 fn evaluate(args: EvaluateArgs) -> Result<(), String> {
@@ -624,23 +481,28 @@ fn evaluate(args: EvaluateArgs) -> Result<(), String> {
 }
 
 fn simulate(args: SimulateArgs) -> Result<(), String> {
-    use auv_planner::wire::scenarios;
-    let body = match (&args.request, &args.scenario) {
+    use auv_planner::wire::{scenarios, SimRequest};
+    let request: SimRequest = match (&args.request, &args.scenario) {
         (_, Some(name)) if name == "list" => {
             for s in scenarios::list() {
                 outln!("{:<22} {}", s.id, s.description);
             }
             return Ok(());
         }
-        (_, Some(name)) => serde_json::json!({ "scenario": name }).to_string(),
-        (Some(path), None) => read_input(path)?,
+        (_, Some(name)) => SimRequest {
+            scenario: Some(name.clone()),
+            ..SimRequest::default()
+        },
+        (Some(path), None) => {
+            wire::decode_json(read_input(path)?.as_bytes()).map_err(|e| describe(&e))?
+        }
         (None, None) => return Err("give a request file (or -) or --scenario NAME".into()),
     };
     let limits = Limits {
         max_cells: u64::MAX,
     };
     let started = std::time::Instant::now();
-    let response = wire::simulate_json(body.as_bytes(), &limits, usize::MAX, &Budget::unlimited())
+    let response = wire::simulate(request, &limits, usize::MAX, &Budget::unlimited())
         .map_err(|e| describe(&e))?;
     let wall_s = started.elapsed().as_secs_f64();
     if args.json {
@@ -648,61 +510,12 @@ fn simulate(args: SimulateArgs) -> Result<(), String> {
             "{}",
             serde_json::to_string(&response).map_err(|e| e.to_string())?
         );
-        return Ok(());
-    }
-    let s = &response.summary;
-    for e in &response.events {
-        let mut line = format!("{:>7.1} s  {:?}", e.t_s, e.kind);
-        if let Some(id) = &e.obstacle_id {
-            line.push_str(&format!("  {id}"));
-        }
-        if let Some(enc) = &e.encounter {
-            line.push_str(&format!(
-                "  {:?} from {:?}, closest {:.2} m in {:.1} s",
-                enc.kind, enc.side, enc.cpa_distance_m, enc.cpa_time_s
-            ));
-        }
-        if let Some(d) = &e.detail {
-            line.push_str(&format!("  ({d})"));
-        }
-        outln!("{line}");
-    }
-    outln!();
-    let rows: [(&str, String); 13] = [
-        ("Total time (s)", format!("{:.2}", s.total_time_s)),
-        (
-            "Total distance travelled (m)",
-            format!("{:.2}", s.distance_travelled_m),
-        ),
-        ("Traversed nodes", s.expanded_nodes.to_string()),
-        ("Number of turning points", s.turning_points.to_string()),
-        ("Turning angle (deg)", format!("{:.2}", s.turning_angle_deg)),
-        ("Planning time (ms)", format!("{:.3}", s.planning_time_ms)),
-        ("Minimum clearance (m)", format!("{:.2}", s.min_clearance_m)),
-        (
-            "Max cross-track error (m)",
-            format!("{:.2}", s.max_cross_track_error_m),
-        ),
-        ("Encounters", s.encounters.to_string()),
-        ("Replans", s.replans.to_string()),
-        (
-            "Outcome",
-            format!(
-                "{:?}",
-                s.end_reason.unwrap_or(auv_planner::sim::EndReason::Timeout)
-            ),
-        ),
-        (
-            "Wall time of the request (ms)",
-            format!("{:.1}", wall_s * 1e3),
-        ),
-        (
-            "Simulated / wall time",
-            format!("{:.0}x real time", s.total_time_s / wall_s.max(1e-9)),
-        ),
-    ];
-    for (k, v) in rows {
-        outln!("| {k:<30} | {v:>14} |");
+    } else {
+        let report = auv_planner::tables::MissionReport {
+            response: &response,
+            wall_s,
+        };
+        out!("{report}");
     }
     Ok(())
 }

@@ -352,6 +352,15 @@ pub fn run_planners(
 /// The rows of [`run_planners`] as a table.
 pub struct PlannerTable<'a>(pub &'a [PlannerScen]);
 
+/// `auv-planner scen --planners … --json`: the map, the number of queries
+/// and each planner's row.
+#[derive(Debug, Serialize)]
+pub struct PlannerReport<'a> {
+    pub map: &'a str,
+    pub scenarios: usize,
+    pub planners: &'a [PlannerScen],
+}
+
 impl std::fmt::Display for PlannerTable<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(

@@ -8,6 +8,7 @@ pub mod config;
 mod listen;
 pub mod observe;
 pub mod problem;
+pub mod process;
 mod sessions;
 
 use std::future::Future;

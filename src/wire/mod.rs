@@ -38,7 +38,16 @@ pub fn simulate_json(
     max_obstacles: usize,
     budget: &Budget,
 ) -> Result<SimResponse, RequestError> {
-    let request: SimRequest = decode_json(body)?;
+    simulate(decode_json(body)?, limits, max_obstacles, budget)
+}
+
+/// Resolves its scenario, validates and runs a simulation request to its end.
+pub fn simulate(
+    request: SimRequest,
+    limits: &Limits,
+    max_obstacles: usize,
+    budget: &Budget,
+) -> Result<SimResponse, RequestError> {
     let setup = scenarios::resolve(request)?.validate(limits, max_obstacles)?;
     let parameters = RunParameters::of(&setup);
     let grid = GridSummary::of(&setup.grid);
