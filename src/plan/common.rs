@@ -1,0 +1,176 @@
+//! What every planner's plan does around its own search: the setting of a
+//! query (the hull's configuration space, the soft clearance cost), the
+//! answer for an unreachable goal, and the smoothing and measuring of a
+//! finished search.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use super::{metrics, search, smoothing, Metrics, PlanOutcome, PlanProblem, PlannerKind};
+use super::{NoPath, SoftCost, Terrain, Workspace};
+use crate::grid::hull::HullMap;
+
+/// What one query plans on: the hull's configuration space (when it has a
+/// hull) and the soft clearance cost (when asked for).
+pub(crate) struct Setting {
+    hull: Option<Arc<HullMap>>,
+    /// The map whose centre clearances the soft cost reads.
+    soft: Option<Arc<HullMap>>,
+    required_cells: f64,
+    weight: f64,
+    decay_cells: f64,
+}
+
+impl Setting {
+    pub(crate) fn of(problem: &PlanProblem<'_>) -> Self {
+        let options = problem.options;
+        let r = problem.resolution_m;
+        let required_cells = options.required_clearance_m() / r;
+        let map = (required_cells > 0.0 || options.clearance_weight > 0.0)
+            .then(|| options.hull_map(problem.grid, r));
+        let hull = map.clone().filter(|_| required_cells > 0.0);
+        let soft = map.filter(|_| options.clearance_weight > 0.0);
+        Self {
+            hull,
+            soft,
+            required_cells,
+            weight: options.clearance_weight,
+            decay_cells: options.clearance_decay_m / r,
+        }
+    }
+
+    pub(crate) fn terrain(&self) -> Terrain<'_> {
+        Terrain {
+            hull: self.hull.as_deref(),
+            soft: self.soft.as_deref().map(|map| SoftCost {
+                clearance_cells: map.clearance_padded(),
+                required_cells: self.required_cells,
+                weight: self.weight,
+                decay_cells: self.decay_cells,
+            }),
+        }
+    }
+
+    /// The hull's configuration space, when planning for a hull.
+    pub(crate) fn hull(&self) -> Option<&HullMap> {
+        self.hull.as_deref()
+    }
+
+    /// Whether the hull (or the point) can get from start to goal at all.
+    pub(crate) fn reachable(&self, problem: &PlanProblem<'_>) -> bool {
+        match &self.hull {
+            Some(h) => h.connected(problem.grid, problem.start, problem.goal),
+            None => problem.grid.connected(problem.start, problem.goal),
+        }
+    }
+}
+
+/// The result for a goal the hull cannot reach: found nothing, expanded
+/// nothing, and why (`hull`: the configuration space planned on, if any).
+pub(crate) fn unreachable(
+    problem: &PlanProblem<'_>,
+    hull: Option<&HullMap>,
+    planner: PlannerKind,
+    weight: f64,
+    obstacle_rate: f64,
+    started: Instant,
+) -> PlanOutcome {
+    PlanOutcome {
+        planner,
+        // Filled in by the planner from its workspace when asked for.
+        expanded: None,
+        found: false,
+        path: Vec::new(),
+        raw_path: Vec::new(),
+        no_path: Some(NoPath::explain(problem, hull)),
+        metrics: Metrics {
+            expanded_nodes: 0,
+            raw_path_length_m: 0.0,
+            path_length_m: 0.0,
+            turning_points: 0,
+            turning_angle_deg: 0.0,
+            turning_angle_rad: 0.0,
+            planning_time_ms: elapsed_ms(started),
+            heuristic_weight: weight,
+            obstacle_rate,
+            fallback_used: false,
+            min_clearance_m: None,
+        },
+    }
+}
+
+/// Smooths (when asked) and measures a finished search.
+#[allow(clippy::too_many_arguments)] // one call site per planner; a struct would only rename them
+pub(crate) fn finish(
+    problem: &PlanProblem<'_>,
+    planner: PlannerKind,
+    outcome: search::SearchOutcome,
+    smoothing: bool,
+    weight: f64,
+    obstacle_rate: f64,
+    fallback_used: bool,
+    started: Instant,
+) -> PlanOutcome {
+    let Some(raw_path) = outcome.path else {
+        let mut none = unreachable(problem, None, planner, weight, obstacle_rate, started);
+        none.metrics.expanded_nodes = outcome.expanded;
+        none.metrics.fallback_used = fallback_used;
+        return none;
+    };
+    let r = problem.resolution_m;
+    let path = if smoothing {
+        // Shortcuts keep the hull's clearance, or the asked-for one if larger.
+        let clearance_cells = (problem
+            .options
+            .clearance_m
+            .max(problem.options.required_clearance_m()))
+            / r;
+        smoothing::smooth(problem.grid, &raw_path, clearance_cells)
+    } else {
+        raw_path.clone()
+    };
+    let min_clearance_m = metrics::path_clearance_cells(problem.grid, &path).map(|c| c * r);
+    let planning_time_ms = elapsed_ms(started);
+    let (turning_points, turning_angle_rad) = metrics::turning(&path);
+    PlanOutcome {
+        planner,
+        expanded: None,
+        found: true,
+        no_path: None,
+        metrics: Metrics {
+            expanded_nodes: outcome.expanded,
+            raw_path_length_m: metrics::path_length_cells(&raw_path) * r,
+            path_length_m: metrics::path_length_cells(&path) * r,
+            turning_points,
+            turning_angle_deg: turning_angle_rad.to_degrees(),
+            turning_angle_rad,
+            planning_time_ms,
+            heuristic_weight: weight,
+            obstacle_rate,
+            fallback_used,
+            min_clearance_m,
+        },
+        path,
+        raw_path,
+    }
+}
+
+/// Adds the expanded cells to an outcome when the options ask for them.
+pub(crate) fn with_expanded(
+    mut outcome: PlanOutcome,
+    problem: &PlanProblem<'_>,
+    ws: &Workspace,
+) -> PlanOutcome {
+    if problem.options.return_expanded {
+        outcome.expanded = Some(if outcome.metrics.expanded_nodes == 0 {
+            Vec::new()
+        } else {
+            ws.expanded_cells(problem.grid)
+        });
+    }
+    outcome
+}
+
+fn elapsed_ms(started: Instant) -> f64 {
+    started.elapsed().as_secs_f64() * 1e3
+}
