@@ -18,12 +18,13 @@ use futures_util::{SinkExt, StreamExt};
 use tokio::sync::mpsc;
 use tokio::time::Instant;
 
+mod handle;
+mod limits;
+
 use super::{until_shutdown, AppState, Problem};
 use crate::sim::Simulation;
-use crate::wire::grid::endpoint;
-use crate::wire::session::{decode_client, ClientMessage, ServerMessage};
-use crate::wire::simulate::RunParameters;
-use crate::wire::Limits;
+use crate::wire::session::ServerMessage;
+use limits::{Admit, ByteBudget, RateLimit};
 
 /// At `time_scale` 0 a session computes at most this long before it looks at its socket again.
 const FAST_BATCH: Duration = Duration::from_millis(5);
@@ -170,36 +171,6 @@ struct Live {
     events_sent: usize,
 }
 
-/// The bytes a session's queue may hold: one permit a byte, held by each
-/// queued frame until it is written.
-struct ByteBudget {
-    room: Arc<tokio::sync::Semaphore>,
-    limit: u32,
-}
-
-impl ByteBudget {
-    fn new(limit: usize) -> Self {
-        let limit = u32::try_from(limit.max(1)).unwrap_or(u32::MAX);
-        Self {
-            room: Arc::new(tokio::sync::Semaphore::new(limit as usize)),
-            limit,
-        }
-    }
-
-    /// A frame's permits: its length, or the whole budget for a frame
-    /// larger than that (which then waits for an empty queue).
-    fn permits_for(&self, m: &Message) -> u32 {
-        let len = match m {
-            Message::Text(t) => t.len(),
-            Message::Binary(b) => b.len(),
-            _ => 0,
-        };
-        u32::try_from(len.max(1))
-            .unwrap_or(u32::MAX)
-            .min(self.limit)
-    }
-}
-
 /// A queued frame and the bytes it holds.
 type Queued = (Message, tokio::sync::OwnedSemaphorePermit);
 
@@ -217,66 +188,6 @@ struct Session {
 
 /// Why the loop should end.
 struct Closed;
-
-/// A token bucket over client messages: `rate` per second, bursts of `rate`.
-struct RateLimit {
-    rate: f64,
-    tokens: f64,
-    last: Instant,
-    /// Messages refused since the last one allowed.
-    refused: u32,
-    /// The client was told of this burst already (until the bucket refills).
-    warned: bool,
-}
-
-enum Admit {
-    Yes,
-    /// Over the limit: tell the client once, then ignore quietly.
-    Warn,
-    Ignore,
-    /// Flooding: ten seconds' worth refused in a row.
-    Disconnect,
-}
-
-impl RateLimit {
-    fn new(per_s: u32) -> Self {
-        let rate = f64::from(per_s.max(1));
-        Self {
-            rate,
-            tokens: rate,
-            last: Instant::now(),
-            refused: 0,
-            warned: false,
-        }
-    }
-
-    fn admit(&mut self) -> Admit {
-        self.admit_at(Instant::now())
-    }
-
-    fn admit_at(&mut self, now: Instant) -> Admit {
-        self.tokens = (self.tokens + (now - self.last).as_secs_f64() * self.rate).min(self.rate);
-        self.last = now;
-        // A full bucket ends the burst: the next one is worth a warning again.
-        if self.tokens >= self.rate {
-            self.warned = false;
-        }
-        if self.tokens >= 1.0 {
-            self.tokens -= 1.0;
-            self.refused = 0;
-            return Admit::Yes;
-        }
-        self.refused += 1;
-        if f64::from(self.refused) >= 10.0 * self.rate {
-            Admit::Disconnect
-        } else if !self.warned {
-            self.warned = true;
-            Admit::Warn
-        } else {
-            Admit::Ignore
-        }
-    }
-}
 
 impl Session {
     /// Queues a frame that must not be dropped, waiting for room (in frames
@@ -400,174 +311,6 @@ impl Session {
             self.live = None;
         }
         Ok(())
-    }
-
-    /// Decodes a message: small ones here, large ones on the compute pool.
-    async fn decode(
-        &self,
-        text: axum::extract::ws::Utf8Bytes,
-    ) -> Option<Result<ClientMessage, crate::wire::RequestError>> {
-        if text.len() <= DECODE_ON_POOL_BYTES {
-            return Some(decode_client(text.as_str()));
-        }
-        self.state
-            .compute
-            .submit_waiting(move || decode_client(text.as_str()), POOL_RETRY)
-            .await
-            .ok()
-    }
-
-    async fn handle(&mut self, text: axum::extract::ws::Utf8Bytes) -> Result<(), Closed> {
-        let message = match self.decode(text).await {
-            Some(Ok(m)) => m,
-            Some(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
-            None => return self.error("the message could not be decoded").await,
-        };
-        let config = &self.state.config;
-        match message {
-            ClientMessage::Start {
-                request,
-                time_scale,
-                state_every,
-            } => {
-                if self.live.is_some() {
-                    return self
-                        .error("a mission is already running in this session; send stop first")
-                        .await;
-                }
-                let limits = Limits {
-                    max_cells: config.max_grid_cells,
-                };
-                let max_obstacles = config.max_obstacles;
-                // Setting up (the first plan) has the plan deadline.
-                let budget = crate::plan::Budget::unlimited()
-                    .with_deadline(std::time::Instant::now(), config.plan_deadline());
-                let submitted = self.state.compute.submit(move || {
-                    let setup = crate::wire::scenarios::resolve(*request)?
-                        .validate(&limits, max_obstacles)?;
-                    let parameters = RunParameters::of(&setup);
-                    let sim = Simulation::new_within(setup, &budget)?;
-                    Ok::<_, crate::wire::RequestError>((parameters, sim))
-                });
-                let built = match submitted {
-                    Ok(answer) => answer.await,
-                    Err(full) => {
-                        return self
-                            .error(format!("{full}; send start again shortly"))
-                            .await
-                    }
-                };
-                let (parameters, sim) = match built {
-                    Ok(Ok(pair)) => pair,
-                    Ok(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
-                    Err(_) => return self.error("the mission could not be set up").await,
-                };
-                let Some(memory) = self.reserve_memory(&sim) else {
-                    let bound_mib = sim.memory_bound_bytes().div_ceil(1 << 20);
-                    let left_mib = self.state.session_memory.available_permits() / 1024;
-                    let total_mib = config.session_memory_bytes >> 20;
-                    return self
-                        .error(format!(
-                            "this mission may hold up to {bound_mib} MiB (its map, plan and \
-                             trajectory), more than the {left_mib} MiB of the server's {total_mib} \
-                             MiB for sessions still free; start it on a smaller map or with a \
-                             shorter max_time_s, or once other missions have ended"
-                        ))
-                        .await;
-                };
-                let grid = crate::wire::GridSummary::of(sim.grid());
-                self.send(&ServerMessage::Session {
-                    id: self.id.clone(),
-                    grid,
-                    plan: Box::new(sim.plan().clone()),
-                    parameters,
-                    time_scale,
-                    state_every,
-                })
-                .await?;
-                self.live = Some(Live {
-                    _memory: memory,
-                    sim,
-                    paused: false,
-                    time_scale,
-                    state_every,
-                    events_sent: 0,
-                });
-                self.last_state_tick = None;
-                self.next_tick = Instant::now();
-                self.send_state();
-                self.flush().await
-            }
-            _ if self.live.is_none() => self.error("no mission is running; send start first").await,
-            ClientMessage::AddObstacle {
-                mut obstacle,
-                appear_now,
-            } => {
-                let live = self.live.as_mut().expect("checked above");
-                if live.sim.obstacle_count() >= config.max_obstacles {
-                    let limit = config.max_obstacles;
-                    return self
-                        .error(format!(
-                            "this session already has {limit} moving obstacles, the limit"
-                        ))
-                        .await;
-                }
-                let dt_s = live.sim.sim_params().dt_s;
-                let obstacles = live.sim.obstacle_count() + 1;
-                if let Err(e) = crate::sim::dwa::check_cost(live.sim.controller(), obstacles, dt_s)
-                {
-                    return self.error(format!("this obstacle is refused: {e}")).await;
-                }
-                if appear_now {
-                    obstacle.appear_at_s = live.sim.t_s();
-                }
-                match live.sim.add_obstacle(obstacle) {
-                    Ok(()) => self.flush().await,
-                    Err(e) => self.error(e).await,
-                }
-            }
-            ClientMessage::RemoveObstacle { id } => {
-                let live = self.live.as_mut().expect("checked above");
-                match live.sim.remove_obstacle(&id) {
-                    Ok(()) => self.flush().await,
-                    Err(e) => self.error(e).await,
-                }
-            }
-            ClientMessage::AddStatic { cells } => {
-                let live = self.live.as_mut().expect("checked above");
-                let checked: Result<Vec<_>, _> = cells
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &c)| endpoint(live.sim.grid(), c, &format!("/cells/{i}")))
-                    .collect();
-                match checked {
-                    Ok(cells) => {
-                        // A distance field and maybe a replan: compute work.
-                        self.on_pool(move |live| live.sim.add_static(cells)).await;
-                        self.flush().await
-                    }
-                    Err(e) => self.send(&ServerMessage::error(&e)).await,
-                }
-            }
-            ClientMessage::Pause => {
-                self.live.as_mut().expect("checked above").paused = true;
-                Ok(())
-            }
-            ClientMessage::Resume => {
-                self.live.as_mut().expect("checked above").paused = false;
-                self.next_tick = Instant::now();
-                Ok(())
-            }
-            ClientMessage::SetTimeScale { time_scale } => {
-                self.live.as_mut().expect("checked above").time_scale = time_scale;
-                self.next_tick = Instant::now();
-                Ok(())
-            }
-            ClientMessage::Stop => {
-                self.live.as_mut().expect("checked above").sim.stop();
-                self.flush().await
-            }
-        }
     }
 
     /// The server is shutting down: ends the mission (its summary goes out)
@@ -750,33 +493,4 @@ async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
     }
     drop(session);
     let _ = writer.await;
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn kind(a: Admit) -> &'static str {
-        match a {
-            Admit::Yes => "yes",
-            Admit::Warn => "warn",
-            Admit::Ignore => "ignore",
-            Admit::Disconnect => "disconnect",
-        }
-    }
-
-    #[test]
-    fn the_rate_warning_comes_once_a_burst() {
-        let mut limit = RateLimit::new(2);
-        let t0 = limit.last;
-        let mut at = |ms: u64| kind(limit.admit_at(t0 + Duration::from_millis(ms)));
-        assert_eq!(
-            [at(0), at(0), at(0), at(0)],
-            ["yes", "yes", "warn", "ignore"]
-        );
-        // Half a second gives one message back; the burst goes on: no new warning.
-        assert_eq!([at(500), at(500)], ["yes", "ignore"]);
-        // Once the bucket is full again, a new burst is warned of again.
-        assert_eq!([at(2500), at(2500), at(2500)], ["yes", "yes", "warn"]);
-    }
 }

@@ -1,0 +1,184 @@
+//! A session's client messages: decoded (large ones on the compute pool)
+//! and carried out (start, pause, speed, obstacles, static cells, stop).
+
+use tokio::time::Instant;
+
+use super::{Closed, Live, Session, DECODE_ON_POOL_BYTES, POOL_RETRY};
+use crate::sim::Simulation;
+use crate::wire::grid::endpoint;
+use crate::wire::session::{decode_client, ClientMessage, ServerMessage};
+use crate::wire::simulate::RunParameters;
+use crate::wire::Limits;
+
+impl Session {
+    /// Decodes a message: small ones here, large ones on the compute pool.
+    async fn decode(
+        &self,
+        text: axum::extract::ws::Utf8Bytes,
+    ) -> Option<Result<ClientMessage, crate::wire::RequestError>> {
+        if text.len() <= DECODE_ON_POOL_BYTES {
+            return Some(decode_client(text.as_str()));
+        }
+        self.state
+            .compute
+            .submit_waiting(move || decode_client(text.as_str()), POOL_RETRY)
+            .await
+            .ok()
+    }
+
+    pub(super) async fn handle(
+        &mut self,
+        text: axum::extract::ws::Utf8Bytes,
+    ) -> Result<(), Closed> {
+        let message = match self.decode(text).await {
+            Some(Ok(m)) => m,
+            Some(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
+            None => return self.error("the message could not be decoded").await,
+        };
+        let config = &self.state.config;
+        match message {
+            ClientMessage::Start {
+                request,
+                time_scale,
+                state_every,
+            } => {
+                if self.live.is_some() {
+                    return self
+                        .error("a mission is already running in this session; send stop first")
+                        .await;
+                }
+                let limits = Limits {
+                    max_cells: config.max_grid_cells,
+                };
+                let max_obstacles = config.max_obstacles;
+                // Setting up (the first plan) has the plan deadline.
+                let budget = crate::plan::Budget::unlimited()
+                    .with_deadline(std::time::Instant::now(), config.plan_deadline());
+                let submitted = self.state.compute.submit(move || {
+                    let setup = crate::wire::scenarios::resolve(*request)?
+                        .validate(&limits, max_obstacles)?;
+                    let parameters = RunParameters::of(&setup);
+                    let sim = Simulation::new_within(setup, &budget)?;
+                    Ok::<_, crate::wire::RequestError>((parameters, sim))
+                });
+                let built = match submitted {
+                    Ok(answer) => answer.await,
+                    Err(full) => {
+                        return self
+                            .error(format!("{full}; send start again shortly"))
+                            .await
+                    }
+                };
+                let (parameters, sim) = match built {
+                    Ok(Ok(pair)) => pair,
+                    Ok(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
+                    Err(_) => return self.error("the mission could not be set up").await,
+                };
+                let Some(memory) = self.reserve_memory(&sim) else {
+                    let bound_mib = sim.memory_bound_bytes().div_ceil(1 << 20);
+                    let left_mib = self.state.session_memory.available_permits() / 1024;
+                    let total_mib = config.session_memory_bytes >> 20;
+                    return self
+                        .error(format!(
+                            "this mission may hold up to {bound_mib} MiB (its map, plan and \
+                             trajectory), more than the {left_mib} MiB of the server's {total_mib} \
+                             MiB for sessions still free; start it on a smaller map or with a \
+                             shorter max_time_s, or once other missions have ended"
+                        ))
+                        .await;
+                };
+                let grid = crate::wire::GridSummary::of(sim.grid());
+                self.send(&ServerMessage::Session {
+                    id: self.id.clone(),
+                    grid,
+                    plan: Box::new(sim.plan().clone()),
+                    parameters,
+                    time_scale,
+                    state_every,
+                })
+                .await?;
+                self.live = Some(Live {
+                    _memory: memory,
+                    sim,
+                    paused: false,
+                    time_scale,
+                    state_every,
+                    events_sent: 0,
+                });
+                self.last_state_tick = None;
+                self.next_tick = Instant::now();
+                self.send_state();
+                self.flush().await
+            }
+            _ if self.live.is_none() => self.error("no mission is running; send start first").await,
+            ClientMessage::AddObstacle {
+                mut obstacle,
+                appear_now,
+            } => {
+                let live = self.live.as_mut().expect("checked above");
+                if live.sim.obstacle_count() >= config.max_obstacles {
+                    let limit = config.max_obstacles;
+                    return self
+                        .error(format!(
+                            "this session already has {limit} moving obstacles, the limit"
+                        ))
+                        .await;
+                }
+                let dt_s = live.sim.sim_params().dt_s;
+                let obstacles = live.sim.obstacle_count() + 1;
+                if let Err(e) = crate::sim::dwa::check_cost(live.sim.controller(), obstacles, dt_s)
+                {
+                    return self.error(format!("this obstacle is refused: {e}")).await;
+                }
+                if appear_now {
+                    obstacle.appear_at_s = live.sim.t_s();
+                }
+                match live.sim.add_obstacle(obstacle) {
+                    Ok(()) => self.flush().await,
+                    Err(e) => self.error(e).await,
+                }
+            }
+            ClientMessage::RemoveObstacle { id } => {
+                let live = self.live.as_mut().expect("checked above");
+                match live.sim.remove_obstacle(&id) {
+                    Ok(()) => self.flush().await,
+                    Err(e) => self.error(e).await,
+                }
+            }
+            ClientMessage::AddStatic { cells } => {
+                let live = self.live.as_mut().expect("checked above");
+                let checked: Result<Vec<_>, _> = cells
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &c)| endpoint(live.sim.grid(), c, &format!("/cells/{i}")))
+                    .collect();
+                match checked {
+                    Ok(cells) => {
+                        // A distance field and maybe a replan: compute work.
+                        self.on_pool(move |live| live.sim.add_static(cells)).await;
+                        self.flush().await
+                    }
+                    Err(e) => self.send(&ServerMessage::error(&e)).await,
+                }
+            }
+            ClientMessage::Pause => {
+                self.live.as_mut().expect("checked above").paused = true;
+                Ok(())
+            }
+            ClientMessage::Resume => {
+                self.live.as_mut().expect("checked above").paused = false;
+                self.next_tick = Instant::now();
+                Ok(())
+            }
+            ClientMessage::SetTimeScale { time_scale } => {
+                self.live.as_mut().expect("checked above").time_scale = time_scale;
+                self.next_tick = Instant::now();
+                Ok(())
+            }
+            ClientMessage::Stop => {
+                self.live.as_mut().expect("checked above").sim.stop();
+                self.flush().await
+            }
+        }
+    }
+}
