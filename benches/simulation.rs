@@ -12,7 +12,8 @@ use std::time::Instant;
 
 use auv_planner::grid::los::centre;
 use auv_planner::grid::{Cell, Grid};
-use auv_planner::sim::dwa::{ControlContext, Dwa, DwaParams, LocalController};
+use auv_planner::sim::control::{ControlContext, LocalController};
+use auv_planner::sim::dwa::{Dwa, DwaParams};
 use auv_planner::sim::field::DistanceField;
 use auv_planner::sim::obstacles::{MovingObstacle, Xy};
 use auv_planner::sim::path::PathTracker;

@@ -1,5 +1,9 @@
 //! `auv-planner`: serve the API (default), plan from the command line, run
 //! MovingAI scenario files, or print the paper-style tables.
+//!
+//! Long because clap's derives keep every subcommand's arguments and their
+//! help here, beside the dispatch; the work itself, and its tables, are in
+//! the library.
 
 use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};

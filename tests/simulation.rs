@@ -6,8 +6,9 @@ use std::sync::OnceLock;
 use auv_planner::sim::obstacles::{EncounterKind, MovingObstacle};
 use auv_planner::sim::vehicle::VehicleParams;
 use auv_planner::sim::{EventKind, SimSummary, Simulation};
+use auv_planner::wire::obstacles::StaticEventInput;
 use auv_planner::wire::scenarios::{self, Reference};
-use auv_planner::wire::simulate::{SimRequest, StaticEventInput};
+use auv_planner::wire::simulate::SimRequest;
 use auv_planner::wire::CellInput;
 use auv_planner::wire::Limits;
 use nalgebra::Vector2;
@@ -391,12 +392,12 @@ fn a_request_chooses_the_global_planner_of_the_mission_and_its_replans() {
 /// engine's stall handling sees one that makes no progress.
 struct StandStill;
 
-impl auv_planner::sim::dwa::LocalController for StandStill {
+impl auv_planner::sim::control::LocalController for StandStill {
     fn compute(
         &mut self,
-        ctx: &auv_planner::sim::dwa::ControlContext<'_>,
-    ) -> auv_planner::sim::dwa::ControlOutput {
-        auv_planner::sim::dwa::ControlOutput {
+        ctx: &auv_planner::sim::control::ControlContext<'_>,
+    ) -> auv_planner::sim::control::ControlOutput {
+        auv_planner::sim::control::ControlOutput {
             command: Default::default(),
             admissible: 1,
             chosen_dynamic_gap_m: f64::INFINITY,
@@ -405,7 +406,7 @@ impl auv_planner::sim::dwa::LocalController for StandStill {
     }
     fn admissible(
         &mut self,
-        _: &auv_planner::sim::dwa::ControlContext<'_>,
+        _: &auv_planner::sim::control::ControlContext<'_>,
         _: auv_planner::sim::vehicle::Command,
     ) -> bool {
         false

@@ -1,4 +1,4 @@
-//! The grid search shared by both planners: best-first search over the
+//! The grid search shared by the A* planners: best-first search over the
 //! padded grid with flat per-cell arrays, a bucketed open list with lazy
 //! deletion ([`super::open`]), and buffers reused across queries (a
 //! generation stamp replaces clearing).
@@ -8,6 +8,10 @@
 //! move model) that is still optimal; with an inflated weight it keeps the
 //! search bounded by the size of the start's component instead of
 //! re-expanding without end.
+//!
+//! Long because the search is one hot loop over the workspace's arrays
+//! (the move model, the relaxation, the soft cost and the hull's check
+//! share its locals), followed by its tests.
 
 use super::open::OpenList;
 use super::{Budget, Heuristic, Stopped};

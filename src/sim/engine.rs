@@ -3,7 +3,8 @@
 
 use nalgebra::Point2;
 
-use super::dwa::{self, ControlContext, Dwa, LocalController, Mode};
+use super::control::{ControlContext, ControlOutput, LocalController, Mode};
+use super::dwa::Dwa;
 use super::field::DistanceField;
 use super::record::{EndReason, EventKind, SimEvent, SimStopped, SimSummary};
 use super::setup::SimSetup;
@@ -205,7 +206,7 @@ impl Simulation {
             None
         };
         let out = match recovery {
-            Some(command) => dwa::ControlOutput {
+            Some(command) => ControlOutput {
                 command,
                 admissible: 1,
                 chosen_dynamic_gap_m: f64::INFINITY,

@@ -17,6 +17,7 @@
 //! - [`vehicle`], [`dwa`], [`path`], [`obstacles`]: the vehicle model, the
 //!   controller, path tracking, moving obstacles and encounter analysis.
 
+pub mod control;
 pub mod dwa;
 mod encounters;
 mod engine;
@@ -34,7 +35,7 @@ use nalgebra::Point2;
 
 use crate::grid::{Cell, Grid};
 use crate::plan::{GlobalPlanner, PlanOptions, PlanOutcome, Workspace};
-use dwa::{LocalController, Mode};
+use control::{LocalController, Mode};
 use encounters::ActiveEncounter;
 use field::DistanceField;
 use obstacles::MovingObstacle;

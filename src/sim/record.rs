@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::dwa::Mode;
+use super::control::Mode;
 use super::obstacles::{Encounter, Xy};
 use crate::grid::Cell;
 

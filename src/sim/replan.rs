@@ -4,7 +4,7 @@
 
 use nalgebra::Point2;
 
-use super::dwa::{ControlContext, LocalController};
+use super::control::{ControlContext, LocalController};
 use super::field::DistanceField;
 use super::record::{EndReason, EventKind, ReplanInfo};
 use super::vehicle::{self, Command};

@@ -7,6 +7,7 @@
 //! - [`grid`]: the grid forms, cells and grid summaries as clients give and
 //!   get them.
 //! - [`plan`]: the plan request and response and their validation.
+//! - [`obstacles`]: moving obstacles and static cells as clients give them.
 //! - [`simulate`]: the simulation request, its validation into a
 //!   [`crate::sim::SimSetup`], and the simulation response.
 //! - [`scenarios`]: the catalogue of built-in missions, and their
@@ -18,6 +19,7 @@
 pub mod error;
 pub mod grid;
 pub(crate) mod objects;
+pub mod obstacles;
 pub mod plan;
 pub mod scenarios;
 pub mod session;

@@ -16,7 +16,8 @@ use serde::Serialize;
 
 use super::error::{ErrorKind, Limits, RequestError};
 use super::grid::{CellInput, GridInput};
-use super::simulate::{SimRequest, StaticEventInput};
+use super::obstacles::StaticEventInput;
+use super::simulate::SimRequest;
 use crate::presets;
 use crate::sim::obstacles::{MovingObstacle, Xy};
 use crate::sim::path::PathTracker;

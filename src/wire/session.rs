@@ -7,9 +7,10 @@ use serde_json::Value;
 
 use super::error::{ErrorKind, RequestError};
 use super::grid::{CellInput, GridSummary};
-use super::simulate::{validate_obstacle, ObstacleInput, RunParameters, SimRequest};
+use super::obstacles::{validate_obstacle, ObstacleInput};
+use super::simulate::{RunParameters, SimRequest};
 use crate::plan::PlanOutcome;
-use crate::sim::dwa::Mode;
+use crate::sim::control::Mode;
 use crate::sim::obstacles::{MovingObstacle, ObstacleStateView};
 use crate::sim::{SimEvent, SimSummary, TrajectorySample};
 

@@ -6,10 +6,11 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{check_range, ErrorKind, Limits, RequestError};
 use super::grid::{endpoint, CellInput, GridInput, GridSummary};
+use super::obstacles::{validate_obstacle, ObstacleInput, StaticEventInput};
 use super::plan::{OptionsInput, MAX_CLEARANCE_CELLS};
 use crate::plan::{PlanOutcome, PlannerKind};
 use crate::sim::dwa::DwaParams;
-use crate::sim::obstacles::{MovingObstacle, Xy};
+use crate::sim::obstacles::MovingObstacle;
 use crate::sim::vehicle::VehicleParams;
 use crate::sim::{
     SimEvent, SimParams, SimSetup, SimSummary, StaticEvent, TrajectorySample,
@@ -24,71 +25,6 @@ pub const MAX_TICKS: f64 = 360_000.0;
 pub const MAX_SAMPLES: f64 = 100_000.0;
 /// Most recoveries one run may try (each replans once or twice).
 pub const MAX_RECOVERIES: u32 = 20;
-/// Longest obstacle id, bytes.
-pub const MAX_ID_BYTES: usize = 64;
-
-/// Cells blocked at a time, as a client gives them.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StaticEventInput {
-    pub at_s: f64,
-    #[serde(deserialize_with = "super::objects::list")]
-    pub cells: Vec<CellInput>,
-}
-
-/// A moving obstacle as a client gives it: a circle moving at constant
-/// velocity from `position_m`, its position at `appear_at_s`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ObstacleInput {
-    pub id: String,
-    #[serde(deserialize_with = "super::objects::one")]
-    pub position_m: Xy,
-    #[serde(deserialize_with = "super::objects::one")]
-    pub velocity_mps: Xy,
-    pub radius_m: f64,
-    #[serde(default)]
-    pub appear_at_s: f64,
-}
-
-impl From<MovingObstacle> for ObstacleInput {
-    fn from(o: MovingObstacle) -> Self {
-        let MovingObstacle {
-            id,
-            position_m,
-            velocity_mps,
-            radius_m,
-            appear_at_s,
-        } = o;
-        Self {
-            id,
-            position_m,
-            velocity_mps,
-            radius_m,
-            appear_at_s,
-        }
-    }
-}
-
-impl From<ObstacleInput> for MovingObstacle {
-    fn from(o: ObstacleInput) -> Self {
-        let ObstacleInput {
-            id,
-            position_m,
-            velocity_mps,
-            radius_m,
-            appear_at_s,
-        } = o;
-        Self {
-            id,
-            position_m,
-            velocity_mps,
-            radius_m,
-            appear_at_s,
-        }
-    }
-}
-
 /// A simulation request: a full setup, or a built-in `scenario` with any of
 /// the other fields overriding it.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -177,39 +113,6 @@ pub struct SimRequest {
 
 fn invalid(pointer: impl Into<String>, detail: impl Into<String>) -> RequestError {
     RequestError::new(ErrorKind::InvalidOption, pointer, detail)
-}
-
-/// Checks one moving obstacle (at index `i` of `/obstacles`, or `pointer` itself).
-pub fn validate_obstacle(o: &ObstacleInput, pointer: &str) -> Result<(), RequestError> {
-    if o.id.is_empty() || o.id.len() > MAX_ID_BYTES {
-        return Err(invalid(
-            format!("{pointer}/id"),
-            format!("id must be 1 to {MAX_ID_BYTES} bytes long"),
-        ));
-    }
-    for (field, v) in [
-        ("position_m/x", o.position_m.x),
-        ("position_m/y", o.position_m.y),
-        ("velocity_mps/x", o.velocity_mps.x),
-        ("velocity_mps/y", o.velocity_mps.y),
-    ] {
-        check_range(v, &format!("{pointer}/{field}"), -1.0e6, 1.0e6, true)?;
-    }
-    check_range(
-        o.radius_m,
-        &format!("{pointer}/radius_m"),
-        0.0,
-        1.0e3,
-        false,
-    )?;
-    check_range(
-        o.appear_at_s,
-        &format!("{pointer}/appear_at_s"),
-        0.0,
-        1.0e6,
-        true,
-    )?;
-    Ok(())
 }
 
 impl SimRequest {
@@ -399,7 +302,7 @@ impl SimRequest {
             MAX_MISSION_S,
             false,
         )?;
-        crate::sim::dwa::check_cost(&crate::sim::dwa::Dwa::new(dwa), obstacles.len(), dt_s)
+        crate::sim::control::check_cost(&crate::sim::dwa::Dwa::new(dwa), obstacles.len(), dt_s)
             .map_err(|e| invalid("/dwa", e))?;
         if max_time_s / dt_s > MAX_TICKS {
             return Err(invalid(

@@ -126,7 +126,8 @@ impl Session {
                 }
                 let dt_s = live.sim.sim_params().dt_s;
                 let obstacles = live.sim.obstacle_count() + 1;
-                if let Err(e) = crate::sim::dwa::check_cost(live.sim.controller(), obstacles, dt_s)
+                if let Err(e) =
+                    crate::sim::control::check_cost(live.sim.controller(), obstacles, dt_s)
                 {
                     return self.error(format!("this obstacle is refused: {e}")).await;
                 }

@@ -1,0 +1,107 @@
+//! The local controller's seam: what a controller sees each tick, what it
+//! answers, what the engine asks of its safety rules, and the bounds on
+//! what its ticks may cost.
+
+use nalgebra::Point2;
+use serde::{Deserialize, Serialize};
+
+use super::field::DistanceField;
+use super::obstacles::MovingObstacle;
+use super::path::PathTracker;
+use super::vehicle::{Command, VehicleParams, VehicleState};
+
+/// What the controller is doing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Following the global path.
+    Tracking,
+    /// A moving obstacle is on a collision course: avoiding it.
+    Avoiding,
+    /// No admissible command: stopping in place.
+    Blocked,
+    /// Recovering from a stall: turning in place towards a new path.
+    Recovering,
+}
+
+/// Everything the controller sees at one tick.
+pub struct ControlContext<'a> {
+    pub t_s: f64,
+    pub state: &'a VehicleState,
+    pub vehicle: &'a VehicleParams,
+    pub field: &'a DistanceField,
+    pub path: &'a PathTracker,
+    pub obstacles: &'a [MovingObstacle],
+    pub goal: Point2<f64>,
+    /// Follow the path shifted sideways by this much (positive to
+    /// starboard), m: how a head-on or overtaking encounter is avoided.
+    pub lateral_offset_m: f64,
+}
+
+/// The controller's decision.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlOutput {
+    pub command: Command,
+    /// Number of admissible samples.
+    pub admissible: usize,
+    /// The smallest moving-obstacle gap along the chosen roll-out, m (infinite without obstacles).
+    pub chosen_dynamic_gap_m: f64,
+    pub lookahead: Point2<f64>,
+}
+
+/// A local controller: one command per tick, and what the engine needs to
+/// know of its safety rules.
+pub trait LocalController: Send + Sync {
+    /// The command for this tick.
+    fn compute(&mut self, ctx: &ControlContext<'_>) -> ControlOutput;
+
+    /// Whether holding `command` now is safe by the controller's own rules
+    /// (a recovery's turn in place asks before it turns).
+    fn admissible(&mut self, ctx: &ControlContext<'_>, command: Command) -> bool;
+
+    /// Clearance the controller keeps from blocked cells beyond the hull, m:
+    /// static cells that come closer to the path than this replan it.
+    fn static_margin_m(&self) -> f64;
+
+    /// Surface-to-surface gap under which a moving obstacle's closest
+    /// approach is an encounter, m.
+    fn safety_distance_m(&self) -> f64;
+
+    /// The work of one tick with `obstacles` moving obstacles, in the units
+    /// of [`MAX_TICK_COST`]: what the server's cost bounds count.
+    fn tick_cost(&self, obstacles: usize) -> u64;
+}
+
+/// Largest [`tick_cost`] a run may have (about 16 ms of CPU a tick).
+pub const MAX_TICK_COST: u64 = 4_000_000;
+
+/// Largest [`tick_cost`] per simulated second (tick cost / `dt_s`; about
+/// 160 ms of CPU a simulated second).
+pub const MAX_COST_PER_SIMULATED_S: f64 = 40_000_000.0;
+
+/// Checks a run's controller cost against [`MAX_TICK_COST`] and
+/// [`MAX_COST_PER_SIMULATED_S`]; the error says which bound and by how much.
+pub fn check_cost(
+    controller: &dyn LocalController,
+    obstacles: usize,
+    dt_s: f64,
+) -> Result<(), String> {
+    let cost = controller.tick_cost(obstacles);
+    let per_s = cost as f64 / dt_s;
+    if cost > MAX_TICK_COST {
+        return Err(format!(
+            "a tick would cost {cost} roll-out steps (surge_samples × yaw_rate_samples × \
+             horizon_s / rollout_dt_s × (1 + {obstacles} obstacles)), more than the limit of \
+             {MAX_TICK_COST}: use fewer samples, a shorter horizon, a longer roll-out step or \
+             fewer obstacles"
+        ));
+    }
+    if per_s > MAX_COST_PER_SIMULATED_S {
+        return Err(format!(
+            "a simulated second would cost {per_s:.0} roll-out steps ({cost} a tick every \
+             {dt_s} s), more than the limit of {MAX_COST_PER_SIMULATED_S:.0}: use a longer \
+             dt_s or a cheaper controller"
+        ));
+    }
+    Ok(())
+}
