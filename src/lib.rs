@@ -8,29 +8,45 @@
 //!
 //! ## Layout
 //!
-//! - [`grid`]: cells, the grid and its three input forms, connected
-//!   components, conservative line of sight, the bit rows and columns of
-//!   block-based scans.
+//! Three layers, each using only the ones below it (`tests/layout.rs`
+//! checks that no module imports another that imports it back):
+//!
+//! **The core** (synchronous, deterministic, no HTTP, no JSON documents):
+//!
+//! - [`grid`]: cells, the grid and its input forms, connected components,
+//!   conservative line of sight, the hull's configuration space, the
+//!   distance field, the bit rows and columns of block-based scans.
 //! - [`plan`]: the [`plan::GlobalPlanner`] trait and the one registry of
-//!   planners (classic A*, improved A*, Jump Point Search: a new planner is
-//!   its own file plus a line in that list), the shared grid search, dense
-//!   search memory, smoothing and metrics.
-//! - [`request`]: the JSON request and response of a plan (shared by the REST
-//!   API and the command line), validation with JSON pointers to bad fields.
+//!   planners (classic A*, improved A*, Jump Point Search, Theta*: a new
+//!   planner is its own file plus a line in that list), planner names,
+//!   options, budgets and outcomes, the shared grid search and dense search
+//!   memory, smoothing and metrics.
+//! - [`sim`]: the mission simulation over any global planner and any
+//!   [`sim::control::LocalController`] (the DWA by default): the vehicle
+//!   model, path tracking, moving obstacles and encounter analysis, the
+//!   engine, replanning and stall recovery, and the run's record.
 //! - [`presets`]: built-in maps (the paper-style 20×20 and 30×30 grids).
+//!
+//! **The wire** ([`wire`]): what clients send and get back, shared by the
+//! HTTP API and the command line. Request and response types, validation
+//! with JSON pointers to bad fields, the scenario catalogue (resolved into
+//! full requests in a step of its own, before validation) and the session
+//! protocol.
+//!
+//! **The front ends and tools**:
+//!
+//! - [`api`]: the axum router, problem+json errors, configuration, WebSocket
+//!   sessions, the connection bounds, the process's edges and `serve`. The
+//!   only module that knows about HTTP.
+//! - [`pool`]: the bounded compute pool the API runs plans and missions on.
 //! - [`scen`]: MovingAI `.scen` files and the benchmark runner behind
 //!   `auv-planner scen`.
-//! - [`sim`]: the mission simulation: vehicle model, distance field, the DWA
-//!   controller, path tracking, moving obstacles and encounter analysis,
-//!   replanning, scenarios, the simulation request and the session protocol.
 //! - [`suite`]: generated mission suites (cluttered maps from a fixed seed)
 //!   and their rates, behind `auv-planner evaluate`.
-//! - [`api`]: the axum router, problem+json errors, configuration, WebSocket
-//!   sessions, the connection bounds and `serve`. The only module that knows
-//!   about HTTP.
+//! - [`tables`]: the command line's paper and mission tables.
 //!
-//! The core (`grid`, `plan`, `request`, `presets`, `scen`, `sim`) is
-//! synchronous, deterministic and free of HTTP.
+//! The binary (`main.rs`) parses arguments and prints what the library
+//! returns.
 
 pub mod api;
 pub mod grid;

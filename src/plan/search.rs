@@ -1,6 +1,6 @@
 //! The grid search shared by the A* planners: best-first search over the
 //! padded grid with flat per-cell arrays, a bucketed open list with lazy
-//! deletion ([`super::open`]), and buffers reused across queries (a
+//! deletion (`open`), and buffers reused across queries (a
 //! generation stamp replaces clearing).
 //!
 //! A node is expanded at most once: a closed node is never reopened. With

@@ -72,10 +72,10 @@ pub trait LocalController: Send + Sync {
     fn tick_cost(&self, obstacles: usize) -> u64;
 }
 
-/// Largest [`tick_cost`] a run may have (about 16 ms of CPU a tick).
+/// Largest [`LocalController::tick_cost`] a run may have (about 16 ms of CPU a tick).
 pub const MAX_TICK_COST: u64 = 4_000_000;
 
-/// Largest [`tick_cost`] per simulated second (tick cost / `dt_s`; about
+/// Largest [`LocalController::tick_cost`] per simulated second (tick cost / `dt_s`; about
 /// 160 ms of CPU a simulated second).
 pub const MAX_COST_PER_SIMULATED_S: f64 = 40_000_000.0;
 

@@ -13,7 +13,7 @@
 //! - `engine`: construction, the tick, the run and the summary.
 //! - `replan`: static cells added mid-run, replanning, stalls and recoveries.
 //! - `encounters`: which moving obstacles are threats, and how to pass them.
-//! - [`simplify`]: the trail's simplification before its turns are counted.
+//! - [`simplify`](mod@simplify): the trail's simplification before its turns are counted.
 //! - [`vehicle`], [`dwa`], [`path`], [`obstacles`]: the vehicle model, the
 //!   controller, path tracking, moving obstacles and encounter analysis.
 

@@ -8,7 +8,7 @@
 //!   get them.
 //! - [`plan`]: the plan request and response and their validation.
 //! - [`obstacles`]: moving obstacles and static cells as clients give them.
-//! - [`simulate`]: the simulation request, its validation into a
+//! - [`simulate`](mod@simulate): the simulation request, its validation into a
 //!   [`crate::sim::SimSetup`], and the simulation response.
 //! - [`scenarios`]: the catalogue of built-in missions, and their
 //!   resolution into full requests, a step of its own before validation.
