@@ -20,6 +20,51 @@ const FILES: &[(&str, &str, &str)] = &[
         include_str!("../../static/app.js"),
     ),
     (
+        "state.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../static/state.js"),
+    ),
+    (
+        "grid.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../static/grid.js"),
+    ),
+    (
+        "planners.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../static/planners.js"),
+    ),
+    (
+        "draw.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../static/draw.js"),
+    ),
+    (
+        "plots.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../static/plots.js"),
+    ),
+    (
+        "api.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../static/api.js"),
+    ),
+    (
+        "planning.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../static/planning.js"),
+    ),
+    (
+        "session.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../static/session.js"),
+    ),
+    (
+        "export.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../static/export.js"),
+    ),
+    (
         "style.css",
         "text/css; charset=utf-8",
         include_str!("../../static/style.css"),
@@ -55,11 +100,25 @@ mod tests {
     #[test]
     fn the_page_references_only_embedded_local_files() {
         let html = FILES[0].2;
+        // Every file is loaded by the page or imported by a module.
         for (name, _, _) in &FILES[1..] {
+            let imported = FILES
+                .iter()
+                .any(|(_, _, body)| body.contains(&format!("from \"./{name}\"")));
             assert!(
-                html.contains(&format!("/static/{name}")),
-                "index.html does not load {name}"
+                html.contains(&format!("/static/{name}")) || imported,
+                "neither index.html nor a module loads {name}"
             );
+        }
+        // Every module a file imports is embedded.
+        for (name, _, body) in FILES {
+            for import in body.split("from \"./").skip(1) {
+                let target = &import[..import.find('"').unwrap()];
+                assert!(
+                    FILES.iter().any(|(n, _, _)| *n == target),
+                    "{name} imports {target}, which is not embedded"
+                );
+            }
         }
         for (name, _, body) in FILES {
             assert!(

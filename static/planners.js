@@ -1,0 +1,46 @@
+// The planners the server offers: their names, colours and legend entries,
+// and the checkboxes that choose them.
+
+import { $, S } from "./state.js";
+
+export const COLORS = { astar: "#f5b700", improved_astar: "#c04cfd", raw: "#5bc0eb", trail: "#3ddc97", obstacle: "#ff5964" };
+// Planners beyond the paper's two take these colours in registry order.
+const PLANNER_PALETTE = ["#ff70a6", "#00a6a6", "#e07a00", "#6a4c93", "#2a9d8f"];
+// The server's planners (`GET /api/v1/planners`): name, description, default, optimal.
+export let PLANNERS = [
+  { name: "astar", description: "classic A*", default: true },
+  { name: "improved_astar", description: "improved A*", default: true },
+];
+const PLANNER_LABELS = { astar: "classic A*", improved_astar: "improved A*", jps: "JPS", theta_star: "Theta*" };
+export const plannerLabel = (name) => PLANNER_LABELS[name] || name;
+export function plannerColour(name) {
+  if (COLORS[name]) return COLORS[name];
+  const others = PLANNERS.map((p) => p.name).filter((n) => !(n in COLORS));
+  const i = Math.max(0, others.indexOf(name));
+  return PLANNER_PALETTE[i % PLANNER_PALETTE.length];
+}
+export const hexToRgba = (hex, a) => `rgba(${[1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16)).join(",")},${a})`;
+
+/** Checkboxes for the planners, the paper's two ticked. */
+export function renderPlannerChoice() {
+  $("planners").innerHTML = PLANNERS.map((p) =>
+    `<label title="${p.description.replace(/"/g, "&quot;")}"><input type="checkbox" data-planner="${p.name}"${p.default ? " checked" : ""}>` +
+    `<i class="sw" style="background:${plannerColour(p.name)}"></i>${plannerLabel(p.name)}</label>`).join("");
+}
+
+export function chosenPlanners() {
+  return [...$("planners").querySelectorAll("input[data-planner]")].filter((i) => i.checked).map((i) => i.dataset.planner);
+}
+
+/** Legend entries for the planners on screen. */
+export function renderPlannerLegend() {
+  const names = S.plan ? S.plan.results.map((r) => r.planner) : ["astar", "improved_astar"];
+  $("legend-planners").innerHTML = names.map((n) =>
+    `<span data-planner="${n}"><i class="sw" style="background:${plannerColour(n)}"></i>${plannerLabel(n)}</span>`).join("");
+}
+
+
+/** Takes the server's list of planners (`GET /api/v1/planners`). */
+export function setPlanners(list) {
+  PLANNERS = list;
+}
