@@ -837,10 +837,14 @@ components:
           items:
             type: object
             additionalProperties: false
-            required: [name, description, default, optimal]
+            required: [name, description, default, optimal, options]
             properties:
               name: { $ref: "#/components/schemas/PlannerKind" }
               description: { type: string }
+              options:
+                type: array
+                items: { type: string }
+                description: The options that are this planner's own (under `options`); a request that sets one without running its planner is refused.
               default: { type: boolean, description: Run when a request names no `planners`. }
               optimal: { type: boolean, description: Its raw paths are shortest on the grid's 8-connected moves (for the point robot). }
     PlannerKind:
@@ -872,8 +876,10 @@ components:
           type: [boolean, "null"]
           default: false
           description: |
-            Classic A* only: allow a diagonal step past one blocked orthogonal
-            cell (the paper's "traditional A*"). Improved A* never cuts corners.
+            Classic A*'s own option: allow a diagonal step past one blocked
+            orthogonal cell (the paper's "traditional A*"). The other planners
+            never cut corners; `true` without `astar` among the planners is
+            refused.
         smoothing:
           type: [boolean, "null"]
           description: Smooth the path; `null` follows the paper (classic raw, improved smoothed).
@@ -881,13 +887,13 @@ components:
           type: [number, "null"]
           minimum: 0
           maximum: 1000
-          description: Improved A* only; `w` in `f = g + w·h` instead of `1 − ln P`.
+          description: Improved A*'s own option (refused without `improved_astar` among the planners); `w` in `f = g + w·h` instead of `1 − ln P`.
         min_obstacle_rate:
           type: [number, "null"]
           exclusiveMinimum: 0
           maximum: 1
           default: 0.05
-          description: Improved A* only; lower clamp of `P` (so `w ≤ 1 − ln 0.05 ≈ 4.0`).
+          description: Improved A*'s own option (refused without `improved_astar` among the planners); lower clamp of `P` (so `w ≤ 1 − ln 0.05 ≈ 4.0`).
         clearance_m:
           type: [number, "null"]
           minimum: 0

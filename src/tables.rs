@@ -5,7 +5,9 @@
 
 use std::fmt;
 
-use crate::plan::{Budget, Metrics, PlanOptions, PlanProblem, PlannerKind, Workspace};
+use crate::plan::{
+    AStarOptions, Budget, Metrics, PlanOptions, PlanProblem, PlannerKind, Workspace,
+};
 use crate::presets;
 use crate::sim::EndReason;
 use crate::wire::SimResponse;
@@ -48,7 +50,9 @@ impl PaperTable {
                         .metrics
                 };
                 let cutting = PlanOptions {
-                    allow_corner_cutting: true,
+                    astar: AStarOptions {
+                        allow_corner_cutting: true,
+                    },
                     ..PlanOptions::default()
                 };
                 PresetRows {

@@ -716,7 +716,6 @@ async fn planners_refuse_options_they_cannot_honour_and_unknown_names() {
         ("vehicle_radius_m", json!(0.4)),
         ("safety_margin_m", json!(0.2)),
         ("clearance_weight", json!(1.0)),
-        ("allow_corner_cutting", json!(true)),
     ] {
         let body = json!({"grid": {"rows": ["....", "....", "...."]}, "start": {"x": 1, "y": 1},
             "goal": {"x": 2, "y": 1}, "planners": ["astar", "jps"], "options": {option: value}});
@@ -747,6 +746,85 @@ async fn planners_refuse_options_they_cannot_honour_and_unknown_names() {
         "{:#}",
         r.body
     );
+}
+
+#[tokio::test]
+async fn a_planner_s_own_option_needs_its_planner() {
+    let grid = r#""grid": {"rows": ["....", "....", "...."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 3, "y": 2}"#;
+    for (planners, option, value, detail) in [
+        (
+            r#"["jps", "theta_star"]"#,
+            "allow_corner_cutting",
+            "true",
+            "allow_corner_cutting is an option of astar, which this request does not run (it runs jps, theta_star)",
+        ),
+        (
+            r#"["astar"]"#,
+            "heuristic_weight",
+            "2.0",
+            "heuristic_weight is an option of improved_astar, which this request does not run (it runs astar)",
+        ),
+        (
+            r#"["astar", "jps"]"#,
+            "min_obstacle_rate",
+            "0.2",
+            "min_obstacle_rate is an option of improved_astar, which this request does not run (it runs astar, jps)",
+        ),
+    ] {
+        let body = format!(r#"{{{grid}, "planners": {planners}, "options": {{"{option}": {value}}}}}"#);
+        let r = plan(&body).await;
+        assert_problem(
+            &r,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-option",
+            Some(&format!("/options/{option}")),
+        );
+        assert_eq!(r.body["detail"], detail, "{body}");
+    }
+    // With its planner among the others, the option is that planner's alone:
+    // classic A* cuts the corner, JPS beside it does not.
+    let body = json!({"grid": {"rows": ["..", ".@"]}, "start": {"x": 1, "y": 0}, "goal": {"x": 0, "y": 1},
+        "planners": ["astar", "jps"], "options": {"allow_corner_cutting": true}});
+    let r = plan(&body.to_string()).await;
+    assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
+    let lengths: Vec<f64> = r.body["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x["metrics"]["raw_path_length_m"].as_f64().unwrap())
+        .collect();
+    assert_eq!(lengths, [2f64.sqrt(), 2.0]);
+    // The list of planners says whose option is whose.
+    let r = call(test_config(), Method::GET, "/api/v1/planners", None).await;
+    assert_conforms("/api/v1/planners", "get", &r);
+    let owners: Vec<(String, Vec<String>)> = r.body["planners"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let options = p["options"].as_array().unwrap();
+            (
+                p["name"].as_str().unwrap().to_string(),
+                options
+                    .iter()
+                    .map(|o| o.as_str().unwrap().to_string())
+                    .collect(),
+            )
+        })
+        .collect();
+    let expected: Vec<(String, Vec<String>)> = [
+        ("astar", vec!["allow_corner_cutting"]),
+        (
+            "improved_astar",
+            vec!["heuristic_weight", "min_obstacle_rate"],
+        ),
+        ("jps", vec![]),
+        ("theta_star", vec![]),
+    ]
+    .into_iter()
+    .map(|(n, o)| (n.to_string(), o.into_iter().map(String::from).collect()))
+    .collect();
+    assert_eq!(owners, expected);
 }
 
 #[test]

@@ -8,8 +8,8 @@ use std::collections::BinaryHeap;
 
 use auv_planner::grid::{Cell, Grid};
 use auv_planner::plan::{
-    metrics, AStar, Budget, GlobalPlanner, Heuristic, ImprovedAStar, PlanOptions, PlanOutcome,
-    PlanProblem, Workspace,
+    metrics, AStar, AStarOptions, Budget, GlobalPlanner, Heuristic, ImprovedAStar, ImprovedOptions,
+    PlanOptions, PlanOutcome, PlanProblem, Workspace,
 };
 use proptest::prelude::*;
 
@@ -193,7 +193,7 @@ proptest! {
         prop_assume!(!free.is_empty());
         let (start, goal) = (free[pick.0 % free.len()], free[pick.1 % free.len()]);
         let options = PlanOptions {
-            allow_corner_cutting: corner_cutting,
+            astar: AStarOptions { allow_corner_cutting: corner_cutting },
             heuristic: if octile { Heuristic::Octile } else { Heuristic::Euclidean },
             ..PlanOptions::default()
         };
@@ -363,7 +363,10 @@ fn heuristic_weight_override_and_clamp() {
     assert!((out.metrics.heuristic_weight - (1.0 + 20f64.ln())).abs() < 1e-12);
     assert_eq!(out.metrics.obstacle_rate, 0.0);
     let options = PlanOptions {
-        heuristic_weight: Some(1.0),
+        improved: ImprovedOptions {
+            heuristic_weight: Some(1.0),
+            ..ImprovedOptions::default()
+        },
         ..PlanOptions::default()
     };
     assert_eq!(
@@ -373,7 +376,10 @@ fn heuristic_weight_override_and_clamp() {
         1.0
     );
     let options = PlanOptions {
-        min_obstacle_rate: 0.5,
+        improved: ImprovedOptions {
+            min_obstacle_rate: 0.5,
+            ..ImprovedOptions::default()
+        },
         ..PlanOptions::default()
     };
     let w = plan(&ImprovedAStar, &g, s, t, &options)
@@ -391,7 +397,10 @@ fn unreachable_goal_is_answered_without_searching() {
     let g = Grid::from_rows(&rows, u64::MAX).unwrap();
     for planner in [&AStar as &dyn GlobalPlanner, &ImprovedAStar] {
         let options = PlanOptions {
-            heuristic_weight: Some(2.6),
+            improved: ImprovedOptions {
+                heuristic_weight: Some(2.6),
+                ..ImprovedOptions::default()
+            },
             ..PlanOptions::default()
         };
         let out = plan(planner, &g, Cell::new(0, 0), Cell::new(999, 999), &options);
@@ -431,7 +440,9 @@ fn corner_cutting_option_changes_classic_paths() {
     let strict = plan(&AStar, &g, s, t, &PlanOptions::default());
     assert_eq!(strict.metrics.raw_path_length_m, 2.0);
     let cutting = PlanOptions {
-        allow_corner_cutting: true,
+        astar: AStarOptions {
+            allow_corner_cutting: true,
+        },
         ..PlanOptions::default()
     };
     let cut = plan(&AStar, &g, s, t, &cutting);

@@ -213,19 +213,8 @@ fn preset_summary(p: &Preset) -> serde_json::Value {
 }
 
 /// The registered planners, in registry order: what `planners` may name.
-async fn list_planners() -> Json<serde_json::Value> {
-    let planners: Vec<serde_json::Value> = crate::plan::PlannerKind::all()
-        .map(|kind| {
-            let p = kind.planner();
-            json!({
-                "name": kind,
-                "description": p.description(),
-                "default": crate::plan::PlannerKind::PAPER.contains(&kind),
-                "optimal": p.optimal(),
-            })
-        })
-        .collect();
-    Json(json!({ "planners": planners }))
+async fn list_planners() -> Json<crate::wire::plan::PlannerList> {
+    Json(crate::wire::plan::PlannerList::registered())
 }
 
 async fn list_presets() -> Json<serde_json::Value> {

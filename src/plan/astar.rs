@@ -13,6 +13,14 @@ use super::{
 #[derive(Debug, Clone, Copy, Default)]
 pub struct AStar;
 
+/// Classic A*'s own options.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct AStarOptions {
+    /// Allow a diagonal past one blocked orthogonal cell (the paper's
+    /// "traditional A*"). The other planners never cut corners.
+    pub allow_corner_cutting: bool,
+}
+
 impl GlobalPlanner for AStar {
     fn kind(&self) -> PlannerKind {
         PlannerKind::ASTAR
@@ -24,6 +32,10 @@ impl GlobalPlanner for AStar {
 
     fn optimal(&self) -> bool {
         true
+    }
+
+    fn own_options(&self) -> &'static [&'static str] {
+        &["allow_corner_cutting"]
     }
 
     fn plan(
@@ -55,7 +67,7 @@ impl GlobalPlanner for AStar {
         let params = SearchParams {
             heuristic: options.heuristic,
             weight: 1.0,
-            corner_cutting: options.allow_corner_cutting,
+            corner_cutting: options.astar.allow_corner_cutting,
             moves: Moves::Eight,
         };
         let outcome = search_on(

@@ -22,6 +22,28 @@ pub fn improved_weight(obstacle_rate: f64, min_obstacle_rate: f64) -> f64 {
     1.0 - obstacle_rate.max(min_obstacle_rate).ln()
 }
 
+/// Default lower clamp of the obstacle rate `P` in `w = 1 − ln P`
+/// (`w ≤ 1 + ln 20 ≈ 4.0`).
+pub const DEFAULT_MIN_OBSTACLE_RATE: f64 = 0.05;
+
+/// Improved A*'s own options.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImprovedOptions {
+    /// Use this `w` instead of `1 − ln P`.
+    pub heuristic_weight: Option<f64>,
+    /// Lower clamp of `P`, in `(0, 1]`.
+    pub min_obstacle_rate: f64,
+}
+
+impl Default for ImprovedOptions {
+    fn default() -> Self {
+        Self {
+            heuristic_weight: None,
+            min_obstacle_rate: DEFAULT_MIN_OBSTACLE_RATE,
+        }
+    }
+}
+
 impl GlobalPlanner for ImprovedAStar {
     fn kind(&self) -> PlannerKind {
         PlannerKind::IMPROVED_ASTAR
@@ -29,6 +51,10 @@ impl GlobalPlanner for ImprovedAStar {
 
     fn description(&self) -> &'static str {
         "The paper's improved A*: weighted evaluation 1 − ln P, five search directions, Floyd smoothing."
+    }
+
+    fn own_options(&self) -> &'static [&'static str] {
+        &["heuristic_weight", "min_obstacle_rate"]
     }
 
     fn plan(
@@ -42,9 +68,10 @@ impl GlobalPlanner for ImprovedAStar {
         let obstacle_rate = problem
             .grid
             .obstacle_rate_between(problem.start, problem.goal);
-        let weight = options
+        let own = options.improved;
+        let weight = own
             .heuristic_weight
-            .unwrap_or_else(|| improved_weight(obstacle_rate, options.min_obstacle_rate));
+            .unwrap_or_else(|| improved_weight(obstacle_rate, own.min_obstacle_rate));
         let setting = Setting::of(problem);
         if !setting.reachable(problem) {
             return Ok(with_expanded(

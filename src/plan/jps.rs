@@ -62,11 +62,6 @@ impl GlobalPlanner for Jps {
                 "clearance_weight",
                 "needs uniform step costs, not a clearance cost",
             ),
-            (
-                options.allow_corner_cutting,
-                "allow_corner_cutting",
-                "never cuts corners",
-            ),
         ];
         match refused.into_iter().find(|(set, _, _)| *set) {
             Some((_, option, what)) => Err(Unsupported {

@@ -10,7 +10,9 @@ use crate::grid::Cell;
 /// Heading changes smaller than this (radians) are not turns.
 pub const TURN_EPS_RAD: f64 = 1e-9;
 
-/// Metrics of one planner result.
+/// Metrics of one planner result. Every field applies to every planner
+/// (the weight is 1 for the unweighted ones; only improved A* has a
+/// fallback), so the JSON of every result has the same fields.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Nodes taken off the open list and closed (the paper's "traversed nodes").
@@ -31,7 +33,8 @@ pub struct Metrics {
     pub heuristic_weight: f64,
     /// Obstacle rate `P` of the rectangle spanned by start and goal.
     pub obstacle_rate: f64,
-    /// Whether improved A* had to fall back to eight directions.
+    /// Whether the planner fell back to a wider search (improved A*: from
+    /// five directions to eight); false for planners without a fallback.
     pub fallback_used: bool,
     /// The smallest clearance along the returned path (distance to the
     /// nearest blocked cell or the map's edge), m; `null` without a path.

@@ -33,13 +33,13 @@ pub mod search;
 pub mod smoothing;
 pub mod theta;
 
-pub use astar::AStar;
+pub use astar::{AStar, AStarOptions};
 pub use budget::{Budget, Stopped};
 pub(crate) use common::{finish, unreachable, with_expanded, Setting};
-pub use improved::{improved_weight, ImprovedAStar};
+pub use improved::{improved_weight, ImprovedAStar, ImprovedOptions, DEFAULT_MIN_OBSTACLE_RATE};
 pub use kind::{PlannerKind, UnknownPlanner};
 pub use metrics::Metrics;
-pub use options::{Heuristic, PlanOptions, DEFAULT_CLEARANCE_DECAY_M, DEFAULT_MIN_OBSTACLE_RATE};
+pub use options::{Heuristic, PlanOptions, DEFAULT_CLEARANCE_DECAY_M};
 pub use outcome::{NoPath, NoPathReason, PlanOutcome};
 pub use search::{SoftCost, Terrain, Workspace};
 
@@ -70,6 +70,12 @@ pub trait GlobalPlanner: Send + Sync {
         false
     }
 
+    /// The names of the options that are this planner's own (as the wire
+    /// names them), which the others do not read.
+    fn own_options(&self) -> &'static [&'static str] {
+        &[]
+    }
+
     /// Whether the planner can honour `options`; checked before planning.
     fn check(&self, options: &PlanOptions) -> Result<(), Unsupported> {
         let _ = options;
@@ -98,6 +104,10 @@ impl<P: GlobalPlanner + ?Sized> GlobalPlanner for &P {
 
     fn optimal(&self) -> bool {
         (**self).optimal()
+    }
+
+    fn own_options(&self) -> &'static [&'static str] {
+        (**self).own_options()
     }
 
     fn check(&self, options: &PlanOptions) -> Result<(), Unsupported> {

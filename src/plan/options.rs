@@ -4,12 +4,10 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use super::astar::AStarOptions;
+use super::improved::ImprovedOptions;
 use crate::grid::hull::HullMap;
 use crate::grid::Grid;
-
-/// Default lower clamp of the obstacle rate `P` in `w = 1 − ln P`
-/// (`w ≤ 1 + ln 20 ≈ 4.0`).
-pub const DEFAULT_MIN_OBSTACLE_RATE: f64 = 0.05;
 
 /// Default distance over which the soft clearance cost falls to zero, m.
 pub const DEFAULT_CLEARANCE_DECAY_M: f64 = 1.0;
@@ -25,19 +23,14 @@ pub enum Heuristic {
     Octile,
 }
 
-/// Per-query options, shared by both planners where they apply.
+/// Per-query options: those every planner reads, then each planner's own
+/// (in its own type, in its own file).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanOptions {
     pub heuristic: Heuristic,
-    /// Classic A* only: allow a diagonal past one blocked orthogonal cell
-    /// (the paper's "traditional A*"). Improved A* never cuts corners.
-    pub allow_corner_cutting: bool,
-    /// Smooth the path; `None` follows the paper (classic raw, improved smoothed).
+    /// Smooth the path; `None`: each planner's default (classic A* and JPS
+    /// raw, improved A* and Theta* smoothed).
     pub smoothing: Option<bool>,
-    /// Improved A* only: use this `w` instead of `1 − ln P`.
-    pub heuristic_weight: Option<f64>,
-    /// Improved A* only: lower clamp of `P`, in `(0, 1]`.
-    pub min_obstacle_rate: f64,
     /// Smoothing keeps shortcuts at least this far from blocked cells, in metres.
     pub clearance_m: f64,
     /// Return the cells the search expanded (of the last pass when improved
@@ -54,6 +47,10 @@ pub struct PlanOptions {
     /// Distance beyond the required clearance over which the soft cost
     /// falls to zero, m.
     pub clearance_decay_m: f64,
+    /// Classic A*'s own options.
+    pub astar: AStarOptions,
+    /// Improved A*'s own options.
+    pub improved: ImprovedOptions,
 }
 
 impl PlanOptions {
@@ -79,16 +76,15 @@ impl Default for PlanOptions {
     fn default() -> Self {
         Self {
             heuristic: Heuristic::Euclidean,
-            allow_corner_cutting: false,
             smoothing: None,
-            heuristic_weight: None,
-            min_obstacle_rate: DEFAULT_MIN_OBSTACLE_RATE,
             clearance_m: 0.0,
             return_expanded: false,
             vehicle_radius_m: 0.0,
             safety_margin_m: 0.0,
             clearance_weight: 0.0,
             clearance_decay_m: DEFAULT_CLEARANCE_DECAY_M,
+            astar: AStarOptions::default(),
+            improved: ImprovedOptions::default(),
         }
     }
 }

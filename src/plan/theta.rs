@@ -50,12 +50,6 @@ impl GlobalPlanner for ThetaStar {
                 ),
             });
         }
-        if options.allow_corner_cutting {
-            return Err(Unsupported {
-                option: "allow_corner_cutting",
-                detail: format!("theta_star never cuts corners: {why}"),
-            });
-        }
         Ok(())
     }
 

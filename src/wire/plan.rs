@@ -8,8 +8,8 @@ use super::error::{check_range, decode_json, ErrorKind, Limits, RequestError};
 use super::grid::{endpoint, CellInput, GridInput, GridSummary};
 use crate::grid::{Cell, Grid};
 use crate::plan::{
-    Budget, Heuristic, PlanError, PlanOptions, PlanOutcome, PlanProblem, PlannerKind, Workspace,
-    DEFAULT_MIN_OBSTACLE_RATE,
+    AStarOptions, Budget, Heuristic, ImprovedOptions, PlanError, PlanOptions, PlanOutcome,
+    PlanProblem, PlannerKind, Workspace, DEFAULT_MIN_OBSTACLE_RATE,
 };
 
 /// Largest accepted `resolution_m`, metres.
@@ -157,13 +157,90 @@ impl OptionsInput {
             clearance_weight,
             clearance_decay_m,
             heuristic: self.heuristic.unwrap_or_default(),
-            allow_corner_cutting: self.allow_corner_cutting.unwrap_or(false),
             smoothing: self.smoothing,
-            heuristic_weight,
-            min_obstacle_rate,
             clearance_m,
             return_expanded: self.return_expanded.unwrap_or(false),
+            astar: AStarOptions {
+                allow_corner_cutting: self.allow_corner_cutting.unwrap_or(false),
+            },
+            improved: ImprovedOptions {
+                heuristic_weight,
+                min_obstacle_rate,
+            },
         })
+    }
+
+    /// Checks that every planner's own option this request sets (to other
+    /// than its default) belongs to one of the `planners` it runs: an option
+    /// no planner reads is a mistake, not a no-op.
+    pub fn check_owners(&self, planners: &[PlannerKind]) -> Result<(), RequestError> {
+        let given = [
+            (
+                "allow_corner_cutting",
+                self.allow_corner_cutting == Some(true),
+            ),
+            ("heuristic_weight", self.heuristic_weight.is_some()),
+            ("min_obstacle_rate", self.min_obstacle_rate.is_some()),
+        ];
+        for (name, _) in given.iter().filter(|(_, set)| *set) {
+            let owned = |k: &PlannerKind| k.planner().own_options().contains(name);
+            if planners.iter().any(owned) {
+                continue;
+            }
+            let owners: Vec<String> = PlannerKind::all()
+                .filter(owned)
+                .map(|k| k.to_string())
+                .collect();
+            let runs: Vec<String> = planners.iter().map(|k| k.to_string()).collect();
+            return Err(RequestError::new(
+                ErrorKind::InvalidOption,
+                format!("/options/{name}"),
+                format!(
+                    "{name} is an option of {}, which this request does not run (it runs {})",
+                    owners.join(" and "),
+                    runs.join(", ")
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A registered planner, as `GET /api/v1/planners` lists it.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlannerInfo {
+    pub name: PlannerKind,
+    pub description: &'static str,
+    /// Run when a request names no `planners`.
+    pub default: bool,
+    /// Its raw paths are shortest on the grid's 8-connected moves.
+    pub optimal: bool,
+    /// The options that are its own (`options.<name>`), which the others
+    /// do not read.
+    pub options: &'static [&'static str],
+}
+
+/// `GET /api/v1/planners`: every registered planner, in registry order.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlannerList {
+    pub planners: Vec<PlannerInfo>,
+}
+
+impl PlannerList {
+    pub fn registered() -> Self {
+        let planners = PlannerKind::all()
+            .map(|kind| {
+                let p = kind.planner();
+                PlannerInfo {
+                    name: kind,
+                    description: p.description(),
+                    default: PlannerKind::PAPER.contains(&kind),
+                    optimal: p.optimal(),
+                    options: p.own_options(),
+                }
+            })
+            .collect();
+        Self { planners }
     }
 }
 
@@ -214,6 +291,7 @@ impl PlanRequest {
             }
         };
         let options = self.options.to_options(resolution_m)?;
+        self.options.check_owners(&planners)?;
         for kind in &planners {
             kind.planner().check(&options).map_err(|u| {
                 RequestError::new(
