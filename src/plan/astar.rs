@@ -1,12 +1,9 @@
 //! Classic A*: 8-connected, weight 1, optimal. The baseline of the paper's
 //! comparison; with `allow_corner_cutting` it is the paper's "traditional A*".
 
-use std::time::Instant;
-
 use super::search::{search_on, Moves, SearchParams, Workspace};
 use super::{
-    finish, unreachable, with_expanded, Budget, GlobalPlanner, PlanError, PlanOutcome, PlanProblem,
-    PlannerKind, Setting,
+    with_expanded, Budget, GlobalPlanner, Opening, PlanError, PlanOutcome, PlanProblem, PlannerKind,
 };
 
 /// Classic A*.
@@ -44,25 +41,10 @@ impl GlobalPlanner for AStar {
         ws: &mut Workspace,
         budget: &Budget,
     ) -> Result<PlanOutcome, PlanError> {
-        let started = Instant::now();
         let options = problem.options;
-        let obstacle_rate = problem
-            .grid
-            .obstacle_rate_between(problem.start, problem.goal);
-        let setting = Setting::of(problem);
-        if !setting.reachable(problem) {
-            return Ok(with_expanded(
-                unreachable(
-                    problem,
-                    setting.hull(),
-                    self.kind(),
-                    1.0,
-                    obstacle_rate,
-                    started,
-                ),
-                problem,
-                ws,
-            ));
+        let open = Opening::of(problem, self.kind());
+        if let Some(none) = open.unreachable(problem, ws, 1.0) {
+            return Ok(none);
         }
         let params = SearchParams {
             heuristic: options.heuristic,
@@ -72,7 +54,7 @@ impl GlobalPlanner for AStar {
         };
         let outcome = search_on(
             problem.grid,
-            setting.terrain(),
+            open.setting.terrain(),
             problem.start,
             problem.goal,
             &params,
@@ -80,19 +62,7 @@ impl GlobalPlanner for AStar {
             budget,
         )?;
         let smoothing = options.smoothing.unwrap_or(false);
-        Ok(with_expanded(
-            finish(
-                problem,
-                self.kind(),
-                outcome,
-                smoothing,
-                1.0,
-                obstacle_rate,
-                false,
-                started,
-            ),
-            problem,
-            ws,
-        ))
+        let planned = open.finish(problem, outcome, smoothing, 1.0, false);
+        Ok(with_expanded(planned, problem, ws))
     }
 }

@@ -65,9 +65,76 @@ impl Setting {
     }
 }
 
+/// What every plan begins with: the clock, the obstacle rate of the
+/// rectangle spanned by start and goal, and the query's setting; and how
+/// every plan ends, from there.
+pub(crate) struct Opening {
+    kind: PlannerKind,
+    started: Instant,
+    pub(crate) obstacle_rate: f64,
+    pub(crate) setting: Setting,
+}
+
+impl Opening {
+    /// Starts the clock on `kind`'s plan of `problem`.
+    pub(crate) fn of(problem: &PlanProblem<'_>, kind: PlannerKind) -> Self {
+        Self {
+            kind,
+            started: Instant::now(),
+            obstacle_rate: problem
+                .grid
+                .obstacle_rate_between(problem.start, problem.goal),
+            setting: Setting::of(problem),
+        }
+    }
+
+    /// The answer when the hull (or the point) cannot reach the goal at all:
+    /// nothing found, nothing expanded, and why.
+    pub(crate) fn unreachable(
+        &self,
+        problem: &PlanProblem<'_>,
+        ws: &Workspace,
+        weight: f64,
+    ) -> Option<PlanOutcome> {
+        if self.setting.reachable(problem) {
+            return None;
+        }
+        let none = unreachable(
+            problem,
+            self.setting.hull(),
+            self.kind,
+            weight,
+            self.obstacle_rate,
+            self.started,
+        );
+        Some(with_expanded(none, problem, ws))
+    }
+
+    /// The answer of a finished search: smoothed when asked, measured.
+    pub(crate) fn finish(
+        &self,
+        problem: &PlanProblem<'_>,
+        outcome: search::SearchOutcome,
+        smoothing: bool,
+        weight: f64,
+        fallback_used: bool,
+    ) -> PlanOutcome {
+        finish(
+            problem,
+            self.kind,
+            outcome,
+            smoothing,
+            weight,
+            self.obstacle_rate,
+            fallback_used,
+            self.started,
+        )
+    }
+}
+
 /// The result for a goal the hull cannot reach: found nothing, expanded
 /// nothing, and why (`hull`: the configuration space planned on, if any).
-pub(crate) fn unreachable(
+fn unreachable(
     problem: &PlanProblem<'_>,
     hull: Option<&HullMap>,
     planner: PlannerKind,
@@ -100,8 +167,8 @@ pub(crate) fn unreachable(
 }
 
 /// Smooths (when asked) and measures a finished search.
-#[allow(clippy::too_many_arguments)] // one call site per planner; a struct would only rename them
-pub(crate) fn finish(
+#[allow(clippy::too_many_arguments)] // called by `Opening::finish` only
+fn finish(
     problem: &PlanProblem<'_>,
     planner: PlannerKind,
     outcome: search::SearchOutcome,

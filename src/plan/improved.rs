@@ -5,12 +5,9 @@
 //!    reported fallback to eight directions when five cannot reach the goal;
 //! 3. Floyd smoothing (on by default).
 
-use std::time::Instant;
-
 use super::search::{search_on, Moves, SearchParams, Workspace};
 use super::{
-    finish, unreachable, with_expanded, Budget, GlobalPlanner, PlanError, PlanOutcome, PlanProblem,
-    PlannerKind, Setting,
+    with_expanded, Budget, GlobalPlanner, Opening, PlanError, PlanOutcome, PlanProblem, PlannerKind,
 };
 
 /// The improved A* of "Deep-Sea A*+".
@@ -63,29 +60,14 @@ impl GlobalPlanner for ImprovedAStar {
         ws: &mut Workspace,
         budget: &Budget,
     ) -> Result<PlanOutcome, PlanError> {
-        let started = Instant::now();
         let options = problem.options;
-        let obstacle_rate = problem
-            .grid
-            .obstacle_rate_between(problem.start, problem.goal);
+        let open = Opening::of(problem, self.kind());
         let own = options.improved;
         let weight = own
             .heuristic_weight
-            .unwrap_or_else(|| improved_weight(obstacle_rate, own.min_obstacle_rate));
-        let setting = Setting::of(problem);
-        if !setting.reachable(problem) {
-            return Ok(with_expanded(
-                unreachable(
-                    problem,
-                    setting.hull(),
-                    self.kind(),
-                    weight,
-                    obstacle_rate,
-                    started,
-                ),
-                problem,
-                ws,
-            ));
+            .unwrap_or_else(|| improved_weight(open.obstacle_rate, own.min_obstacle_rate));
+        if let Some(none) = open.unreachable(problem, ws, weight) {
+            return Ok(none);
         }
         let mut params = SearchParams {
             heuristic: options.heuristic,
@@ -95,7 +77,7 @@ impl GlobalPlanner for ImprovedAStar {
         };
         let mut outcome = search_on(
             problem.grid,
-            setting.terrain(),
+            open.setting.terrain(),
             problem.start,
             problem.goal,
             &params,
@@ -111,7 +93,7 @@ impl GlobalPlanner for ImprovedAStar {
             let first_expanded = outcome.expanded;
             outcome = search_on(
                 problem.grid,
-                setting.terrain(),
+                open.setting.terrain(),
                 problem.start,
                 problem.goal,
                 &params,
@@ -122,19 +104,7 @@ impl GlobalPlanner for ImprovedAStar {
             outcome.expanded += first_expanded;
         }
         let smoothing = options.smoothing.unwrap_or(true);
-        Ok(with_expanded(
-            finish(
-                problem,
-                self.kind(),
-                outcome,
-                smoothing,
-                weight,
-                obstacle_rate,
-                fallback,
-                started,
-            ),
-            problem,
-            ws,
-        ))
+        let planned = open.finish(problem, outcome, smoothing, weight, fallback);
+        Ok(with_expanded(planned, problem, ws))
     }
 }

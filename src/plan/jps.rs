@@ -10,13 +10,11 @@
 //! is blocked and `n + (0, ±1)` is free (and likewise for the other
 //! directions). No preprocessing: the map may change between queries.
 
-use std::time::Instant;
-
 use super::dense::{DenseSearch, NO_PARENT};
 use super::search::{SearchOutcome, Workspace};
 use super::{
-    finish, unreachable, with_expanded, Budget, GlobalPlanner, PlanError, PlanOptions, PlanOutcome,
-    PlanProblem, PlannerKind, Setting, Stopped, Unsupported,
+    Budget, GlobalPlanner, Opening, PlanError, PlanOptions, PlanOutcome, PlanProblem, PlannerKind,
+    Stopped, Unsupported,
 };
 use crate::grid::bits::{BitGrid, Scan};
 use crate::grid::Cell;
@@ -84,21 +82,9 @@ impl GlobalPlanner for Jps {
         if let Err(e) = self.check(problem.options) {
             panic!("jps was asked for an option it refuses: {}", e.detail);
         }
-        let started = Instant::now();
-        let obstacle_rate = problem
-            .grid
-            .obstacle_rate_between(problem.start, problem.goal);
-        let setting = Setting::of(problem);
-        if !setting.reachable(problem) {
-            let none = unreachable(
-                problem,
-                setting.hull(),
-                self.kind(),
-                1.0,
-                obstacle_rate,
-                started,
-            );
-            return Ok(with_expanded(none, problem, ws));
+        let open = Opening::of(problem, self.kind());
+        if let Some(none) = open.unreachable(problem, ws, 1.0) {
+            return Ok(none);
         }
         let jws: &mut JpsWorkspace = ws.scratch();
         let found = jump_point_search(
@@ -120,16 +106,7 @@ impl GlobalPlanner for Jps {
             expanded: found.expanded,
         };
         let smoothing = problem.options.smoothing.unwrap_or(false);
-        let mut planned = finish(
-            problem,
-            self.kind(),
-            outcome,
-            smoothing,
-            1.0,
-            obstacle_rate,
-            false,
-            started,
-        );
+        let mut planned = open.finish(problem, outcome, smoothing, 1.0, false);
         if let Some(cells) = cells {
             planned.raw_path = cells;
         }

@@ -35,7 +35,7 @@ pub mod theta;
 
 pub use astar::{AStar, AStarOptions};
 pub use budget::{Budget, Stopped};
-pub(crate) use common::{finish, unreachable, with_expanded, Setting};
+pub(crate) use common::{with_expanded, Opening};
 pub use improved::{improved_weight, ImprovedAStar, ImprovedOptions, DEFAULT_MIN_OBSTACLE_RATE};
 pub use kind::{PlannerKind, UnknownPlanner};
 pub use metrics::Metrics;

@@ -6,13 +6,11 @@
 //! clearance. When it fails, the cell falls back to its best expanded grid
 //! neighbour, so every path is made of visible segments.
 
-use std::time::Instant;
-
 use super::dense::{DenseSearch, NO_PARENT};
 use super::search::{SearchOutcome, Workspace};
 use super::{
-    finish, unreachable, with_expanded, Budget, GlobalPlanner, PlanError, PlanOptions, PlanOutcome,
-    PlanProblem, PlannerKind, Setting, Unsupported,
+    Budget, GlobalPlanner, Opening, PlanError, PlanOptions, PlanOutcome, PlanProblem, PlannerKind,
+    Unsupported,
 };
 use crate::grid::hull::HullMap;
 use crate::grid::los::cells_visible;
@@ -65,21 +63,9 @@ impl GlobalPlanner for ThetaStar {
                 e.detail
             );
         }
-        let started = Instant::now();
-        let obstacle_rate = problem
-            .grid
-            .obstacle_rate_between(problem.start, problem.goal);
-        let setting = Setting::of(problem);
-        if !setting.reachable(problem) {
-            let none = unreachable(
-                problem,
-                setting.hull(),
-                self.kind(),
-                1.0,
-                obstacle_rate,
-                started,
-            );
-            return Ok(with_expanded(none, problem, ws));
+        let open = Opening::of(problem, self.kind());
+        if let Some(none) = open.unreachable(problem, ws, 1.0) {
+            return Ok(none);
         }
         let options = problem.options;
         // Segments keep the hull's clearance, or the asked-for one if larger.
@@ -87,7 +73,7 @@ impl GlobalPlanner for ThetaStar {
             options.clearance_m.max(options.required_clearance_m()) / problem.resolution_m;
         let space = Space {
             grid: problem.grid,
-            hull: setting.hull(),
+            hull: open.setting.hull(),
             clearance_cells,
         };
         let dense: &mut DenseSearch = ws.scratch();
@@ -95,16 +81,8 @@ impl GlobalPlanner for ThetaStar {
         if let Some(path) = outcome.path.take() {
             outcome.path = Some(space.refine(path));
         }
-        let mut planned = finish(
-            problem,
-            self.kind(),
-            outcome,
-            options.smoothing.unwrap_or(true),
-            1.0,
-            obstacle_rate,
-            false,
-            started,
-        );
+        let smoothing = options.smoothing.unwrap_or(true);
+        let mut planned = open.finish(problem, outcome, smoothing, 1.0, false);
         if options.return_expanded {
             planned.expanded = Some(dense.expanded_cells());
         }
