@@ -11,7 +11,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use auv_planner::grid::los::centre;
-use auv_planner::grid::{Cell, Grid};
+use auv_planner::grid::Cell;
 use auv_planner::sim::control::{ControlContext, LocalController};
 use auv_planner::sim::dwa::{Dwa, DwaParams};
 use auv_planner::sim::field::DistanceField;
@@ -19,11 +19,15 @@ use auv_planner::sim::obstacles::{MovingObstacle, Xy};
 use auv_planner::sim::path::PathTracker;
 use auv_planner::sim::vehicle::{VehicleParams, VehicleState};
 use auv_planner::sim::Simulation;
-use auv_planner::suite::{self, MapKind, SuiteConfig, SuiteReport};
+use auv_planner::suite::{self, SuiteReport};
+
+#[path = "../tests/common/reference_suite.rs"]
+mod reference;
 use auv_planner::wire::scenarios;
 use auv_planner::wire::Limits;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Point2;
+use reference::reference_suite;
 
 const LIMITS: Limits = Limits {
     max_cells: u64::MAX,
@@ -107,31 +111,10 @@ fn offline_mission(c: &mut Criterion) {
     group.finish();
 }
 
-/// The 200 missions of `tests/missions.rs` (seed 2026, four map kinds, 1 m
-/// and 0.5 m cells, the default vehicle) with `obstacles` moving obstacles each.
-fn suite_config(obstacles: u32) -> SuiteConfig {
-    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/movingai");
-    let movingai = ["Berlin_0_256.map", "den520d.map"]
-        .map(|f| {
-            Grid::from_movingai(&std::fs::read_to_string(data.join(f)).unwrap(), u64::MAX).unwrap()
-        })
-        .to_vec();
-    SuiteConfig {
-        seed: 2026,
-        count: 200,
-        kinds: MapKind::ALL.to_vec(),
-        size: 40,
-        resolutions_m: vec![1.0, 0.5],
-        obstacles,
-        movingai,
-        ..SuiteConfig::default()
-    }
-}
-
 fn mission_suite(c: &mut Criterion) {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     for obstacles in [0, 2] {
-        let config = suite_config(obstacles);
+        let config = reference_suite(obstacles);
         let missions = suite::generate(&config).unwrap();
         let started = Instant::now();
         let results = suite::run(&missions, &config.settings, threads, &|_| {}).unwrap();
@@ -140,7 +123,7 @@ fn mission_suite(c: &mut Criterion) {
         eprintln!("mission suite, {obstacles} moving obstacles per mission, {wall_s:.1} s on {threads} threads:\n{report}");
     }
     // The time of one mission of each kind, one after the other.
-    let config = suite_config(0);
+    let config = reference_suite(0);
     let missions: Vec<_> = suite::generate(&config)
         .unwrap()
         .into_iter()

@@ -18,7 +18,11 @@ use std::collections::VecDeque;
 
 use auv_planner::grid::{Cell, Grid};
 use auv_planner::sim::EndReason;
-use auv_planner::suite::{self, MapKind, Mission, SuiteConfig};
+use auv_planner::suite::{self, Mission};
+
+#[path = "common/reference_suite.rs"]
+mod reference;
+use reference::reference_suite;
 
 const HULL_M: f64 = 0.4;
 const SPARE_M: f64 = 0.3;
@@ -103,30 +107,9 @@ fn classify(m: &Mission) -> Class {
     }
 }
 
-/// The suite: 200 missions, seed 2026, the four kinds at 1 m and 0.5 m
-/// cells, with `obstacles` moving obstacles each.
-fn suite_config(obstacles: u32) -> SuiteConfig {
-    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/movingai");
-    let movingai = ["Berlin_0_256.map", "den520d.map"]
-        .map(|f| {
-            Grid::from_movingai(&std::fs::read_to_string(data.join(f)).unwrap(), u64::MAX).unwrap()
-        })
-        .to_vec();
-    SuiteConfig {
-        seed: 2026,
-        count: 200,
-        kinds: MapKind::ALL.to_vec(),
-        size: 40,
-        resolutions_m: vec![1.0, 0.5],
-        obstacles,
-        movingai,
-        ..SuiteConfig::default()
-    }
-}
-
 #[test]
 fn generated_missions_reach_the_goal_or_say_why_not() {
-    let config = suite_config(0);
+    let config = reference_suite(0);
     let missions = suite::generate(&config).unwrap();
     assert_eq!(missions.len(), 200);
     let results = suite::run(&missions, &config.settings, 2, &|_| {}).unwrap();
@@ -227,7 +210,7 @@ fn moving_obstacles_crossing_generated_missions_never_hit_the_vehicle() {
     // cannot reverse, so nothing here is designed to be escapable; still the
     // controller's checks (roll-out, stop, and a safe wait after stopping)
     // keep it clear in all of them.
-    let config = suite_config(2);
+    let config = reference_suite(2);
     let missions = suite::generate(&config).unwrap();
     assert!(missions.iter().all(|m| m.obstacles.len() == 2));
     let results = suite::run(&missions, &config.settings, 2, &|_| {}).unwrap();
