@@ -6,10 +6,10 @@ mod common;
 
 use std::time::Duration;
 
-use auv_planner::api::{serve, AppState, Config};
+use auv_planner::api::Config;
+use common::LoopbackServer;
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{json, Value};
-use tokio::net::TcpListener;
 use tokio_tungstenite::tungstenite::Message;
 
 type Ws =
@@ -18,39 +18,12 @@ type Ws =
 /// Every wait in these tests is bounded by this.
 const WAIT: Duration = Duration::from_secs(30);
 
-struct Server {
-    addr: std::net::SocketAddr,
-    stop: Option<tokio::sync::oneshot::Sender<()>>,
-    task: tokio::task::JoinHandle<std::io::Result<()>>,
-}
-
-impl Server {
-    async fn start(config: Config) -> Self {
-        let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let addr = listener.local_addr().unwrap();
-        let (tx, rx) = tokio::sync::oneshot::channel::<()>();
-        let task = tokio::spawn(serve(listener, AppState::new(config), async move {
-            let _ = rx.await;
-        }));
-        Self {
-            addr,
-            stop: Some(tx),
-            task,
-        }
-    }
-
-    async fn connect(&self) -> Ws {
-        let (ws, _) =
-            tokio_tungstenite::connect_async(format!("ws://{}/api/v1/sessions", self.addr))
-                .await
-                .unwrap();
-        ws
-    }
-
-    async fn shutdown(mut self) {
-        let _ = self.stop.take().unwrap().send(());
-        let _ = tokio::time::timeout(WAIT, self.task).await;
-    }
+/// A session socket on the server.
+async fn connect(server: &LoopbackServer) -> Ws {
+    let (ws, _) = tokio_tungstenite::connect_async(format!("ws://{}/api/v1/sessions", server.addr))
+        .await
+        .unwrap();
+    ws
 }
 
 async fn send(ws: &mut Ws, v: Value) {
@@ -101,8 +74,8 @@ async fn until(ws: &mut Ws, kind: &str) -> (Value, Vec<Value>) {
 
 #[tokio::test]
 async fn a_live_mission_with_an_injected_obstacle() {
-    let server = Server::start(Config::default()).await;
-    let mut ws = server.connect().await;
+    let server = common::start_server(Config::default()).await;
+    let mut ws = connect(&server).await;
     // Open water, straight path along y = 10.5; fast but not instant, so
     // the obstacle is injected while the vehicle is still near the start.
     send(
@@ -152,13 +125,13 @@ async fn a_live_mission_with_an_injected_obstacle() {
     assert_eq!(summary["summary"]["reached_goal"], true);
     assert_eq!(summary["summary"]["collided"], false);
     ws.close(None).await.unwrap();
-    server.shutdown().await;
+    server.stop().await;
 }
 
 #[tokio::test]
 async fn bad_frames_get_errors_and_the_session_goes_on() {
-    let server = Server::start(Config::default()).await;
-    let mut ws = server.connect().await;
+    let server = common::start_server(Config::default()).await;
+    let mut ws = connect(&server).await;
     for (frame, needle) in [
         ("this is not json".to_string(), "expected"),
         (json!({"type": "fly"}).to_string(), "unknown message type"),
@@ -205,13 +178,13 @@ async fn bad_frames_get_errors_and_the_session_goes_on() {
     assert_eq!(err["pointer"], "/cells/0");
     let (summary, _) = until(&mut ws, "summary").await;
     assert_eq!(summary["summary"]["reached_goal"], true);
-    server.shutdown().await;
+    server.stop().await;
 }
 
 #[tokio::test]
 async fn pause_resume_time_scale_and_stop() {
-    let server = Server::start(Config::default()).await;
-    let mut ws = server.connect().await;
+    let server = common::start_server(Config::default()).await;
+    let mut ws = connect(&server).await;
     send(
         &mut ws,
         json!({"type": "start", "scenario": "paper-30x30", "time_scale": 10}),
@@ -254,17 +227,17 @@ async fn pause_resume_time_scale_and_stop() {
         "the run ends by stop (or had just reached the goal)"
     );
     assert!(summary["summary"]["end_reason"].is_string());
-    server.shutdown().await;
+    server.stop().await;
 }
 
 #[tokio::test]
 async fn the_session_limit_is_enforced_and_disconnects_free_slots() {
-    let server = Server::start(Config {
+    let server = common::start_server(Config {
         max_sessions: 1,
         ..Config::default()
     })
     .await;
-    let first = server.connect().await;
+    let first = connect(&server).await;
     let url = format!("ws://{}/api/v1/sessions", server.addr);
     match tokio_tungstenite::connect_async(&url).await {
         Err(tokio_tungstenite::tungstenite::Error::Http(response)) => {
@@ -290,13 +263,13 @@ async fn the_session_limit_is_enforced_and_disconnects_free_slots() {
             Err(e) => panic!("the slot was never freed: {e}"),
         }
     }
-    server.shutdown().await;
+    server.stop().await;
 }
 
 #[tokio::test]
 async fn a_slow_client_loses_states_but_no_event_and_the_summary() {
-    let server = Server::start(Config::default()).await;
-    let mut ws = server.connect().await;
+    let server = common::start_server(Config::default()).await;
+    let mut ws = connect(&server).await;
     // A slow vehicle that cannot arrive (and, with a long stall time, is
     // not declared stalled): 3000 ticks, each state listing 32
     // obstacles (several kB), far more than the queue and socket buffers hold.
@@ -322,17 +295,17 @@ async fn a_slow_client_loses_states_but_no_event_and_the_summary() {
         .collect();
     assert_eq!(kinds, ["timeout"], "every event arrives");
     assert_eq!(summary["summary"]["end_reason"], "timeout");
-    server.shutdown().await;
+    server.stop().await;
 }
 
 #[tokio::test]
 async fn a_flooding_client_is_warned_then_disconnected() {
-    let server = Server::start(Config {
+    let server = common::start_server(Config {
         max_messages_per_s: 5,
         ..Config::default()
     })
     .await;
-    let mut ws = server.connect().await;
+    let mut ws = connect(&server).await;
     // Twenty messages at once: the burst of five is handled (each answered:
     // no mission yet), the sixth gets one warning, the rest are ignored.
     for _ in 0..20 {
@@ -372,17 +345,17 @@ async fn a_flooding_client_is_warned_then_disconnected() {
     let close = close_frame(&mut ws).await;
     assert_eq!(u16::from(close.code), 1008);
     assert!(close.reason.contains("rate"), "{}", close.reason);
-    server.shutdown().await;
+    server.stop().await;
 }
 
 #[tokio::test]
 async fn a_message_over_the_body_limit_closes_the_session_with_1009() {
-    let server = Server::start(Config {
+    let server = common::start_server(Config {
         max_body_bytes: 64 * 1024,
         ..Config::default()
     })
     .await;
-    let mut ws = server.connect().await;
+    let mut ws = connect(&server).await;
     // 100 KiB of text in one message.
     let big = format!(
         "{{\"type\": \"start\", \"pad\": \"{}\"}}",
@@ -393,7 +366,7 @@ async fn a_message_over_the_body_limit_closes_the_session_with_1009() {
     assert_eq!(u16::from(frame.code), 1009, "{frame:?}");
     assert_eq!(frame.reason.as_str(), "message larger than 65536 bytes");
     // The server goes on: a new session starts normally.
-    let mut ws = server.connect().await;
+    let mut ws = connect(&server).await;
     send(
         &mut ws,
         json!({"type": "start", "scenario": "crossing-port", "time_scale": 0}),
@@ -401,18 +374,18 @@ async fn a_message_over_the_body_limit_closes_the_session_with_1009() {
     .await;
     let (session, _) = until(&mut ws, "session").await;
     assert_eq!(session["plan"]["found"], true);
-    server.shutdown().await;
+    server.stop().await;
 }
 
 #[tokio::test]
 async fn an_idle_session_is_closed_and_its_slot_comes_back() {
-    let server = Server::start(Config {
+    let server = common::start_server(Config {
         session_idle_timeout_ms: 300,
         max_sessions: 1,
         ..Config::default()
     })
     .await;
-    let mut ws = server.connect().await;
+    let mut ws = connect(&server).await;
     send(
         &mut ws,
         json!({"type": "start", "scenario": "crossing-port", "time_scale": 1}),
@@ -430,7 +403,7 @@ async fn an_idle_session_is_closed_and_its_slot_comes_back() {
     );
     assert!(started.elapsed() >= Duration::from_millis(250));
     // The one slot is free again.
-    let mut ws = server.connect().await;
+    let mut ws = connect(&server).await;
     send(
         &mut ws,
         json!({"type": "start", "scenario": "crossing-port", "time_scale": 0}),
@@ -438,5 +411,5 @@ async fn an_idle_session_is_closed_and_its_slot_comes_back() {
     .await;
     let (summary, _) = until(&mut ws, "summary").await;
     assert_eq!(summary["summary"]["reached_goal"], true);
-    server.shutdown().await;
+    server.stop().await;
 }
