@@ -12,12 +12,16 @@
 //! - a kept-alive connection quiet for `--keep-alive-timeout-ms` is closed;
 //! - a client that accepts none of our bytes for `--write-timeout-ms` is
 //!   disconnected (a response or a session frame it does not read).
+//!
+//! Long because the accept loop, each connection's task and clock, and
+//! the socket wrapper that keeps the clock are one mechanism around one
+//! shared `Conn`.
 
 use std::collections::HashMap;
 use std::future::Future;
 use std::io;
 use std::pin::Pin;
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::task::{Context, Poll};
 use std::time::Duration;
@@ -84,7 +88,10 @@ struct Conn {
     clock: Mutex<Clock>,
     /// Wakes the task: asked to close (`evict`), or its clock changed.
     wake: Notify,
-    evicted: std::sync::atomic::AtomicBool,
+    evicted: AtomicBool,
+    /// The HTTP exchange is over (the socket is a WebSocket's now, or
+    /// closing): reads no longer move the clock.
+    http_done: AtomicBool,
 }
 
 impl Conn {
@@ -98,6 +105,7 @@ impl Conn {
             }),
             wake: Notify::new(),
             evicted: false.into(),
+            http_done: false.into(),
         }
     }
 
@@ -107,6 +115,9 @@ impl Conn {
 
     /// Bytes arrived: the first of a request starts its header clock.
     fn received(&self) {
+        if self.http_done.load(Ordering::Relaxed) {
+            return;
+        }
         let mut clock = self.clock();
         if clock.in_flight == 0 && !clock.head_bytes {
             clock.head_bytes = true;
@@ -457,6 +468,7 @@ async fn serve_connection(
         let armed = !(closing_sent && expiry == Some(Expiry::KeepAlive));
         tokio::select! {
             result = connection.as_mut() => {
+                conn.http_done.store(true, Ordering::Relaxed);
                 if let Err(e) = result {
                     tracing::debug!(error = %e, "connection ended with an error");
                 }
