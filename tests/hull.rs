@@ -222,6 +222,9 @@ fn classic_astar_with_a_hull_and_soft_cost_matches_dijkstra() {
         );
         let min = out.metrics.min_clearance_m.unwrap();
         assert!(min >= radius - 1e-9, "case {case}: min clearance {min}");
+        // The metric is the full measure over every segment.
+        let full = auv_planner::plan::metrics::path_clearance_cells(&g, &out.path).unwrap();
+        assert!((min - full).abs() < 1e-9, "case {case}: {min} vs {full}");
         checked.0 += 1;
     }
     // Both kinds of answer were exercised.

@@ -7,6 +7,7 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use auv_planner::grid::{Cell, Grid};
+use auv_planner::plan::jps::Jps;
 use auv_planner::plan::{
     metrics, AStar, AStarOptions, Budget, GlobalPlanner, Heuristic, ImprovedAStar, ImprovedOptions,
     PlanOptions, PlanOutcome, PlanProblem, Workspace,
@@ -163,6 +164,10 @@ fn assert_valid(g: &Grid, start: Cell, goal: Cell, out: &PlanOutcome, corner_cut
         "smoothing lengthened the path"
     );
     assert!(m.expanded_nodes >= 1);
+    // The clearance, measured over every segment (no shortcut).
+    let full = metrics::path_clearance_cells(g, &out.path).unwrap();
+    let got = m.min_clearance_m.unwrap();
+    assert!((got - full).abs() < 1e-9, "min clearance {got} vs {full}");
 }
 
 fn assert_segments_clear(g: &Grid, path: &[Cell]) {
@@ -210,6 +215,25 @@ proptest! {
                 prop_assert!(out.path.is_empty() && out.raw_path.is_empty());
                 prop_assert_eq!(out.metrics.expanded_nodes, 0);
             }
+        }
+    }
+
+    #[test]
+    fn jps_cost_equals_dijkstra_and_its_metrics_recompute(
+        w in 1u32..24, h in 1u32..24, density in 0u32..45, seed: u64, pick: (usize, usize),
+    ) {
+        let g = random_grid(w, h, density, seed);
+        let free = free_cells(&g);
+        prop_assume!(!free.is_empty());
+        let (start, goal) = (free[pick.0 % free.len()], free[pick.1 % free.len()]);
+        let out = plan(&Jps, &g, start, goal, &PlanOptions::default());
+        match dijkstra(&g, start, goal, false) {
+            Some(cost) => {
+                prop_assert!(out.found);
+                prop_assert!((out.metrics.raw_path_length_m - cost).abs() < 1e-9);
+                assert_valid(&g, start, goal, &out, false);
+            }
+            None => prop_assert!(!out.found),
         }
     }
 

@@ -17,6 +17,19 @@ use super::Grid;
 /// cap of the line, and the cap is doubled while the whole line clears it,
 /// so that a path through open water costs no scan of the whole map.
 pub fn polyline_clearance_cells(grid: &Grid, points: &[Point2<f64>]) -> Option<f64> {
+    polyline_clearance_above(grid, points, 0.0)
+}
+
+/// [`polyline_clearance_cells`] of a polyline known to keep at least
+/// `floor_cells` everywhere (a path on the grid's own moves keeps half a
+/// cell; one planned for a hull keeps its clearance): the scan stops at the
+/// first segment that comes within `1e-12` of the floor, which is then the
+/// answer, exact to that tolerance.
+pub fn polyline_clearance_above(
+    grid: &Grid,
+    points: &[Point2<f64>],
+    floor_cells: f64,
+) -> Option<f64> {
     let (w, h) = (f64::from(grid.width()), f64::from(grid.height()));
     let edge = points
         .iter()
@@ -30,6 +43,9 @@ pub fn polyline_clearance_cells(grid: &Grid, points: &[Point2<f64>]) -> Option<f
         }
         for seg in points.windows(2) {
             best = segment_blocked_distance(grid, seg[0], seg[1], best);
+            if best <= floor_cells + 1e-12 {
+                return Some(best.min(edge));
+            }
         }
         if best < cap || cap >= edge {
             return Some(best.min(edge));

@@ -62,7 +62,14 @@ impl GlobalPlanner for AStar {
             budget,
         )?;
         let smoothing = options.smoothing.unwrap_or(false);
-        let planned = open.finish(problem, outcome, smoothing, 1.0, false);
+        let planned = open.finish(
+            problem,
+            outcome,
+            smoothing,
+            !options.astar.allow_corner_cutting,
+            1.0,
+            false,
+        );
         Ok(with_expanded(planned, problem, ws))
     }
 }

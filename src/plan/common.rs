@@ -111,24 +111,26 @@ impl Opening {
     }
 
     /// The answer of a finished search: smoothed when asked, measured.
+    /// `grid_moves`: the search's path is made of the grid's own moves
+    /// without cutting a corner (so, unsmoothed, it keeps half a cell from
+    /// every blocked square).
     pub(crate) fn finish(
         &self,
         problem: &PlanProblem<'_>,
         outcome: search::SearchOutcome,
         smoothing: bool,
+        grid_moves: bool,
         weight: f64,
         fallback_used: bool,
     ) -> PlanOutcome {
-        finish(
-            problem,
-            self.kind,
+        let path = Finished {
             outcome,
             smoothing,
+            grid_moves,
             weight,
-            self.obstacle_rate,
             fallback_used,
-            self.started,
-        )
+        };
+        finish(problem, self.kind, path, self.obstacle_rate, self.started)
     }
 }
 
@@ -166,18 +168,30 @@ fn unreachable(
     }
 }
 
+/// A finished search and how to finish its answer.
+struct Finished {
+    outcome: search::SearchOutcome,
+    smoothing: bool,
+    grid_moves: bool,
+    weight: f64,
+    fallback_used: bool,
+}
+
 /// Smooths (when asked) and measures a finished search.
-#[allow(clippy::too_many_arguments)] // called by `Opening::finish` only
 fn finish(
     problem: &PlanProblem<'_>,
     planner: PlannerKind,
-    outcome: search::SearchOutcome,
-    smoothing: bool,
-    weight: f64,
+    finished: Finished,
     obstacle_rate: f64,
-    fallback_used: bool,
     started: Instant,
 ) -> PlanOutcome {
+    let Finished {
+        outcome,
+        smoothing,
+        grid_moves,
+        weight,
+        fallback_used,
+    } = finished;
     let Some(raw_path) = outcome.path else {
         let mut none = unreachable(problem, None, planner, weight, obstacle_rate, started);
         none.metrics.expanded_nodes = outcome.expanded;
@@ -196,7 +210,16 @@ fn finish(
     } else {
         raw_path.clone()
     };
-    let min_clearance_m = metrics::path_clearance_cells(problem.grid, &path).map(|c| c * r);
+    // Every path keeps the hull's clearance; one on the grid's own moves,
+    // unsmoothed and without a cut corner, half a cell as well.
+    let required_cells = problem.options.required_clearance_m() / r;
+    let floor_cells = if grid_moves && !smoothing {
+        required_cells.max(0.5)
+    } else {
+        required_cells
+    };
+    let min_clearance_m =
+        metrics::path_clearance_above(problem.grid, &path, floor_cells).map(|c| c * r);
     let planning_time_ms = elapsed_ms(started);
     let (turning_points, turning_angle_rad) = metrics::turning(&path);
     PlanOutcome {

@@ -49,7 +49,17 @@ pub fn path_length_cells(path: &[Cell]) -> f64 {
 /// The smallest clearance along a cell path between cell centres (to a
 /// blocked cell or the map's edge), in cells; `None` for an empty path.
 pub fn path_clearance_cells(grid: &crate::grid::Grid, path: &[Cell]) -> Option<f64> {
-    crate::grid::clearance::polyline_clearance_cells(grid, &points(path))
+    path_clearance_above(grid, path, 0.0)
+}
+
+/// [`path_clearance_cells`] of a path known to keep at least `floor_cells`
+/// (see [`crate::grid::clearance::polyline_clearance_above`]).
+pub fn path_clearance_above(
+    grid: &crate::grid::Grid,
+    path: &[Cell],
+    floor_cells: f64,
+) -> Option<f64> {
+    crate::grid::clearance::polyline_clearance_above(grid, &points(path), floor_cells)
 }
 
 /// Turning points and total absolute heading change (radians) of a cell path.

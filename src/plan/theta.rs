@@ -82,7 +82,7 @@ impl GlobalPlanner for ThetaStar {
             outcome.path = Some(space.refine(path));
         }
         let smoothing = options.smoothing.unwrap_or(true);
-        let mut planned = open.finish(problem, outcome, smoothing, 1.0, false);
+        let mut planned = open.finish(problem, outcome, smoothing, false, 1.0, false);
         if options.return_expanded {
             planned.expanded = Some(dense.expanded_cells());
         }
