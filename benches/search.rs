@@ -8,7 +8,7 @@
 //!
 //! Target: classic A* at least 3× faster per query than `pathfinding::astar`
 //! on every map, improved A* faster still. Besides criterion's figures the
-//! bench prints a ratio table from interleaved rounds (best of 5), so that
+//! bench prints a ratio table from interleaved rounds (best of 6), so that
 //! the machine's noise hits all three alike.
 
 mod common;
@@ -208,7 +208,7 @@ fn side_by_side(cases: &[Case]) {
     let mut jws = JpsWorkspace::default();
     println!();
     println!(
-        "side by side, best of 5 interleaved rounds, ms per query ({QUERIES} queries per map):"
+        "side by side, best of 6 interleaved rounds, ms per query ({QUERIES} queries per map):"
     );
     println!(
         "{:<10} {:>12} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9}",
@@ -232,14 +232,21 @@ fn side_by_side(cases: &[Case]) {
             Duration::MAX,
             Duration::MAX,
         );
-        for _ in 0..5 {
+        for round in 0..6 {
             pf = pf.min(best_of(1, || run_pathfinding(case)));
             ours = ours.min(best_of(1, || run_ours(case, &AStar, &mut ws, &options)));
             improved = improved.min(best_of(1, || {
                 run_ours(case, &ImprovedAStar, &mut ws, &options)
             }));
-            jps = jps.min(best_of(1, || run_ours(case, &Jps, &mut ws, &options)));
-            jps_search = jps_search.min(best_of(1, || run_jps_search(case, &mut jws)));
+            // Alternately first, so that neither always follows the A*
+            // runs' cache traffic.
+            for search_alone in [round % 2 == 1, round % 2 == 0] {
+                if search_alone {
+                    jps_search = jps_search.min(best_of(1, || run_jps_search(case, &mut jws)));
+                } else {
+                    jps = jps.min(best_of(1, || run_ours(case, &Jps, &mut ws, &options)));
+                }
+            }
         }
         let per = |d: Duration| d.as_secs_f64() * 1e3 / case.queries.len() as f64;
         let ratio = pf.as_secs_f64() / ours.as_secs_f64();
