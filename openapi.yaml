@@ -505,7 +505,7 @@ components:
       type: object
       additionalProperties: false
       required: [id, position_m, velocity_mps, radius_m]
-      description: A circle moving at constant velocity from `position_m` (its position at `appear_at_s`).
+      description: A circle moving at constant velocity from `position_m` (its position at `appear_at_s`), at most 10 m/s (faster is a 422 at `velocity_mps`).
       properties:
         id: { type: string, minLength: 1, maxLength: 64 }
         position_m: { $ref: "#/components/schemas/Xy" }

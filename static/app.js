@@ -3,16 +3,22 @@
 // The page's input, loading, and start-up; each section of the viewer is a
 // module of its own.
 
-import { $, S, canvas, status, problemText } from "./state.js";
+import { $, S, canvas, status, problemText, unreachableText } from "./state.js";
 import { firstFree, parseMovingAi, rebuildImage, setCell } from "./grid.js";
 import { renderPlannerChoice, setPlanners } from "./planners.js";
-import { draw, fitView, resize, toCell } from "./draw.js";
-import { drawPlots } from "./plots.js";
+import { courseDeg, draw, fitView, resize, toCell, toScreen } from "./draw.js";
+import { drawPlots, headingSeries } from "./plots.js";
 import { api } from "./api.js";
 import { plan, renderMetrics } from "./planning.js";
-import { endSession, send, simulate, togglePause } from "./session.js";
-import { exportCsv, exportJson } from "./export.js";
+import { endSession, lastEncounters, missionRequest, running, send, simulate, togglePause } from "./session.js";
+import { eventsCsv, exportCsv, exportEvents, exportJson, missionRecord, trajectoryCsv } from "./export.js";
 
+/** Fastest moving obstacle the viewer sends, m/s (the server refuses faster ones). */
+const MAX_OBSTACLE_SPEED_MPS = 10;
+/** m/s of obstacle velocity per cell of drag. */
+const DRAG_MPS_PER_CELL = 0.25;
+
+/** Shows a new grid, and clears everything that belonged to the old one. */
 function setGrid(rows, start, goal, resolution = 1) {
   S.height = rows.length;
   S.width = rows[0].length;
@@ -23,7 +29,8 @@ function setGrid(rows, start, goal, resolution = 1) {
   });
   S.start = start; S.goal = goal; S.plan = null;
   S.band.clearance = 0; S.band.dirty = true;
-  endSession();
+  endSession({ clear: true });
+  drawPlots();
   rebuildImage();
   fitView();
   renderMetrics();
@@ -32,31 +39,64 @@ function setGrid(rows, start, goal, resolution = 1) {
 
 // ---------- input ----------
 const mode = () => document.querySelector("input[name=mode]:checked").value;
+const inside = (cell) => cell.x >= 0 && cell.y >= 0 && cell.x < S.width && cell.y < S.height;
+const blockedAt = (cell) => !!S.blocked[cell.y * S.width + cell.x];
 
 canvas.addEventListener("mousedown", (ev) => {
+  canvas.focus();
   const c = toCell(ev), cell = { x: Math.floor(c.x), y: Math.floor(c.y) };
-  const inside = cell.x >= 0 && cell.y >= 0 && cell.x < S.width && cell.y < S.height;
   const m = mode();
   if (m === "pan") { S.panning = { x: ev.clientX, y: ev.clientY, ox: S.view.ox, oy: S.view.oy }; return; }
-  if (!inside) return;
-  if (m === "start" || m === "goal") { S[m] = cell; S.plan = null; renderMetrics(); draw(); return; }
+  if (!inside(cell)) return;
+  if (m === "start" || m === "goal") {
+    if (blockedAt(cell)) { status(`(${cell.x}, ${cell.y}) is a blocked cell: the ${m} must be on a free one.`, true); return; }
+    S[m] = cell; S.plan = null; renderMetrics(); draw(); status(`${m === "start" ? "Start" : "Goal"} set to (${cell.x}, ${cell.y}).`);
+    return;
+  }
   if (m === "paint" || m === "erase") { S.painting = m === "paint"; setCell(cell.x, cell.y, S.painting); S.plan = null; draw(); return; }
   if (m === "static") {
-    if (!S.session || S.session.summary) { status("Start a simulation first: static obstacles are dropped into a running mission.", true); return; }
+    if (!running()) { status("Start a simulation first: static obstacles are dropped into a running mission.", true); return; }
     send({ type: "add_static", cells: [cell] });
     return;
   }
   if (m === "inject") {
-    if (!S.session || S.session.summary) { status("Start a simulation first: moving obstacles join a running mission.", true); return; }
-    S.drag = { from: c, to: c };
+    if (!running()) { status("Start a simulation first: moving obstacles join a running mission.", true); return; }
+    S.drag = { from: c, to: c, velocity: { x: 0, y: 0 }, capped: false };
   }
 });
+
+/** The velocity a drag gives (0.25 m/s a cell of drag), capped at the bound. */
+function dragVelocity(from, to) {
+  const r = S.resolution;
+  let v = { x: (to.x - from.x) * DRAG_MPS_PER_CELL * r, y: (to.y - from.y) * DRAG_MPS_PER_CELL * r };
+  const speed = Math.hypot(v.x, v.y), capped = speed > MAX_OBSTACLE_SPEED_MPS;
+  if (capped) v = { x: (v.x / speed) * MAX_OBSTACLE_SPEED_MPS, y: (v.y / speed) * MAX_OBSTACLE_SPEED_MPS };
+  return { v, capped };
+}
+
+/** The moving obstacle under the mouse, if any: its id, speed, course and closest approach. */
+function obstacleTip(ev) {
+  const r = canvas.getBoundingClientRect(), k = devicePixelRatio;
+  const px = (ev.clientX - r.left) * k, py = (ev.clientY - r.top) * k;
+  const hit = (S.drawnObstacles || []).find((o) => {
+    const { x, y } = o.onScreen ? o.screen : o.edge || o.screen;
+    return Math.hypot(px - x, py - y) <= Math.max(o.radius * S.view.scale, 10 * k);
+  });
+  const tip = $("tip");
+  if (!hit || !S.session) { tip.hidden = true; return; }
+  const v = hit.velocity_mps, cpa = lastEncounters(S.session)[hit.id];
+  tip.textContent = `${hit.id}\nspeed ${Math.hypot(v.x, v.y).toFixed(2)} m/s, course ${courseDeg(v).toFixed(0)}°\n` +
+    (cpa ? `closest approach ${cpa.cpa_distance_m.toFixed(2)} m, ${cpa.cpa_time_s.toFixed(1)} s after t = ${cpa.t_s.toFixed(1)} s` : "no encounter predicted");
+  tip.style.left = `${ev.clientX - r.left + 14}px`; tip.style.top = `${ev.clientY - r.top + 14}px`;
+  tip.hidden = false;
+}
 
 canvas.addEventListener("mousemove", (ev) => {
   const c = toCell(ev);
   const cell = { x: Math.floor(c.x), y: Math.floor(c.y) };
-  $("cursor").textContent = cell.x >= 0 && cell.y >= 0 && cell.x < S.width && cell.y < S.height
+  $("cursor").textContent = inside(cell)
     ? `cell (${cell.x}, ${cell.y}) · ${(c.x * S.resolution).toFixed(2)}, ${(c.y * S.resolution).toFixed(2)} m` : "cell –";
+  obstacleTip(ev);
   if (S.panning) {
     S.view.ox = S.panning.ox + (ev.clientX - S.panning.x) * devicePixelRatio;
     S.view.oy = S.panning.oy + (ev.clientY - S.panning.y) * devicePixelRatio;
@@ -64,8 +104,16 @@ canvas.addEventListener("mousemove", (ev) => {
   } else if (S.painting !== undefined && ev.buttons === 1) {
     setCell(cell.x, cell.y, S.painting); draw();
   } else if (S.drag) {
-    S.drag.to = c; draw();
+    S.drag.to = c;
+    const { v, capped } = dragVelocity(S.drag.from, c);
+    S.drag.velocity = v; S.drag.capped = capped;
+    draw();
   }
+});
+
+canvas.addEventListener("mouseleave", () => {
+  $("cursor").textContent = "cell –";
+  $("tip").hidden = true;
 });
 
 let obstacleCount = 0;
@@ -75,13 +123,10 @@ window.addEventListener("mouseup", () => {
   if (S.drag) {
     const { from, to } = S.drag;
     S.drag = null;
-    // 1 cell of drag = 0.25 m/s.
-    const r = S.resolution;
+    const r = S.resolution, { v } = dragVelocity(from, to);
     send({
       type: "add_obstacle", id: `user-${++obstacleCount}`,
-      position_m: { x: from.x * r, y: from.y * r },
-      velocity_mps: { x: (to.x - from.x) * 0.25 * r, y: (to.y - from.y) * 0.25 * r },
-      radius_m: 0.5 * r,
+      position_m: { x: from.x * r, y: from.y * r }, velocity_mps: v, radius_m: 0.5 * r,
     });
     draw();
   }
@@ -96,30 +141,74 @@ canvas.addEventListener("wheel", (ev) => {
   draw();
 }, { passive: false });
 
+/** S while a mission runs asks first: the second S within 3 s restarts it. */
+let restartAskedAt = 0;
+function startOrConfirm() {
+  if (!running()) { simulate(); return; }
+  const now = performance.now();
+  if (now - restartAskedAt < 3000) { restartAskedAt = 0; simulate(); return; }
+  restartAskedAt = now;
+  status("A mission is running: press S again within 3 s to restart it (its progress is lost).", true);
+}
+
+// Shortcuts work wherever the focus is, except while typing: a click on an
+// edit mode, a checkbox or a select must not take Space away from pausing.
 document.addEventListener("keydown", (ev) => {
-  if (ev.target.tagName === "INPUT" || ev.target.tagName === "SELECT") return;
+  const t = ev.target;
+  const typing = (t.tagName === "INPUT" && !["radio", "checkbox", "button", "file"].includes(t.type)) || t.tagName === "TEXTAREA";
+  if (typing || ev.ctrlKey || ev.metaKey || ev.altKey || $("token-dialog").open) return;
   const key = ev.key.toLowerCase();
-  if (key === "p") plan();
-  else if (key === "s") simulate();
-  else if (key === " ") { ev.preventDefault(); togglePause(); }
-  else if (key === "0") { fitView(); draw(); }
-  else if (key === "+" || key === "=") { S.view.scale *= 1.25; draw(); }
-  else if (key === "-") { S.view.scale /= 1.25; draw(); }
-});
+  const act = {
+    p: () => plan(),
+    s: () => startOrConfirm(),
+    " ": () => togglePause(),
+    0: () => { fitView(); draw(); },
+    "+": () => { S.view.scale *= 1.25; draw(); },
+    "=": () => { S.view.scale *= 1.25; draw(); },
+    "-": () => { S.view.scale /= 1.25; draw(); },
+  }[key];
+  if (!act) return;
+  if (t.tagName === "SELECT" && key !== " " && key !== "s" && key !== "p") return; // keep the select's own keys
+  ev.preventDefault();
+  act();
+}, true);
 
 // ---------- loading ----------
+/** Loads a scenario; called again for the same id it reloads it. */
 async function loadScenario(id) {
   status(`Loading ${id}…`);
-  const res = await api(`/api/v1/scenarios/${encodeURIComponent(id)}`);
+  let res;
+  try {
+    res = await api(`/api/v1/scenarios/${encodeURIComponent(id)}`);
+  } catch {
+    status(unreachableText(`load ${id}`), true, () => loadScenario(id));
+    return;
+  }
   if (!res.ok) { status(await problemText(res), true); return; }
   const body = await res.json();
   S.scenario = body;
   setGrid(body.grid.rows, body.start, body.goal, body.resolution_m || 1);
+  $("max-time").value = body.max_time_s || 600;
+  $("vehicle-radius").value = "";
+  selectScenario(id);
   status(`Loaded ${id}: ${S.width}×${S.height}.`);
 }
 
-/** Shows a plan or simulation request body: its grid, start, goal, and the rest for the next run. */
+/** Shows `id` in the picker; a file's name gets an entry of its own. */
+function selectScenario(id, label) {
+  const sel = $("scenario");
+  sel.querySelectorAll("option[data-file]").forEach((o) => o.remove());
+  if (label) {
+    const o = document.createElement("option");
+    o.value = ""; o.dataset.file = "1"; o.textContent = label;
+    sel.prepend(o);
+    sel.value = "";
+  } else sel.value = id;
+}
+
+/** Shows a plan or simulation request body, or an exported mission record. */
 function loadRequest(body) {
+  if (body && body.request && body.format) body = body.request; // an exported mission
   let r = body.grid && body.grid.rows;
   if (!r && body.grid && body.grid.movingai) r = parseMovingAi(body.grid.movingai);
   if (!r && body.grid && body.grid.occupancy) {
@@ -134,10 +223,12 @@ function loadRequest(body) {
   if (!r) throw new Error("the JSON has no grid (rows, occupancy or movingai)");
   S.scenario = body;
   setGrid(r, body.start, body.goal, body.resolution_m || 1);
+  $("max-time").value = body.max_time_s || 600;
 }
 
 async function loadFile(file) {
   const text = await file.text();
+  const formats = "a MovingAI .map file, a plan or simulation request (.json), or a mission exported from here (.json)";
   try {
     if (file.name.endsWith(".map") || text.startsWith("type ")) {
       const r = parseMovingAi(text);
@@ -145,48 +236,61 @@ async function loadFile(file) {
       setGrid(r, null, null);
       S.start = firstFree(false); S.goal = firstFree(true);
       draw();
+      selectScenario("", file.name);
       status(`Loaded ${file.name}: ${S.width}×${S.height}. Set start and goal, then plan.`);
       return;
     }
-    loadRequest(JSON.parse(text));
+    let body;
+    try { body = JSON.parse(text); } catch { throw new Error(`it is neither JSON nor a MovingAI map; open ${formats}`); }
+    loadRequest(body);
+    selectScenario("", file.name);
     status(`Loaded ${file.name}.`);
   } catch (e) {
     status(`Cannot read ${file.name}: ${e.message}`, true);
   }
 }
 
+window.addEventListener("resize", () => { resize(); fitView(); draw(); drawPlots(); });
+
 async function init() {
-  window.addEventListener("resize", () => { resize(); fitView(); draw(); drawPlots(); });
   $("plan").onclick = plan;
-  $("simulate").onclick = simulate;
+  $("simulate").onclick = startOrConfirm;
   $("pause").onclick = togglePause;
   $("stop").onclick = () => send({ type: "stop" });
   $("speed").onchange = () => send({ type: "set_time_scale", time_scale: Number($("speed").value) });
-  $("show-raw").onchange = draw;
-  $("show-band").onchange = draw;
+  for (const id of ["show-raw", "show-band", "show-plan", "show-trail"]) $(id).onchange = draw;
   // The cells come with a plan: plan again when they are asked for.
   $("show-expanded").onchange = () => (S.plan && $("show-expanded").checked ? plan() : draw());
   $("export-json").onclick = exportJson;
   $("export-csv").onclick = exportCsv;
-  $("load-scenario").onclick = () => loadScenario($("scenario").value);
+  $("export-events").onclick = exportEvents;
+  $("load-scenario").onclick = () => $("scenario").value && loadScenario($("scenario").value);
+  $("scenario").onchange = () => $("scenario").value && loadScenario($("scenario").value);
   $("file").onchange = (ev) => ev.target.files[0] && loadFile(ev.target.files[0]);
   resize();
+  drawPlots();
   renderPlannerChoice();
+  if (!localStorage.getItem("auv-planner-seen")) {
+    $("hint").hidden = false;
+    localStorage.setItem("auv-planner-seen", "1");
+  }
   try {
     const listed = await api("/api/v1/planners");
     if (listed.ok) { setPlanners((await listed.json()).planners); renderPlannerChoice(); }
-  } catch (e) { /* the scenarios request below reports a server that cannot be reached */ }
+  } catch { /* the scenarios request below reports a server that cannot be reached */ }
   try {
     const res = await api("/api/v1/scenarios");
     if (!res.ok) throw new Error(await problemText(res));
     const { scenarios } = await res.json();
     $("scenario").innerHTML = scenarios.map((s) => `<option value="${s.id}" title="${s.description}">${s.id}</option>`).join("");
     await loadScenario(scenarios[1] ? scenarios[1].id : scenarios[0].id);
-    $("scenario").value = S.scenario ? (scenarios[1] || scenarios[0]).id : "";
   } catch (e) {
-    status(`Cannot reach the server: ${e.message}`, true);
+    status(e instanceof TypeError ? unreachableText("load the scenarios") : `Cannot load the scenarios: ${e.message}`, true, init);
   }
 }
 
-window.viewer = { S, plan, simulate, loadScenario, loadFile, loadRequest, redraw: draw };
+window.viewer = {
+  S, plan, simulate, loadScenario, loadFile, loadRequest, redraw: draw, toScreen,
+  headingSeries, missionRecord, missionRequest, trajectoryCsv, eventsCsv,
+};
 init();

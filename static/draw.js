@@ -62,24 +62,33 @@ export function draw() {
       for (const c of r.expanded) ctx.fillRect(c.x, c.y, 1, 1);
     }
   }
-  if (S.plan) {
+  const showPlan = $("show-plan").checked;
+  if (S.plan && showPlan) {
+    const drawn = [];
     for (const r of S.plan.results) {
-      if ($("show-raw").checked) polyline(r.raw_path.map(centre), COLORS.raw, 1.5, [4, 3]);
-      polyline(r.path.map(centre), plannerColour(r.planner), w);
+      if (!r.found) continue;
+      if ($("show-raw").checked) polyline(r.raw_path.map(centre), RAW_INK, 2, [4, 3]);
+      // A path the same as one drawn already is dashed over it, so both show.
+      const key = JSON.stringify(r.path);
+      polyline(r.path.map(centre), plannerColour(r.planner), w, drawn.includes(key) ? [7, 7] : []);
+      drawn.push(key);
     }
   }
   const s = S.session;
+  S.drawnObstacles = [];
   if (s) {
     const k = 1 / S.resolution; // metres to cells
-    // The session's own plan, unless the planners' comparison is shown.
-    if (s.plan && !S.plan) polyline(s.plan.path.map(centre), COLORS.improved_astar, 2);
-    for (const p of s.replans) polyline(p.map(centre), COLORS.improved_astar, 1.5, [2, 2]);
-    polyline(s.trail.map((p) => ({ x: p.x * k, y: p.y * k })), COLORS.trail, 2.5);
+    // The active route is the latest plan, drawn prominent; earlier ones stay faint.
+    const routes = [...(s.plan && s.plan.found ? [s.plan.path] : []), ...s.replans];
+    if (showPlan && !S.plan) routes.slice(0, -1).forEach((p) => polyline(p.map(centre), hexToRgba(COLORS.improved_astar, 0.45), 1.5, [3, 3]));
+    if (showPlan && routes.length && (!S.plan || s.replans.length)) polyline(routes[routes.length - 1].map(centre), COLORS.improved_astar, 3.5);
+    if ($("show-trail").checked) polyline(s.trail.map((p) => ({ x: p.x * k, y: p.y * k })), COLORS.trail, 2.5);
     for (const o of s.obstacles) {
       const p = { x: o.position_m.x * k, y: o.position_m.y * k };
       ctx.fillStyle = "rgba(255,89,100,0.75)";
       ctx.beginPath(); ctx.arc(p.x, p.y, o.radius_m * k, 0, 2 * Math.PI); ctx.fill();
       polyline([p, { x: p.x + o.velocity_mps.x * k * 3, y: p.y + o.velocity_mps.y * k * 3 }], COLORS.obstacle, 2);
+      S.drawnObstacles.push({ id: o.id, cell: p, radius: o.radius_m * k, screen: toScreen(p), velocity_mps: o.velocity_mps });
     }
     // Where the vehicle stalled, numbered as in the log.
     let n = 0;
@@ -100,7 +109,107 @@ export function draw() {
   if (S.drag) polyline([S.drag.from, S.drag.to], COLORS.obstacle, 2, [3, 2]);
   if (S.start) marker(S.start, "#3ddc97", "S");
   if (S.goal) marker(S.goal, "#ff9f1c", "G");
+  // Screen-space overlays: grid lines and metre axes, the scale bar,
+  // obstacle labels and markers at the edge for obstacles out of view.
+  ctx.setTransform(1, 0, 0, 1, 0, 0);
+  drawAxes();
+  drawObstacleLabels();
+  if (S.drag) dragLabel();
 }
+
+/** Dark dashes for the raw search paths: readable on the pale free cells. */
+const RAW_INK = "#1b4f8a";
+
+/** A point in cells on the screen, in canvas pixels. */
+export const toScreen = (p) => ({ x: S.view.ox + p.x * S.view.scale, y: S.view.oy + p.y * S.view.scale });
+
+/** A round step in metres that is about `px` canvas pixels long. */
+function niceMetres(px) {
+  const m = (px / S.view.scale) * S.resolution;
+  const mag = 10 ** Math.floor(Math.log10(m));
+  return [1, 2, 5, 10].map((f) => f * mag).find((v) => v >= m);
+}
+
+function drawAxes() {
+  const k = devicePixelRatio, v = S.view;
+  ctx.font = `${12 * k}px sans-serif`;
+  // Grid lines on the cells once they are large enough to tell apart.
+  if (v.scale >= 14 * k) {
+    ctx.strokeStyle = "rgba(13,27,42,0.25)"; ctx.lineWidth = 1;
+    ctx.beginPath();
+    const x0 = Math.max(0, Math.floor(-v.ox / v.scale)), x1 = Math.min(S.width, Math.ceil((canvas.width - v.ox) / v.scale));
+    const y0 = Math.max(0, Math.floor(-v.oy / v.scale)), y1 = Math.min(S.height, Math.ceil((canvas.height - v.oy) / v.scale));
+    for (let x = x0; x <= x1; x++) { ctx.moveTo(v.ox + x * v.scale, v.oy + y0 * v.scale); ctx.lineTo(v.ox + x * v.scale, v.oy + y1 * v.scale); }
+    for (let y = y0; y <= y1; y++) { ctx.moveTo(v.ox + x0 * v.scale, v.oy + y * v.scale); ctx.lineTo(v.ox + x1 * v.scale, v.oy + y * v.scale); }
+    ctx.stroke();
+  }
+  // Metre ticks along the top and left edges of the map.
+  const step = niceMetres(80 * k), cells = step / S.resolution;
+  ctx.fillStyle = "#9fb3c8"; ctx.strokeStyle = "#9fb3c8"; ctx.lineWidth = 1;
+  ctx.textAlign = "center"; ctx.textBaseline = "bottom";
+  const top = Math.max(14 * k, v.oy), left = Math.max(4 * k, v.ox);
+  for (let x = 0; x <= S.width + 1e-9; x += cells) {
+    const sx = v.ox + x * v.scale;
+    if (sx < left || sx > canvas.width - 4 * k) continue;
+    ctx.beginPath(); ctx.moveTo(sx, top); ctx.lineTo(sx, top - 4 * k); ctx.stroke();
+    ctx.fillText(`${+(x * S.resolution).toFixed(3)}`, sx, top - 4 * k);
+  }
+  ctx.textAlign = "right"; ctx.textBaseline = "middle";
+  for (let y = cells; y <= S.height + 1e-9; y += cells) {
+    const sy = v.oy + y * v.scale;
+    if (sy < top + 8 * k || sy > canvas.height - 4 * k) continue;
+    ctx.beginPath(); ctx.moveTo(left, sy); ctx.lineTo(left + 4 * k, sy); ctx.stroke();
+    ctx.fillText(`${+(y * S.resolution).toFixed(3)}`, left - 2 * k, sy);
+  }
+  // The scale bar, bottom right.
+  const bar = step * v.scale / S.resolution, bx = canvas.width - bar - 14 * k, by = canvas.height - 12 * k;
+  ctx.fillStyle = "#000a"; ctx.fillRect(bx - 6 * k, by - 18 * k, bar + 12 * k, 24 * k);
+  ctx.fillStyle = "#e6edf3"; ctx.fillRect(bx, by - 3 * k, bar, 3 * k);
+  ctx.textAlign = "center"; ctx.textBaseline = "bottom";
+  ctx.fillText(`${step} m`, bx + bar / 2, by - 4 * k);
+  S.scaleBar = { metres: step, pixels: bar };
+}
+
+/** Obstacle ids beside them, and an arrow at the edge for those out of view. */
+function drawObstacleLabels() {
+  const k = devicePixelRatio, pad = 16 * k;
+  ctx.font = `bold ${12 * k}px sans-serif`; ctx.textBaseline = "middle";
+  for (const o of S.drawnObstacles) {
+    const { x, y } = o.screen;
+    const inside = x >= 0 && y >= 0 && x <= canvas.width && y <= canvas.height;
+    o.onScreen = inside;
+    if (inside) {
+      ctx.textAlign = "left"; ctx.fillStyle = "#000b";
+      const label = o.id, tw = ctx.measureText(label).width, r = o.radius * S.view.scale;
+      ctx.fillRect(x + r + 3 * k, y - 8 * k, tw + 6 * k, 16 * k);
+      ctx.fillStyle = "#ff8a93"; ctx.fillText(label, x + r + 6 * k, y);
+      continue;
+    }
+    // Clamp to the edge and point towards it.
+    const cx = canvas.width / 2, cy = canvas.height / 2;
+    const t = Math.min((cx - pad) / Math.abs(x - cx || 1e-9), (cy - pad) / Math.abs(y - cy || 1e-9));
+    const ex = cx + (x - cx) * t, ey = cy + (y - cy) * t, a = Math.atan2(y - cy, x - cx);
+    o.edge = { x: ex, y: ey };
+    ctx.save(); ctx.translate(ex, ey); ctx.rotate(a);
+    ctx.fillStyle = COLORS.obstacle; ctx.beginPath(); ctx.moveTo(10 * k, 0); ctx.lineTo(-6 * k, 7 * k); ctx.lineTo(-6 * k, -7 * k); ctx.closePath(); ctx.fill();
+    ctx.restore();
+    ctx.fillStyle = "#ff8a93"; ctx.textAlign = x > cx ? "right" : "left";
+    ctx.fillText(`${o.id} ${(Math.hypot(x - ex, y - ey) / S.view.scale * S.resolution).toFixed(0)} m`, ex + (x > cx ? -14 * k : 14 * k), ey + (y > cy ? -12 * k : 12 * k));
+  }
+}
+
+/** While dragging a moving obstacle: its speed and course. */
+function dragLabel() {
+  const k = devicePixelRatio, p = toScreen(S.drag.to), v = S.drag.velocity;
+  if (!v) return;
+  ctx.font = `${12 * k}px sans-serif`; ctx.textAlign = "left"; ctx.textBaseline = "bottom";
+  const text = `${Math.hypot(v.x, v.y).toFixed(2)} m/s, course ${courseDeg(v).toFixed(0)}°${S.drag.capped ? " (capped)" : ""}`;
+  ctx.fillStyle = "#000b"; ctx.fillRect(p.x + 8 * k, p.y - 20 * k, ctx.measureText(text).width + 8 * k, 18 * k);
+  ctx.fillStyle = "#ff8a93"; ctx.fillText(text, p.x + 12 * k, p.y - 4 * k);
+}
+
+/** The course of a velocity in degrees, 0 along +x, growing towards +y (clockwise on screen). */
+export const courseDeg = (v) => ((Math.atan2(v.y, v.x) * 180) / Math.PI + 360) % 360;
 
 export function stallMarker(p, label) {
   const h = Math.max(0.9, 12 / S.view.scale);

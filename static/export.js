@@ -1,24 +1,97 @@
-// Exports of a mission: its trajectory, events and summary.
+// Exports of a mission.
+//
+// - JSON: a complete record. `request` is a simulation request with the
+//   obstacles injected and the static cells dropped during the run (at the
+//   times the server applied them), so `POST /api/v1/simulate` with it, or
+//   opening the file here, runs the same mission again; `plan`,
+//   `parameters`, `trajectory`, `obstacle_tracks`, `events` and `summary`
+//   are what happened.
+// - Trajectory CSV: one row a sample.
+// - Events CSV: one row an event, with the encounter's details and the
+//   static cells.
+// Numbers in the recorded parts are rounded to 6 decimals (1 µm, 1 µs,
+// 1 µrad); the request keeps its numbers exactly.
 
-import { S } from "./state.js";
+import { S, round6 } from "./state.js";
 
-export function download(name, type, text) {
+function download(name, type, text) {
   const a = document.createElement("a");
   a.href = URL.createObjectURL(new Blob([text], { type }));
   a.download = name; a.click();
   setTimeout(() => URL.revokeObjectURL(a.href), 1000);
 }
 
+/** Rounds every number of a JSON value to 6 decimals. */
+function rounded(value) {
+  return JSON.parse(JSON.stringify(value, (_, v) => round6(v)));
+}
+
+/** The request that replays the mission: the one it started with, plus the client's changes. */
+export function replayRequest(s) {
+  const request = structuredClone(s.request);
+  const added = s.injected.filter((o) => o.appear_at_s !== null).map((o) => ({
+    id: o.id, position_m: o.position_m, velocity_mps: o.velocity_mps, radius_m: o.radius_m, appear_at_s: o.appear_at_s,
+  }));
+  if (added.length) request.obstacles = [...(request.obstacles || []), ...added];
+  const dropped = s.dropped
+    .filter((d) => d.at_s !== null && d.applied.length)
+    .map((d) => ({ at_s: d.at_s, cells: d.applied }));
+  if (dropped.length) request.static_events = [...(request.static_events || []), ...dropped];
+  return request;
+}
+
+/** The whole mission as one JSON document. */
+export function missionRecord(s) {
+  const tracks = {};
+  for (const { id, ...p } of s.obstacleTrack) (tracks[id] ||= []).push(p);
+  return {
+    format: "auv-planner mission record 1",
+    request: replayRequest(s),
+    plan: rounded(s.plan),
+    parameters: s.parameters,
+    trajectory: rounded(s.samples),
+    obstacle_tracks: rounded(tracks),
+    events: rounded(s.events),
+    summary: rounded(s.summary),
+  };
+}
+
+const TRAJECTORY = ["t_s", "x_m", "y_m", "heading_rad", "surge_mps", "yaw_rate_radps", "commanded_surge_mps",
+  "commanded_yaw_rate_radps", "planned_heading_rad", "cross_track_error_m", "mode"];
+const EVENTS = ["t_s", "kind", "obstacle_id", "x_m", "y_m", "encounter_kind", "encounter_side", "cpa_time_s",
+  "cpa_distance_m", "cells", "detail"];
+
+/** A CSV field: quoted when it holds a comma, a quote or a line break. */
+const field = (v) => {
+  const text = v === null || v === undefined ? "" : String(round6(v));
+  return /[",\n\r]/.test(text) ? `"${text.replace(/"/g, '""')}"` : text;
+};
+const csv = (header, rows) => [header, ...rows].map((r) => r.map(field).join(",")).join("\n") + "\n";
+
+export function trajectoryCsv(s) {
+  return csv(TRAJECTORY, s.samples.map((p) => TRAJECTORY.map((c) => p[c])));
+}
+
+export function eventsCsv(s) {
+  return csv(EVENTS, s.events.map((e) => {
+    const x = e.encounter || {};
+    return [e.t_s, e.kind, e.obstacle_id, e.position_m && e.position_m.x, e.position_m && e.position_m.y,
+      x.kind, x.side, x.cpa_time_s, x.cpa_distance_m,
+      e.cells ? e.cells.map((c) => `${c.x}:${c.y}`).join(" ") : "", e.detail];
+  }));
+}
+
 export function exportJson() {
   const s = S.session; if (!s) return;
-  download("mission.json", "application/json", JSON.stringify({ trajectory: s.samples, events: s.events, summary: s.summary }, null, 2));
+  download("mission.json", "application/json", JSON.stringify(missionRecord(s), null, 2));
 }
 
 export function exportCsv() {
   const s = S.session; if (!s) return;
-  const cols = ["t_s", "x_m", "y_m", "heading_rad", "surge_mps", "yaw_rate_radps", "commanded_surge_mps", "commanded_yaw_rate_radps", "planned_heading_rad", "cross_track_error_m", "mode"];
-  const lines = [cols.join(",")].concat(s.samples.map((p) => cols.map((c) => p[c]).join(",")));
-  lines.push("", "event_t_s,kind,obstacle_id,detail");
-  for (const e of s.events) lines.push([e.t_s, e.kind, e.obstacle_id || "", JSON.stringify(e.detail || "")].join(","));
-  download("mission.csv", "text/csv", lines.join("\n"));
+  download("mission-trajectory.csv", "text/csv", trajectoryCsv(s));
+}
+
+export function exportEvents() {
+  const s = S.session; if (!s) return;
+  download("mission-events.csv", "text/csv", eventsCsv(s));
 }

@@ -1,7 +1,7 @@
 // Planning: the request from what is on screen, and the metrics table with
 // a column per planner in the answer.
 
-import { $, S, status, problemText } from "./state.js";
+import { $, S, status, problemText, say, unreachableText } from "./state.js";
 import { rows } from "./grid.js";
 import { draw } from "./draw.js";
 import { chosenPlanners, plannerLabel, renderPlannerLegend } from "./planners.js";
@@ -9,6 +9,9 @@ import { api } from "./api.js";
 
 export async function plan() {
   if (!S.width) return;
+  for (const [name, c] of [["start", S.start], ["goal", S.goal]]) {
+    if (c && S.blocked[c.y * S.width + c.x]) { status(`The ${name} (${c.x}, ${c.y}) is on a blocked cell: move it to a free one.`, true); return; }
+  }
   status("Planning…");
   const radius = Number($("hull-radius").value) || 0, margin = Number($("hull-margin").value) || 0;
   const planners = chosenPlanners();
@@ -20,7 +23,13 @@ export async function plan() {
       vehicle_radius_m: radius, safety_margin_m: margin,
     },
   };
-  const res = await api("/api/v1/plan", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
+  let res;
+  try {
+    res = await api("/api/v1/plan", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
+  } catch {
+    status(unreachableText("plan"), true, plan);
+    return;
+  }
   if (!res.ok) { status(await problemText(res), true); return; }
   S.plan = await res.json();
   S.band.clearance = (radius + margin) / S.resolution;
@@ -35,36 +44,60 @@ export async function plan() {
 }
 
 /** One column per planner in the answer, and the change of the last
- * against the first (the paper's improved A* against classic A*). */
+ * against the first (the paper's improved A* against classic A*) when both
+ * found a path. A planner without a path says so, and why. */
 export function renderMetrics() {
   renderPlannerLegend();
   const table = $("metrics");
   const tbody = table.querySelector("tbody");
   tbody.innerHTML = "";
+  const old = table.querySelector("caption");
+  if (old) old.remove();
   if (!S.plan) return;
-  const results = S.plan.results.filter((r) => r.found);
+  const results = S.plan.results;
+  const found = results.filter((r) => r.found);
+  const compare = found.length > 1 && found.length === results.length;
   table.querySelector("thead").innerHTML = "<tr><th></th>" +
     results.map((r) => `<th data-planner="${r.planner}">${plannerLabel(r.planner)}</th>`).join("") +
-    (results.length > 1 ? "<th>change</th>" : "") + "</tr>";
-  if (!results.length) return;
+    (compare ? "<th>change</th>" : "") + "</tr>";
   const rowsDef = [
-    ["Expanded nodes", "expanded_nodes", 0],
-    ["Path length (m)", "path_length_m", 2],
-    ["Turning points", "turning_points", 0],
-    ["Turning angle (°)", "turning_angle_deg", 2],
-    ["Planning time (ms)", "planning_time_ms", 3],
+    ["Expanded nodes", "expanded_nodes", 0, true],
+    ["Path length (m)", "path_length_m", 2, true],
+    ["Turning points", "turning_points", 0, true],
+    ["Turning angle (°)", "turning_angle_deg", 2, true],
+    // Planning times vary from run to run: their change is not a verdict.
+    ["Planning time (ms)", "planning_time_ms", 3, false],
   ];
   const first = results[0], last = results[results.length - 1];
-  for (const [label, key, d] of rowsDef) {
+  rowsDef.forEach(([label, key, d, judged], row) => {
     const tr = document.createElement("tr");
     tr.dataset.metric = key;
-    let html = `<td>${label}</td>` + results.map((r) => `<td data-planner="${r.planner}">${r.metrics[key].toFixed(d)}</td>`).join("");
-    if (results.length > 1) {
+    let html = `<td>${label}</td>`;
+    for (const r of results) {
+      if (r.found) html += `<td data-planner="${r.planner}">${r.metrics[key].toFixed(d)}</td>`;
+      else if (row === 0) {
+        const why = r.no_path ? `${say(r.no_path.reason)}: ${r.no_path.detail}` : "start and goal are not connected";
+        html += `<td class="nopath" data-planner="${r.planner}" rowspan="${rowsDef.length}">no path (${why})</td>`;
+      }
+    }
+    if (compare) {
       const x = first.metrics[key], y = last.metrics[key];
       const change = x === 0 ? 0 : ((y - x) / x) * 100;
-      html += `<td class="${change < 0 ? "better" : change > 0 ? "worse" : ""}" title="${plannerLabel(last.planner)} against ${plannerLabel(first.planner)}">${change > 0 ? "+" : ""}${change.toFixed(1)} %</td>`;
+      const verdict = !judged ? "" : change < 0 ? "better" : change > 0 ? "worse" : "";
+      html += `<td class="${verdict}" title="${plannerLabel(last.planner)} against ${plannerLabel(first.planner)}">${change > 0 ? "+" : ""}${change.toFixed(1)} %</td>`;
     }
     tr.innerHTML = html;
     tbody.appendChild(tr);
+  });
+  // Planners that found the very same path: one line would hide the other.
+  const same = [];
+  found.forEach((r, i) => found.slice(i + 1).forEach((q) => {
+    if (JSON.stringify(r.path) === JSON.stringify(q.path)) same.push(`${plannerLabel(r.planner)} and ${plannerLabel(q.planner)} found the same path (drawn dashed over each other).`);
+  }));
+  if (same.length) {
+    const caption = document.createElement("caption");
+    caption.id = "same-path";
+    caption.textContent = same.join(" ");
+    table.appendChild(caption);
   }
 }

@@ -1,40 +1,142 @@
-// The tracking curves of a session: heading, surge and yaw rate over time.
+// The tracking curves of a session against time: heading (planned and
+// actual, unwrapped so that ±π is one line), cross-track error, and surge
+// and yaw rate on scales of their own. Axes carry ticks, units and a zero
+// line; series labels sit in a strip above the curves.
 
 import { $, S } from "./state.js";
 import { draw } from "./draw.js";
 import { COLORS } from "./planners.js";
 
-export function plot(id, series, unit) {
+const FONT_PX = 12;
+const INK = "#9fb3c8", GRID = "#27415c", ZERO = "#5b7a99";
+
+/**
+ * Unwraps an angle series (rad): each value is moved by a multiple of 2π
+ * to within π of the one before, so that a heading crossing ±π stays
+ * continuous. `near`, when given, is a series the first value starts near.
+ */
+export function unwrap(values, near) {
+  const out = [];
+  const twoPi = 2 * Math.PI;
+  values.forEach((v, i) => {
+    const prev = i ? out[i - 1] : near !== undefined ? near : v;
+    out.push(v + twoPi * Math.round((prev - v) / twoPi));
+  });
+  return out;
+}
+
+/** The heading series as plotted: actual unwrapped, planned unwrapped and kept beside it. */
+export function headingSeries(samples) {
+  const actual = unwrap(samples.map((p) => p.heading_rad));
+  const planned = [];
+  samples.forEach((p, i) => {
+    // Each planned value is taken within π of the actual heading then, so
+    // the two lines stay comparable through any number of turns.
+    const v = p.planned_heading_rad, twoPi = 2 * Math.PI;
+    planned.push(v + twoPi * Math.round((actual[i] - v) / twoPi));
+  });
+  return { actual, planned };
+}
+
+/** Round tick values for the range [lo, hi]: about `n` of them. */
+function ticks(lo, hi, n) {
+  const step0 = (hi - lo) / Math.max(n, 1);
+  const mag = 10 ** Math.floor(Math.log10(step0));
+  const step = [1, 2, 5, 10].map((k) => k * mag).find((s) => s >= step0) || 10 * mag;
+  const out = [];
+  for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9; v += step) out.push(Math.abs(v) < 1e-12 ? 0 : v);
+  return { values: out, step };
+}
+
+const fmt = (v, step) => v.toFixed(Math.max(0, -Math.floor(Math.log10(step))));
+
+/**
+ * Draws series against time on canvas `id`. Each series: { values, color,
+ * label, axis } with axis 0 (left) or 1 (right); `axes` gives each axis's
+ * unit. An empty plot says so.
+ */
+function plot(id, times, series, axes) {
   const c = $(id), g = c.getContext("2d");
   const r = c.getBoundingClientRect();
-  c.width = Math.round(r.width * devicePixelRatio); c.height = Math.round(r.height * devicePixelRatio);
+  const k = devicePixelRatio;
+  c.width = Math.max(1, Math.round(r.width * k)); c.height = Math.max(1, Math.round(r.height * k));
   g.fillStyle = "#071018"; g.fillRect(0, 0, c.width, c.height);
-  const s = S.session;
-  if (!s || s.samples.length < 2) return;
-  const t0 = s.samples[0].t_s, t1 = s.samples[s.samples.length - 1].t_s;
-  let lo = Infinity, hi = -Infinity;
-  for (const { get } of series) for (const p of s.samples) { const v = get(p); lo = Math.min(lo, v); hi = Math.max(hi, v); }
-  if (hi - lo < 1e-6) { hi += 0.5; lo -= 0.5; }
-  const X = (t) => 30 + ((t - t0) / Math.max(t1 - t0, 1e-9)) * (c.width - 36), Y = (v) => c.height - 14 - ((v - lo) / (hi - lo)) * (c.height - 24);
-  g.font = `${10 * devicePixelRatio}px sans-serif`; g.fillStyle = "#9fb3c8";
-  g.fillText(`${hi.toFixed(2)} ${unit}`, 2, 12 * devicePixelRatio); g.fillText(`${lo.toFixed(2)}`, 2, c.height - 16);
-  g.fillText(`${t1.toFixed(0)} s`, c.width - 40 * devicePixelRatio, c.height - 2);
-  series.forEach(({ get, color, label }, i) => {
-    g.strokeStyle = color; g.lineWidth = 1.5 * devicePixelRatio; g.beginPath();
-    s.samples.forEach((p, k) => (k ? g.lineTo(X(p.t_s), Y(get(p))) : g.moveTo(X(p.t_s), Y(get(p)))));
-    g.stroke(); g.fillStyle = color; g.fillText(label, 60 * devicePixelRatio + i * 90 * devicePixelRatio, 12 * devicePixelRatio);
+  g.font = `${FONT_PX * k}px sans-serif`; g.textBaseline = "middle";
+  if (times.length < 2) {
+    g.fillStyle = INK; g.textAlign = "center";
+    g.fillText("waiting for data", c.width / 2, c.height / 2);
+    c.dataset.state = "empty";
+    return;
+  }
+  c.dataset.state = "drawn";
+  const left = 46 * k, right = (axes.length > 1 ? 46 : 10) * k, top = 20 * k, bottom = 18 * k;
+  const w = c.width - left - right, h = c.height - top - bottom;
+  const t0 = times[0], t1 = times[times.length - 1];
+  const X = (t) => left + ((t - t0) / Math.max(t1 - t0, 1e-9)) * w;
+  const scales = axes.map((unit, a) => {
+    let lo = 0, hi = 0; // the zero line is always in range
+    for (const s of series) if (s.axis === a) for (const v of s.values) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+    if (hi - lo < 1e-9) { hi += 0.5; lo -= 0.5; }
+    const pad = (hi - lo) * 0.05;
+    return { unit, lo: lo - pad, hi: hi + pad };
   });
+  const Y = (a, v) => top + h - ((v - scales[a].lo) / (scales[a].hi - scales[a].lo)) * h;
+  // Time axis.
+  g.strokeStyle = GRID; g.lineWidth = 1; g.fillStyle = INK; g.textAlign = "center";
+  const tt = ticks(t0, t1, Math.max(2, Math.floor(w / (70 * k))));
+  for (const t of tt.values) {
+    g.beginPath(); g.moveTo(X(t), top); g.lineTo(X(t), top + h); g.stroke();
+    g.fillText(`${fmt(t, tt.step)} s`, X(t), c.height - bottom / 2);
+  }
+  // Value axes, each with its ticks and unit, and the zero line.
+  scales.forEach((sc, a) => {
+    const yt = ticks(sc.lo, sc.hi, Math.max(2, Math.floor(h / (28 * k))));
+    g.textAlign = a === 0 ? "right" : "left";
+    const x = a === 0 ? left - 4 * k : left + w + 4 * k;
+    for (const v of yt.values) {
+      if (a === 0) { g.strokeStyle = GRID; g.beginPath(); g.moveTo(left, Y(a, v)); g.lineTo(left + w, Y(a, v)); g.stroke(); }
+      g.fillStyle = axes.length > 1 ? series.find((s) => s.axis === a).color : INK;
+      g.fillText(fmt(v, yt.step), x, Y(a, v));
+    }
+    g.strokeStyle = ZERO; g.lineWidth = 1.5 * k;
+    if (a === 0) { g.beginPath(); g.moveTo(left, Y(a, 0)); g.lineTo(left + w, Y(a, 0)); g.stroke(); }
+    g.fillStyle = INK; g.textAlign = a === 0 ? "left" : "right";
+    g.fillText(sc.unit, a === 0 ? 2 * k : c.width - 2 * k, top / 2);
+  });
+  // The curves, clipped to the plot area.
+  g.save(); g.beginPath(); g.rect(left, top, w, h); g.clip();
+  for (const s of series) {
+    g.strokeStyle = s.color; g.lineWidth = 1.5 * k; g.beginPath();
+    s.values.forEach((v, i) => (i ? g.lineTo(X(times[i]), Y(s.axis, v)) : g.moveTo(X(times[i]), Y(s.axis, v))));
+    g.stroke();
+  }
+  g.restore();
+  // Labels in the strip above the curves.
+  let lx = left + 40 * k;
+  g.textAlign = "left";
+  for (const s of series) {
+    g.fillStyle = s.color; g.fillRect(lx, top / 2 - 2 * k, 12 * k, 4 * k);
+    g.fillText(s.label, lx + 16 * k, top / 2);
+    lx += g.measureText(s.label).width + 30 * k;
+  }
 }
 
 export function drawPlots() {
-  plot("heading-plot", [
-    { get: (p) => p.planned_heading_rad, color: COLORS.improved_astar, label: "planned heading" },
-    { get: (p) => p.heading_rad, color: COLORS.trail, label: "actual heading" },
-  ], "rad");
-  plot("speed-plot", [
-    { get: (p) => p.surge_mps, color: COLORS.raw, label: "surge (m/s)" },
-    { get: (p) => p.yaw_rate_radps, color: COLORS.astar, label: "yaw rate (rad/s)" },
-  ], "");
+  const s = S.session;
+  const samples = s ? s.samples : [];
+  const times = samples.map((p) => p.t_s);
+  const { actual, planned } = headingSeries(samples);
+  plot("heading-plot", times, [
+    { values: planned, color: COLORS.improved_astar, label: "planned heading", axis: 0 },
+    { values: actual, color: COLORS.trail, label: "actual heading", axis: 0 },
+  ], ["rad"]);
+  plot("cte-plot", times, [
+    { values: samples.map((p) => p.cross_track_error_m), color: COLORS.obstacle, label: "cross-track error", axis: 0 },
+  ], ["m"]);
+  plot("speed-plot", times, [
+    { values: samples.map((p) => p.surge_mps), color: COLORS.raw, label: "surge", axis: 0 },
+    { values: samples.map((p) => p.yaw_rate_radps), color: COLORS.astar, label: "yaw rate", axis: 1 },
+  ], ["m/s", "rad/s"]);
 }
 
 let drawPending = false;

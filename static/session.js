@@ -1,42 +1,77 @@
 // A live mission over the WebSocket: starting it, its messages, the log,
-// the summary, and the controls the client sends.
+// the summary, and the controls the client sends. The session keeps the
+// request it started with and every change the client made (obstacles
+// injected, static cells dropped), so that its export replays.
 
-import { $, S, status } from "./state.js";
+import { $, S, status, say } from "./state.js";
 import { rows, setCell } from "./grid.js";
 import { scheduleDraw } from "./plots.js";
 import { api, sessionProtocols } from "./api.js";
 
-export function endSession() {
+/** Fields of a scenario body the live mission takes over. */
+const CARRIED = ["vehicle", "dwa", "options", "obstacles", "static_events", "start_heading_rad", "max_time_s",
+  "goal_tolerance_m", "encounter_horizon_s", "stall_time_s", "stall_progress_m", "max_recoveries", "planner"];
+
+/** Puts the controls and the badge back to "no mission running". */
+function controlsIdle() {
+  for (const id of ["pause", "stop"]) $(id).disabled = true;
+  $("pause").firstChild.textContent = "Pause ";
+  $("paused-banner").hidden = true;
+  $("map-pane").classList.remove("paused");
+}
+
+/** Ends the mission on screen (and its socket), and clears what showed it. */
+export function endSession({ clear = false } = {}) {
   const s = S.session;
   if (s && s.ws && s.ws.readyState <= 1) { s.closing = true; s.ws.close(); }
   S.session = null;
-  for (const id of ["pause", "stop"]) $(id).disabled = true;
+  controlsIdle();
+  if (clear) {
+    $("log").innerHTML = "";
+    $("summary").querySelector("tbody").innerHTML = "";
+    $("mode-badge").textContent = "";
+    for (const id of ["export-json", "export-csv", "export-events"]) $(id).disabled = true;
+  }
+}
+
+/** The simulation request of what is on screen: the scenario's fields, the inputs on top. */
+export function missionRequest() {
+  const sc = S.scenario || {};
+  const body = { grid: { rows: rows() }, start: S.start, goal: S.goal, resolution_m: S.resolution };
+  for (const k of CARRIED) if (sc[k] !== undefined && sc[k] !== null) body[k] = structuredClone(sc[k]);
+  const maxTime = Number($("max-time").value);
+  if (maxTime > 0) body.max_time_s = maxTime;
+  const radius = Number($("vehicle-radius").value);
+  if ($("vehicle-radius").value !== "" && radius > 0) body.vehicle = { ...(body.vehicle || {}), radius_m: radius };
+  return body;
 }
 
 export function simulate() {
   if (!S.width) return;
-  endSession();
-  $("log").innerHTML = ""; $("summary").querySelector("tbody").innerHTML = "";
+  endSession({ clear: true });
   const proto = location.protocol === "https:" ? "wss" : "ws";
   const ws = new WebSocket(`${proto}://${location.host}/api/v1/sessions`, sessionProtocols());
-  const s = { ws, plan: null, trail: [], samples: [], events: [], obstacles: [], replans: [], vehicle: null, radius: 0.4, paused: false, summary: null, closing: false };
+  const request = missionRequest();
+  const s = {
+    ws, request, plan: null, parameters: null, trail: [], samples: [], events: [], obstacles: [], replans: [],
+    injected: [], dropped: [], obstacleTrack: [], vehicle: null, radius: 0.4, paused: false, summary: null, closing: false, userStopped: false, t_s: 0,
+  };
   S.session = s;
   ws.onopen = () => {
-    const sc = S.scenario || {};
-    const body = {
-      type: "start", grid: { rows: rows() }, start: S.start, goal: S.goal, resolution_m: S.resolution,
-      time_scale: Number($("speed").value),
-    };
-    for (const k of ["vehicle", "dwa", "options", "obstacles", "static_events", "start_heading_rad", "max_time_s",
-      "goal_tolerance_m", "encounter_horizon_s", "stall_time_s", "stall_progress_m", "max_recoveries"]) if (sc[k] !== undefined) body[k] = sc[k];
-    ws.send(JSON.stringify(body));
+    ws.send(JSON.stringify({ type: "start", ...request, time_scale: Number($("speed").value) }));
     status("Session started.");
   };
   ws.onmessage = (m) => onServerMessage(s, JSON.parse(m.data));
   ws.onerror = () => {};
   ws.onclose = async (ev) => {
-    if (S.session !== s || s.closing || s.summary) return;
-    for (const id of ["pause", "stop"]) $(id).disabled = true;
+    if (S.session !== s || s.closing) return;
+    controlsIdle();
+    if (ev.code === 1001) {
+      // The server is going away: it said so, and sent the summary first.
+      status(`The server is shutting down: it stopped the mission at t = ${s.t_s.toFixed(1)} s. Retry when it is back.`, true, simulate);
+      return;
+    }
+    if (s.summary) return;
     if (!s.id) {
       // Refused before it began: say why when the token is wrong or the server is full.
       try {
@@ -46,15 +81,18 @@ export function simulate() {
         }
         const r = await (await fetch("/readyz")).json();
         if (r.sessions_active >= r.sessions_max) {
-          status(`The server is running its maximum of ${r.sessions_max} sessions; try again when one ends.`, true);
+          status(`The server is running its maximum of ${r.sessions_max} sessions; try again when one ends.`, true, simulate);
           return;
         }
       } catch { /* the server is gone: the message below says so */ }
+      status("Cannot reach the server to start a mission: it may be stopped or the network is down.", true, simulate);
+      return;
     }
-    const why = ev.reason ? `: ${ev.reason}` : "";
-    status(`The connection to the server was lost${why}. Press Start to run again.`, true);
+    const why = ev.reason ? ` (${ev.reason})` : "";
+    status(`The connection to the server was lost at t = ${s.t_s.toFixed(1)} s${why}: the server stopped or the network failed. The mission did not finish.`, true, simulate);
   };
-  $("pause").disabled = false; $("stop").disabled = false; $("pause").firstChild.textContent = "Pause ";
+  $("pause").disabled = false; $("stop").disabled = false;
+  $("hint").hidden = true;
 }
 
 export function logLine(kind, text) {
@@ -63,7 +101,6 @@ export function logLine(kind, text) {
   const log = $("log");
   log.appendChild(li);
   log.scrollTop = log.scrollHeight; // not scrollIntoView: that would scroll the whole panel
-
 }
 
 export function describeEvent(e) {
@@ -72,61 +109,98 @@ export function describeEvent(e) {
     case "encounter": {
       const x = e.encounter;
       const type = { head_on: "head-on", overtaking: "overtaking", crossing: "crossing (lateral)" }[x.kind];
-      return `${t} encounter with ${e.obstacle_id}: ${type} from ${x.side}, closest ${x.cpa_distance_m.toFixed(2)} m in ${x.cpa_time_s.toFixed(1)} s`;
+      return `${t} encounter with ${e.obstacle_id}: ${type} from ${say(x.side)}, closest ${x.cpa_distance_m.toFixed(2)} m in ${x.cpa_time_s.toFixed(1)} s`;
     }
     case "replanned": return `${t} replanned: ${e.detail}`;
     case "goal_reached": return `${t} goal reached`;
     case "collision": return `${t} collision: ${e.detail}`;
-    default: return `${t} ${e.kind.replace(/_/g, " ")}${e.obstacle_id ? " " + e.obstacle_id : ""}${e.detail ? " (" + e.detail + ")" : ""}`;
+    default: return `${t} ${say(e.kind)}${e.obstacle_id ? " " + e.obstacle_id : ""}${e.detail ? " (" + e.detail + ")" : ""}`;
   }
+}
+
+/** The closest approach last predicted for each obstacle, by id. */
+export function lastEncounters(s) {
+  const out = {};
+  for (const e of s.events) if (e.kind === "encounter" && e.obstacle_id) out[e.obstacle_id] = { t_s: e.t_s, ...e.encounter };
+  return out;
+}
+
+/** Warns when the planned route cannot be covered in the mission's time at full speed. */
+function timeBudgetWarning(s) {
+  const p = s.parameters, plan = s.plan;
+  if (!p || !plan || !plan.found) return null;
+  const need_s = plan.metrics.path_length_m / p.vehicle.max_surge_mps;
+  if (need_s <= p.sim.max_time_s) return null;
+  return `The route is ${plan.metrics.path_length_m.toFixed(0)} m: at ${p.vehicle.max_surge_mps} m/s it needs at least ${need_s.toFixed(0)} s, ` +
+    `more than the mission's ${p.sim.max_time_s} s, so it will time out. Raise Max time.`;
 }
 
 export function onServerMessage(s, m) {
   if (S.session !== s) return;
   switch (m.type) {
-    case "session":
+    case "session": {
       s.radius = m.parameters.vehicle.radius_m;
       s.plan = m.plan;
+      s.parameters = m.parameters;
       s.id = m.id;
       // The session plans for its vehicle: show that hull's band.
       S.band.clearance = m.parameters.plan_required_clearance_m / S.resolution;
-      status(m.plan.found ? `Session ${m.id}: planned ${m.plan.metrics.path_length_m.toFixed(2)} m for a hull of ${s.radius} m.`
-        : `Session ${m.id}: no path${m.plan.no_path ? ": " + m.plan.no_path.detail : ""}.`, !m.plan.found);
+      const warning = timeBudgetWarning(s);
+      if (!m.plan.found) status(`Session ${m.id}: no path${m.plan.no_path ? ": " + m.plan.no_path.detail : ""}.`, true);
+      else if (warning) status(warning, true);
+      else status(`Session ${m.id}: planned ${m.plan.metrics.path_length_m.toFixed(2)} m for a hull of ${s.radius} m.`);
       scheduleDraw();
       break;
+    }
     case "state":
-      s.vehicle = m.vehicle; s.obstacles = m.obstacles;
+      s.vehicle = m.vehicle; s.obstacles = m.obstacles; s.t_s = m.t_s;
       s.trail.push({ x: m.vehicle.x_m, y: m.vehicle.y_m });
       s.samples.push(m.vehicle);
-      $("mode-badge").textContent = `t = ${m.t_s.toFixed(1)} s · ${m.mode} · ${m.vehicle.surge_mps.toFixed(2)} m/s`;
+      for (const o of m.obstacles) s.obstacleTrack.push({ id: o.id, t_s: m.t_s, x_m: o.position_m.x, y_m: o.position_m.y });
+      $("mode-badge").textContent = `t = ${m.t_s.toFixed(1)} s · ${say(m.mode)} · ${m.vehicle.surge_mps.toFixed(2)} m/s${s.paused ? " · paused" : ""}`;
       scheduleDraw();
       break;
-    case "event":
-      s.events.push(m.event);
-      if (m.event.replan) s.replans.push(m.event.replan.path);
-      if (m.event.cells) for (const c of m.event.cells) if (m.event.kind === "static_added") setCell(c.x, c.y, true);
-      logLine(m.event.kind, describeEvent(m.event));
+    case "event": {
+      const e = m.event;
+      s.events.push(e);
+      s.t_s = Math.max(s.t_s, e.t_s);
+      if (e.replan) s.replans.push(e.replan.path);
+      if (e.kind === "static_added" && e.cells) {
+        for (const c of e.cells) setCell(c.x, c.y, true);
+        // The client's own drop (not a scheduled event): its cells, applied now.
+        const key = (c) => `${c.x},${c.y}`;
+        const d = s.dropped.find((x) => x.at_s === null && e.cells.every((c) => x.cells.some((y) => key(y) === key(c))));
+        if (d) { d.at_s = e.t_s; d.applied = e.cells; }
+      }
+      if (e.kind === "obstacle_added") {
+        // The server placed it at this time: that is when it appears in a replay.
+        const o = s.injected.find((x) => x.id === e.obstacle_id);
+        if (o) o.appear_at_s = e.t_s;
+      }
+      logLine(e.kind, describeEvent(e));
       break;
-    case "summary":
+    }
+    case "summary": {
       s.summary = m.summary;
       renderSummary(m.summary);
-      for (const id of ["pause", "stop"]) $(id).disabled = true;
-      {
-        // Why it ended, in the words of the event that ended it.
-        const end = m.summary.end_reason;
-        const ev = s.events.filter((e) => e.kind === end).pop();
-        const words = { no_path: "No path", stalled: "Stalled", collision: "Collision", timeout: "Timed out", stopped: "Stopped" }[end] || end;
-        status(m.summary.reached_goal ? "Goal reached." : `Mission ended. ${words}${ev && ev.detail ? ": " + ev.detail : ""}.`,
-          !m.summary.reached_goal && end !== "stopped");
-      }
+      controlsIdle();
+      // Why it ended, in the words of the event that ended it.
+      const end = m.summary.end_reason;
+      const ev = s.events.filter((e) => e.kind === end).pop();
+      $("mode-badge").textContent = `ended at t = ${m.summary.total_time_s.toFixed(1)} s · ${say(end)}`;
+      if (m.summary.reached_goal) status("Goal reached.");
+      else if (end === "stopped" && !s.userStopped) status(`The server stopped the mission at t = ${m.summary.total_time_s.toFixed(1)} s.`, true, simulate);
+      else if (end === "stopped") status(`Stopped at t = ${m.summary.total_time_s.toFixed(1)} s.`);
+      else status(`Mission ended: ${say(end)}${ev && ev.detail ? ": " + ev.detail : ""}.`, true);
       scheduleDraw();
       break;
+    }
     case "error":
       logLine("error", `error: ${m.message}${m.pointer ? " (at " + m.pointer + ")" : ""}`);
       status(m.message, true);
       break;
   }
-  $("export-json").disabled = $("export-csv").disabled = s.samples.length === 0;
+  for (const id of ["export-json", "export-csv", "export-events"]) $(id).disabled = s.samples.length === 0;
 }
 
 export function renderSummary(sum) {
@@ -140,14 +214,19 @@ export function renderSummary(sum) {
     ["Min clearance (m)", sum.min_clearance_m.toFixed(2)],
     ["Max cross-track error (m)", sum.max_cross_track_error_m.toFixed(2)],
     ["Encounters", sum.encounters], ["Replans", sum.replans],
-    ["Outcome", sum.end_reason],
+    ["Outcome", say(sum.end_reason)],
   ];
   $("summary").querySelector("tbody").innerHTML = rowsDef.map(([k, v]) => `<tr><td>${k}</td><td>${v}</td></tr>`).join("");
 }
 
 export function send(msg) {
   const s = S.session;
-  if (s && s.ws.readyState === 1) s.ws.send(JSON.stringify(msg));
+  if (!s || s.ws.readyState !== 1) return false;
+  if (msg.type === "stop") s.userStopped = true;
+  if (msg.type === "add_obstacle") s.injected.push({ ...msg, type: undefined, appear_at_s: null });
+  if (msg.type === "add_static") s.dropped.push({ cells: msg.cells, at_s: null, applied: [] });
+  s.ws.send(JSON.stringify(msg));
+  return true;
 }
 
 export function togglePause() {
@@ -156,4 +235,10 @@ export function togglePause() {
   s.paused = !s.paused;
   send({ type: s.paused ? "pause" : "resume" });
   $("pause").firstChild.textContent = s.paused ? "Resume " : "Pause ";
+  $("paused-banner").hidden = !s.paused;
+  $("map-pane").classList.toggle("paused", s.paused);
+  if (s.paused) $("mode-badge").textContent = `t = ${s.t_s.toFixed(1)} s · paused`;
 }
+
+/** Whether a mission is running (started, not ended). */
+export const running = () => !!(S.session && !S.session.summary && S.session.ws.readyState <= 1);

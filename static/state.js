@@ -19,11 +19,34 @@ export const S = {
 };
 
 // ---------- status and errors ----------
-export function status(text, isError = false) {
+/** Shows a status line; with `retry`, a Retry button that runs it. */
+export function status(text, isError = false, retry = null) {
   const el = $("status");
   el.textContent = text;
   el.classList.toggle("error", isError);
+  const button = $("retry");
+  button.hidden = !retry;
+  button.onclick = retry ? () => { button.hidden = true; retry(); } : null;
 }
+
+/** The words for the server's codes (event kinds, end reasons, modes). */
+const WORDS = {
+  goal_reached: "goal reached", no_path: "no path", timeout: "timed out", collision: "collision",
+  stalled: "stalled", stopped: "stopped", encounter: "encounter", avoidance_started: "avoiding",
+  avoidance_cleared: "avoidance over", static_added: "static obstacle added", replanned: "replanned",
+  replan_failed: "replan failed", obstacle_added: "obstacle added", obstacle_removed: "obstacle removed",
+  recovery_started: "recovery started", too_narrow: "too narrow for the hull", unreachable: "unreachable",
+  head_on: "head-on", overtaking: "overtaking", crossing: "crossing", tracking: "tracking", avoiding: "avoiding",
+  blocked: "blocked", recovering: "recovering", port: "port", starboard: "starboard",
+};
+export const say = (code) => (code == null ? "" : WORDS[code] || String(code).replace(/_/g, " "));
+
+/** A fetch failure (the server is down or unreachable) in plain words. */
+export const unreachableText = (what) =>
+  `Cannot reach the server to ${what}: it may be stopped or the network is down.`;
+
+/** Rounds a number for exports and display (6 decimals; integers stay). */
+export const round6 = (v) => (typeof v === "number" && Number.isFinite(v) ? Math.round(v * 1e6) / 1e6 : v);
 
 /** Turns a failed response into plain words (problem+json detail). */
 export async function problemText(res) {

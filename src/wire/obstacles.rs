@@ -8,6 +8,9 @@ use crate::sim::obstacles::{MovingObstacle, Xy};
 
 /// Longest obstacle id, bytes.
 pub const MAX_ID_BYTES: usize = 64;
+/// Fastest moving obstacle accepted, m/s: well above anything that shares
+/// the water with an AUV (fish, other vehicles, a ship's drift).
+pub const MAX_OBSTACLE_SPEED_MPS: f64 = 10.0;
 
 /// Cells blocked at a time, as a client gives them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -90,6 +93,16 @@ pub fn validate_obstacle(o: &ObstacleInput, pointer: &str) -> Result<(), Request
         ("velocity_mps/y", o.velocity_mps.y),
     ] {
         check_range(v, &format!("{pointer}/{field}"), -1.0e6, 1.0e6, true)?;
+    }
+    let speed_mps = o.velocity_mps.x.hypot(o.velocity_mps.y);
+    if speed_mps > MAX_OBSTACLE_SPEED_MPS {
+        return Err(invalid(
+            format!("{pointer}/velocity_mps"),
+            format!(
+                "the obstacle moves at {speed_mps:.2} m/s, faster than the limit of \
+                 {MAX_OBSTACLE_SPEED_MPS} m/s"
+            ),
+        ));
     }
     check_range(
         o.radius_m,

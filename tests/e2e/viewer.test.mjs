@@ -279,7 +279,7 @@ test("the hull's no-go band is shaded, a hull that does not fit is explained, an
   assert.equal(run.stalls.length, 2);
   assert.equal(run.recoveries, 1);
   assert.equal(run.band, 0.5); // the session's own hull: 0.4 m + the default 0.1 m margin
-  assert.match(await page.locator("#status").innerText(), /Mission ended\. Stalled: less than 0\.5 m of progress/);
+  assert.match(await page.locator("#status").innerText(), /Mission ended: stalled: less than 0\.5 m of progress/);
   assert.equal(await page.locator("#log li.stalled").count(), 2);
   assert.equal(await page.locator("#log li.recovery_started").count(), 1);
   // The marker is drawn where the vehicle stalled, in front of the buoy.
@@ -306,13 +306,18 @@ test("a MovingAI map file loads, and an invalid request shows the server's error
   await page.setInputFiles("#file", file);
   await page.waitForFunction(() => window.viewer.S.width === 6 && window.viewer.S.height === 4);
   assert.match(await page.locator("#status").innerText(), /Loaded small\.map: 6×4/);
-  // Put the goal on a blocked cell: the server refuses with a problem document.
+  // A goal on a blocked cell is refused before anything is sent.
   await page.evaluate(() => { window.viewer.S.goal = { x: 1, y: 1 }; });
   await page.click("#plan");
   await page.waitForFunction(() => document.getElementById("status").classList.contains("error"));
+  assert.match(await page.locator("#status").innerText(), /The goal \(1, 1\) is on a blocked cell: move it to a free one/);
+  // A hull larger than the server allows: its problem document, with the pointer.
+  await page.evaluate(() => { window.viewer.S.goal = { x: 5, y: 3 }; });
+  await page.fill("#hull-radius", "50");
+  await page.click("#plan");
+  await page.waitForFunction(() => /vehicle_radius_m/.test(document.getElementById("status").innerText));
   const shown = await page.locator("#status").innerText();
-  assert.match(shown, /goal \(1, 1\) is on a blocked cell/);
-  assert.match(shown, /\/goal/);
+  assert.match(shown, /\/options\/vehicle_radius_m/);
   assert.deepEqual(errors, []);
   await page.close();
 });
@@ -377,7 +382,8 @@ test("keyboard planning, exports, and a 1024×1024 map that stays quick to draw"
   await page.waitForFunction(() => window.viewer.S.session && window.viewer.S.session.summary, null, { timeout: 60000 });
   for (const [button, name, check] of [
     ["#export-json", "mission.json", (t) => { const j = JSON.parse(t); return j.trajectory.length > 10 && j.summary.reached_goal; }],
-    ["#export-csv", "mission.csv", (t) => t.startsWith("t_s,x_m,y_m,heading_rad") && t.includes("goal_reached")],
+    ["#export-csv", "mission-trajectory.csv", (t) => t.startsWith("t_s,x_m,y_m,heading_rad") && !t.includes("goal_reached")],
+    ["#export-events", "mission-events.csv", (t) => t.startsWith("t_s,kind,obstacle_id") && t.includes("goal_reached")],
   ]) {
     const [download] = await Promise.all([page.waitForEvent("download"), page.click(button)]);
     assert.equal(download.suggestedFilename(), name);
