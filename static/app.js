@@ -142,11 +142,11 @@ canvas.addEventListener("wheel", (ev) => {
 }, { passive: false });
 
 /** S while a mission runs asks first: the second S within 3 s restarts it. */
-let restartAskedAt = 0;
+let restartAskedAt = -Infinity;
 function startOrConfirm() {
   if (!running()) { simulate(); return; }
   const now = performance.now();
-  if (now - restartAskedAt < 3000) { restartAskedAt = 0; simulate(); return; }
+  if (now - restartAskedAt < 3000) { restartAskedAt = -Infinity; simulate(); return; }
   restartAskedAt = now;
   status("A mission is running: press S again within 3 s to restart it (its progress is lost).", true);
 }

@@ -3,7 +3,7 @@
 
 import { $, S, canvas, ctx } from "./state.js";
 import { bandImage } from "./grid.js";
-import { COLORS, hexToRgba, plannerColour } from "./planners.js";
+import { COLORS, hexToRgba, pathKey, plannerColour } from "./planners.js";
 
 export function resize() {
   const r = canvas.getBoundingClientRect();
@@ -12,10 +12,15 @@ export function resize() {
   draw();
 }
 
+/** Room kept around the fitted map for the metre axes and the scale bar, CSS px. */
+const MARGIN = { left: 44, top: 22, right: 12, bottom: 34 };
+
 export function fitView() {
   if (!S.width) return;
-  const s = Math.min(canvas.width / S.width, canvas.height / S.height) * 0.95;
-  S.view = { scale: s, ox: (canvas.width - s * S.width) / 2, oy: (canvas.height - s * S.height) / 2 };
+  const k = devicePixelRatio;
+  const w = canvas.width - (MARGIN.left + MARGIN.right) * k, h = canvas.height - (MARGIN.top + MARGIN.bottom) * k;
+  const s = Math.max(1e-3, Math.min(w / S.width, h / S.height));
+  S.view = { scale: s, ox: MARGIN.left * k + (w - s * S.width) / 2, oy: MARGIN.top * k + (h - s * S.height) / 2 };
 }
 
 export function toCell(ev) {
@@ -69,7 +74,7 @@ export function draw() {
       if (!r.found) continue;
       if ($("show-raw").checked) polyline(r.raw_path.map(centre), RAW_INK, 2, [4, 3]);
       // A path the same as one drawn already is dashed over it, so both show.
-      const key = JSON.stringify(r.path);
+      const key = pathKey(r.path);
       polyline(r.path.map(centre), plannerColour(r.planner), w, drawn.includes(key) ? [7, 7] : []);
       drawn.push(key);
     }

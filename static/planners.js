@@ -44,3 +44,14 @@ export function renderPlannerLegend() {
 export function setPlanners(list) {
   PLANNERS = list;
 }
+
+/** A path as a key that is the same for the same line on the map: the
+ * cells where it turns (points on a straight run between them dropped). */
+export function pathKey(path) {
+  const turns = path.filter((c, i) => {
+    if (i === 0 || i === path.length - 1) return true;
+    const a = path[i - 1], b = path[i + 1];
+    return (c.x - a.x) * (b.y - c.y) !== (c.y - a.y) * (b.x - c.x) || (c.x - a.x) * (b.x - c.x) + (c.y - a.y) * (b.y - c.y) < 0;
+  });
+  return turns.map((c) => `${c.x},${c.y}`).join(" ");
+}

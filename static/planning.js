@@ -4,7 +4,7 @@
 import { $, S, status, problemText, say, unreachableText } from "./state.js";
 import { rows } from "./grid.js";
 import { draw } from "./draw.js";
-import { chosenPlanners, plannerLabel, renderPlannerLegend } from "./planners.js";
+import { chosenPlanners, pathKey, plannerLabel, renderPlannerLegend } from "./planners.js";
 import { api } from "./api.js";
 
 export async function plan() {
@@ -53,7 +53,11 @@ export function renderMetrics() {
   tbody.innerHTML = "";
   const old = table.querySelector("caption");
   if (old) old.remove();
-  if (!S.plan) return;
+  if (!S.plan) {
+    table.querySelector("thead").innerHTML = "";
+    tbody.innerHTML = '<tr><td>Press Plan (P) to compare the planners on this map.</td></tr>';
+    return;
+  }
   const results = S.plan.results;
   const found = results.filter((r) => r.found);
   const compare = found.length > 1 && found.length === results.length;
@@ -92,7 +96,7 @@ export function renderMetrics() {
   // Planners that found the very same path: one line would hide the other.
   const same = [];
   found.forEach((r, i) => found.slice(i + 1).forEach((q) => {
-    if (JSON.stringify(r.path) === JSON.stringify(q.path)) same.push(`${plannerLabel(r.planner)} and ${plannerLabel(q.planner)} found the same path (drawn dashed over each other).`);
+    if (pathKey(r.path) === pathKey(q.path)) same.push(`${plannerLabel(r.planner)} and ${plannerLabel(q.planner)} found the same path (drawn dashed over each other).`);
   }));
   if (same.length) {
     const caption = document.createElement("caption");

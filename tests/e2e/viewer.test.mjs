@@ -418,3 +418,284 @@ test("keyboard planning, exports, and a 1024×1024 map that stays quick to draw"
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+// ---------- the operator's console ----------
+
+/** Whether a start or goal marker shows at its cell: its colour on a ring around the label. */
+async function markerVisible(page, cell, hex) {
+  const samples = await page.evaluate(([cx, cy]) => {
+    const { S } = window.viewer;
+    const g = document.getElementById("map").getContext("2d");
+    const x = S.view.ox + (cx + 0.5) * S.view.scale, y = S.view.oy + (cy + 0.5) * S.view.scale;
+    // Inside the disc (radius max(0.45 cell, 5 px)), outside the letter.
+    const r = 0.8 * Math.max(0.45 * S.view.scale, 5);
+    return [...Array(8).keys()].map((i) => Array.from(g.getImageData(Math.round(x + r * Math.cos(i * Math.PI / 4)), Math.round(y + r * Math.sin(i * Math.PI / 4)), 1, 1).data.slice(0, 3)));
+  }, [cell.x, cell.y]);
+  return samples.filter((rgb) => near(rgb, hex)).length >= 3;
+}
+
+/** Waits until the live mission has its plan and at least `n` states. */
+async function missionUnderway(page, n = 3) {
+  await page.waitForFunction((k) => {
+    const s = window.viewer.S.session;
+    return s && s.plan && s.samples.length >= k;
+  }, n, { timeout: 30000 });
+}
+
+test("the heading plot stays continuous across ±π, and every plot has axes or says it is waiting", async () => {
+  const { page, errors } = await openViewer();
+  // Before any mission: every plot says so.
+  for (const id of ["heading-plot", "cte-plot", "speed-plot"]) {
+    assert.equal(await page.getAttribute(`#${id}`, "data-state"), "empty", id);
+  }
+  // Heading west along a corridor: the raw heading flips between +π and −π.
+  const rows = [];
+  for (let y = 0; y < 9; y++) rows.push(y === 0 || y === 8 ? "@".repeat(40) : "." .repeat(40));
+  await page.evaluate((r) => window.viewer.loadRequest({ grid: { rows: r }, start: { x: 37, y: 4 }, goal: { x: 2, y: 4 }, start_heading_rad: 3.0 }), rows);
+  await page.selectOption("#speed", "0");
+  await page.click("#simulate");
+  await page.waitForFunction(() => window.viewer.S.session && window.viewer.S.session.summary, null, { timeout: 60000 });
+  const r = await page.evaluate(() => {
+    const s = window.viewer.S.session;
+    const raw = s.samples.map((p) => p.heading_rad);
+    const { actual, planned } = window.viewer.headingSeries(s.samples);
+    const jump = (xs) => Math.max(...xs.slice(1).map((v, i) => Math.abs(v - xs[i])));
+    return { positive: raw.some((h) => h > 3), negative: raw.some((h) => h < -3), rawJump: jump(raw), actualJump: jump(actual),
+      plannedJump: jump(planned), gap: Math.max(...actual.map((a, i) => Math.abs(a - planned[i]))) };
+  });
+  assert.ok(r.positive && r.negative, `the raw heading crosses ±π: ${JSON.stringify(r)}`);
+  assert.ok(r.rawJump > 6, "the raw series jumps by 2π");
+  assert.ok(r.actualJump < 0.5 && r.plannedJump < 0.5, `plotted series are continuous: ${JSON.stringify(r)}`);
+  assert.ok(r.gap < 0.5, `planned and actual stay side by side: ${r.gap}`);
+  for (const id of ["heading-plot", "cte-plot", "speed-plot"]) {
+    assert.equal(await page.getAttribute(`#${id}`, "data-state"), "drawn", id);
+  }
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("moving obstacles carry their ids, hover shows their details, and one out of view gets an edge marker", async () => {
+  const { page, errors } = await openViewer();
+  await page.selectOption("#scenario", "crossing-port");
+  await page.waitForFunction(() => window.viewer.S.scenario && window.viewer.S.width === 40);
+  await page.selectOption("#speed", "1");
+  await page.click("#simulate");
+  await missionUnderway(page);
+  // Zoom in on the vehicle's corner so that the crosser, coming from afar, is out of view.
+  await page.evaluate(() => {
+    const { S } = window.viewer;
+    S.view.scale *= 6; S.view.ox = 0; S.view.oy = -S.view.scale * 6;
+    window.viewer.redraw();
+  });
+  await page.waitForFunction(() => (window.viewer.S.drawnObstacles || []).some((o) => o.id === "crosser-1" && o.onScreen === false));
+  const edge = await page.evaluate(() => {
+    const o = window.viewer.S.drawnObstacles.find((x) => x.id === "crosser-1");
+    const c = document.getElementById("map");
+    const px = c.getContext("2d").getImageData(Math.round(o.edge.x), Math.round(o.edge.y), 1, 1).data;
+    return { x: o.edge.x, y: o.edge.y, w: c.width, h: c.height, rgb: Array.from(px.slice(0, 3)) };
+  });
+  assert.ok(edge.x >= 0 && edge.y >= 0 && edge.x <= edge.w && edge.y <= edge.h, `marker inside the canvas: ${JSON.stringify(edge)}`);
+  assert.ok(near(edge.rgb, "#ff5964"), `the edge marker is drawn in the obstacle colour: ${edge.rgb}`);
+  // Back to the whole map: the obstacle is on screen, labelled, and hovering it tells its details.
+  await page.keyboard.press("0");
+  await page.waitForFunction(() => window.viewer.S.drawnObstacles.some((o) => o.id === "crosser-1" && o.onScreen));
+  const at = await page.evaluate(() => {
+    const o = window.viewer.S.drawnObstacles.find((x) => x.id === "crosser-1");
+    const r = document.getElementById("map").getBoundingClientRect();
+    return { x: r.left + o.screen.x / devicePixelRatio, y: r.top + o.screen.y / devicePixelRatio };
+  });
+  await page.click('input[name=mode][value=pan]');
+  await page.mouse.move(at.x, at.y);
+  await page.waitForFunction(() => !document.getElementById("tip").hidden);
+  const tip = await page.locator("#tip").innerText();
+  assert.match(tip, /crosser-1/);
+  assert.match(tip, /speed 0\.50 m\/s, course \d+°/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("a server that stops is explained in plain words, during a plan and during a mission, with a retry", async () => {
+  for (const during of ["plan", "mission"]) {
+    const own = await startServer();
+    const { page, errors } = await openViewer(own.base);
+    if (during === "mission") {
+      await page.selectOption("#speed", "1");
+      await page.click("#simulate");
+      await missionUnderway(page);
+    }
+    const exited = new Promise((r) => own.child.once("exit", r));
+    own.child.kill("SIGTERM");
+    if (during === "plan") {
+      await exited;
+      await page.click("#plan");
+      await page.waitForFunction(() => /Cannot reach the server to plan/.test(document.getElementById("status").innerText));
+    } else {
+      await page.waitForFunction(() => /server is shutting down|server stopped the mission|connection to the server was lost/
+        .test(document.getElementById("status").innerText), null, { timeout: 20000 });
+      assert.doesNotMatch(await page.locator("#status").innerText(), /^Stopped at/);
+      await exited;
+    }
+    assert.equal(await page.locator("#retry").isVisible(), true, `retry offered (${during})`);
+    assert.ok(await page.locator("#status").evaluate((e) => e.classList.contains("error")));
+    assert.deepEqual(errors, [], `no uncaught error (${during})`);
+    await page.close();
+  }
+});
+
+test("Space pauses after a click on an edit mode or a checkbox, and S asks before restarting", async () => {
+  const { page, errors } = await openViewer();
+  await page.selectOption("#speed", "1");
+  await page.click("#simulate");
+  await missionUnderway(page);
+  await page.click('input[name=mode][value=paint]');
+  await page.keyboard.press(" ");
+  await page.waitForFunction(() => window.viewer.S.session.paused === true);
+  assert.equal(await page.locator("#paused-banner").isVisible(), true);
+  assert.equal(await page.isChecked('input[name=mode][value=paint]'), true, "the mode stays chosen");
+  await page.click("#show-raw");
+  const raw = await page.isChecked("#show-raw");
+  await page.keyboard.press(" ");
+  await page.waitForFunction(() => window.viewer.S.session.paused === false);
+  assert.equal(await page.isChecked("#show-raw"), raw, "Space did not toggle the checkbox");
+  assert.equal(await page.locator("#paused-banner").isVisible(), false);
+  // S during a run asks first; the session goes on.
+  const id = await page.evaluate(() => window.viewer.S.session.id);
+  await page.keyboard.press("s");
+  assert.match(await page.locator("#status").innerText(), /press S again within 3 s to restart/);
+  assert.equal(await page.evaluate(() => window.viewer.S.session.id), id);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("loading a scenario mid-run leaves nothing of the old one on screen", async () => {
+  const { page, errors } = await openViewer();
+  await page.selectOption("#speed", "1");
+  await page.click("#simulate");
+  await missionUnderway(page);
+  await page.waitForFunction(() => document.querySelectorAll("#log li").length > 0 || document.getElementById("mode-badge").innerText);
+  assert.notEqual(await page.locator("#mode-badge").innerText(), "");
+  // Choosing a scenario loads it at once.
+  await page.selectOption("#scenario", "overtaking");
+  await page.waitForFunction(() => window.viewer.S.scenario && window.viewer.S.width === 40 && window.viewer.S.height === 20);
+  assert.equal(await page.evaluate(() => window.viewer.S.session), null);
+  assert.equal(await page.locator("#log li").count(), 0);
+  assert.equal(await page.locator("#mode-badge").innerText(), "");
+  assert.equal(await page.locator("#summary tbody tr").count(), 0);
+  for (const id of ["#export-json", "#export-csv", "#export-events", "#pause", "#stop"]) {
+    assert.equal(await page.isDisabled(id), true, `${id} disabled`);
+  }
+  assert.equal(await page.getAttribute("#heading-plot", "data-state"), "empty");
+  // A map file's name replaces the scenario's in the picker.
+  const file = join(out, "picker.map");
+  writeFileSync(file, "type octile\nheight 3\nwidth 5\nmap\n.....\n.@@@.\n.....\n");
+  await page.setInputFiles("#file", file);
+  await page.waitForFunction(() => window.viewer.S.width === 5);
+  assert.equal(await page.locator("#scenario option:checked").innerText(), "picker.map");
+  // A .scen file is named as what it is not.
+  const scen = join(out, "queries.scen");
+  writeFileSync(scen, "version 1\n0\tmaze.map\t512\t512\t1\t2\t3\t4\t5.0\n");
+  await page.setInputFiles("#file", scen);
+  await page.waitForFunction(() => /Cannot read queries\.scen/.test(document.getElementById("status").innerText));
+  assert.match(await page.locator("#status").innerText(), /MovingAI \.map file, a plan or simulation request/);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("exports: both CSV files parse, and the JSON record replays through /api/v1/simulate to the same summary", async () => {
+  const { parse } = await import("csv-parse/sync");
+  const { page, errors } = await openViewer();
+  await page.selectOption("#scenario", "overtaking");
+  await page.waitForFunction(() => window.viewer.S.scenario && window.viewer.S.height === 20);
+  await page.selectOption("#speed", "1");
+  await page.click("#simulate");
+  await missionUnderway(page, 5);
+  // The operator's changes: a moving obstacle and a static cell, then full speed to the end.
+  await page.evaluate(() => {
+    const { S } = window.viewer;
+    const send = (m) => S.session.ws.send(JSON.stringify(m)) || true;
+    S.session.injected.push({ id: "op-1", position_m: { x: 30.5, y: 4.25 }, velocity_mps: { x: -0.3, y: 0.35 }, radius_m: 0.5, appear_at_s: null });
+    send({ type: "add_obstacle", id: "op-1", position_m: { x: 30.5, y: 4.25 }, velocity_mps: { x: -0.3, y: 0.35 }, radius_m: 0.5 });
+    S.session.dropped.push({ cells: [{ x: 30, y: 15 }], at_s: null, applied: [] });
+    send({ type: "add_static", cells: [{ x: 30, y: 15 }] });
+    send({ type: "set_time_scale", time_scale: 0 });
+  });
+  await page.waitForFunction(() => window.viewer.S.session.summary, null, { timeout: 60000 });
+  const { record, trajectory, events } = await page.evaluate(() => {
+    const s = window.viewer.S.session;
+    return { record: window.viewer.missionRecord(s), trajectory: window.viewer.trajectoryCsv(s), events: window.viewer.eventsCsv(s) };
+  });
+  const t = parse(trajectory, { columns: true });
+  assert.equal(t.length, record.trajectory.length);
+  assert.deepEqual(Object.keys(t[0]).slice(0, 3), ["t_s", "x_m", "y_m"]);
+  assert.ok(t.every((row) => Number.isFinite(Number(row.x_m)) && !/e-|\.\d{7,}/.test(row.x_m)), "numbers rounded to 6 decimals");
+  const e = parse(events, { columns: true });
+  assert.equal(e.length, record.events.length);
+  assert.ok(e.some((row) => row.kind === "obstacle_added" && row.obstacle_id === "op-1"));
+  assert.ok(e.some((row) => row.kind === "static_added" && row.cells === "30:15"));
+  assert.ok(e.filter((row) => row.kind === "encounter").every((row) => row.encounter_kind && Number(row.cpa_distance_m) >= 0));
+  // The record holds what a replay needs.
+  for (const key of ["request", "plan", "parameters", "trajectory", "obstacle_tracks", "events", "summary"]) assert.ok(key in record, key);
+  assert.ok(record.request.obstacles.some((o) => o.id === "op-1" && o.appear_at_s > 0));
+  assert.ok(record.request.static_events.some((x) => x.cells.some((c) => c.x === 30 && c.y === 15)));
+  const res = await fetch(base + "/api/v1/simulate", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(record.request) });
+  assert.equal(res.status, 200, await res.clone().text());
+  const replay = await res.json();
+  const r6 = (v) => Math.round(v * 1e6) / 1e6;
+  for (const key of ["total_time_s", "distance_travelled_m", "min_clearance_m", "max_cross_track_error_m", "turning_angle_deg"]) {
+    assert.equal(r6(replay.summary[key]), record.summary[key], key);
+  }
+  for (const key of ["encounters", "replans", "stalls", "end_reason", "reached_goal"]) assert.equal(replay.summary[key], record.summary[key], key);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("the legend never covers start or goal, at 600, 1024 and 1920 px; screenshots", async () => {
+  for (const [width, height] of [[600, 900], [1024, 700], [1280, 800], [1920, 1080]]) {
+    const page = await browser.newPage({ viewport: { width, height } });
+    const errors = [];
+    page.on("pageerror", (e) => errors.push(e.message));
+    await page.goto(base + "/");
+    await page.waitForFunction(() => window.viewer && window.viewer.S.width > 0, null, { timeout: 15000 });
+    const boxes = await page.evaluate(() => {
+      const r = (id) => document.getElementById(id).getBoundingClientRect().toJSON();
+      return { map: r("map"), legend: r("legend"), tracking: r("heading-plot") };
+    });
+    const overlap = !(boxes.legend.top >= boxes.map.bottom || boxes.legend.bottom <= boxes.map.top ||
+      boxes.legend.left >= boxes.map.right || boxes.legend.right <= boxes.map.left);
+    assert.equal(overlap, false, `legend outside the map at ${width}: ${JSON.stringify(boxes)}`);
+    const { S } = { S: await page.evaluate(() => ({ start: window.viewer.S.start, goal: window.viewer.S.goal })) };
+    assert.ok(await markerVisible(page, S.start, "#3ddc97"), `start visible at ${width}`);
+    assert.ok(await markerVisible(page, S.goal, "#ff9f1c"), `goal visible at ${width}`);
+    if (width <= 600) assert.ok(boxes.map.height >= 420, `the map is ${boxes.map.height} px tall at ${width}`);
+    if (width >= 1920) assert.ok(boxes.tracking.bottom <= height, `tracking plots above the fold at ${width}: ${boxes.tracking.bottom}`);
+    if ([600, 1280, 1920].includes(width)) await page.screenshot({ path: join(out, `viewer-${width}.png`) });
+    assert.deepEqual(errors, []);
+    await page.close();
+  }
+});
+
+test("no path: the metrics table says so and why, without a change column", async () => {
+  const { page, errors } = await openViewer();
+  await page.selectOption("#scenario", "paper-20x20");
+  await page.waitForFunction(() => window.viewer.S.scenario && window.viewer.S.width === 20);
+  await page.fill("#hull-radius", "2.5");
+  await page.click("#plan");
+  await page.waitForFunction(() => window.viewer.S.plan);
+  const cells = await page.locator("#metrics td.nopath").allInnerTexts();
+  assert.equal(cells.length, 2, cells.join(" | "));
+  for (const c of cells) assert.match(c, /^no path \(too narrow for the hull: /);
+  assert.equal(await page.locator("#metrics th", { hasText: "change" }).count(), 0);
+  assert.equal(await page.locator("#metrics td", { hasText: "%" }).count(), 0);
+  // Both planners with the very same path: said under the table.
+  await page.fill("#hull-radius", "0");
+  await page.evaluate(() => window.viewer.loadRequest({ grid: { rows: [".........."] }, start: { x: 0, y: 0 }, goal: { x: 9, y: 0 } }));
+  await page.click("#plan");
+  await page.waitForFunction(() => window.viewer.S.plan, null, { timeout: 5000 }).catch(async (e) => {
+    throw new Error(`${e.message}; status: ${await page.locator("#status").innerText()}`);
+  });
+  assert.match(await page.locator("#same-path").innerText(), /classic A\* and improved A\* found the same path/);
+  // Planning time is not judged better or worse.
+  assert.equal(await page.locator('#metrics tr[data-metric="planning_time_ms"] td.better, #metrics tr[data-metric="planning_time_ms"] td.worse').count(), 0);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
