@@ -44,6 +44,7 @@ const blockedAt = (cell) => !!S.blocked[cell.y * S.width + cell.x];
 
 canvas.addEventListener("mousedown", (ev) => {
   canvas.focus();
+  $("hint").hidden = true;
   const c = toCell(ev), cell = { x: Math.floor(c.x), y: Math.floor(c.y) };
   const m = mode();
   if (m === "pan") { S.panning = { x: ev.clientX, y: ev.clientY, ox: S.view.ox, oy: S.view.oy }; return; }
@@ -253,7 +254,7 @@ async function loadFile(file) {
 window.addEventListener("resize", () => { resize(); fitView(); draw(); drawPlots(); });
 
 async function init() {
-  $("plan").onclick = plan;
+  $("plan").onclick = () => { $("hint").hidden = true; plan(); };
   $("simulate").onclick = startOrConfirm;
   $("pause").onclick = togglePause;
   $("stop").onclick = () => send({ type: "stop" });

@@ -389,3 +389,31 @@ async fn a_tiny_clearance_cap_is_a_valid_controller() {
     assert_eq!(r.status, StatusCode::OK, "{}", r.body);
     assert_eq!(r.body["collided"], false);
 }
+
+#[tokio::test]
+async fn moving_obstacles_faster_than_the_bound_are_refused() {
+    let obstacle = |vx: f64, vy: f64| {
+        format!(
+            r#"{{"scenario": "overtaking", "obstacles": [{{"id": "fast", "position_m": {{"x": 20, "y": 5}},
+            "velocity_mps": {{"x": {vx}, "y": {vy}}}, "radius_m": 0.5}}], "max_time_s": 5}}"#
+        )
+    };
+    // 6 and 8 m/s make 10 m/s: at the bound, accepted.
+    let r = simulate(&obstacle(6.0, 8.0)).await;
+    assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
+    let r = simulate(&obstacle(6.0, 8.1)).await;
+    assert_problem(
+        &r,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "invalid-option",
+        Some("/obstacles/0/velocity_mps"),
+    );
+    assert!(
+        r.body["detail"]
+            .as_str()
+            .unwrap()
+            .contains("faster than the limit of 10 m/s"),
+        "{:#}",
+        r.body
+    );
+}
