@@ -533,10 +533,10 @@ components:
         grid:
           oneOf: [{ $ref: "#/components/schemas/GridInput" }, { type: "null" }]
         start:
-          oneOf: [{ $ref: "#/components/schemas/CellInput" }, { type: "null" }]
+          oneOf: [{ $ref: "#/components/schemas/EndpointInput" }, { type: "null" }]
         goal:
-          oneOf: [{ $ref: "#/components/schemas/CellInput" }, { type: "null" }]
-        resolution_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000000, default: 1.0 }
+          oneOf: [{ $ref: "#/components/schemas/EndpointInput" }, { type: "null" }]
+        resolution_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000000, default: 1.0, description: "Cell side; a ROS map's comes from its YAML (a different value is refused)." }
         start_heading_rad:
           type: [number, "null"]
           description: Initial heading (default along the first segment of the plan).
@@ -772,6 +772,27 @@ components:
       properties:
         x: { type: integer, description: Column, 0 = left. }
         y: { type: integer, description: Row, 0 = the first row of the input. }
+    EndpointInput:
+      description: |
+        A start or goal: a cell `{x, y}`, or map-frame metres `{x_m, y_m}`
+        (the ROS map frame for a ROS map, east/north of the south-west
+        corner otherwise). A point outside the map or on a blocked cell is
+        a 422 that names the point and the cell.
+      oneOf:
+        - $ref: "#/components/schemas/CellInput"
+        - type: object
+          additionalProperties: false
+          required: [x_m, y_m]
+          properties:
+            x_m: { type: number, minimum: -1000000000, maximum: 1000000000 }
+            y_m: { type: number, minimum: -1000000000, maximum: 1000000000 }
+    PointM:
+      type: object
+      additionalProperties: false
+      required: [x_m, y_m]
+      properties:
+        x_m: { type: number }
+        y_m: { type: number }
     Cell:
       type: object
       additionalProperties: false
@@ -780,7 +801,7 @@ components:
         x: { type: integer, minimum: 0 }
         y: { type: integer, minimum: 0 }
     GridInput:
-      description: Exactly one of `rows`, `occupancy` or `movingai`.
+      description: Exactly one of `rows`, `occupancy`, `movingai` or `ros_map`.
       oneOf:
         - type: object
           additionalProperties: false
@@ -805,6 +826,34 @@ components:
             movingai:
               type: string
               description: The text of a MovingAI `.map` file (LF or CRLF).
+        - type: object
+          additionalProperties: false
+          required: [ros_map]
+          properties:
+            ros_map: { $ref: "#/components/schemas/RosMapInput" }
+    RosMapInput:
+      type: object
+      additionalProperties: false
+      required: [yaml, image_base64]
+      description: |
+        A ROS `map_server` map, read as Nav2's loader reads it: `negate`,
+        `occupied_thresh`, `free_thresh`, `mode` (`trinary`, `scale`, `raw`),
+        colour and alpha, and the image's top row as the map's highest y.
+        `resolution` and `origin` come from the YAML (an origin yaw other
+        than 0 is refused); the grid's rows are the image's rows.
+      properties:
+        yaml: { type: string, description: The YAML text; its `image` key is read but the image comes in `image_base64`. }
+        image_base64: { type: string, description: "The PGM (P5 or P2) or PNG image, base64 with padding." }
+        occupied_threshold:
+          type: [integer, "null"]
+          minimum: 1
+          maximum: 100
+          default: 65
+          description: Occupancy values (from Nav2's rules) at or above this are blocked.
+        unknown_is_free:
+          type: [boolean, "null"]
+          default: false
+          description: Treat unknown (-1) cells as free; by default they are blocked.
     OccupancyInput:
       type: object
       additionalProperties: false
@@ -943,8 +992,8 @@ components:
       required: [grid, start, goal]
       properties:
         grid: { $ref: "#/components/schemas/GridInput" }
-        start: { $ref: "#/components/schemas/CellInput" }
-        goal: { $ref: "#/components/schemas/CellInput" }
+        start: { $ref: "#/components/schemas/EndpointInput" }
+        goal: { $ref: "#/components/schemas/EndpointInput" }
         resolution_m:
           type: number
           exclusiveMinimum: 0
@@ -1008,6 +1057,10 @@ components:
       additionalProperties: false
       required: [planner, found, path, raw_path, metrics]
       properties:
+        path_m:
+          type: array
+          description: "In `/api/v1/plan` answers: the waypoints of `path` (cell centres) in map-frame metres, the ROS map frame for a ROS map, east/north of the south-west corner otherwise."
+          items: { $ref: "#/components/schemas/PointM" }
         planner: { $ref: "#/components/schemas/PlannerKind" }
         found: { type: boolean }
         path:

@@ -14,7 +14,7 @@ use clap::{Parser, Subcommand};
 use auv_planner::api::{self, AppState, Config};
 use auv_planner::grid::Grid;
 use auv_planner::plan::{Budget, Heuristic, PlanOptions, PlannerKind, Workspace};
-use auv_planner::wire::{self, CellInput, GridInput, Limits, PlanRequest};
+use auv_planner::wire::{self, CellInput, EndpointInput, GridInput, Limits, PlanRequest};
 use auv_planner::{presets, scen};
 
 #[derive(Debug, Parser)]
@@ -114,18 +114,26 @@ struct PlanArgs {
     /// A plan request JSON file, or `-` for standard input.
     #[arg(conflicts_with_all = ["map", "preset"])]
     request: Option<PathBuf>,
-    /// A MovingAI `.map` file (with --start and --goal).
-    #[arg(long, requires_all = ["start", "goal"])]
+    /// A map file (with a start and a goal): MovingAI `.map`, or a ROS
+    /// `map_server` `.yaml` (its image is read from beside it).
+    #[arg(long)]
     map: Option<PathBuf>,
     /// A built-in preset, e.g. paper-30x30.
     #[arg(long, conflicts_with = "map")]
     preset: Option<String>,
     /// Start cell `X,Y`.
-    #[arg(long, value_parser = parse_cell)]
+    #[arg(long, value_parser = parse_cell, conflicts_with = "start_m")]
     start: Option<CellInput>,
     /// Goal cell `X,Y`.
-    #[arg(long, value_parser = parse_cell)]
+    #[arg(long, value_parser = parse_cell, conflicts_with = "goal_m")]
     goal: Option<CellInput>,
+    /// Start in map-frame metres `X,Y` (the ROS map frame for ROS maps,
+    /// east/north of the south-west corner otherwise).
+    #[arg(long, value_parser = parse_point_m, allow_hyphen_values = true)]
+    start_m: Option<(f64, f64)>,
+    /// Goal in map-frame metres `X,Y`.
+    #[arg(long, value_parser = parse_point_m, allow_hyphen_values = true)]
+    goal_m: Option<(f64, f64)>,
     /// Planners to run, comma-separated (default: astar,improved_astar).
     #[arg(long, value_delimiter = ',', value_parser = parse_planner)]
     planners: Option<Vec<PlannerKind>>,
@@ -170,6 +178,18 @@ fn parse_cell(s: &str) -> Result<CellInput, String> {
             .map_err(|_| format!("{v:?} is not an integer"))
     };
     Ok(CellInput { x: n(x)?, y: n(y)? })
+}
+
+fn parse_point_m(s: &str) -> Result<(f64, f64), String> {
+    let (x, y) = s.split_once(',').ok_or("expected X,Y in metres")?;
+    let n = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|f| f.is_finite())
+            .ok_or_else(|| format!("{v:?} is not a number"))
+    };
+    Ok((n(x)?, n(y)?))
 }
 
 fn parse_planner(s: &str) -> Result<PlannerKind, String> {
@@ -268,6 +288,34 @@ fn progress_line(what: &str, done: usize, total: usize) {
     let _ = std::io::stderr().flush();
 }
 
+/// A map file as a grid form: a ROS `map_server` YAML (with the image it
+/// names, from beside it), or a MovingAI `.map`.
+fn read_map(path: &Path) -> Result<GridInput, String> {
+    let is_yaml = path.extension().is_some_and(|e| e == "yaml" || e == "yml");
+    if !is_yaml {
+        return Ok(GridInput {
+            movingai: Some(read_file(path)?),
+            ..GridInput::default()
+        });
+    }
+    use base64::Engine as _;
+    let yaml = read_file(path)?;
+    let info = auv_planner::grid::ros::RosMapInfo::parse(&yaml)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let image = path.parent().unwrap_or(Path::new(".")).join(&info.image);
+    let bytes =
+        std::fs::read(&image).map_err(|e| format!("cannot read {}: {e}", image.display()))?;
+    Ok(GridInput {
+        ros_map: Some(wire::grid::RosMapInput {
+            yaml,
+            image_base64: base64::engine::general_purpose::STANDARD.encode(bytes),
+            occupied_threshold: None,
+            unknown_is_free: None,
+        }),
+        ..GridInput::default()
+    })
+}
+
 /// A MovingAI `.map` file as a grid.
 fn read_movingai(path: &Path) -> Result<Grid, String> {
     Grid::from_movingai(&read_file(path)?, u64::MAX).map_err(|e| format!("{}: {e}", path.display()))
@@ -290,6 +338,16 @@ fn read_file(path: &Path) -> Result<String, String> {
 }
 
 fn plan(args: PlanArgs) -> Result<(), String> {
+    let endpoint =
+        |cell: Option<CellInput>, metres: Option<(f64, f64)>, which: &str| match (cell, metres) {
+            (Some(c), _) => Ok(EndpointInput::from(c)),
+            (None, Some((x_m, y_m))) => Ok(EndpointInput {
+                x_m: Some(x_m),
+                y_m: Some(y_m),
+                ..EndpointInput::default()
+            }),
+            (None, None) => Err(format!("--{which} or --{which}-m is required with --map")),
+        };
     let grid_request = |grid: GridInput, start, goal, resolution_m| PlanRequest {
         grid,
         start,
@@ -303,23 +361,21 @@ fn plan(args: PlanArgs) -> Result<(), String> {
             wire::decode_json(read_input(path)?.as_bytes()).map_err(|e| describe(&e))?
         }
         (None, Some(map), _) => grid_request(
-            GridInput {
-                movingai: Some(read_file(map)?),
-                ..GridInput::default()
-            },
-            args.start.ok_or("--start is required with --map")?,
-            args.goal.ok_or("--goal is required with --map")?,
+            read_map(map)?,
+            endpoint(args.start, args.start_m, "start")?,
+            endpoint(args.goal, args.goal_m, "goal")?,
             1.0,
         ),
         (None, None, Some(name)) => {
             let p = presets::find(name).ok_or_else(|| format!("no preset named {name:?}"))?;
+            let default = |c: auv_planner::grid::Cell| EndpointInput::from(c);
             grid_request(
                 GridInput {
                     rows: Some(p.rows.iter().map(|r| r.to_string()).collect()),
                     ..GridInput::default()
                 },
-                args.start.unwrap_or(p.start.into()),
-                args.goal.unwrap_or(p.goal.into()),
+                endpoint(args.start, args.start_m, "start").unwrap_or(default(p.start)),
+                endpoint(args.goal, args.goal_m, "goal").unwrap_or(default(p.goal)),
                 p.resolution_m,
             )
         }

@@ -37,6 +37,10 @@ export function renderPlannerLegend() {
   const names = S.plan ? S.plan.results.map((r) => r.planner) : ["astar", "improved_astar"];
   $("legend-planners").innerHTML = names.map((n) =>
     `<span data-planner="${n}"><i class="sw" style="background:${plannerColour(n)}"></i>${plannerLabel(n)}</span>`).join("");
+  // The expanded cells' swatch: a band of each planner's colour, as drawn.
+  const stops = names.map((n, i) => `${hexToRgba(plannerColour(n), 0.45)} ${(i * 100) / names.length}% ${((i + 1) * 100) / names.length}%`);
+  const swatch = document.querySelector("#legend-expanded .sw");
+  if (swatch) swatch.style.background = `linear-gradient(90deg, ${stops.join(", ")})`;
 }
 
 

@@ -49,7 +49,9 @@ pub(super) async fn plan(
             WORKSPACE.with(|cell| {
                 let mut ws = cell.borrow_mut();
                 let result = wire::plan_json(bytes, &limits, &mut ws, budget).map(|response| {
-                    observed.metrics.record_plans(&response.results);
+                    observed
+                        .metrics
+                        .record_plans(response.results.iter().map(|r| &r.outcome));
                     serde_json::to_vec(&response).expect("plan responses serialise")
                 });
                 if ws.capacity_cells() > RETAINED_WORKSPACE_CELLS {

@@ -213,8 +213,8 @@ fn preset_summary(p: &Preset) -> serde_json::Value {
 }
 
 /// The registered planners, in registry order: what `planners` may name.
-async fn list_planners() -> Json<crate::wire::plan::PlannerList> {
-    Json(crate::wire::plan::PlannerList::registered())
+async fn list_planners() -> Json<crate::wire::planners::PlannerList> {
+    Json(crate::wire::planners::PlannerList::registered())
 }
 
 async fn list_presets() -> Json<serde_json::Value> {

@@ -174,7 +174,7 @@ impl Default for Metrics {
 }
 
 impl Metrics {
-    pub fn record_plans(&self, outcomes: &[PlanOutcome]) {
+    pub fn record_plans<'a>(&self, outcomes: impl IntoIterator<Item = &'a PlanOutcome>) {
         for o in outcomes {
             let planner = o.planner.as_str().to_string();
             self.plans

@@ -10,9 +10,12 @@ pub mod bits;
 pub mod clearance;
 mod components;
 pub mod field;
+pub mod frame;
 pub mod hull;
+pub mod image;
 pub mod los;
 mod parse;
+pub mod ros;
 
 use std::sync::{Arc, Mutex, OnceLock};
 

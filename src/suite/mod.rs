@@ -86,14 +86,20 @@ impl Mission {
             rows: Some(self.grid.to_rows()),
             ..GridInput::default()
         });
-        req.start = Some(CellInput {
-            x: i64::from(self.start.x),
-            y: i64::from(self.start.y),
-        });
-        req.goal = Some(CellInput {
-            x: i64::from(self.goal.x),
-            y: i64::from(self.goal.y),
-        });
+        req.start = Some(
+            CellInput {
+                x: i64::from(self.start.x),
+                y: i64::from(self.start.y),
+            }
+            .into(),
+        );
+        req.goal = Some(
+            CellInput {
+                x: i64::from(self.goal.x),
+                y: i64::from(self.goal.y),
+            }
+            .into(),
+        );
         req.resolution_m = Some(self.resolution_m);
         if !self.obstacles.is_empty() {
             req.obstacles = Some(self.obstacles.iter().cloned().map(Into::into).collect());

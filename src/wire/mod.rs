@@ -7,6 +7,7 @@
 //! - [`grid`]: the grid forms, cells and grid summaries as clients give and
 //!   get them.
 //! - [`plan`]: the plan request and response and their validation.
+//! - [`planners`]: the registered planners as clients see them.
 //! - [`obstacles`]: moving obstacles and static cells as clients give them.
 //! - [`simulate`](mod@simulate): the simulation request, its validation into a
 //!   [`crate::sim::SimSetup`], and the simulation response.
@@ -21,12 +22,13 @@ pub mod grid;
 pub(crate) mod objects;
 pub mod obstacles;
 pub mod plan;
+pub mod planners;
 pub mod scenarios;
 pub mod session;
 pub mod simulate;
 
 pub use error::{decode_json, decode_json_seed, ErrorKind, Limits, RequestError};
-pub use grid::{CellInput, GridInput, GridSummary, OccupancyInput};
+pub use grid::{CellInput, EndpointInput, GridInput, GridSummary, OccupancyInput, RosMapInput};
 pub use plan::{plan_json, OptionsInput, PlanRequest, PlanResponse, ValidatedPlan};
 pub use simulate::{RunParameters, SimRequest, SimResponse};
 

@@ -5,15 +5,15 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::{check_range, decode_json, ErrorKind, Limits, RequestError};
-use super::grid::{endpoint, CellInput, GridInput, GridSummary};
+use super::grid::{resolution, EndpointInput, GridInput, GridSummary};
+use crate::grid::frame::MapFrame;
 use crate::grid::{Cell, Grid};
 use crate::plan::{
     AStarOptions, Budget, Heuristic, ImprovedOptions, PlanError, PlanOptions, PlanOutcome,
     PlanProblem, PlannerKind, Workspace, DEFAULT_MIN_OBSTACLE_RATE,
 };
 
-/// Largest accepted `resolution_m`, metres.
-pub const MAX_RESOLUTION_M: f64 = 1.0e6;
+pub use super::grid::MAX_RESOLUTION_M;
 /// Largest accepted smoothing clearance, in cells (`clearance_m / resolution_m`);
 /// it bounds the cost of each line-of-sight check.
 pub const MAX_CLEARANCE_CELLS: f64 = 32.0;
@@ -26,10 +26,10 @@ pub struct PlanRequest {
     #[serde(deserialize_with = "super::objects::one")]
     pub grid: GridInput,
     #[serde(deserialize_with = "super::objects::one")]
-    pub start: CellInput,
+    pub start: EndpointInput,
     #[serde(deserialize_with = "super::objects::one")]
-    pub goal: CellInput,
-    /// Cell side in metres (default 1).
+    pub goal: EndpointInput,
+    /// Cell side in metres (default 1; a ROS map's comes from its YAML).
     #[serde(default = "default_resolution_m")]
     pub resolution_m: f64,
     /// Planners to run, in this order (default: both).
@@ -83,7 +83,32 @@ pub const MAX_CLEARANCE_WEIGHT: f64 = 100.0;
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PlanResponse {
     pub grid: GridSummary,
-    pub results: Vec<PlanOutcome>,
+    pub results: Vec<PlanResult>,
+}
+
+/// One planner's result: its outcome, and its path in map-frame metres.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanResult {
+    #[serde(flatten)]
+    pub outcome: PlanOutcome,
+    /// The waypoints of `path` (cell centres) in map-frame metres: the ROS
+    /// map frame for ROS maps, east/north of the south-west corner otherwise.
+    pub path_m: Vec<PointM>,
+}
+
+impl std::ops::Deref for PlanResult {
+    type Target = PlanOutcome;
+
+    fn deref(&self) -> &PlanOutcome {
+        &self.outcome
+    }
+}
+
+/// A point in map-frame metres.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PointM {
+    pub x_m: f64,
+    pub y_m: f64,
 }
 
 /// Most cells one plan answer lists (paths, raw paths and expanded cells
@@ -206,48 +231,12 @@ impl OptionsInput {
     }
 }
 
-/// A registered planner, as `GET /api/v1/planners` lists it.
-#[derive(Debug, Clone, Serialize)]
-pub struct PlannerInfo {
-    pub name: PlannerKind,
-    pub description: &'static str,
-    /// Run when a request names no `planners`.
-    pub default: bool,
-    /// Its raw paths are shortest on the grid's 8-connected moves.
-    pub optimal: bool,
-    /// The options that are its own (`options.<name>`), which the others
-    /// do not read.
-    pub options: &'static [&'static str],
-}
-
-/// `GET /api/v1/planners`: every registered planner, in registry order.
-#[derive(Debug, Clone, Serialize)]
-pub struct PlannerList {
-    pub planners: Vec<PlannerInfo>,
-}
-
-impl PlannerList {
-    pub fn registered() -> Self {
-        let planners = PlannerKind::all()
-            .map(|kind| {
-                let p = kind.planner();
-                PlannerInfo {
-                    name: kind,
-                    description: p.description(),
-                    default: PlannerKind::PAPER.contains(&kind),
-                    optimal: p.optimal(),
-                    options: p.own_options(),
-                }
-            })
-            .collect();
-        Self { planners }
-    }
-}
-
 /// A request checked and turned into core types, ready to plan.
 #[derive(Debug, Clone)]
 pub struct ValidatedPlan {
     pub grid: Grid,
+    /// Where the grid lies in its map frame.
+    pub frame: MapFrame,
     pub start: Cell,
     pub goal: Cell,
     pub resolution_m: f64,
@@ -258,16 +247,14 @@ pub struct ValidatedPlan {
 impl PlanRequest {
     /// Validates every field, in document order.
     pub fn validate(&self, limits: &Limits) -> Result<ValidatedPlan, RequestError> {
-        let grid = self.grid.build(limits)?;
-        let start = endpoint(&grid, self.start, "/start")?;
-        let goal = endpoint(&grid, self.goal, "/goal")?;
-        let resolution_m = check_range(
-            self.resolution_m,
-            "/resolution_m",
-            0.0,
-            MAX_RESOLUTION_M,
-            false,
-        )?;
+        let built = self.grid.build_framed(limits)?;
+        let grid = built.grid;
+        let resolution_m = resolution(self.resolution_m, built.frame.as_ref())?;
+        let frame = built
+            .frame
+            .unwrap_or_else(|| MapFrame::south_west(resolution_m, grid.height()));
+        let start = self.start.resolve(&grid, &frame, "/start")?;
+        let goal = self.goal.resolve(&grid, &frame, "/goal")?;
         let planners = match &self.planners {
             None => PlannerKind::PAPER.to_vec(),
             Some(list) if list.is_empty() => {
@@ -312,6 +299,7 @@ impl PlanRequest {
         }
         Ok(ValidatedPlan {
             grid,
+            frame,
             start,
             goal,
             resolution_m,
@@ -335,7 +323,17 @@ impl ValidatedPlan {
         let mut results = Vec::with_capacity(self.planners.len());
         for kind in &self.planners {
             match kind.planner().plan(&problem, ws, budget) {
-                Ok(outcome) => results.push(outcome),
+                Ok(outcome) => results.push(PlanResult {
+                    path_m: outcome
+                        .path
+                        .iter()
+                        .map(|c| {
+                            let (x_m, y_m) = self.frame.point_of(c.x, c.y);
+                            PointM { x_m, y_m }
+                        })
+                        .collect(),
+                    outcome,
+                }),
                 Err(PlanError::Stopped(s)) => return Err(s.into()),
                 Err(e) => {
                     return Err(RequestError::new(

@@ -222,14 +222,20 @@ pub fn base(rows: &[&str], start: (u32, u32), goal: (u32, u32)) -> SimRequest {
             rows: Some(rows.iter().map(|r| r.to_string()).collect()),
             ..GridInput::default()
         }),
-        start: Some(CellInput {
-            x: i64::from(start.0),
-            y: i64::from(start.1),
-        }),
-        goal: Some(CellInput {
-            x: i64::from(goal.0),
-            y: i64::from(goal.1),
-        }),
+        start: Some(
+            CellInput {
+                x: i64::from(start.0),
+                y: i64::from(start.1),
+            }
+            .into(),
+        ),
+        goal: Some(
+            CellInput {
+                x: i64::from(goal.0),
+                y: i64::from(goal.1),
+            }
+            .into(),
+        ),
         resolution_m: Some(1.0),
         ..SimRequest::default()
     }
@@ -399,7 +405,7 @@ fn block_cells(req: &SimRequest, q: Point2<f64>) -> Vec<CellInput> {
             .get(y as usize)
             .and_then(|r| r.as_bytes().get(x as usize))
             .is_some_and(|&b| b == b'.');
-        if free && (x, y) != (goal.x, goal.y) {
+        if free && (Some(x), Some(y)) != (goal.x, goal.y) {
             cells.push(CellInput { x, y });
         }
     }

@@ -5,9 +5,10 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::{check_range, ErrorKind, Limits, RequestError};
-use super::grid::{endpoint, CellInput, GridInput, GridSummary};
+use super::grid::{endpoint, EndpointInput, GridInput, GridSummary};
 use super::obstacles::{validate_obstacle, ObstacleInput, StaticEventInput};
 use super::plan::{OptionsInput, MAX_CLEARANCE_CELLS};
+use crate::grid::frame::MapFrame;
 use crate::plan::{PlanOutcome, PlannerKind};
 use crate::sim::dwa::DwaParams;
 use crate::sim::obstacles::MovingObstacle;
@@ -43,13 +44,13 @@ pub struct SimRequest {
         skip_serializing_if = "Option::is_none",
         deserialize_with = "super::objects::optional"
     )]
-    pub start: Option<CellInput>,
+    pub start: Option<EndpointInput>,
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
         deserialize_with = "super::objects::optional"
     )]
-    pub goal: Option<CellInput>,
+    pub goal: Option<EndpointInput>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution_m: Option<f64>,
     /// Initial heading; default: along the first segment of the plan.
@@ -160,17 +161,28 @@ impl SimRequest {
                 format!("missing field `{field}` (or give a `scenario`)"),
             )
         };
-        let grid = request
+        let built = request
             .grid
             .as_ref()
             .ok_or_else(|| missing("grid"))?
-            .build(limits)?;
-        let start = endpoint(
-            &grid,
-            request.start.ok_or_else(|| missing("start"))?,
-            "/start",
-        )?;
-        let goal = endpoint(&grid, request.goal.ok_or_else(|| missing("goal"))?, "/goal")?;
+            .build_framed(limits)?;
+        let grid = built.grid;
+        let resolution_m = if built.frame.is_some() || request.resolution_m.is_some() {
+            super::grid::resolution(request.resolution_m.unwrap_or(1.0), built.frame.as_ref())?
+        } else {
+            1.0
+        };
+        let frame = built
+            .frame
+            .unwrap_or_else(|| MapFrame::south_west(resolution_m, grid.height()));
+        let start = request
+            .start
+            .ok_or_else(|| missing("start"))?
+            .resolve(&grid, &frame, "/start")?;
+        let goal = request
+            .goal
+            .ok_or_else(|| missing("goal"))?
+            .resolve(&grid, &frame, "/goal")?;
         for (cell, pointer) in [(start, "/start"), (goal, "/goal")] {
             if !grid.is_free(cell) {
                 return Err(RequestError::new(
@@ -180,13 +192,6 @@ impl SimRequest {
                 ));
             }
         }
-        let resolution_m = check_range(
-            request.resolution_m.unwrap_or(1.0),
-            "/resolution_m",
-            0.0,
-            1.0e6,
-            false,
-        )?;
         let start_heading_rad = request
             .start_heading_rad
             .map(|h| check_range(h, "/start_heading_rad", -1.0e3, 1.0e3, true))
