@@ -13,9 +13,11 @@
 //!
 //! **The core** (synchronous, deterministic, no HTTP, no JSON documents):
 //!
-//! - [`grid`]: cells, the grid and its input forms, connected components,
-//!   conservative line of sight, the hull's configuration space, the
-//!   distance field, the bit rows and columns of block-based scans.
+//! - [`grid`]: cells, the grid and its input forms (rows, occupancy,
+//!   MovingAI maps, ROS `map_server` maps and their PGM/PNG images), the
+//!   map frame, connected components, conservative line of sight, the
+//!   hull's configuration space, the distance field, the bit rows and
+//!   columns of block-based scans.
 //! - [`plan`]: the [`plan::GlobalPlanner`] trait and the one registry of
 //!   planners (classic A*, improved A*, Jump Point Search, Theta*: a new
 //!   planner is its own file plus a line in that list), planner names,
