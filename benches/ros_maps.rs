@@ -77,9 +77,10 @@ fn best(f: impl Fn() -> f64) -> Duration {
 }
 
 fn ros_maps(c: &mut Criterion) {
+    let pgm = warehouse_pgm();
     let load_only = best(|| {
         let yaml = "image: w.pgm\nresolution: 0.03\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.25\n";
-        let m = auv_planner::grid::ros::RosMap::load(yaml, &warehouse_pgm(), u64::MAX).unwrap();
+        let m = auv_planner::grid::ros::RosMap::load(yaml, &pgm, u64::MAX).unwrap();
         m.occupancy.len() as f64
     });
     println!();
