@@ -417,3 +417,31 @@ async fn moving_obstacles_faster_than_the_bound_are_refused() {
         r.body
     );
 }
+
+#[tokio::test]
+async fn a_mission_may_start_and_end_at_map_frame_points() {
+    // The 40×20 open scenario at 1 m: (2.5 m, 9.5 m) east/north of the
+    // south-west corner is column 2, row 20 − 1 − 9 = 10.
+    let r = simulate(
+        r#"{"scenario": "overtaking", "obstacles": [], "start": {"x_m": 2.5, "y_m": 9.5},
+            "goal": {"x_m": 37.2, "y_m": 9.9}, "max_time_s": 120}"#,
+    )
+    .await;
+    assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
+    let path = r.body["plan"]["path"].as_array().unwrap();
+    assert_eq!(path[0], serde_json::json!({"x": 2, "y": 10}));
+    assert_eq!(path.last().unwrap(), &serde_json::json!({"x": 37, "y": 10}));
+    assert_eq!(r.body["summary"]["reached_goal"], true);
+    // A point on a blocked cell names the point and the cell: (3.5, 16.5) is row 3, column 3.
+    let r = simulate(r#"{"scenario": "overtaking", "start": {"x_m": 3.5, "y_m": 16.5}}"#).await;
+    assert_problem(
+        &r,
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "invalid-endpoint",
+        Some("/start"),
+    );
+    assert_eq!(
+        r.body["detail"],
+        "start (3.5 m, 16.5 m) falls on cell (3, 3), which is blocked"
+    );
+}
