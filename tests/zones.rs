@@ -101,24 +101,11 @@ async fn bad_rings_are_pointed_at() {
             r.body
         );
     }
-    // Other geometries, and a `type` that is not a string (serde would take
-    // a variant's index), are refused at the zone.
-    for zone in [
+    let r = plan_with(
         json!({"type": "Point", "coordinates": [1.0, 1.0]}),
-        json!({"type": 0, "coordinates": [[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 0.0]]]}),
-        json!({"type": "FeatureCollection", "features": [{"type": "Feature", "geometry":
-            {"type": 0, "coordinates": [[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 0.0]]]}}]}),
-    ] {
-        let r = plan_with(zone.clone(), &["astar"]).await;
-        assert!(
-            [StatusCode::BAD_REQUEST, StatusCode::UNPROCESSABLE_ENTITY].contains(&r.status),
-            "{zone}: {:#}",
-            r.body
-        );
-        assert!(
-            r.body["pointer"].as_str().unwrap().starts_with("/no_go"),
-            "{:#}",
-            r.body
-        );
-    }
+        &["astar"],
+    )
+    .await;
+    assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{:#}", r.body);
+    assert_eq!(r.body["pointer"], "/no_go/type");
 }

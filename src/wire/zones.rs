@@ -13,108 +13,33 @@ use crate::grid::zones::Zone;
 /// A ring's positions.
 type Ring = Vec<[f64; 2]>;
 
-/// A GeoJSON `type`: a string only (serde's tagged enums would also take a
-/// variant's index).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum GeoKind {
-    Polygon,
-    MultiPolygon,
-    FeatureCollection,
-    Feature,
-}
-
-/// The zones: a Polygon or MultiPolygon (`coordinates`), or a
-/// FeatureCollection of them (`features`).
+/// The zones' geometry, tagged by `type` as GeoJSON is.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NoGoInput {
-    #[serde(rename = "type")]
-    pub kind: GeoKind,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub coordinates: Option<Vec<Vec<serde_json::Value>>>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub features: Option<Vec<FeatureInput>>,
+#[serde(tag = "type", deny_unknown_fields)]
+pub enum NoGoInput {
+    Polygon { coordinates: Vec<Ring> },
+    MultiPolygon { coordinates: Vec<Vec<Ring>> },
+    FeatureCollection { features: Vec<FeatureInput> },
 }
 
 /// A Feature of a FeatureCollection: its geometry is a zone; its
-/// properties are the client's and are not read here.
+/// properties are kept by the client and not read here.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FeatureInput {
-    #[serde(rename = "type")]
-    pub kind: GeoKind,
-    pub geometry: GeometryInput,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub properties: Option<serde_json::Value>,
+#[serde(tag = "type", deny_unknown_fields)]
+pub enum FeatureInput {
+    Feature {
+        geometry: GeometryInput,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        properties: Option<serde_json::Value>,
+    },
 }
 
-/// A Feature's geometry: a Polygon or a MultiPolygon.
+/// A Feature's geometry.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GeometryInput {
-    #[serde(rename = "type")]
-    pub kind: GeoKind,
-    pub coordinates: Vec<Vec<serde_json::Value>>,
-}
-
-fn bad(pointer: String, detail: impl Into<String>) -> RequestError {
-    RequestError::new(ErrorKind::InvalidOption, pointer, detail)
-}
-
-/// The polygons of a geometry of `kind` with these `coordinates` at `at`.
-/// A Polygon's coordinates are rings of positions; a MultiPolygon's are
-/// polygons of rings.
-fn polygons_of(
-    kind: GeoKind,
-    coordinates: &[Vec<serde_json::Value>],
-    at: &str,
-) -> Result<Vec<(String, Vec<Ring>)>, RequestError> {
-    fn parse<T: serde::de::DeserializeOwned>(
-        v: &serde_json::Value,
-        pointer: String,
-        what: &str,
-    ) -> Result<T, RequestError> {
-        serde_json::from_value(v.clone()).map_err(|_| bad(pointer, format!("{what} in metres")))
-    }
-    match kind {
-        GeoKind::Polygon => {
-            let at = format!("{at}/coordinates");
-            let rings = coordinates
-                .iter()
-                .enumerate()
-                .map(|(i, ring)| {
-                    ring.iter()
-                        .enumerate()
-                        .map(|(j, p)| parse(p, format!("{at}/{i}/{j}"), "a position is [x, y]"))
-                        .collect::<Result<Ring, _>>()
-                })
-                .collect::<Result<Vec<Ring>, _>>()?;
-            Ok(vec![(at, rings)])
-        }
-        GeoKind::MultiPolygon => coordinates
-            .iter()
-            .enumerate()
-            .map(|(i, polygon)| {
-                let at = format!("{at}/coordinates/{i}");
-                let rings = polygon
-                    .iter()
-                    .enumerate()
-                    .map(|(k, r)| {
-                        parse(
-                            r,
-                            format!("{at}/{k}"),
-                            "a ring is an array of [x, y] positions",
-                        )
-                    })
-                    .collect::<Result<Vec<Ring>, _>>()?;
-                Ok((at, rings))
-            })
-            .collect(),
-        other => Err(bad(
-            format!("{at}/type"),
-            format!("{other:?} is not a Polygon or MultiPolygon here"),
-        )),
-    }
+#[serde(tag = "type", deny_unknown_fields)]
+pub enum GeometryInput {
+    Polygon { coordinates: Vec<Ring> },
+    MultiPolygon { coordinates: Vec<Vec<Ring>> },
 }
 
 /// Most positions all zones of a request may hold.
@@ -122,34 +47,39 @@ pub const MAX_ZONE_POSITIONS: usize = 100_000;
 
 impl NoGoInput {
     /// Every polygon with the JSON pointer of its `coordinates`.
-    fn polygons(&self) -> Result<Vec<(String, Vec<Ring>)>, RequestError> {
-        match (self.kind, &self.coordinates, &self.features) {
-            (GeoKind::FeatureCollection, None, Some(features)) => {
-                let mut out = Vec::new();
-                for (i, f) in features.iter().enumerate() {
-                    let at = format!("/no_go/features/{i}");
-                    if f.kind != GeoKind::Feature {
-                        return Err(bad(format!("{at}/type"), "a FeatureCollection holds Features"));
+    fn polygons(&self) -> Vec<(String, &Vec<Ring>)> {
+        fn multi<'a>(at: &str, m: &'a [Vec<Ring>]) -> Vec<(String, &'a Vec<Ring>)> {
+            m.iter()
+                .enumerate()
+                .map(|(i, p)| (format!("{at}/coordinates/{i}"), p))
+                .collect()
+        }
+        match self {
+            Self::Polygon { coordinates } => vec![("/no_go/coordinates".to_string(), coordinates)],
+            Self::MultiPolygon { coordinates } => multi("/no_go", coordinates),
+            Self::FeatureCollection { features } => features
+                .iter()
+                .enumerate()
+                .flat_map(|(i, FeatureInput::Feature { geometry, .. })| {
+                    let at = format!("/no_go/features/{i}/geometry");
+                    match geometry {
+                        GeometryInput::Polygon { coordinates } => {
+                            vec![(format!("{at}/coordinates"), coordinates)]
+                        }
+                        GeometryInput::MultiPolygon { coordinates } => multi(&at, coordinates),
                     }
-                    let g = &f.geometry;
-                    out.extend(polygons_of(g.kind, &g.coordinates, &format!("{at}/geometry"))?);
-                }
-                Ok(out)
-            }
-            (GeoKind::Polygon | GeoKind::MultiPolygon, Some(c), None) => {
-                polygons_of(self.kind, c, "/no_go")
-            }
-            _ => Err(bad(
-                "/no_go".into(),
-                "give a Polygon or MultiPolygon with `coordinates`, or a FeatureCollection with `features`",
-            )),
+                })
+                .collect(),
         }
     }
 
     /// The zones in the grid's cell units, each ring checked (four
     /// positions or more, closed, finite).
     pub fn zones(&self, frame: &MapFrame) -> Result<Vec<Zone>, RequestError> {
-        let polygons = self.polygons()?;
+        let bad = |pointer: String, detail: String| {
+            RequestError::new(ErrorKind::InvalidOption, pointer, detail)
+        };
+        let polygons = self.polygons();
         let positions: usize = polygons
             .iter()
             .flat_map(|(_, p)| p.iter())
@@ -164,7 +94,7 @@ impl NoGoInput {
         let mut zones = Vec::with_capacity(polygons.len());
         for (at, rings) in polygons {
             if rings.is_empty() {
-                return Err(bad(at, "a polygon needs an outer ring"));
+                return Err(bad(at, "a polygon needs an outer ring".into()));
             }
             let mut cells = Vec::with_capacity(rings.len());
             for (i, ring) in rings.iter().enumerate() {
@@ -172,7 +102,7 @@ impl NoGoInput {
                 if ring.len() < 4 || ring.first() != ring.last() {
                     return Err(bad(
                         pointer,
-                        "a linear ring has four or more positions and ends where it starts",
+                        "a linear ring has four or more positions and ends where it starts".into(),
                     ));
                 }
                 if let Some(j) = ring.iter().position(|p| {
@@ -180,7 +110,7 @@ impl NoGoInput {
                 }) {
                     return Err(bad(
                         format!("{pointer}/{j}"),
-                        "positions are finite numbers of metres",
+                        "positions are finite numbers of metres".into(),
                     ));
                 }
                 cells.push(
