@@ -786,57 +786,6 @@ components:
           properties:
             x_m: { type: number, minimum: -1000000000, maximum: 1000000000 }
             y_m: { type: number, minimum: -1000000000, maximum: 1000000000 }
-    NoGoInput:
-      description: |
-        No-go zones: a GeoJSON (RFC 7946) Polygon or MultiPolygon, or a
-        FeatureCollection of them, with holes. Positions are map-frame
-        metres `[x, y]`. Every cell a zone touches is blocked before
-        planning (the hull keeps its clearance from them as from any
-        blocked cell). At most 100 000 positions.
-      oneOf:
-        - $ref: "#/components/schemas/GeoPolygon"
-        - $ref: "#/components/schemas/GeoMultiPolygon"
-        - type: object
-          additionalProperties: false
-          required: [type, features]
-          properties:
-            type: { const: FeatureCollection }
-            features:
-              type: array
-              items:
-                type: object
-                additionalProperties: false
-                required: [type, geometry]
-                properties:
-                  type: { const: Feature }
-                  geometry:
-                    oneOf:
-                      - $ref: "#/components/schemas/GeoPolygon"
-                      - $ref: "#/components/schemas/GeoMultiPolygon"
-                  properties: {}
-    GeoPolygon:
-      type: object
-      additionalProperties: false
-      required: [type, coordinates]
-      properties:
-        type: { const: Polygon }
-        coordinates:
-          type: array
-          minItems: 1
-          description: The outer ring, then the holes; each ring four or more positions, its last the same as its first.
-          items: { type: array, minItems: 4, items: { type: array, minItems: 2, maxItems: 2, items: { type: number } } }
-    GeoMultiPolygon:
-      type: object
-      additionalProperties: false
-      required: [type, coordinates]
-      properties:
-        type: { const: MultiPolygon }
-        coordinates:
-          type: array
-          items:
-            type: array
-            minItems: 1
-            items: { type: array, minItems: 4, items: { type: array, minItems: 2, maxItems: 2, items: { type: number } } }
     PointM:
       type: object
       additionalProperties: false
@@ -1051,8 +1000,6 @@ components:
           maximum: 1000000
           default: 1.0
           description: Cell side in metres.
-        no_go:
-          $ref: "#/components/schemas/NoGoInput"
         planners:
           type: [array, "null"]
           minItems: 1

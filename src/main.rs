@@ -353,7 +353,6 @@ fn plan(args: PlanArgs) -> Result<(), String> {
         start,
         goal,
         resolution_m,
-        no_go: None,
         planners: args.planners.clone(),
         options: Default::default(),
     };

@@ -16,7 +16,6 @@ pub mod image;
 pub mod los;
 mod parse;
 pub mod ros;
-pub mod zones;
 
 use std::sync::{Arc, Mutex, OnceLock};
 

@@ -32,9 +32,6 @@ pub struct PlanRequest {
     /// Cell side in metres (default 1; a ROS map's comes from its YAML).
     #[serde(default = "default_resolution_m")]
     pub resolution_m: f64,
-    /// No-go zones (GeoJSON in map-frame metres), blocked before planning.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub no_go: Option<super::zones::NoGoInput>,
     /// Planners to run, in this order (default: both).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub planners: Option<Vec<PlannerKind>>,
@@ -256,10 +253,6 @@ impl PlanRequest {
         let frame = built
             .frame
             .unwrap_or_else(|| MapFrame::south_west(resolution_m, grid.height()));
-        let mut grid = grid;
-        if let Some(no_go) = &self.no_go {
-            crate::grid::zones::burn(&mut grid, &no_go.zones(&frame)?);
-        }
         let start = self.start.resolve(&grid, &frame, "/start")?;
         let goal = self.goal.resolve(&grid, &frame, "/goal")?;
         let planners = match &self.planners {
