@@ -75,6 +75,17 @@ paths:
     post:
       summary: Plan a path with classic and/or improved A*
       operationId: plan
+      parameters:
+        - name: format
+          in: query
+          required: false
+          description: |
+            `json` (default): the plan response. `geojson`: an RFC 7946
+            FeatureCollection, one LineString Feature per planner with
+            coordinates `[lon, lat]` and the metrics in its properties
+            (`application/geo+json`; the grid must be georeferenced, else
+            422). Any other query parameter is refused with 400.
+          schema: { type: string, enum: [json, geojson], default: json }
       requestBody:
         required: true
         content:
@@ -106,6 +117,8 @@ paths:
               schema: { $ref: "#/components/schemas/PlanResponse" }
               example:
                 grid: { width: 5, height: 2, obstacle_rate: 0.1 }
+                start: { x: 0, y: 0, x_m: 0.5, y_m: 1.5, moved_m: 0.0 }
+                goal: { x: 4, y: 1, x_m: 4.5, y_m: 0.5, moved_m: 0.0 }
                 results:
                   - planner: astar
                     found: true
@@ -122,6 +135,8 @@ paths:
                       heuristic_weight: 1.0
                       obstacle_rate: 0.1
                       fallback_used: false
+            application/geo+json:
+              schema: { $ref: "#/components/schemas/PlanGeoJson" }
         "400":
           $ref: "#/components/responses/Problem"
         "408":
@@ -536,7 +551,7 @@ components:
           oneOf: [{ $ref: "#/components/schemas/EndpointInput" }, { type: "null" }]
         goal:
           oneOf: [{ $ref: "#/components/schemas/EndpointInput" }, { type: "null" }]
-        resolution_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000000, default: 1.0, description: "Cell side; a ROS map's comes from its YAML (a different value is refused)." }
+        resolution_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000000, default: 1.0, description: "Cell side; a ROS map, a bathymetry or a `georef` gives its own (a different value is refused)." }
         start_heading_rad:
           type: [number, "null"]
           description: Initial heading (default along the first segment of the plan).
@@ -633,6 +648,8 @@ components:
         planned_heading_rad: { type: number, description: Heading of the global path segment being followed. }
         cross_track_error_m: { type: number, minimum: 0 }
         mode: { $ref: "#/components/schemas/ControllerMode" }
+        lat: { type: number, minimum: -90, maximum: 90, description: On georeferenced grids, the vehicle's position. }
+        lon: { type: number, minimum: -180, maximum: 180 }
     Encounter:
       type: object
       additionalProperties: false
@@ -774,10 +791,12 @@ components:
         y: { type: integer, description: Row, 0 = the first row of the input. }
     EndpointInput:
       description: |
-        A start or goal: a cell `{x, y}`, or map-frame metres `{x_m, y_m}`
+        A start or goal: a cell `{x, y}`, map-frame metres `{x_m, y_m}`
         (the ROS map frame for a ROS map, east/north of the south-west
-        corner otherwise). A point outside the map or on a blocked cell is
-        a 422 that names the point and the cell.
+        corner otherwise), or a WGS-84 position `{lat, lon}` on a
+        georeferenced grid. A point outside the map, or on a blocked cell
+        with no free cell within `options.endpoint_tolerance_m`, is a 422
+        that names the point and the cell.
       oneOf:
         - $ref: "#/components/schemas/CellInput"
         - type: object
@@ -786,6 +805,87 @@ components:
           properties:
             x_m: { type: number, minimum: -1000000000, maximum: 1000000000 }
             y_m: { type: number, minimum: -1000000000, maximum: 1000000000 }
+        - $ref: "#/components/schemas/GeoPoint"
+    GeoPoint:
+      type: object
+      additionalProperties: false
+      required: [lat, lon]
+      description: A WGS-84 position, degrees.
+      properties:
+        lat: { type: number, minimum: -84, maximum: 84, description: "Degrees north (the projection serves ±84°)." }
+        lon: { type: number, minimum: -180, maximum: 180, description: Degrees east. }
+    GeoPointOut:
+      type: object
+      additionalProperties: false
+      required: [lat, lon]
+      description: A WGS-84 position, degrees.
+      properties:
+        lat: { type: number, minimum: -90, maximum: 90 }
+        lon: { type: number, minimum: -180, maximum: 180 }
+    GeorefInput:
+      type: object
+      additionalProperties: false
+      required: [origin, resolution_m]
+      description: |
+        Puts a `rows`, `occupancy`, `movingai` or `ros_map` grid on the
+        Earth: `origin` is the position of its south-west corner (the
+        lower-left corner of its last row's first cell), `resolution_m` its
+        cell side (a ROS map's must equal its YAML's). The map frame is then
+        a WGS-84 transverse Mercator projection on a meridian through about
+        the map's centre; a map may span at most 1200 km each way.
+      properties:
+        origin: { $ref: "#/components/schemas/GeoPoint" }
+        resolution_m: { type: number, exclusiveMinimum: 0, maximum: 1000000 }
+    BathymetryInput:
+      type: object
+      additionalProperties: false
+      required: [esri_ascii, min_depth_m]
+      description: |
+        A geographic elevation raster (Esri ASCII grid: `ncols`, `nrows`,
+        `xllcorner`/`xllcenter`, `yllcorner`/`yllcenter`, `cellsize` in
+        degrees, optional `NODATA_value`, then the rows, the northernmost
+        first; values are elevation in metres, negative below sea level),
+        resampled onto a north-up metric grid in the WGS-84 transverse
+        Mercator projection on the raster's central meridian. Elevations
+        are interpolated bilinearly; a cell is navigable when the depth at
+        its centre, its four corners and every raster value inside it is at
+        least `min_depth_m`. Land, NODATA and points off the raster are
+        blocked.
+      properties:
+        esri_ascii: { type: string }
+        min_depth_m: { type: number, minimum: 0, maximum: 12000 }
+        resolution_m:
+          type: [number, "null"]
+          exclusiveMinimum: 0
+          maximum: 1000000
+          description: The metric grid's cell side (default the raster's own at its centre, the shorter of its two sides).
+    GeorefSummary:
+      type: object
+      additionalProperties: false
+      required: [projection, central_meridian_deg, latitude_of_origin_deg, origin, origin_m, resolution_m]
+      properties:
+        projection:
+          type: string
+          enum: [transverse_mercator]
+          description: WGS-84 transverse Mercator (Poder/Engsager), scale 1 on the central meridian.
+        central_meridian_deg: { type: number }
+        latitude_of_origin_deg: { type: number }
+        origin: { $ref: "#/components/schemas/GeoPointOut" }
+        origin_m: { $ref: "#/components/schemas/PointM" }
+        resolution_m: { type: number, exclusiveMinimum: 0 }
+    EndpointSummary:
+      type: object
+      additionalProperties: false
+      required: [x, y, x_m, y_m, moved_m]
+      description: A start or goal as planned.
+      properties:
+        x: { type: integer, minimum: 0 }
+        y: { type: integer, minimum: 0 }
+        x_m: { type: number }
+        y_m: { type: number }
+        lat: { type: number, minimum: -90, maximum: 90 }
+        lon: { type: number, minimum: -180, maximum: 180 }
+        moved_m: { type: number, minimum: 0, description: "How far `endpoint_tolerance_m` moved the point to a free cell's centre (0 when it was free)." }
     PointM:
       type: object
       additionalProperties: false
@@ -801,7 +901,10 @@ components:
         x: { type: integer, minimum: 0 }
         y: { type: integer, minimum: 0 }
     GridInput:
-      description: Exactly one of `rows`, `occupancy`, `movingai` or `ros_map`.
+      description: |
+        Exactly one of `rows`, `occupancy`, `movingai`, `ros_map` or
+        `bathymetry`; any but `bathymetry` (which has its own) may carry a
+        `georef`.
       oneOf:
         - type: object
           additionalProperties: false
@@ -814,11 +917,13 @@ components:
                 Equal-length rows of MovingAI characters: `.` `G` `S` free,
                 `@` `O` `T` `W` `#` blocked.
               items: { type: string, minLength: 1 }
+            georef: { $ref: "#/components/schemas/GeorefInput" }
         - type: object
           additionalProperties: false
           required: [occupancy]
           properties:
             occupancy: { $ref: "#/components/schemas/OccupancyInput" }
+            georef: { $ref: "#/components/schemas/GeorefInput" }
         - type: object
           additionalProperties: false
           required: [movingai]
@@ -826,11 +931,18 @@ components:
             movingai:
               type: string
               description: The text of a MovingAI `.map` file (LF or CRLF).
+            georef: { $ref: "#/components/schemas/GeorefInput" }
         - type: object
           additionalProperties: false
           required: [ros_map]
           properties:
             ros_map: { $ref: "#/components/schemas/RosMapInput" }
+            georef: { $ref: "#/components/schemas/GeorefInput" }
+        - type: object
+          additionalProperties: false
+          required: [bathymetry]
+          properties:
+            bathymetry: { $ref: "#/components/schemas/BathymetryInput" }
     RosMapInput:
       type: object
       additionalProperties: false
@@ -986,6 +1098,15 @@ components:
           exclusiveMinimum: 0
           default: 1.0
           description: Clearance beyond the required one over which the soft cost falls to zero, metres.
+        endpoint_tolerance_m:
+          type: [number, "null"]
+          minimum: 0
+          default: 0
+          description: |
+            A start or goal on a blocked cell moves to the nearest free cell
+            centre within this distance, metres (at most 64 cells); the
+            answer's `start`/`goal` say where and how far. 0: such a point
+            is refused.
     PlanRequest:
       type: object
       additionalProperties: false
@@ -995,11 +1116,11 @@ components:
         start: { $ref: "#/components/schemas/EndpointInput" }
         goal: { $ref: "#/components/schemas/EndpointInput" }
         resolution_m:
-          type: number
+          type: [number, "null"]
           exclusiveMinimum: 0
           maximum: 1000000
           default: 1.0
-          description: Cell side in metres.
+          description: Cell side in metres; a ROS map, a bathymetry or a `georef` gives its own, and a different value is refused.
         planners:
           type: [array, "null"]
           minItems: 1
@@ -1019,6 +1140,7 @@ components:
           minimum: 0
           maximum: 1
           description: Blocked cells / all cells of the whole map.
+        georef: { $ref: "#/components/schemas/GeorefSummary" }
     Metrics:
       type: object
       additionalProperties: false
@@ -1061,6 +1183,12 @@ components:
           type: array
           description: "In `/api/v1/plan` answers: the waypoints of `path` (cell centres) in map-frame metres, the ROS map frame for a ROS map, east/north of the south-west corner otherwise."
           items: { $ref: "#/components/schemas/PointM" }
+        path_geo:
+          type: array
+          description: On georeferenced grids, the waypoints of `path` as WGS-84 positions.
+          items: { $ref: "#/components/schemas/GeoPointOut" }
+        geodesic_length_m: { type: number, minimum: 0, description: "On georeferenced grids: the path's length on the WGS-84 ellipsoid (the sum of its legs' geodesics)." }
+        great_circle_m: { type: number, minimum: 0, description: "On georeferenced grids: the geodesic distance from start to goal, which no path beats." }
         planner: { $ref: "#/components/schemas/PlannerKind" }
         found: { type: boolean }
         path:
@@ -1099,12 +1227,65 @@ components:
     PlanResponse:
       type: object
       additionalProperties: false
-      required: [grid, results]
+      required: [grid, start, goal, results]
       properties:
         grid: { $ref: "#/components/schemas/GridSummary" }
+        start: { $ref: "#/components/schemas/EndpointSummary" }
+        goal: { $ref: "#/components/schemas/EndpointSummary" }
         results:
           type: array
           items: { $ref: "#/components/schemas/PlanResult" }
+    PlanGeoJson:
+      type: object
+      additionalProperties: false
+      required: [type, features]
+      description: An RFC 7946 FeatureCollection, one Feature per planner in request order.
+      properties:
+        type: { type: string, enum: [FeatureCollection] }
+        features:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [type, geometry, properties]
+            properties:
+              type: { type: string, enum: [Feature] }
+              geometry:
+                description: The path as a LineString of `[lon, lat]` (a Point when start and goal share a cell; null without a path).
+                oneOf:
+                  - type: object
+                    additionalProperties: false
+                    required: [type, coordinates]
+                    properties:
+                      type: { type: string, enum: [LineString] }
+                      coordinates:
+                        type: array
+                        minItems: 2
+                        items: { $ref: "#/components/schemas/LonLat" }
+                  - type: object
+                    additionalProperties: false
+                    required: [type, coordinates]
+                    properties:
+                      type: { type: string, enum: [Point] }
+                      coordinates: { $ref: "#/components/schemas/LonLat" }
+                  - type: "null"
+              properties:
+                type: object
+                additionalProperties: false
+                required: [planner, found, metrics]
+                properties:
+                  planner: { $ref: "#/components/schemas/PlannerKind" }
+                  found: { type: boolean }
+                  metrics: { $ref: "#/components/schemas/Metrics" }
+                  geodesic_length_m: { type: number, minimum: 0 }
+                  great_circle_m: { type: number, minimum: 0 }
+                  no_path: { $ref: "#/components/schemas/NoPath" }
+    LonLat:
+      type: array
+      description: "`[lon, lat]`, WGS-84 degrees (RFC 7946)."
+      minItems: 2
+      maxItems: 2
+      items: { type: number }
     PresetSummary:
       type: object
       additionalProperties: false

@@ -114,10 +114,22 @@ struct PlanArgs {
     /// A plan request JSON file, or `-` for standard input.
     #[arg(conflicts_with_all = ["map", "preset"])]
     request: Option<PathBuf>,
-    /// A map file (with a start and a goal): MovingAI `.map`, or a ROS
-    /// `map_server` `.yaml` (its image is read from beside it).
+    /// A map file (with a start and a goal): MovingAI `.map`, a ROS
+    /// `map_server` `.yaml` (its image is read from beside it), or an Esri
+    /// ASCII bathymetry `.asc` in degrees (with --min-depth-m).
     #[arg(long)]
     map: Option<PathBuf>,
+    /// With an `.asc` map: cells shallower than this are blocked, m.
+    #[arg(long, default_value_t = 0.0)]
+    min_depth_m: f64,
+    /// Cell side, m: of a MovingAI map (default 1), or of the metric grid
+    /// an `.asc` map is resampled onto (default: the raster's own).
+    #[arg(long)]
+    resolution_m: Option<f64>,
+    /// A start or goal on a blocked cell moves to the nearest free cell
+    /// within this distance, m.
+    #[arg(long)]
+    endpoint_tolerance_m: Option<f64>,
     /// A built-in preset, e.g. paper-30x30.
     #[arg(long, conflicts_with = "map")]
     preset: Option<String>,
@@ -134,6 +146,20 @@ struct PlanArgs {
     /// Goal in map-frame metres `X,Y`.
     #[arg(long, value_parser = parse_point_m, allow_hyphen_values = true)]
     goal_m: Option<(f64, f64)>,
+    /// Start position `LAT,LON` (degrees) on a georeferenced map.
+    #[arg(long, value_parser = parse_point_m, allow_hyphen_values = true, conflicts_with_all = ["start", "start_m"])]
+    start_geo: Option<(f64, f64)>,
+    /// Goal position `LAT,LON` (degrees) on a georeferenced map.
+    #[arg(long, value_parser = parse_point_m, allow_hyphen_values = true, conflicts_with_all = ["goal", "goal_m"])]
+    goal_geo: Option<(f64, f64)>,
+    /// Write the plan as a GeoJSON FeatureCollection, or as a
+    /// QGroundControl `.plan` mission of the first planner that found a
+    /// path (the map must be georeferenced).
+    #[arg(long, value_enum)]
+    export: Option<ExportArg>,
+    /// With `--export qgc`: the waypoints' depth, m (altitude −depth).
+    #[arg(long, default_value_t = 0.0)]
+    depth_m: f64,
     /// Planners to run, comma-separated (default: astar,improved_astar).
     #[arg(long, value_delimiter = ',', value_parser = parse_planner)]
     planners: Option<Vec<PlannerKind>>,
@@ -162,6 +188,12 @@ struct ScenArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, clap::ValueEnum)]
+enum ExportArg {
+    Geojson,
+    Qgc,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -290,7 +322,17 @@ fn progress_line(what: &str, done: usize, total: usize) {
 
 /// A map file as a grid form: a ROS `map_server` YAML (with the image it
 /// names, from beside it), or a MovingAI `.map`.
-fn read_map(path: &Path) -> Result<GridInput, String> {
+fn read_map(path: &Path, min_depth_m: f64, resolution_m: Option<f64>) -> Result<GridInput, String> {
+    if path.extension().is_some_and(|e| e == "asc") {
+        return Ok(GridInput {
+            bathymetry: Some(wire::BathymetryInput {
+                esri_ascii: read_file(path)?,
+                min_depth_m,
+                resolution_m,
+            }),
+            ..GridInput::default()
+        });
+    }
     let is_yaml = path.extension().is_some_and(|e| e == "yaml" || e == "yml");
     if !is_yaml {
         return Ok(GridInput {
@@ -338,34 +380,52 @@ fn read_file(path: &Path) -> Result<String, String> {
 }
 
 fn plan(args: PlanArgs) -> Result<(), String> {
-    let endpoint =
-        |cell: Option<CellInput>, metres: Option<(f64, f64)>, which: &str| match (cell, metres) {
-            (Some(c), _) => Ok(EndpointInput::from(c)),
-            (None, Some((x_m, y_m))) => Ok(EndpointInput {
-                x_m: Some(x_m),
-                y_m: Some(y_m),
-                ..EndpointInput::default()
-            }),
-            (None, None) => Err(format!("--{which} or --{which}-m is required with --map")),
-        };
+    let endpoint = |cell: Option<CellInput>,
+                    metres: Option<(f64, f64)>,
+                    geo: Option<(f64, f64)>,
+                    which: &str| match (cell, metres, geo) {
+        (Some(c), _, _) => Ok(EndpointInput::from(c)),
+        (None, Some((x_m, y_m)), _) => Ok(EndpointInput {
+            x_m: Some(x_m),
+            y_m: Some(y_m),
+            ..EndpointInput::default()
+        }),
+        (None, None, Some((lat, lon))) => Ok(EndpointInput {
+            lat: Some(lat),
+            lon: Some(lon),
+            ..EndpointInput::default()
+        }),
+        (None, None, None) => Err(format!(
+            "--{which}, --{which}-m or --{which}-geo is required with --map"
+        )),
+    };
+    let options = wire::OptionsInput {
+        endpoint_tolerance_m: args.endpoint_tolerance_m,
+        ..Default::default()
+    };
     let grid_request = |grid: GridInput, start, goal, resolution_m| PlanRequest {
         grid,
         start,
         goal,
         resolution_m,
         planners: args.planners.clone(),
-        options: Default::default(),
+        options: options.clone(),
     };
     let request = match (&args.request, &args.map, &args.preset) {
         (Some(path), _, _) => {
             wire::decode_json(read_input(path)?.as_bytes()).map_err(|e| describe(&e))?
         }
-        (None, Some(map), _) => grid_request(
-            read_map(map)?,
-            endpoint(args.start, args.start_m, "start")?,
-            endpoint(args.goal, args.goal_m, "goal")?,
-            1.0,
-        ),
+        (None, Some(map), _) => {
+            let grid = read_map(map, args.min_depth_m, args.resolution_m)?;
+            // A bathymetry takes the cell size itself; other maps are given it.
+            let resolution_m = args.resolution_m.filter(|_| grid.bathymetry.is_none());
+            grid_request(
+                grid,
+                endpoint(args.start, args.start_m, args.start_geo, "start")?,
+                endpoint(args.goal, args.goal_m, args.goal_geo, "goal")?,
+                resolution_m,
+            )
+        }
         (None, None, Some(name)) => {
             let p = presets::find(name).ok_or_else(|| format!("no preset named {name:?}"))?;
             let default = |c: auv_planner::grid::Cell| EndpointInput::from(c);
@@ -374,9 +434,10 @@ fn plan(args: PlanArgs) -> Result<(), String> {
                     rows: Some(p.rows.iter().map(|r| r.to_string()).collect()),
                     ..GridInput::default()
                 },
-                endpoint(args.start, args.start_m, "start").unwrap_or(default(p.start)),
-                endpoint(args.goal, args.goal_m, "goal").unwrap_or(default(p.goal)),
-                p.resolution_m,
+                endpoint(args.start, args.start_m, args.start_geo, "start")
+                    .unwrap_or(default(p.start)),
+                endpoint(args.goal, args.goal_m, args.goal_geo, "goal").unwrap_or(default(p.goal)),
+                Some(p.resolution_m),
             )
         }
         (None, None, None) => {
@@ -390,10 +451,22 @@ fn plan(args: PlanArgs) -> Result<(), String> {
         .validate(&limits)
         .and_then(|plan| plan.run(&mut Workspace::new(), &Budget::unlimited()))
         .map_err(|e| describe(&e))?;
+    let value = match args.export {
+        None => serde_json::to_value(&response).map_err(|e| e.to_string())?,
+        Some(ExportArg::Geojson) => wire::export::geojson(&response).map_err(|e| describe(&e))?,
+        Some(ExportArg::Qgc) => {
+            let first = response
+                .results
+                .iter()
+                .position(|r| r.found)
+                .ok_or("no planner found a path: there is no mission to write")?;
+            wire::export::qgc_plan(&response, first, -args.depth_m).map_err(|e| describe(&e))?
+        }
+    };
     let json = if args.pretty {
-        serde_json::to_string_pretty(&response)
+        serde_json::to_string_pretty(&value)
     } else {
-        serde_json::to_string(&response)
+        serde_json::to_string(&value)
     }
     .map_err(|e| e.to_string())?;
     outln!("{json}");

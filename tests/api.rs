@@ -536,12 +536,14 @@ async fn work_past_the_queue_is_shed_with_503_and_retry_after() {
 #[test]
 fn the_contract_check_catches_drift() {
     // A field the spec does not know, a missing one, a wrong type: each must fail.
-    let good = json!({"grid": {"width": 1, "height": 1, "obstacle_rate": 0.0}, "results": []});
+    let end = json!({"x": 0, "y": 0, "x_m": 0.5, "y_m": 0.5, "moved_m": 0.0});
+    let good = json!({"grid": {"width": 1, "height": 1, "obstacle_rate": 0.0}, "start": end, "goal": end, "results": []});
     assert_schema("PlanResponse", &good);
     for bad in [
-        json!({"grid": {"width": 1, "height": 1, "obstacle_rate": 0.0}, "results": [], "extra": 1}),
-        json!({"grid": {"width": 1, "height": 1}, "results": []}),
-        json!({"grid": {"width": "1", "height": 1, "obstacle_rate": 0.0}, "results": []}),
+        json!({"grid": {"width": 1, "height": 1, "obstacle_rate": 0.0}, "start": end, "goal": end, "results": [], "extra": 1}),
+        json!({"grid": {"width": 1, "height": 1}, "start": end, "goal": end, "results": []}),
+        json!({"grid": {"width": "1", "height": 1, "obstacle_rate": 0.0}, "start": end, "goal": end, "results": []}),
+        json!({"grid": {"width": 1, "height": 1, "obstacle_rate": 0.0}, "start": end, "results": []}),
     ] {
         let outcome = std::panic::catch_unwind(|| assert_schema("PlanResponse", &bad));
         assert!(outcome.is_err(), "{bad} passed the contract check");

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use axum::body::{to_bytes, Body, Bytes};
-use axum::extract::State;
+use axum::extract::{RawQuery, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 
@@ -34,11 +34,62 @@ impl Drop for CancelOnDrop {
     }
 }
 
+/// What `POST /api/v1/plan` answers in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum PlanFormat {
+    Json,
+    GeoJson,
+}
+
+impl PlanFormat {
+    /// The `format` query parameter (default `json`); other parameters
+    /// are refused, so that a misspelt one is not silently ignored.
+    fn of(query: Option<&str>) -> Result<Self, Problem> {
+        let mut format = Self::Json;
+        for pair in query
+            .unwrap_or_default()
+            .split('&')
+            .filter(|p| !p.is_empty())
+        {
+            let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
+            format = match (key, value) {
+                ("format", "json") => Self::Json,
+                ("format", "geojson") => Self::GeoJson,
+                ("format", other) => {
+                    return Err(Problem::bad_query(format!(
+                        "format must be `json` or `geojson`, got `{}`",
+                        other.chars().take(40).collect::<String>()
+                    )))
+                }
+                (other, _) => {
+                    return Err(Problem::bad_query(format!(
+                        "unknown query parameter `{}` (only `format` is read)",
+                        other.chars().take(40).collect::<String>()
+                    )))
+                }
+            };
+        }
+        Ok(format)
+    }
+
+    fn content_type(self) -> &'static str {
+        match self {
+            Self::Json => "application/json",
+            Self::GeoJson => "application/geo+json",
+        }
+    }
+}
+
 pub(super) async fn plan(
     State(state): State<Arc<AppState>>,
+    RawQuery(query): RawQuery,
     headers: HeaderMap,
     body: Body,
 ) -> Response {
+    let format = match PlanFormat::of(query.as_deref()) {
+        Ok(f) => f,
+        Err(p) => return p.into_response(),
+    };
     let limits = Limits {
         max_cells: state.config.max_grid_cells,
     };
@@ -48,12 +99,19 @@ pub(super) async fn plan(
         compute(&state, &headers, body, deadline, move |bytes, budget| {
             WORKSPACE.with(|cell| {
                 let mut ws = cell.borrow_mut();
-                let result = wire::plan_json(bytes, &limits, &mut ws, budget).map(|response| {
-                    observed
-                        .metrics
-                        .record_plans(response.results.iter().map(|r| &r.outcome));
-                    serde_json::to_vec(&response).expect("plan responses serialise")
-                });
+                let result =
+                    wire::plan_json(bytes, &limits, &mut ws, budget).and_then(|response| {
+                        observed
+                            .metrics
+                            .record_plans(response.results.iter().map(|r| &r.outcome));
+                        match format {
+                            PlanFormat::Json => Ok(serde_json::to_vec(&response)),
+                            PlanFormat::GeoJson => {
+                                wire::export::geojson(&response).map(|v| serde_json::to_vec(&v))
+                            }
+                        }
+                        .map(|bytes| bytes.expect("plan responses serialise"))
+                    });
                 if ws.capacity_cells() > RETAINED_WORKSPACE_CELLS {
                     *ws = Workspace::new();
                 }
@@ -61,6 +119,7 @@ pub(super) async fn plan(
             })
         })
         .await,
+        format.content_type(),
     )
 }
 
@@ -81,17 +140,16 @@ pub(super) async fn simulate(
             })
         })
         .await,
+        "application/json",
     )
 }
 
-fn respond(result: Result<Vec<u8>, Problem>) -> Response {
+fn respond(result: Result<Vec<u8>, Problem>, content_type: &'static str) -> Response {
     match result {
         Ok(bytes) => {
             let mut r = (StatusCode::OK, bytes).into_response();
-            r.headers_mut().insert(
-                header::CONTENT_TYPE,
-                HeaderValue::from_static("application/json"),
-            );
+            r.headers_mut()
+                .insert(header::CONTENT_TYPE, HeaderValue::from_static(content_type));
             r
         }
         Err(p) => p.into_response(),

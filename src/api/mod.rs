@@ -237,7 +237,7 @@ async fn get_preset(Path(name): Path<String>) -> Result<Json<PlanRequest>, Probl
         },
         start: p.start.into(),
         goal: p.goal.into(),
-        resolution_m: p.resolution_m,
+        resolution_m: Some(p.resolution_m),
         planners: None,
         options: Default::default(),
     }))

@@ -6,11 +6,14 @@
 //! ("padded" layout), so that a search never needs a bounds check: every
 //! neighbour of an in-map cell has a valid index, and the border is blocked.
 
+pub mod bathymetry;
 pub mod bits;
 pub mod clearance;
 mod components;
+pub mod esri;
 pub mod field;
 pub mod frame;
+pub mod geo;
 pub mod hull;
 pub mod image;
 pub mod los;

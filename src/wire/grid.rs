@@ -2,32 +2,23 @@
 
 use serde::{Deserialize, Serialize};
 
+pub(crate) use super::endpoint::endpoint;
+pub use super::endpoint::{
+    CellInput, EndpointInput, EndpointSummary, Resolved, MAX_TOLERANCE_CELLS,
+};
 use super::error::{ErrorKind, Limits, RequestError};
+pub use super::location::{GeoPoint, GeorefSummary, LocatedGrid, Location, PointM, PROJECTION};
 use base64::Engine as _;
 
+use crate::grid::bathymetry::{self, BathymetryError};
+use crate::grid::esri::{EsriError, EsriGrid};
 use crate::grid::frame::MapFrame;
+use crate::grid::geo::{Georef, GeorefError, LatLon};
 use crate::grid::ros::{RosMap, RosMapError};
-use crate::grid::{Cell, Grid, GridError, OccupancyOptions};
+use crate::grid::{Grid, GridError, OccupancyOptions};
 
 /// Largest accepted `resolution_m`, metres.
 pub const MAX_RESOLUTION_M: f64 = 1.0e6;
-
-/// A cell as given by a client: signed, so that `-1` is "out of bounds", not a parse error.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CellInput {
-    pub x: i64,
-    pub y: i64,
-}
-
-impl From<Cell> for CellInput {
-    fn from(c: Cell) -> Self {
-        Self {
-            x: i64::from(c.x),
-            y: i64::from(c.y),
-        }
-    }
-}
 
 /// Exactly one of the grid forms.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -53,6 +44,45 @@ pub struct GridInput {
         deserialize_with = "super::objects::optional"
     )]
     pub ros_map: Option<RosMapInput>,
+    /// A geographic elevation raster, resampled onto a metric grid.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "super::objects::optional"
+    )]
+    pub bathymetry: Option<BathymetryInput>,
+    /// Where a `rows`, `occupancy`, `movingai` or `ros_map` grid lies on
+    /// the Earth (a bathymetry carries its own).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "super::objects::optional"
+    )]
+    pub georef: Option<GeorefInput>,
+}
+
+/// A geographic elevation raster as a client sends it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BathymetryInput {
+    /// The text of an Esri ASCII grid in degrees, elevation in metres
+    /// (negative below sea level).
+    pub esri_ascii: String,
+    /// Cells shallower than this (at their centre or a corner) are blocked, m.
+    pub min_depth_m: f64,
+    /// Side of the metric grid's cells, m (default: the raster's own at its centre).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution_m: Option<f64>,
+}
+
+/// A georeference given with a grid: the position of its south-west corner.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeorefInput {
+    #[serde(deserialize_with = "super::objects::one")]
+    pub origin: GeoPoint,
+    /// Cell side, m (a ROS map's must equal its YAML's).
+    pub resolution_m: f64,
 }
 
 /// A ROS `map_server` map as a client sends it.
@@ -71,134 +101,40 @@ pub struct RosMapInput {
     pub unknown_is_free: Option<bool>,
 }
 
-/// A start or goal as a client gives it: a cell `{x, y}`, or map-frame
-/// metres `{x_m, y_m}` (the ROS map frame for ROS maps, east/north from
-/// the south-west corner otherwise).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EndpointInput {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub x: Option<i64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub y: Option<i64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub x_m: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub y_m: Option<f64>,
-}
-
-impl From<CellInput> for EndpointInput {
-    fn from(c: CellInput) -> Self {
-        Self {
-            x: Some(c.x),
-            y: Some(c.y),
-            ..Self::default()
-        }
-    }
-}
-
-impl From<Cell> for EndpointInput {
-    fn from(c: Cell) -> Self {
-        CellInput::from(c).into()
-    }
-}
-
-/// The request's cell side: a ROS map's own (a different `resolution_m` is
-/// refused), else the request's.
-pub(crate) fn resolution(given_m: f64, frame: Option<&MapFrame>) -> Result<f64, RequestError> {
-    let given = super::error::check_range(given_m, "/resolution_m", 0.0, MAX_RESOLUTION_M, false)?;
-    match frame {
-        Some(f) if given != 1.0 && given != f.resolution_m => Err(RequestError::new(
+/// The request's cell side: the map's own when its form carries one (a
+/// different `resolution_m` is refused), else the request's (default 1 m).
+pub(crate) fn resolution(
+    given_m: Option<f64>,
+    frame: Option<&MapFrame>,
+) -> Result<f64, RequestError> {
+    let given = given_m
+        .map(|g| super::error::check_range(g, "/resolution_m", 0.0, MAX_RESOLUTION_M, false))
+        .transpose()?;
+    match (given, frame) {
+        (Some(given), Some(f)) if given != f.resolution_m => Err(RequestError::new(
             ErrorKind::InvalidOption,
             "/resolution_m",
             format!(
-                "the map's YAML gives its resolution ({} m); resolution_m {given} disagrees: \
+                "the map gives its own resolution ({} m); resolution_m {given} disagrees: \
                  leave it out",
                 f.resolution_m
             ),
         )),
-        Some(f) => Ok(f.resolution_m),
-        None => Ok(given),
+        (_, Some(f)) => Ok(f.resolution_m),
+        (given, None) => Ok(given.unwrap_or(1.0)),
     }
 }
 
-/// A grid, and where it lies in its map frame.
+/// A grid as its form gives it, before the request's resolution.
 #[derive(Debug, Clone)]
 pub struct FramedGrid {
     pub grid: Grid,
-    /// The map frame; `None` until the caller gives the resolution of a
-    /// grid whose form does not carry one.
+    /// The map frame; `None` when the form does not carry one and the
+    /// request's `resolution_m` decides it.
     pub frame: Option<MapFrame>,
-}
-
-impl EndpointInput {
-    /// The cell this endpoint names on `grid`: out of bounds, a form that is
-    /// neither a cell nor a point, or a point on a blocked cell is an error
-    /// at `pointer` that names the point and the cell.
-    pub fn resolve(
-        &self,
-        grid: &Grid,
-        frame: &MapFrame,
-        pointer: &str,
-    ) -> Result<Cell, RequestError> {
-        let which = &pointer[1..];
-        match *self {
-            Self {
-                x: Some(x),
-                y: Some(y),
-                x_m: None,
-                y_m: None,
-            } => endpoint(grid, CellInput { x, y }, pointer),
-            Self {
-                x: None,
-                y: None,
-                x_m: Some(x_m),
-                y_m: Some(y_m),
-            } => {
-                for (name, v) in [("x_m", x_m), ("y_m", y_m)] {
-                    super::error::check_range(
-                        v,
-                        &format!("{pointer}/{name}"),
-                        -1.0e9,
-                        1.0e9,
-                        true,
-                    )?;
-                }
-                let (col, row) = frame.cell_of(x_m, y_m);
-                if !grid.contains(col, row) {
-                    return Err(RequestError::new(
-                        ErrorKind::InvalidEndpoint,
-                        pointer,
-                        format!(
-                            "{which} ({x_m} m, {y_m} m) is outside the map: it would be cell \
-                             ({col}, {row}) of the {}×{} grid",
-                            grid.width(),
-                            grid.height()
-                        ),
-                    ));
-                }
-                let cell = Cell::new(col as u32, row as u32);
-                if !grid.is_free(cell) {
-                    return Err(RequestError::new(
-                        ErrorKind::InvalidEndpoint,
-                        pointer,
-                        format!(
-                            "{which} ({x_m} m, {y_m} m) falls on cell {cell}, which is blocked"
-                        ),
-                    ));
-                }
-                Ok(cell)
-            }
-            _ => Err(RequestError::new(
-                ErrorKind::InvalidBody,
-                pointer,
-                format!(
-                    "{which} must be a cell {{\"x\", \"y\"}} or map-frame metres \
-                     {{\"x_m\", \"y_m\"}}, not a mix"
-                ),
-            )),
-        }
-    }
+    pub georef: Option<Georef>,
+    /// Depth at each cell's centre (bathymetry only), m.
+    pub depth_m: Option<Vec<f32>>,
 }
 
 /// ROS-style occupancy grid: row-major `data`, `-1` unknown, `0..=100` occupancy.
@@ -223,6 +159,9 @@ pub struct GridSummary {
     pub height: u32,
     /// Blocked cells / all cells of the map.
     pub obstacle_rate: f64,
+    /// Where the grid lies on the Earth, when it is georeferenced.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub georef: Option<GeorefSummary>,
 }
 
 impl GridSummary {
@@ -231,6 +170,15 @@ impl GridSummary {
             width: grid.width(),
             height: grid.height(),
             obstacle_rate: grid.obstacle_rate(),
+            georef: None,
+        }
+    }
+
+    /// The summary of a located grid, with its georeference.
+    pub fn located(grid: &Grid, location: &Location) -> Self {
+        Self {
+            georef: location.georef_summary(),
+            ..Self::of(grid)
         }
     }
 }
@@ -257,12 +205,23 @@ impl GridInput {
             )
         };
         let plain = |grid: Result<Grid, GridError>| {
-            grid.map(|grid| FramedGrid { grid, frame: None })
-                .map_err(grid_err)
+            grid.map(|grid| FramedGrid {
+                grid,
+                frame: None,
+                georef: None,
+                depth_m: None,
+            })
+            .map_err(grid_err)
         };
-        match (&self.rows, &self.occupancy, &self.movingai, &self.ros_map) {
-            (Some(rows), None, None, None) => plain(Grid::from_rows(rows, limits.max_cells)),
-            (None, Some(o), None, None) => {
+        let built = match (
+            &self.rows,
+            &self.occupancy,
+            &self.movingai,
+            &self.ros_map,
+            &self.bathymetry,
+        ) {
+            (Some(rows), None, None, None, None) => plain(Grid::from_rows(rows, limits.max_cells)),
+            (None, Some(o), None, None, None) => {
                 let options = OccupancyOptions {
                     occupied_threshold: o
                         .occupied_threshold
@@ -277,14 +236,138 @@ impl GridInput {
                     limits.max_cells,
                 ))
             }
-            (None, None, Some(text), None) => plain(Grid::from_movingai(text, limits.max_cells)),
-            (None, None, None, Some(m)) => m.build(limits),
+            (None, None, Some(text), None, None) => {
+                plain(Grid::from_movingai(text, limits.max_cells))
+            }
+            (None, None, None, Some(m), None) => m.build(limits),
+            (None, None, None, None, Some(b)) => {
+                if self.georef.is_some() {
+                    return Err(RequestError::new(
+                        ErrorKind::InvalidGrid,
+                        "/grid/georef",
+                        "a bathymetry carries its own georeference: leave `georef` out",
+                    ));
+                }
+                return b.build(limits);
+            }
             _ => Err(RequestError::new(
                 ErrorKind::InvalidGrid,
                 "/grid",
-                "give exactly one of `rows`, `occupancy`, `movingai` or `ros_map`",
+                "give exactly one of `rows`, `occupancy`, `movingai`, `ros_map` or `bathymetry`",
             )),
+        }?;
+        match &self.georef {
+            None => Ok(built),
+            Some(g) => g.apply(built),
         }
+    }
+
+    /// Builds the grid and locates it: its map frame at the request's
+    /// `resolution_m` (or the map's own), and its georeference.
+    pub fn locate(
+        &self,
+        limits: &Limits,
+        resolution_m: Option<f64>,
+    ) -> Result<LocatedGrid, RequestError> {
+        let built = self.build_framed(limits)?;
+        let resolution_m = resolution(resolution_m, built.frame.as_ref())?;
+        let frame = built
+            .frame
+            .unwrap_or_else(|| MapFrame::south_west(resolution_m, built.grid.height()));
+        Ok(LocatedGrid {
+            grid: built.grid,
+            location: Location {
+                frame,
+                georef: built.georef,
+            },
+            resolution_m,
+            depth_m: built.depth_m,
+        })
+    }
+}
+
+impl GeorefInput {
+    /// Puts a grid on the Earth: its south-west corner at `origin`.
+    fn apply(&self, built: FramedGrid) -> Result<FramedGrid, RequestError> {
+        let at = |field: &str| format!("/grid/georef/{field}");
+        let r = super::error::check_range(
+            self.resolution_m,
+            &at("resolution_m"),
+            0.0,
+            MAX_RESOLUTION_M,
+            false,
+        )?;
+        let frame = match built.frame {
+            Some(f) if f.resolution_m != r => {
+                return Err(RequestError::new(
+                    ErrorKind::InvalidGrid,
+                    at("resolution_m"),
+                    format!(
+                        "the map's YAML gives its resolution ({} m); the georef's {r} m \
+                         disagrees",
+                        f.resolution_m
+                    ),
+                ))
+            }
+            Some(f) => f,
+            None => MapFrame::south_west(r, built.grid.height()),
+        };
+        let origin = LatLon::from(self.origin);
+        let georef = Georef::from_south_west(
+            origin,
+            (frame.origin_x_m, frame.origin_y_m),
+            f64::from(built.grid.width()) * r,
+            f64::from(built.grid.height()) * r,
+        )
+        .map_err(|e| {
+            let field = match e {
+                GeorefError::Latitude { .. } => "origin/lat",
+                GeorefError::Longitude { .. } => "origin/lon",
+                GeorefError::TooWide { .. } | GeorefError::Reaches { .. } => "resolution_m",
+            };
+            RequestError::new(ErrorKind::InvalidGrid, at(field), e.to_string())
+        })?;
+        Ok(FramedGrid {
+            frame: Some(frame),
+            georef: Some(georef),
+            ..built
+        })
+    }
+}
+
+impl BathymetryInput {
+    fn build(&self, limits: &Limits) -> Result<FramedGrid, RequestError> {
+        let at = |field: &str| format!("/grid/bathymetry/{field}");
+        let min_depth_m =
+            super::error::check_range(self.min_depth_m, &at("min_depth_m"), 0.0, 12_000.0, true)?;
+        let resolution_m = self
+            .resolution_m
+            .map(|r| {
+                super::error::check_range(r, &at("resolution_m"), 0.0, MAX_RESOLUTION_M, false)
+            })
+            .transpose()?;
+        let raster = EsriGrid::parse(&self.esri_ascii, limits.max_cells).map_err(|e| {
+            let kind = if matches!(e, EsriError::TooLarge { .. }) {
+                ErrorKind::GridTooLarge
+            } else {
+                ErrorKind::InvalidGrid
+            };
+            RequestError::new(kind, at("esri_ascii"), e.to_string())
+        })?;
+        let b = bathymetry::resample(&raster, min_depth_m, resolution_m, limits.max_cells)
+            .map_err(|e| {
+                let (kind, field) = match e {
+                    BathymetryError::TooLarge { .. } => (ErrorKind::GridTooLarge, "resolution_m"),
+                    _ => (ErrorKind::InvalidGrid, "esri_ascii"),
+                };
+                RequestError::new(kind, at(field), e.to_string())
+            })?;
+        Ok(FramedGrid {
+            grid: b.grid,
+            frame: Some(b.frame),
+            georef: Some(b.georef),
+            depth_m: Some(b.depth_m),
+        })
     }
 }
 
@@ -333,28 +416,10 @@ impl RosMapInput {
         Ok(FramedGrid {
             grid,
             frame: Some(map.frame()),
+            georef: None,
+            depth_m: None,
         })
     }
-}
-
-pub(crate) fn endpoint(grid: &Grid, input: CellInput, pointer: &str) -> Result<Cell, RequestError> {
-    if !grid.contains(input.x, input.y) {
-        return Err(RequestError::new(
-            ErrorKind::InvalidEndpoint,
-            pointer,
-            format!(
-                "{} ({}, {}) is outside the {}×{} grid (x in 0..{}, y in 0..{})",
-                &pointer[1..],
-                input.x,
-                input.y,
-                grid.width(),
-                grid.height(),
-                grid.width(),
-                grid.height()
-            ),
-        ));
-    }
-    Ok(Cell::new(input.x as u32, input.y as u32))
 }
 
 /// A JSON pointer to the bad field of a grid error, relative to the

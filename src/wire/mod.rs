@@ -6,7 +6,11 @@
 //!   field, and the decoding of JSON documents that classifies them.
 //! - [`grid`]: the grid forms, cells and grid summaries as clients give and
 //!   get them.
+//! - [`endpoint`]: starts and goals as cells, metres or positions.
+//! - [`location`]: map frames and georeferences as responses report them.
+//! - [`options`]: planner options and their validation.
 //! - [`plan`]: the plan request and response and their validation.
+//! - [`export`]: plans as GeoJSON and as QGroundControl missions.
 //! - [`planners`]: the registered planners as clients see them.
 //! - [`obstacles`]: moving obstacles and static cells as clients give them.
 //! - [`simulate`](mod@simulate): the simulation request, its validation into a
@@ -17,10 +21,14 @@
 //!
 //! Nothing in the core depends on this module.
 
+pub mod endpoint;
 pub mod error;
+pub mod export;
 pub mod grid;
+pub mod location;
 pub(crate) mod objects;
 pub mod obstacles;
+pub mod options;
 pub mod plan;
 pub mod planners;
 pub mod scenarios;
@@ -28,7 +36,10 @@ pub mod session;
 pub mod simulate;
 
 pub use error::{decode_json, decode_json_seed, ErrorKind, Limits, RequestError};
-pub use grid::{CellInput, EndpointInput, GridInput, GridSummary, OccupancyInput, RosMapInput};
+pub use grid::{
+    BathymetryInput, CellInput, EndpointInput, GeoPoint, GeorefInput, GridInput, GridSummary,
+    Location, OccupancyInput, PointM, RosMapInput,
+};
 pub use plan::{plan_json, OptionsInput, PlanRequest, PlanResponse, ValidatedPlan};
 pub use simulate::{RunParameters, SimRequest, SimResponse};
 
@@ -52,9 +63,10 @@ pub fn simulate(
     max_obstacles: usize,
     budget: &Budget,
 ) -> Result<SimResponse, RequestError> {
-    let setup = scenarios::resolve(request)?.validate(limits, max_obstacles)?;
+    let (setup, location) = scenarios::resolve(request)?.validate_located(limits, max_obstacles)?;
     let parameters = RunParameters::of(&setup);
-    let grid = GridSummary::of(&setup.grid);
+    let grid = GridSummary::located(&setup.grid, &location);
+    let (start, goal) = (setup.start, setup.goal);
     let mut sim = Simulation::new_within(setup, budget)?;
     sim.run_within(budget)?;
     let summary = sim.summary();
@@ -62,9 +74,13 @@ pub fn simulate(
         reached_goal: summary.reached_goal,
         collided: summary.collided,
         grid,
-        plan: sim.plan().clone(),
+        plan: plan::PlanResult::located(sim.plan().clone(), &location, start, goal),
         parameters,
-        trajectory: sim.trajectory().to_vec(),
+        trajectory: sim
+            .trajectory()
+            .iter()
+            .map(|s| simulate::TrajectoryPoint::located(*s, &location))
+            .collect(),
         events: sim.events().to_vec(),
         summary,
     })

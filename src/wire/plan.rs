@@ -4,21 +4,20 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::error::{check_range, decode_json, ErrorKind, Limits, RequestError};
-use super::grid::{resolution, EndpointInput, GridInput, GridSummary};
-use crate::grid::frame::MapFrame;
+use super::error::{decode_json, ErrorKind, Limits, RequestError};
+use super::grid::{
+    EndpointInput, EndpointSummary, GeoPoint, GridInput, GridSummary, Location, PointM, Resolved,
+};
+use crate::grid::geo::{self, LatLon};
 use crate::grid::{Cell, Grid};
 use crate::plan::{
-    AStarOptions, Budget, Heuristic, ImprovedOptions, PlanError, PlanOptions, PlanOutcome,
-    PlanProblem, PlannerKind, Workspace, DEFAULT_MIN_OBSTACLE_RATE,
+    Budget, PlanError, PlanOptions, PlanOutcome, PlanProblem, PlannerKind, Workspace,
 };
 
 pub use super::grid::MAX_RESOLUTION_M;
-/// Largest accepted smoothing clearance, in cells (`clearance_m / resolution_m`);
-/// it bounds the cost of each line-of-sight check.
-pub const MAX_CLEARANCE_CELLS: f64 = 32.0;
-/// Largest accepted `heuristic_weight`.
-pub const MAX_HEURISTIC_WEIGHT: f64 = 1000.0;
+pub use super::options::{
+    OptionsInput, MAX_CLEARANCE_CELLS, MAX_CLEARANCE_WEIGHT, MAX_HEURISTIC_WEIGHT,
+};
 /// A plan request.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -29,9 +28,10 @@ pub struct PlanRequest {
     pub start: EndpointInput,
     #[serde(deserialize_with = "super::objects::one")]
     pub goal: EndpointInput,
-    /// Cell side in metres (default 1; a ROS map's comes from its YAML).
-    #[serde(default = "default_resolution_m")]
-    pub resolution_m: f64,
+    /// Cell side in metres (default 1; a ROS map, a bathymetry or a
+    /// `georef` gives its own).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution_m: Option<f64>,
     /// Planners to run, in this order (default: both).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub planners: Option<Vec<PlannerKind>>,
@@ -39,50 +39,13 @@ pub struct PlanRequest {
     pub options: OptionsInput,
 }
 
-fn default_resolution_m() -> f64 {
-    1.0
-}
-
-/// Planner options; every field optional, `null` meaning the default.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OptionsInput {
-    #[serde(default)]
-    pub heuristic: Option<Heuristic>,
-    #[serde(default)]
-    pub allow_corner_cutting: Option<bool>,
-    #[serde(default)]
-    pub smoothing: Option<bool>,
-    #[serde(default)]
-    pub heuristic_weight: Option<f64>,
-    #[serde(default)]
-    pub min_obstacle_rate: Option<f64>,
-    #[serde(default)]
-    pub clearance_m: Option<f64>,
-    /// Also return the expanded cells of each planner.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub return_expanded: Option<bool>,
-    /// Plan for a round hull of this radius, m (default 0: a point).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub vehicle_radius_m: Option<f64>,
-    /// Clearance beyond the hull's radius, m (default 0).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub safety_margin_m: Option<f64>,
-    /// Soft clearance cost weight (default 0: off).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub clearance_weight: Option<f64>,
-    /// Distance over which the soft cost falls to zero, m (default 1).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub clearance_decay_m: Option<f64>,
-}
-
-/// Largest soft clearance cost weight.
-pub const MAX_CLEARANCE_WEIGHT: f64 = 100.0;
-
 /// The response to a plan request.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PlanResponse {
     pub grid: GridSummary,
+    /// The start and goal as planned.
+    pub start: EndpointSummary,
+    pub goal: EndpointSummary,
     pub results: Vec<PlanResult>,
 }
 
@@ -94,6 +57,47 @@ pub struct PlanResult {
     /// The waypoints of `path` (cell centres) in map-frame metres: the ROS
     /// map frame for ROS maps, east/north of the south-west corner otherwise.
     pub path_m: Vec<PointM>,
+    /// On georeferenced grids: the waypoints' positions, and the lengths.
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub geo: Option<GeoPath>,
+}
+
+/// A path on the Earth.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GeoPath {
+    /// The waypoints of `path`, WGS-84.
+    pub path_geo: Vec<GeoPoint>,
+    /// The path's length on the WGS-84 ellipsoid (the sum of its legs'
+    /// geodesics), m.
+    pub geodesic_length_m: f64,
+    /// The geodesic distance from start to goal on the WGS-84 ellipsoid (the
+    /// ellipsoid's great circle), m: no path is shorter.
+    pub great_circle_m: f64,
+}
+
+impl PlanResult {
+    /// An outcome with its path in map-frame metres and, on georeferenced
+    /// grids, on the Earth.
+    pub fn located(outcome: PlanOutcome, location: &Location, start: Cell, goal: Cell) -> Self {
+        let path_m: Vec<PointM> = outcome.path.iter().map(|&c| location.point_m(c)).collect();
+        let geo = location.georef.as_ref().map(|georef| {
+            let geo_of = |p: PointM| georef.to_geo(p.x_m, p.y_m);
+            let points: Vec<LatLon> = path_m.iter().map(|&p| geo_of(p)).collect();
+            GeoPath {
+                geodesic_length_m: geo::geodesic_length_m(&points),
+                great_circle_m: geo::geodesic_m(
+                    geo_of(location.point_m(start)),
+                    geo_of(location.point_m(goal)),
+                ),
+                path_geo: points.into_iter().map(GeoPoint::from).collect(),
+            }
+        });
+        Self {
+            outcome,
+            path_m,
+            geo,
+        }
+    }
 }
 
 impl std::ops::Deref for PlanResult {
@@ -104,141 +108,20 @@ impl std::ops::Deref for PlanResult {
     }
 }
 
-/// A point in map-frame metres.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct PointM {
-    pub x_m: f64,
-    pub y_m: f64,
-}
-
 /// Most cells one plan answer lists (paths, raw paths and expanded cells
 /// of all its planners): about 45 MB of JSON.
 pub const MAX_RESPONSE_CELLS: usize = 2_000_000;
-
-impl OptionsInput {
-    /// Validated core options; `resolution_m` is needed to bound the clearance.
-    pub fn to_options(&self, resolution_m: f64) -> Result<PlanOptions, RequestError> {
-        let heuristic_weight = self
-            .heuristic_weight
-            .map(|w| {
-                check_range(
-                    w,
-                    "/options/heuristic_weight",
-                    0.0,
-                    MAX_HEURISTIC_WEIGHT,
-                    true,
-                )
-            })
-            .transpose()?;
-        let min_obstacle_rate = self
-            .min_obstacle_rate
-            .map(|p| check_range(p, "/options/min_obstacle_rate", 0.0, 1.0, false))
-            .transpose()?
-            .unwrap_or(DEFAULT_MIN_OBSTACLE_RATE);
-        // Distances in metres, bounded by 32 cells at this resolution.
-        let max_m = MAX_CLEARANCE_CELLS * resolution_m;
-        let metres = |value: Option<f64>, name: &str, default: f64, lo_inclusive: bool| {
-            value
-                .map(|v| check_range(v, &format!("/options/{name}"), 0.0, max_m, lo_inclusive))
-                .transpose()
-                .map(|v| v.unwrap_or(default))
-        };
-        let clearance_m = metres(self.clearance_m, "clearance_m", 0.0, true)?;
-        let vehicle_radius_m = metres(self.vehicle_radius_m, "vehicle_radius_m", 0.0, true)?;
-        let safety_margin_m = metres(self.safety_margin_m, "safety_margin_m", 0.0, true)?;
-        if vehicle_radius_m + safety_margin_m > max_m {
-            return Err(RequestError::new(
-                ErrorKind::InvalidOption,
-                "/options/safety_margin_m",
-                format!(
-                    "vehicle_radius_m + safety_margin_m must be at most {MAX_CLEARANCE_CELLS} \
-                     cells ({max_m} m at this resolution), got {}",
-                    vehicle_radius_m + safety_margin_m
-                ),
-            ));
-        }
-        let clearance_weight = self
-            .clearance_weight
-            .map(|w| {
-                check_range(
-                    w,
-                    "/options/clearance_weight",
-                    0.0,
-                    MAX_CLEARANCE_WEIGHT,
-                    true,
-                )
-            })
-            .transpose()?
-            .unwrap_or(0.0);
-        let clearance_decay_m = metres(
-            self.clearance_decay_m,
-            "clearance_decay_m",
-            crate::plan::DEFAULT_CLEARANCE_DECAY_M.min(max_m),
-            false,
-        )?;
-        Ok(PlanOptions {
-            vehicle_radius_m,
-            safety_margin_m,
-            clearance_weight,
-            clearance_decay_m,
-            heuristic: self.heuristic.unwrap_or_default(),
-            smoothing: self.smoothing,
-            clearance_m,
-            return_expanded: self.return_expanded.unwrap_or(false),
-            astar: AStarOptions {
-                allow_corner_cutting: self.allow_corner_cutting.unwrap_or(false),
-            },
-            improved: ImprovedOptions {
-                heuristic_weight,
-                min_obstacle_rate,
-            },
-        })
-    }
-
-    /// Checks that every planner's own option this request sets (to other
-    /// than its default) belongs to one of the `planners` it runs: an option
-    /// no planner reads is a mistake, not a no-op.
-    pub fn check_owners(&self, planners: &[PlannerKind]) -> Result<(), RequestError> {
-        let given = [
-            (
-                "allow_corner_cutting",
-                self.allow_corner_cutting == Some(true),
-            ),
-            ("heuristic_weight", self.heuristic_weight.is_some()),
-            ("min_obstacle_rate", self.min_obstacle_rate.is_some()),
-        ];
-        for (name, _) in given.iter().filter(|(_, set)| *set) {
-            let owned = |k: &PlannerKind| k.planner().own_options().contains(name);
-            if planners.iter().any(owned) {
-                continue;
-            }
-            let owners: Vec<String> = PlannerKind::all()
-                .filter(owned)
-                .map(|k| k.to_string())
-                .collect();
-            let runs: Vec<String> = planners.iter().map(|k| k.to_string()).collect();
-            return Err(RequestError::new(
-                ErrorKind::InvalidOption,
-                format!("/options/{name}"),
-                format!(
-                    "{name} is an option of {}, which this request does not run (it runs {})",
-                    owners.join(" and "),
-                    runs.join(", ")
-                ),
-            ));
-        }
-        Ok(())
-    }
-}
 
 /// A request checked and turned into core types, ready to plan.
 #[derive(Debug, Clone)]
 pub struct ValidatedPlan {
     pub grid: Grid,
-    /// Where the grid lies in its map frame.
-    pub frame: MapFrame,
+    /// Where the grid lies in its map frame, and on the Earth.
+    pub location: Location,
     pub start: Cell,
     pub goal: Cell,
+    /// How far `endpoint_tolerance_m` moved the start and the goal, m.
+    pub moved_m: (f64, f64),
     pub resolution_m: f64,
     pub planners: Vec<PlannerKind>,
     pub options: PlanOptions,
@@ -247,14 +130,13 @@ pub struct ValidatedPlan {
 impl PlanRequest {
     /// Validates every field, in document order.
     pub fn validate(&self, limits: &Limits) -> Result<ValidatedPlan, RequestError> {
-        let built = self.grid.build_framed(limits)?;
-        let grid = built.grid;
-        let resolution_m = resolution(self.resolution_m, built.frame.as_ref())?;
-        let frame = built
-            .frame
-            .unwrap_or_else(|| MapFrame::south_west(resolution_m, grid.height()));
-        let start = self.start.resolve(&grid, &frame, "/start")?;
-        let goal = self.goal.resolve(&grid, &frame, "/goal")?;
+        let located = self.grid.locate(limits, self.resolution_m)?;
+        let (grid, location, resolution_m) = (located.grid, located.location, located.resolution_m);
+        let tolerance_m = self.options.endpoint_tolerance_m(resolution_m)?;
+        let start = self
+            .start
+            .resolve(&grid, &location, "/start", tolerance_m)?;
+        let goal = self.goal.resolve(&grid, &location, "/goal", tolerance_m)?;
         let planners = match &self.planners {
             None => PlannerKind::PAPER.to_vec(),
             Some(list) if list.is_empty() => {
@@ -288,20 +170,12 @@ impl PlanRequest {
                 )
             })?;
         }
-        for (cell, pointer) in [(start, "/start"), (goal, "/goal")] {
-            if !grid.is_free(cell) {
-                return Err(RequestError::new(
-                    ErrorKind::InvalidEndpoint,
-                    pointer,
-                    format!("{} {cell} is on a blocked cell", &pointer[1..]),
-                ));
-            }
-        }
         Ok(ValidatedPlan {
             grid,
-            frame,
-            start,
-            goal,
+            location,
+            start: start.cell,
+            goal: goal.cell,
+            moved_m: (start.moved_m, goal.moved_m),
             resolution_m,
             planners,
             options,
@@ -323,17 +197,12 @@ impl ValidatedPlan {
         let mut results = Vec::with_capacity(self.planners.len());
         for kind in &self.planners {
             match kind.planner().plan(&problem, ws, budget) {
-                Ok(outcome) => results.push(PlanResult {
-                    path_m: outcome
-                        .path
-                        .iter()
-                        .map(|c| {
-                            let (x_m, y_m) = self.frame.point_of(c.x, c.y);
-                            PointM { x_m, y_m }
-                        })
-                        .collect(),
+                Ok(outcome) => results.push(PlanResult::located(
                     outcome,
-                }),
+                    &self.location,
+                    self.start,
+                    self.goal,
+                )),
                 Err(PlanError::Stopped(s)) => return Err(s.into()),
                 Err(e) => {
                     return Err(RequestError::new(
@@ -372,8 +241,12 @@ impl ValidatedPlan {
                 ),
             ));
         }
+        let summary =
+            |cell, moved_m| EndpointSummary::of(Resolved { cell, moved_m }, &self.location);
         Ok(PlanResponse {
-            grid: GridSummary::of(&self.grid),
+            grid: GridSummary::located(&self.grid, &self.location),
+            start: summary(self.start, self.moved_m.0),
+            goal: summary(self.goal, self.moved_m.1),
             results,
         })
     }

@@ -5,11 +5,11 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::{check_range, ErrorKind, Limits, RequestError};
-use super::grid::{endpoint, EndpointInput, GridInput, GridSummary};
+use super::grid::{endpoint, EndpointInput, GeoPoint, GridInput, GridSummary, Location};
 use super::obstacles::{validate_obstacle, ObstacleInput, StaticEventInput};
+use super::plan::PlanResult;
 use super::plan::{OptionsInput, MAX_CLEARANCE_CELLS};
-use crate::grid::frame::MapFrame;
-use crate::plan::{PlanOutcome, PlannerKind};
+use crate::plan::PlannerKind;
 use crate::sim::dwa::DwaParams;
 use crate::sim::obstacles::MovingObstacle;
 use crate::sim::vehicle::VehicleParams;
@@ -146,6 +146,16 @@ impl SimRequest {
     /// Validates every field of a full request (a scenario's already
     /// resolved: see [`super::scenarios::resolve`]).
     pub fn validate(self, limits: &Limits, max_obstacles: usize) -> Result<SimSetup, RequestError> {
+        self.validate_located(limits, max_obstacles)
+            .map(|(setup, _)| setup)
+    }
+
+    /// [`SimRequest::validate`], with where the grid lies.
+    pub fn validate_located(
+        self,
+        limits: &Limits,
+        max_obstacles: usize,
+    ) -> Result<(SimSetup, Location), RequestError> {
         let request = self;
         if let Some(name) = &request.scenario {
             return Err(RequestError::new(
@@ -161,37 +171,26 @@ impl SimRequest {
                 format!("missing field `{field}` (or give a `scenario`)"),
             )
         };
-        let built = request
+        let located = request
             .grid
             .as_ref()
             .ok_or_else(|| missing("grid"))?
-            .build_framed(limits)?;
-        let grid = built.grid;
-        let resolution_m = if built.frame.is_some() || request.resolution_m.is_some() {
-            super::grid::resolution(request.resolution_m.unwrap_or(1.0), built.frame.as_ref())?
-        } else {
-            1.0
-        };
-        let frame = built
-            .frame
-            .unwrap_or_else(|| MapFrame::south_west(resolution_m, grid.height()));
+            .locate(limits, request.resolution_m)?;
+        let (grid, location, resolution_m) = (located.grid, located.location, located.resolution_m);
+        let tolerance_m = request
+            .options
+            .as_ref()
+            .map_or(Ok(0.0), |o| o.endpoint_tolerance_m(resolution_m))?;
         let start = request
             .start
             .ok_or_else(|| missing("start"))?
-            .resolve(&grid, &frame, "/start")?;
+            .resolve(&grid, &location, "/start", tolerance_m)?
+            .cell;
         let goal = request
             .goal
             .ok_or_else(|| missing("goal"))?
-            .resolve(&grid, &frame, "/goal")?;
-        for (cell, pointer) in [(start, "/start"), (goal, "/goal")] {
-            if !grid.is_free(cell) {
-                return Err(RequestError::new(
-                    ErrorKind::InvalidEndpoint,
-                    pointer,
-                    format!("{} {cell} is on a blocked cell", &pointer[1..]),
-                ));
-            }
-        }
+            .resolve(&grid, &location, "/goal", tolerance_m)?
+            .cell;
         let start_heading_rad = request
             .start_heading_rad
             .map(|h| check_range(h, "/start_heading_rad", -1.0e3, 1.0e3, true))
@@ -376,7 +375,7 @@ impl SimRequest {
                 format!("max_recoveries must be within 0..={MAX_RECOVERIES}"),
             ));
         }
-        Ok(SimSetup {
+        let setup = SimSetup {
             grid,
             start,
             goal,
@@ -398,7 +397,8 @@ impl SimRequest {
                 stall_progress_m,
                 max_recoveries,
             },
-        })
+        };
+        Ok((setup, location))
     }
 }
 
@@ -424,12 +424,43 @@ pub struct SimResponse {
     pub reached_goal: bool,
     pub collided: bool,
     pub grid: GridSummary,
-    /// The first improved-A* plan (same shape as in `/api/v1/plan`).
-    pub plan: PlanOutcome,
+    /// The first plan (same shape as in `/api/v1/plan`).
+    pub plan: PlanResult,
     pub parameters: RunParameters,
-    pub trajectory: Vec<TrajectorySample>,
+    pub trajectory: Vec<TrajectoryPoint>,
     pub events: Vec<SimEvent>,
     pub summary: SimSummary,
+}
+
+/// A trajectory sample, with its position on georeferenced grids.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrajectoryPoint {
+    #[serde(flatten)]
+    pub sample: TrajectorySample,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lat: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lon: Option<f64>,
+}
+
+impl std::ops::Deref for TrajectoryPoint {
+    type Target = TrajectorySample;
+
+    fn deref(&self) -> &TrajectorySample {
+        &self.sample
+    }
+}
+
+impl TrajectoryPoint {
+    /// A sample, placed on the Earth when `location` is georeferenced.
+    pub fn located(sample: TrajectorySample, location: &Location) -> Self {
+        let geo: Option<GeoPoint> = location.geo_of(location.point_of_sim(sample.x_m, sample.y_m));
+        Self {
+            sample,
+            lat: geo.map(|g| g.lat),
+            lon: geo.map(|g| g.lon),
+        }
+    }
 }
 
 impl RunParameters {

@@ -1,0 +1,133 @@
+//! Plans as mission systems read them: a GeoJSON FeatureCollection
+//! (RFC 7946, `[lon, lat]`) and a QGroundControl `.plan` mission.
+//! Both need a georeferenced grid.
+
+use serde_json::{json, Value};
+
+use super::error::{ErrorKind, RequestError};
+use super::plan::{PlanResponse, PlanResult};
+
+/// MAVLink `MAV_CMD_NAV_WAYPOINT`.
+const NAV_WAYPOINT: u32 = 16;
+/// MAVLink `MAV_FRAME_GLOBAL_RELATIVE_ALT`.
+const FRAME_GLOBAL_RELATIVE_ALT: u32 = 3;
+/// MAVLink `MAV_AUTOPILOT_ARDUPILOTMEGA` (ArduSub is ArduPilot).
+const AUTOPILOT_ARDUPILOT: u32 = 3;
+/// MAVLink `MAV_TYPE_SUBMARINE`.
+const VEHICLE_SUBMARINE: u32 = 12;
+
+fn not_georeferenced(what: &str) -> RequestError {
+    RequestError::new(
+        ErrorKind::InvalidOption,
+        "/grid",
+        format!(
+            "{what} needs positions on the Earth, and the grid has no georeference: give it a \
+             `georef`, or plan on a bathymetry"
+        ),
+    )
+}
+
+/// The metrics and lengths of a result, as GeoJSON properties.
+fn properties(r: &PlanResult) -> Value {
+    let mut p = json!({
+        "planner": r.planner,
+        "found": r.found,
+        "metrics": r.metrics,
+    });
+    if let Some(geo) = &r.geo {
+        p["geodesic_length_m"] = json!(geo.geodesic_length_m);
+        p["great_circle_m"] = json!(geo.great_circle_m);
+    }
+    if let Some(no_path) = &r.no_path {
+        p["no_path"] = json!(no_path);
+    }
+    p
+}
+
+/// A FeatureCollection with one Feature per planner: a LineString of its
+/// path in `[lon, lat]` (a `null` geometry when it found none), its
+/// metrics in the properties.
+pub fn geojson(response: &PlanResponse) -> Result<Value, RequestError> {
+    if response.grid.georef.is_none() {
+        return Err(not_georeferenced("GeoJSON"));
+    }
+    let features: Vec<Value> = response
+        .results
+        .iter()
+        .map(|r| {
+            let path = r.geo.as_ref().map(|g| &g.path_geo[..]).unwrap_or_default();
+            let geometry = if path.len() >= 2 {
+                json!({
+                    "type": "LineString",
+                    "coordinates": path.iter().map(|p| [p.lon, p.lat]).collect::<Vec<_>>(),
+                })
+            } else if let [p] = path {
+                // Start and goal in one cell: a single position.
+                json!({"type": "Point", "coordinates": [p.lon, p.lat]})
+            } else {
+                Value::Null
+            };
+            json!({"type": "Feature", "geometry": geometry, "properties": properties(r)})
+        })
+        .collect();
+    Ok(json!({"type": "FeatureCollection", "features": features}))
+}
+
+/// A QGroundControl `.plan` mission flying `result`'s path: one
+/// NAV_WAYPOINT (frame 3, altitude relative to home) per waypoint, at
+/// `altitude_m` (negative: a depth), home at the first.
+pub fn qgc_plan(
+    response: &PlanResponse,
+    planner_index: usize,
+    altitude_m: f64,
+) -> Result<Value, RequestError> {
+    if response.grid.georef.is_none() {
+        return Err(not_georeferenced("A QGroundControl plan"));
+    }
+    let result = &response.results[planner_index];
+    let path = result
+        .geo
+        .as_ref()
+        .map(|g| &g.path_geo[..])
+        .unwrap_or_default();
+    if path.is_empty() {
+        return Err(RequestError::new(
+            ErrorKind::InvalidOption,
+            "",
+            format!("{} found no path to fly", result.planner),
+        ));
+    }
+    let items: Vec<Value> = path
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            json!({
+                "type": "SimpleItem",
+                "autoContinue": true,
+                "command": NAV_WAYPOINT,
+                "doJumpId": i + 1,
+                "frame": FRAME_GLOBAL_RELATIVE_ALT,
+                "params": [0, 0, 0, null, p.lat, p.lon, altitude_m],
+                "Altitude": altitude_m,
+                "AltitudeMode": 1,
+                "AMSLAltAboveTerrain": null,
+            })
+        })
+        .collect();
+    Ok(json!({
+        "fileType": "Plan",
+        "version": 1,
+        "groundStation": "QGroundControl",
+        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "rallyPoints": {"points": [], "version": 2},
+        "mission": {
+            "version": 2,
+            "firmwareType": AUTOPILOT_ARDUPILOT,
+            "vehicleType": VEHICLE_SUBMARINE,
+            "cruiseSpeed": 1,
+            "hoverSpeed": 1,
+            "plannedHomePosition": [path[0].lat, path[0].lon, 0],
+            "items": items,
+        },
+    }))
+}
