@@ -237,7 +237,7 @@ async fn a_point_on_an_occupied_cell_is_refused_with_a_pointer() {
         r.body["detail"]
             .as_str()
             .unwrap()
-            .contains("is outside the 205×205 grid"),
+            .contains("is outside the 384×384 grid"),
         "{:#}",
         r.body
     );
