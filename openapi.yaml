@@ -552,6 +552,11 @@ components:
         goal:
           oneOf: [{ $ref: "#/components/schemas/EndpointInput" }, { type: "null" }]
         resolution_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000000, default: 1.0, description: "Cell side; a ROS map, a bathymetry or a `georef` gives its own (a different value is refused)." }
+        no_go:
+          description: No-go zones, blocked before planning (as in a plan request).
+          oneOf:
+            - $ref: "#/components/schemas/NoGoInput"
+            - type: "null"
         start_heading_rad:
           type: [number, "null"]
           description: Initial heading (default along the first segment of the plan).
@@ -886,6 +891,58 @@ components:
         lat: { type: number, minimum: -90, maximum: 90 }
         lon: { type: number, minimum: -180, maximum: 180 }
         moved_m: { type: number, minimum: 0, description: "How far `endpoint_tolerance_m` moved the point to a free cell's centre (0 when it was free)." }
+    NoGoInput:
+      description: |
+        No-go zones: a GeoJSON (RFC 7946) Polygon or MultiPolygon, or a
+        FeatureCollection of them, with holes. Positions are `[lon, lat]`
+        (WGS-84 degrees) on a georeferenced grid, map-frame metres `[x, y]`
+        otherwise. Every cell a zone touches is blocked before
+        planning (the hull keeps its clearance from them as from any
+        blocked cell). At most 100 000 positions.
+      oneOf:
+        - $ref: "#/components/schemas/GeoPolygon"
+        - $ref: "#/components/schemas/GeoMultiPolygon"
+        - type: object
+          additionalProperties: false
+          required: [type, features]
+          properties:
+            type: { const: FeatureCollection }
+            features:
+              type: array
+              items:
+                type: object
+                additionalProperties: false
+                required: [type, geometry]
+                properties:
+                  type: { const: Feature }
+                  geometry:
+                    oneOf:
+                      - $ref: "#/components/schemas/GeoPolygon"
+                      - $ref: "#/components/schemas/GeoMultiPolygon"
+                  properties: {}
+    GeoPolygon:
+      type: object
+      additionalProperties: false
+      required: [type, coordinates]
+      properties:
+        type: { const: Polygon }
+        coordinates:
+          type: array
+          minItems: 1
+          description: The outer ring, then the holes; each ring four or more positions, its last the same as its first.
+          items: { type: array, minItems: 4, items: { type: array, minItems: 2, maxItems: 2, items: { type: number } } }
+    GeoMultiPolygon:
+      type: object
+      additionalProperties: false
+      required: [type, coordinates]
+      properties:
+        type: { const: MultiPolygon }
+        coordinates:
+          type: array
+          items:
+            type: array
+            minItems: 1
+            items: { type: array, minItems: 4, items: { type: array, minItems: 2, maxItems: 2, items: { type: number } } }
     PointM:
       type: object
       additionalProperties: false
@@ -1121,6 +1178,10 @@ components:
           maximum: 1000000
           default: 1.0
           description: Cell side in metres; a ROS map, a bathymetry or a `georef` gives its own, and a different value is refused.
+        no_go:
+          oneOf:
+            - $ref: "#/components/schemas/NoGoInput"
+            - type: "null"
         planners:
           type: [array, "null"]
           minItems: 1

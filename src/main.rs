@@ -408,6 +408,7 @@ fn plan(args: PlanArgs) -> Result<(), String> {
         start,
         goal,
         resolution_m,
+        no_go: None,
         planners: args.planners.clone(),
         options: options.clone(),
     };

@@ -616,3 +616,69 @@ async fn simulated_trajectories_carry_lat_lon_on_georeferenced_grids() {
         assert!((d - x.hypot(300.0 - y)).abs() < 0.05, "{s}: {d}");
     }
 }
+
+/// Even-odd point-in-polygon, in [lon, lat].
+fn inside(ring: &[[f64; 2]], lon: f64, lat: f64) -> bool {
+    let mut inside = false;
+    for w in ring.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if (a[1] > lat) != (b[1] > lat) && lon < a[0] + (lat - a[1]) / (b[1] - a[1]) * (b[0] - a[0])
+        {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+#[tokio::test]
+async fn a_no_go_zone_across_the_aegean_route_is_gone_around() {
+    let direct = plan(aegean_request()).await;
+    // A box 0.6° wide astride the direct route's middle, in [lon, lat].
+    let ring = [
+        [24.0, 36.3],
+        [24.7, 36.3],
+        [24.7, 36.9],
+        [24.0, 36.9],
+        [24.0, 36.3],
+    ];
+    let mut body = aegean_request();
+    body["no_go"] = json!({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"name": "exercise area"},
+         "geometry": {"type": "Polygon", "coordinates": [ring]}}]});
+    let around = plan(body).await;
+    for (before, after) in direct["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(around["results"].as_array().unwrap())
+    {
+        let path = |r: &Value| -> Vec<(f64, f64)> {
+            r["path_geo"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(latlon)
+                .collect()
+        };
+        // The direct route crosses the box; the new one never enters it,
+        // at its waypoints or anywhere along its legs.
+        assert!(samples(&path(before), 1000.0)
+            .iter()
+            .any(|&(lat, lon)| inside(&ring, lon, lat)));
+        for (lat, lon) in samples(&path(after), 1000.0) {
+            assert!(
+                !inside(&ring, lon, lat),
+                "{}: ({lat}, {lon})",
+                after["planner"]
+            );
+        }
+        let length = |r: &Value| r["geodesic_length_m"].as_f64().unwrap();
+        assert!(length(after) > length(before));
+        eprintln!(
+            "{}: {:.1} km direct, {:.1} km around the zone",
+            after["planner"],
+            length(before) / 1000.0,
+            length(after) / 1000.0
+        );
+    }
+}

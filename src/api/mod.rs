@@ -238,6 +238,7 @@ async fn get_preset(Path(name): Path<String>) -> Result<Json<PlanRequest>, Probl
         start: p.start.into(),
         goal: p.goal.into(),
         resolution_m: Some(p.resolution_m),
+        no_go: None,
         planners: None,
         options: Default::default(),
     }))

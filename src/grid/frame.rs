@@ -35,6 +35,16 @@ impl MapFrame {
         )
     }
 
+    /// A map-frame point (m) in the grid's cell units: `x` along the
+    /// columns, `y` down the rows (a cell `(c, r)` is `[c, c+1] × [r, r+1]`).
+    pub fn to_cells(&self, x_m: f64, y_m: f64) -> (f64, f64) {
+        let r = self.resolution_m;
+        (
+            (x_m - self.origin_x_m) / r,
+            f64::from(self.height) - (y_m - self.origin_y_m) / r,
+        )
+    }
+
     /// The grid cell (column, row) under a map-frame point (m); it may lie
     /// outside the grid.
     pub fn cell_of(&self, x_m: f64, y_m: f64) -> (i64, i64) {

@@ -19,6 +19,7 @@ pub mod image;
 pub mod los;
 mod parse;
 pub mod ros;
+pub mod zones;
 
 use std::sync::{Arc, Mutex, OnceLock};
 

@@ -18,6 +18,7 @@
 //! - [`scenarios`]: the catalogue of built-in missions, and their
 //!   resolution into full requests, a step of its own before validation.
 //! - [`session`]: the WebSocket session protocol, decoded in one pass.
+//! - [`zones`]: no-go zones as GeoJSON polygons.
 //!
 //! Nothing in the core depends on this module.
 
@@ -34,6 +35,7 @@ pub mod planners;
 pub mod scenarios;
 pub mod session;
 pub mod simulate;
+pub mod zones;
 
 pub use error::{decode_json, decode_json_seed, ErrorKind, Limits, RequestError};
 pub use grid::{

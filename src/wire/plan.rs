@@ -32,6 +32,10 @@ pub struct PlanRequest {
     /// `georef` gives its own).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution_m: Option<f64>,
+    /// No-go zones (GeoJSON: `[lon, lat]` on georeferenced grids, map-frame
+    /// metres otherwise), blocked before planning.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub no_go: Option<super::zones::NoGoInput>,
     /// Planners to run, in this order (default: both).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub planners: Option<Vec<PlannerKind>>,
@@ -131,7 +135,11 @@ impl PlanRequest {
     /// Validates every field, in document order.
     pub fn validate(&self, limits: &Limits) -> Result<ValidatedPlan, RequestError> {
         let located = self.grid.locate(limits, self.resolution_m)?;
-        let (grid, location, resolution_m) = (located.grid, located.location, located.resolution_m);
+        let (mut grid, location, resolution_m) =
+            (located.grid, located.location, located.resolution_m);
+        if let Some(no_go) = &self.no_go {
+            crate::grid::zones::burn(&mut grid, &no_go.zones(&location)?);
+        }
         let tolerance_m = self.options.endpoint_tolerance_m(resolution_m)?;
         let start = self
             .start

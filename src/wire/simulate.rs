@@ -53,6 +53,9 @@ pub struct SimRequest {
     pub goal: Option<EndpointInput>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution_m: Option<f64>,
+    /// No-go zones, blocked before planning (as in a plan request).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub no_go: Option<super::zones::NoGoInput>,
     /// Initial heading; default: along the first segment of the plan.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_heading_rad: Option<f64>,
@@ -125,6 +128,7 @@ impl SimRequest {
             start: self.start.or(base.start),
             goal: self.goal.or(base.goal),
             resolution_m: self.resolution_m.or(base.resolution_m),
+            no_go: self.no_go.or(base.no_go),
             start_heading_rad: self.start_heading_rad.or(base.start_heading_rad),
             vehicle: self.vehicle.or(base.vehicle),
             dwa: self.dwa.or(base.dwa),
@@ -176,7 +180,11 @@ impl SimRequest {
             .as_ref()
             .ok_or_else(|| missing("grid"))?
             .locate(limits, request.resolution_m)?;
-        let (grid, location, resolution_m) = (located.grid, located.location, located.resolution_m);
+        let (mut grid, location, resolution_m) =
+            (located.grid, located.location, located.resolution_m);
+        if let Some(no_go) = &request.no_go {
+            crate::grid::zones::burn(&mut grid, &no_go.zones(&location)?);
+        }
         let tolerance_m = request
             .options
             .as_ref()
