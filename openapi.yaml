@@ -974,13 +974,13 @@ components:
                 Equal-length rows of MovingAI characters: `.` `G` `S` free,
                 `@` `O` `T` `W` `#` blocked.
               items: { type: string, minLength: 1 }
-            georef: { $ref: "#/components/schemas/GeorefInput" }
+            georef: { oneOf: [{ $ref: "#/components/schemas/GeorefInput" }, { type: "null" }] }
         - type: object
           additionalProperties: false
           required: [occupancy]
           properties:
             occupancy: { $ref: "#/components/schemas/OccupancyInput" }
-            georef: { $ref: "#/components/schemas/GeorefInput" }
+            georef: { oneOf: [{ $ref: "#/components/schemas/GeorefInput" }, { type: "null" }] }
         - type: object
           additionalProperties: false
           required: [movingai]
@@ -988,13 +988,13 @@ components:
             movingai:
               type: string
               description: The text of a MovingAI `.map` file (LF or CRLF).
-            georef: { $ref: "#/components/schemas/GeorefInput" }
+            georef: { oneOf: [{ $ref: "#/components/schemas/GeorefInput" }, { type: "null" }] }
         - type: object
           additionalProperties: false
           required: [ros_map]
           properties:
             ros_map: { $ref: "#/components/schemas/RosMapInput" }
-            georef: { $ref: "#/components/schemas/GeorefInput" }
+            georef: { oneOf: [{ $ref: "#/components/schemas/GeorefInput" }, { type: "null" }] }
         - type: object
           additionalProperties: false
           required: [bathymetry]
