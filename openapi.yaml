@@ -107,6 +107,15 @@ paths:
                   resolution_m: 0.5
                   planners: [improved_astar]
                   options: { smoothing: true, clearance_m: 0.0 }
+              ros_map:
+                summary: A ROS map_server map (YAML and a PGM), between map-frame points
+                value: {"grid": {"ros_map": {"yaml": "image: tiny.pgm\nresolution: 0.5\norigin: [-1.0, -1.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n", "image_base64": "UDIKNSAzCjI1NQoyNTQgMjU0IDI1NCAyNTQgMjU0CjI1NCAwIDAgMjU0IDI1NAoyNTQgMjU0IDI1NCAyNTQgMjU0Cg=="}}, "start": {"x_m": -0.75, "y_m": -0.75}, "goal": {"x_m": 1.25, "y_m": 0.25}, "planners": ["astar"]}
+              bathymetry:
+                summary: A bathymetry raster (Esri ASCII, degrees) between lat/lon points at 200 m depth
+                value: {"grid": {"bathymetry": {"esri_ascii": "ncols 4\nnrows 4\nxllcenter 24.0\nyllcenter 36.0\ncellsize 0.1\nNODATA_value -99999\n-300 -320 -310 -280\n-290 -350 -400 -300\n-250 -380 -420 -310\n-200 -300 -330 -290\n", "min_depth_m": 200, "resolution_m": 2000}}, "start": {"lat": 36.05, "lon": 24.05}, "goal": {"lat": 36.25, "lon": 24.25}, "planners": ["improved_astar"], "options": {"endpoint_tolerance_m": 5000}}
+              georef:
+                summary: A plain grid put on the Earth, a lat/lon start and a no-go zone in [lon, lat]
+                value: {"grid": {"rows": ["......", "..@@..", "......"], "georef": {"origin": {"lat": 36.6, "lon": -122.2}, "resolution_m": 10}}, "start": {"lat": 36.60025, "lon": -122.19995}, "goal": {"x": 5, "y": 1}, "no_go": {"type": "Polygon", "coordinates": [[[-122.1998, 36.6], [-122.1996, 36.6], [-122.1996, 36.6001], [-122.1998, 36.6001], [-122.1998, 36.6]]]}}
       responses:
         "401":
           $ref: "#/components/responses/Unauthorized"
