@@ -158,6 +158,49 @@ paths:
           $ref: "#/components/responses/Problem"
         "503":
           $ref: "#/components/responses/Problem"
+  /api/v1/grid:
+    post:
+      summary: Decode a grid form (cells, georeference, depths) for drawing
+      operationId: decodeGrid
+      description: |
+        The grid of any form as the planners see it: rows of `.` and `@`,
+        the map frame's origin and resolution, and on georeferenced grids
+        the georeference and a lattice of positions (cell corners every
+        `step_cells` cells) to interpolate any point's position; a
+        bathymetry also gives the depth at every cell's centre. A decoded
+        bathymetry plans on the same cells as `rows` with a `georef` of its
+        `origin`, `resolution_m` and `central_meridian_deg`.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [grid]
+              properties:
+                grid: { $ref: "#/components/schemas/GridInput" }
+                resolution_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000000 }
+      responses:
+        "200":
+          description: The decoded grid.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/DecodedGrid" }
+        "400":
+          $ref: "#/components/responses/Problem"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "408":
+          $ref: "#/components/responses/Problem"
+        "413":
+          $ref: "#/components/responses/Problem"
+        "415":
+          $ref: "#/components/responses/Problem"
+        "422":
+          $ref: "#/components/responses/Problem"
+        "503":
+          $ref: "#/components/responses/Problem"
   /api/v1/planners:
     get:
       summary: The planners a plan request may name
@@ -850,6 +893,11 @@ components:
       properties:
         origin: { $ref: "#/components/schemas/GeoPoint" }
         resolution_m: { type: number, exclusiveMinimum: 0, maximum: 1000000 }
+        central_meridian_deg:
+          type: [number, "null"]
+          minimum: -180
+          maximum: 180
+          description: The projection's central meridian (default through about the map's centre; at most 600 km from it). `POST /api/v1/grid` reports a bathymetry's, so that its decoded rows plan on the same cells.
     BathymetryInput:
       type: object
       additionalProperties: false
@@ -1305,6 +1353,36 @@ components:
         results:
           type: array
           items: { $ref: "#/components/schemas/PlanResult" }
+    DecodedGrid:
+      type: object
+      additionalProperties: false
+      required: [width, height, obstacle_rate, rows, resolution_m, origin_m]
+      properties:
+        width: { type: integer, minimum: 1 }
+        height: { type: integer, minimum: 1 }
+        obstacle_rate: { type: number, minimum: 0, maximum: 1 }
+        rows:
+          type: array
+          description: "`.` free, `@` blocked; row 0 is the northern edge."
+          items: { type: string }
+        resolution_m: { type: number, exclusiveMinimum: 0 }
+        origin_m: { $ref: "#/components/schemas/PointM" }
+        georef: { $ref: "#/components/schemas/GeorefSummary" }
+        lattice:
+          type: object
+          additionalProperties: false
+          required: [step_cells, columns, rows, lat, lon]
+          description: Positions of cell corners every `step_cells` cells (and the far edges), row-major from the north-west corner.
+          properties:
+            step_cells: { type: integer, minimum: 1 }
+            columns: { type: integer, minimum: 2 }
+            rows: { type: integer, minimum: 2 }
+            lat: { type: array, items: { type: number } }
+            lon: { type: array, items: { type: number } }
+        depth_m:
+          type: array
+          description: A bathymetry's depth at each cell's centre, row-major, metres (negative on land, null without data).
+          items: { type: [number, "null"] }
     PlanGeoJson:
       type: object
       additionalProperties: false

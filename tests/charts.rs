@@ -682,3 +682,65 @@ async fn a_no_go_zone_across_the_aegean_route_is_gone_around() {
         );
     }
 }
+
+#[tokio::test]
+async fn a_decoded_bathymetry_plans_on_the_same_cells_as_its_rows() {
+    let bathymetry =
+        json!({"esri_ascii": asc("aegean_etopo5.asc"), "min_depth_m": 50, "resolution_m": 4000});
+    let r = call(
+        test_config(),
+        Method::POST,
+        "/api/v1/grid",
+        Some(&json!({"grid": {"bathymetry": bathymetry}}).to_string()),
+    )
+    .await;
+    assert_conforms("/api/v1/grid", "post", &r);
+    assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
+    let decoded = &r.body;
+    let (w, h) = (
+        decoded["width"].as_u64().unwrap() as usize,
+        decoded["height"].as_u64().unwrap() as usize,
+    );
+    let rows = decoded["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), h);
+    let depth = decoded["depth_m"].as_array().unwrap();
+    assert_eq!(depth.len(), w * h);
+    // A free cell's centre is at least 50 m deep; land reads negative.
+    for (i, d) in depth.iter().enumerate() {
+        let free = rows[i / w].as_str().unwrap().as_bytes()[i % w] == b'.';
+        if free {
+            assert!(d.as_f64().unwrap() >= 50.0, "cell {i}: {d}");
+        }
+    }
+    // The lattice's last row starts at the grid's south-west corner, the
+    // georeference's origin.
+    let lattice = &decoded["lattice"];
+    let (columns, lattice_rows) = (
+        lattice["columns"].as_u64().unwrap() as usize,
+        lattice["rows"].as_u64().unwrap() as usize,
+    );
+    assert_eq!(
+        lattice["lat"].as_array().unwrap().len(),
+        columns * lattice_rows
+    );
+    let sw = (columns * (lattice_rows - 1)) as usize;
+    assert_eq!(lattice["lat"][sw], decoded["georef"]["origin"]["lat"]);
+    assert_eq!(lattice["lon"][sw], decoded["georef"]["origin"]["lon"]);
+    // Planning on the decoded rows with the reported georeference gives
+    // the cells of planning on the bathymetry itself.
+    let georef = &decoded["georef"];
+    let ends = json!({"start": {"lat": 37.4, "lon": 24.4}, "goal": {"lat": 35.6, "lon": 26.0}, "planners": ["astar"]});
+    let mut direct = ends.clone();
+    direct["grid"] = json!({"bathymetry": bathymetry});
+    let mut again = ends.clone();
+    again["grid"] = json!({"rows": rows, "georef": {"origin": georef["origin"], "resolution_m": georef["resolution_m"], "central_meridian_deg": georef["central_meridian_deg"]}});
+    let (a, b) = (plan(direct).await, plan(again).await);
+    assert_eq!(a["start"]["x"], b["start"]["x"]);
+    assert_eq!(a["start"]["y"], b["start"]["y"]);
+    assert_eq!(a["results"][0]["path"], b["results"][0]["path"]);
+    let (pa, pb) = (
+        latlon(&a["results"][0]["path_geo"][3]),
+        latlon(&b["results"][0]["path_geo"][3]),
+    );
+    assert!(geodesic(pa, pb) < 0.01, "{pa:?} {pb:?}");
+}

@@ -123,6 +123,26 @@ pub(super) async fn plan(
     )
 }
 
+/// `POST /api/v1/grid`: a grid form decoded (cells, georeference, depths).
+pub(super) async fn decode_grid(
+    State(state): State<Arc<AppState>>,
+    headers: HeaderMap,
+    body: Body,
+) -> Response {
+    let limits = Limits {
+        max_cells: state.config.max_grid_cells,
+    };
+    let deadline = state.config.plan_deadline();
+    respond(
+        compute(&state, &headers, body, deadline, move |bytes, _budget| {
+            wire::decode::decode_json_grid(bytes, &limits)
+                .map(|g| serde_json::to_vec(&g).expect("decoded grids serialise"))
+        })
+        .await,
+        "application/json",
+    )
+}
+
 pub(super) async fn simulate(
     State(state): State<Arc<AppState>>,
     headers: HeaderMap,

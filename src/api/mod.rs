@@ -90,6 +90,7 @@ pub fn router(state: Arc<AppState>) -> Router {
     let api = Router::new()
         .route("/api/v1/plan", post(compute::plan))
         .route("/api/v1/simulate", post(compute::simulate))
+        .route("/api/v1/grid", post(compute::decode_grid))
         .route("/api/v1/sessions", get(sessions::sessions))
         .route("/api/v1/scenarios", get(list_scenarios))
         .route("/api/v1/scenarios/{id}", get(get_scenario))

@@ -170,12 +170,14 @@ impl Georef {
 
     /// The georeference of a map `width_m` × `height_m` whose south-west
     /// corner is at `south_west` and at map-frame point `corner_m`. The
-    /// central meridian runs through about the map's centre.
+    /// central meridian runs through about the map's centre, unless
+    /// `meridian_deg` names it (within the map's span of the centre).
     pub fn from_south_west(
         south_west: LatLon,
         corner_m: (f64, f64),
         width_m: f64,
         height_m: f64,
+        meridian_deg: Option<f64>,
     ) -> Result<Self, GeorefError> {
         check_position(south_west)?;
         for (span_m, axis) in [(width_m, "east to west"), (height_m, "north to south")] {
@@ -191,6 +193,26 @@ impl Georef {
         }
         let lon_mid = south_west.lon_deg + width_m / 2.0 / (111_320.0 * lat_mid.to_radians().cos());
         let central_meridian_deg = wrap_lon(lon_mid);
+        let central_meridian_deg = match meridian_deg {
+            // A meridian off the map's middle stretches its distances: keep
+            // it within a span of the middle.
+            Some(m)
+                if (wrap_lon(m - central_meridian_deg)).abs()
+                    * 111_320.0
+                    * lat_mid.to_radians().cos()
+                    > MAX_SPAN_M / 2.0 =>
+            {
+                return Err(GeorefError::TooWide {
+                    span_m: (wrap_lon(m - central_meridian_deg)).abs()
+                        * 111_320.0
+                        * lat_mid.to_radians().cos()
+                        * 2.0,
+                    axis: "from the central meridian",
+                });
+            }
+            Some(m) => m,
+            None => central_meridian_deg,
+        };
         let probe = Self::with(central_meridian_deg, south_west.lat_deg, (0.0, 0.0));
         let (x, y) = probe.projection.forward(south_west);
         let georef = Self::with(
@@ -270,7 +292,7 @@ mod tests {
     #[test]
     fn the_south_west_corner_lands_where_the_frame_puts_it() {
         let sw = LatLon::new(36.5, 24.25);
-        let g = Georef::from_south_west(sw, (10.0, -20.0), 50_000.0, 30_000.0).unwrap();
+        let g = Georef::from_south_west(sw, (10.0, -20.0), 50_000.0, 30_000.0, None).unwrap();
         let (x, y) = g.to_map(sw);
         assert!(
             (x - 10.0).abs() < 1e-6 && (y + 20.0).abs() < 1e-6,
@@ -288,23 +310,23 @@ mod tests {
     fn bad_positions_and_spans_are_refused() {
         let at = |lat, lon| LatLon::new(lat, lon);
         assert_eq!(
-            Georef::from_south_west(at(85.0, 0.0), (0.0, 0.0), 1.0, 1.0).unwrap_err(),
+            Georef::from_south_west(at(85.0, 0.0), (0.0, 0.0), 1.0, 1.0, None).unwrap_err(),
             GeorefError::Latitude { lat_deg: 85.0 }
         );
         assert!(matches!(
-            Georef::from_south_west(at(0.0, 181.0), (0.0, 0.0), 1.0, 1.0),
+            Georef::from_south_west(at(0.0, 181.0), (0.0, 0.0), 1.0, 1.0, None),
             Err(GeorefError::Longitude { .. })
         ));
         assert!(matches!(
-            Georef::from_south_west(at(0.0, f64::NAN), (0.0, 0.0), 1.0, 1.0),
+            Georef::from_south_west(at(0.0, f64::NAN), (0.0, 0.0), 1.0, 1.0, None),
             Err(GeorefError::Longitude { .. })
         ));
         assert!(matches!(
-            Georef::from_south_west(at(0.0, 0.0), (0.0, 0.0), 2.0e6, 1.0),
+            Georef::from_south_west(at(0.0, 0.0), (0.0, 0.0), 2.0e6, 1.0, None),
             Err(GeorefError::TooWide { .. })
         ));
         assert!(matches!(
-            Georef::from_south_west(at(83.0, 0.0), (0.0, 0.0), 1.0, 2.0e5),
+            Georef::from_south_west(at(83.0, 0.0), (0.0, 0.0), 1.0, 2.0e5, None),
             Err(GeorefError::Reaches { .. })
         ));
     }

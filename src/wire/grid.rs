@@ -83,6 +83,10 @@ pub struct GeorefInput {
     pub origin: GeoPoint,
     /// Cell side, m (a ROS map's must equal its YAML's).
     pub resolution_m: f64,
+    /// The projection's central meridian (default: through about the
+    /// map's centre); a decoded bathymetry's, to plan on its cells again.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub central_meridian_deg: Option<f64>,
 }
 
 /// A ROS `map_server` map as a client sends it.
@@ -313,11 +317,16 @@ impl GeorefInput {
             None => MapFrame::south_west(r, built.grid.height()),
         };
         let origin = LatLon::from(self.origin);
+        let meridian = self
+            .central_meridian_deg
+            .map(|m| super::error::check_range(m, &at("central_meridian_deg"), -180.0, 180.0, true))
+            .transpose()?;
         let georef = Georef::from_south_west(
             origin,
             (frame.origin_x_m, frame.origin_y_m),
             f64::from(built.grid.width()) * r,
             f64::from(built.grid.height()) * r,
+            meridian,
         )
         .map_err(|e| {
             let field = match e {

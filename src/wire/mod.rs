@@ -6,6 +6,7 @@
 //!   field, and the decoding of JSON documents that classifies them.
 //! - [`grid`]: the grid forms, cells and grid summaries as clients give and
 //!   get them.
+//! - [`decode`]: a grid form decoded for clients that draw it.
 //! - [`endpoint`]: starts and goals as cells, metres or positions.
 //! - [`location`]: map frames and georeferences as responses report them.
 //! - [`options`]: planner options and their validation.
@@ -22,6 +23,7 @@
 //!
 //! Nothing in the core depends on this module.
 
+pub mod decode;
 pub mod endpoint;
 pub mod error;
 pub mod export;
