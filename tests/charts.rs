@@ -723,7 +723,7 @@ async fn a_decoded_bathymetry_plans_on_the_same_cells_as_its_rows() {
         lattice["lat"].as_array().unwrap().len(),
         columns * lattice_rows
     );
-    let sw = (columns * (lattice_rows - 1)) as usize;
+    let sw = columns * (lattice_rows - 1);
     assert_eq!(lattice["lat"][sw], decoded["georef"]["origin"]["lat"]);
     assert_eq!(lattice["lon"][sw], decoded["georef"]["origin"]["lon"]);
     // Planning on the decoded rows with the reported georeference gives
