@@ -84,8 +84,16 @@ paths:
             FeatureCollection, one LineString Feature per planner with
             coordinates `[lon, lat]` and the metrics in its properties
             (`application/geo+json`; the grid must be georeferenced, else
-            422). Any other query parameter is refused with 400.
-          schema: { type: string, enum: [json, geojson], default: json }
+            422). `qgc`: a QGroundControl `.plan` mission of the first
+            planner that found a path, one `NAV_WAYPOINT` (command 16,
+            frame 3) per waypoint at altitude `-depth_m`. Any other query
+            parameter is refused with 400.
+          schema: { type: string, enum: [json, geojson, qgc], default: json }
+        - name: depth_m
+          in: query
+          required: false
+          description: With `format=qgc`, the waypoints' depth in metres (their altitude is its negative).
+          schema: { type: number, minimum: 0, maximum: 12000 }
       requestBody:
         required: true
         content:
@@ -146,6 +154,8 @@ paths:
                       fallback_used: false
             application/geo+json:
               schema: { $ref: "#/components/schemas/PlanGeoJson" }
+            application/vnd.qgroundcontrol.plan+json:
+              schema: { $ref: "#/components/schemas/QgcPlan" }
         "400":
           $ref: "#/components/responses/Problem"
         "408":
@@ -1383,6 +1393,41 @@ components:
           type: array
           description: A bathymetry's depth at each cell's centre, row-major, metres (negative on land, null without data).
           items: { type: [number, "null"] }
+    QgcPlan:
+      type: object
+      required: [fileType, version, groundStation, mission, geoFence, rallyPoints]
+      description: A QGroundControl `.plan` file (version 1, mission version 2) for ArduSub.
+      properties:
+        fileType: { type: string, enum: [Plan] }
+        version: { type: integer, enum: [1] }
+        groundStation: { type: string }
+        geoFence: { type: object }
+        rallyPoints: { type: object }
+        mission:
+          type: object
+          required: [version, firmwareType, vehicleType, plannedHomePosition, items]
+          properties:
+            version: { type: integer, enum: [2] }
+            firmwareType: { type: integer, description: "3: ArduPilot." }
+            vehicleType: { type: integer, description: "12: a submarine." }
+            cruiseSpeed: { type: number }
+            hoverSpeed: { type: number }
+            plannedHomePosition: { type: array, minItems: 3, maxItems: 3, items: { type: number } }
+            items:
+              type: array
+              items:
+                type: object
+                required: [type, command, frame, params, doJumpId, autoContinue]
+                properties:
+                  type: { type: string, enum: [SimpleItem] }
+                  command: { type: integer, enum: [16] }
+                  frame: { type: integer, enum: [3] }
+                  doJumpId: { type: integer, minimum: 1 }
+                  autoContinue: { type: boolean }
+                  params: { type: array, minItems: 7, maxItems: 7 }
+                  Altitude: { type: number }
+                  AltitudeMode: { type: integer }
+                  AMSLAltAboveTerrain: { type: "null" }
     PlanGeoJson:
       type: object
       additionalProperties: false

@@ -456,12 +456,7 @@ fn plan(args: PlanArgs) -> Result<(), String> {
         None => serde_json::to_value(&response).map_err(|e| e.to_string())?,
         Some(ExportArg::Geojson) => wire::export::geojson(&response).map_err(|e| describe(&e))?,
         Some(ExportArg::Qgc) => {
-            let first = response
-                .results
-                .iter()
-                .position(|r| r.found)
-                .ok_or("no planner found a path: there is no mission to write")?;
-            wire::export::qgc_plan(&response, first, -args.depth_m).map_err(|e| describe(&e))?
+            wire::export::qgc_plan(&response, -args.depth_m).map_err(|e| describe(&e))?
         }
     };
     let json = if args.pretty {

@@ -478,6 +478,45 @@ async fn geojson_answers_parse_as_line_strings_in_lon_lat_order() {
             assert!((22.0..28.5).contains(&position[0]) && (35.0..41.0).contains(&position[1]));
         }
     }
+    // The same route as a QGroundControl mission over REST, at 25 m depth.
+    let r = call(
+        test_config(),
+        Method::POST,
+        "/api/v1/plan?format=qgc&depth_m=25",
+        Some(&body.to_string()),
+    )
+    .await;
+    assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
+    assert_eq!(r.content_type, "application/vnd.qgroundcontrol.plan+json");
+    assert_conforms("/api/v1/plan", "post", &r);
+    let items = r.body["mission"]["items"].as_array().unwrap();
+    let first = plain["results"][0]["path_geo"].as_array().unwrap();
+    assert_eq!(items.len(), first.len());
+    for (item, p) in items.iter().zip(first) {
+        assert_eq!(
+            (
+                item["params"][4].clone(),
+                item["params"][5].clone(),
+                item["params"][6].clone()
+            ),
+            (p["lat"].clone(), p["lon"].clone(), json!(-25.0))
+        );
+    }
+    for bad in [
+        "format=geojson&depth_m=3",
+        "format=qgc&depth_m=-1",
+        "formt=json",
+    ] {
+        let r = call(
+            test_config(),
+            Method::POST,
+            &format!("/api/v1/plan?{bad}"),
+            Some(&body.to_string()),
+        )
+        .await;
+        assert_conforms("/api/v1/plan", "post", &r);
+        assert_eq!(r.status, StatusCode::BAD_REQUEST, "{bad}");
+    }
     // Formats that do not exist, and GeoJSON of a grid not on the Earth.
     let r = call(
         test_config(),

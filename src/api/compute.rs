@@ -39,44 +39,86 @@ impl Drop for CancelOnDrop {
 enum PlanFormat {
     Json,
     GeoJson,
+    /// A QGroundControl mission at this altitude (negative: a depth), m.
+    Qgc {
+        altitude_m: f64,
+    },
 }
 
 impl PlanFormat {
-    /// The `format` query parameter (default `json`); other parameters
-    /// are refused, so that a misspelt one is not silently ignored.
+    /// The `format` query parameter (default `json`) and, for `qgc`, the
+    /// waypoints' `depth_m`; other parameters are refused, so that a
+    /// misspelt one is not silently ignored.
     fn of(query: Option<&str>) -> Result<Self, Problem> {
-        let mut format = Self::Json;
+        let mut format = "json";
+        let mut depth_m = None;
+        let clip = |v: &str| v.chars().take(40).collect::<String>();
         for pair in query
             .unwrap_or_default()
             .split('&')
             .filter(|p| !p.is_empty())
         {
             let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
-            format = match (key, value) {
-                ("format", "json") => Self::Json,
-                ("format", "geojson") => Self::GeoJson,
-                ("format", other) => {
+            match key {
+                "format" => format = value,
+                "depth_m" => {
+                    let depth = value
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|d| (0.0..=12_000.0).contains(d))
+                        .ok_or_else(|| {
+                            Problem::bad_query(format!(
+                                "depth_m must be a number of metres within 0..=12000, got `{}`",
+                                clip(value)
+                            ))
+                        })?;
+                    depth_m = Some(depth);
+                }
+                other => {
                     return Err(Problem::bad_query(format!(
-                        "format must be `json` or `geojson`, got `{}`",
-                        other.chars().take(40).collect::<String>()
+                        "unknown query parameter `{}` (`format` and, with format=qgc, `depth_m`)",
+                        clip(other)
                     )))
                 }
-                (other, _) => {
-                    return Err(Problem::bad_query(format!(
-                        "unknown query parameter `{}` (only `format` is read)",
-                        other.chars().take(40).collect::<String>()
-                    )))
-                }
-            };
+            }
         }
-        Ok(format)
+        let chosen = match format {
+            "json" => Self::Json,
+            "geojson" => Self::GeoJson,
+            "qgc" => Self::Qgc {
+                altitude_m: -depth_m.unwrap_or(0.0),
+            },
+            other => {
+                return Err(Problem::bad_query(format!(
+                    "format must be `json`, `geojson` or `qgc`, got `{}`",
+                    clip(other)
+                )))
+            }
+        };
+        if depth_m.is_some() && !matches!(chosen, Self::Qgc { .. }) {
+            return Err(Problem::bad_query("depth_m is read with format=qgc only"));
+        }
+        Ok(chosen)
     }
 
     fn content_type(self) -> &'static str {
         match self {
             Self::Json => "application/json",
             Self::GeoJson => "application/geo+json",
+            Self::Qgc { .. } => "application/vnd.qgroundcontrol.plan+json",
         }
+    }
+
+    /// The answer in this format.
+    fn encode(self, response: &wire::PlanResponse) -> Result<Vec<u8>, wire::RequestError> {
+        let bytes = match self {
+            Self::Json => serde_json::to_vec(response),
+            Self::GeoJson => serde_json::to_vec(&wire::export::geojson(response)?),
+            Self::Qgc { altitude_m } => {
+                serde_json::to_vec(&wire::export::qgc_plan(response, altitude_m)?)
+            }
+        };
+        Ok(bytes.expect("plan answers serialise"))
     }
 }
 
@@ -104,13 +146,7 @@ pub(super) async fn plan(
                         observed
                             .metrics
                             .record_plans(response.results.iter().map(|r| &r.outcome));
-                        match format {
-                            PlanFormat::Json => Ok(serde_json::to_vec(&response)),
-                            PlanFormat::GeoJson => {
-                                wire::export::geojson(&response).map(|v| serde_json::to_vec(&v))
-                            }
-                        }
-                        .map(|bytes| bytes.expect("plan responses serialise"))
+                        format.encode(&response)
                     });
                 if ws.capacity_cells() > RETAINED_WORKSPACE_CELLS {
                     *ws = Workspace::new();

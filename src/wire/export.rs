@@ -73,30 +73,25 @@ pub fn geojson(response: &PlanResponse) -> Result<Value, RequestError> {
     Ok(json!({"type": "FeatureCollection", "features": features}))
 }
 
-/// A QGroundControl `.plan` mission flying `result`'s path: one
-/// NAV_WAYPOINT (frame 3, altitude relative to home) per waypoint, at
-/// `altitude_m` (negative: a depth), home at the first.
-pub fn qgc_plan(
-    response: &PlanResponse,
-    planner_index: usize,
-    altitude_m: f64,
-) -> Result<Value, RequestError> {
+/// A QGroundControl `.plan` mission flying the path of the first planner
+/// that found one: one NAV_WAYPOINT (frame 3, altitude relative to home)
+/// per waypoint, at `altitude_m` (negative: a depth), home at the first.
+pub fn qgc_plan(response: &PlanResponse, altitude_m: f64) -> Result<Value, RequestError> {
     if response.grid.georef.is_none() {
         return Err(not_georeferenced("A QGroundControl plan"));
     }
-    let result = &response.results[planner_index];
+    let result = response.results.iter().find(|r| r.found).ok_or_else(|| {
+        RequestError::new(
+            ErrorKind::InvalidOption,
+            "/planners",
+            "no planner found a path: there is no mission to write",
+        )
+    })?;
     let path = result
         .geo
         .as_ref()
         .map(|g| &g.path_geo[..])
         .unwrap_or_default();
-    if path.is_empty() {
-        return Err(RequestError::new(
-            ErrorKind::InvalidOption,
-            "",
-            format!("{} found no path to fly", result.planner),
-        ));
-    }
     let items: Vec<Value> = path
         .iter()
         .enumerate()
