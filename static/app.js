@@ -12,14 +12,20 @@ import { api } from "./api.js";
 import { plan, renderMetrics } from "./planning.js";
 import { endSession, lastEncounters, missionRequest, running, send, simulate, togglePause } from "./session.js";
 import { eventsCsv, exportCsv, exportEvents, exportJson, missionRecord, trajectoryCsv } from "./export.js";
+import { addZonePoint, chartForm, clearChart, clearZones, closeZone, decode, describePoint, exportRoute, geoAt, setChart } from "./chart.js";
+import { planRequest } from "./planning.js";
 
 /** Fastest moving obstacle the viewer sends, m/s (the server refuses faster ones). */
 const MAX_OBSTACLE_SPEED_MPS = 10;
 /** m/s of obstacle velocity per cell of drag. */
 const DRAG_MPS_PER_CELL = 0.25;
 
-/** Shows a new grid, and clears everything that belonged to the old one. */
-function setGrid(rows, start, goal, resolution = 1) {
+/** Shows a new grid, and clears everything that belonged to the old one;
+ * `chart` is what the server decoded of a ROS map or a bathymetry. */
+function setGrid(rows, start, goal, resolution = 1, chart = null) {
+  if (chart) setChart(chart.decoded, chart.name, chart.kind); else clearChart();
+  S.painted = new Set();
+  $("export-geojson").disabled = true; $("export-qgc").disabled = true;
   S.height = rows.length;
   S.width = rows[0].length;
   S.resolution = resolution;
@@ -60,6 +66,7 @@ canvas.addEventListener("mousedown", (ev) => {
     send({ type: "add_static", cells: [cell] });
     return;
   }
+  if (m === "zone") { addZonePoint(c); draw(); return; }
   if (m === "inject") {
     if (!running()) { status("Start a simulation first: moving obstacles join a running mission.", true); return; }
     S.drag = { from: c, to: c, velocity: { x: 0, y: 0 }, capped: false };
@@ -95,8 +102,7 @@ function obstacleTip(ev) {
 canvas.addEventListener("mousemove", (ev) => {
   const c = toCell(ev);
   const cell = { x: Math.floor(c.x), y: Math.floor(c.y) };
-  $("cursor").textContent = inside(cell)
-    ? `cell (${cell.x}, ${cell.y}) · ${(c.x * S.resolution).toFixed(2)}, ${(c.y * S.resolution).toFixed(2)} m` : "cell –";
+  $("cursor").textContent = inside(cell) ? describePoint(c) : "cell –";
   obstacleTip(ev);
   if (S.panning) {
     S.view.ox = S.panning.ox + (ev.clientX - S.panning.x) * devicePixelRatio;
@@ -133,6 +139,14 @@ window.addEventListener("mouseup", () => {
   }
 });
 
+canvas.addEventListener("dblclick", () => {
+  if (mode() !== "zone" || !S.zoneDraft) return;
+  // The double-click's two presses each added the same corner.
+  const d = S.zoneDraft;
+  while (d.length > 1 && Math.hypot(d[d.length - 1].x - d[d.length - 2].x, d[d.length - 1].y - d[d.length - 2].y) < 1e-6) d.pop();
+  closeZone(); renderMetrics(); draw();
+});
+
 canvas.addEventListener("wheel", (ev) => {
   ev.preventDefault();
   const r = canvas.getBoundingClientRect();
@@ -159,6 +173,12 @@ document.addEventListener("keydown", (ev) => {
   const typing = (t.tagName === "INPUT" && !["radio", "checkbox", "button", "file"].includes(t.type)) || t.tagName === "TEXTAREA";
   if (typing || ev.ctrlKey || ev.metaKey || ev.altKey || $("token-dialog").open) return;
   const key = ev.key.toLowerCase();
+  if (S.zoneDraft && (key === "enter" || key === "escape")) {
+    ev.preventDefault();
+    if (key === "enter") { closeZone(); renderMetrics(); } else { S.zoneDraft = null; status("No-go zone dropped."); }
+    draw();
+    return;
+  }
   const act = {
     p: () => plan(),
     s: () => startOrConfirm(),
@@ -227,10 +247,28 @@ function loadRequest(body) {
   $("max-time").value = body.max_time_s || 600;
 }
 
-async function loadFile(file) {
-  const text = await file.text();
-  const formats = "a MovingAI .map file, a plan or simulation request (.json), or a mission exported from here (.json)";
+/** Opens a chart (a bathymetry, or a ROS map's YAML and image) through the server. */
+async function loadChart(form, name, kind, start = null, goal = null) {
+  const decoded = await decode(form, name);
+  if (!decoded) return false;
+  S.scenario = null;
+  setGrid(decoded.rows, null, null, decoded.resolution_m, { decoded, name, kind });
+  S.start = start || firstFree(false); S.goal = goal || firstFree(true);
+  draw();
+  selectScenario("", name);
+  const where = decoded.georef ? ` on the Earth (transverse Mercator, ${decoded.resolution_m} m cells)` : ` (${decoded.resolution_m} m cells)`;
+  status(`Loaded ${name}: ${S.width}×${S.height}${where}. Set start and goal, then plan.`);
+  return true;
+}
+
+async function loadFile(fileOrFiles) {
+  const files = fileOrFiles instanceof File ? [fileOrFiles] : Array.from(fileOrFiles);
+  const file = files[0];
+  const formats = "a MovingAI .map file, a ROS map (.yaml with its image), a bathymetry (.asc), a plan or simulation request (.json), or a mission exported from here (.json)";
   try {
+    const chart = await chartForm(files);
+    if (chart) { await loadChart(chart.form, chart.name, chart.kind); return; }
+    const text = await file.text();
     if (file.name.endsWith(".map") || text.startsWith("type ")) {
       const r = parseMovingAi(text);
       S.scenario = null;
@@ -242,7 +280,15 @@ async function loadFile(file) {
       return;
     }
     let body;
-    try { body = JSON.parse(text); } catch { throw new Error(`it is neither JSON nor a MovingAI map; open ${formats}`); }
+    try { body = JSON.parse(text); } catch { throw new Error(`it is neither JSON nor a map; open ${formats}`); }
+    const request = body && body.request && body.format ? body.request : body;
+    const g = request && request.grid;
+    if (g && (g.bathymetry || g.ros_map || g.georef)) {
+      // A chart's request: the server decodes its grid; cell endpoints are kept.
+      const cell = (e) => (e && Number.isInteger(e.x) && Number.isInteger(e.y) ? { x: e.x, y: e.y } : null);
+      await loadChart(g, file.name, g.bathymetry ? "bathymetry" : "request", cell(request.start), cell(request.goal));
+      return;
+    }
     loadRequest(body);
     selectScenario("", file.name);
     status(`Loaded ${file.name}.`);
@@ -267,7 +313,13 @@ async function init() {
   $("export-events").onclick = exportEvents;
   $("load-scenario").onclick = () => $("scenario").value && loadScenario($("scenario").value);
   $("scenario").onchange = () => $("scenario").value && loadScenario($("scenario").value);
-  $("file").onchange = (ev) => ev.target.files[0] && loadFile(ev.target.files[0]);
+  $("file").onchange = (ev) => ev.target.files.length && loadFile(ev.target.files);
+  $("clear-zones").onclick = () => { clearZones(); renderMetrics(); draw(); };
+  $("export-geojson").onclick = () => exportRoute("geojson", planRequest());
+  $("export-qgc").onclick = () => {
+    const depth = Number($("qgc-depth").value) || 0;
+    exportRoute("qgc", planRequest(), depth > 0 ? `&depth_m=${depth}` : "");
+  };
   resize();
   drawPlots();
   renderPlannerChoice();
@@ -291,7 +343,7 @@ async function init() {
 }
 
 window.viewer = {
-  S, plan, simulate, loadScenario, loadFile, loadRequest, redraw: draw, toScreen,
+  S, plan, simulate, loadScenario, loadFile, loadRequest, redraw: draw, toScreen, geoAt, planRequest,
   headingSeries, missionRecord, missionRequest, trajectoryCsv, eventsCsv,
 };
 init();

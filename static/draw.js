@@ -58,6 +58,7 @@ export function draw() {
   ctx.drawImage(S.image, 0, 0);
   const band = $("show-band").checked ? bandImage() : null;
   if (band) ctx.drawImage(band, 0, 0, S.width, S.height);
+  drawZones();
   const w = 3;
   if (S.plan && $("show-expanded").checked) {
     // Expanded cells, translucent in each planner's colour (improved on top).
@@ -122,6 +123,28 @@ export function draw() {
   if (S.drag) dragLabel();
 }
 
+/** The no-go zones, and the one being drawn. */
+function drawZones() {
+  ctx.lineWidth = 2 / S.view.scale;
+  for (const ring of S.zones || []) {
+    ctx.beginPath();
+    ring.forEach((p, i) => (i ? ctx.lineTo(p.x, p.y) : ctx.moveTo(p.x, p.y)));
+    ctx.closePath();
+    ctx.fillStyle = "rgba(255,60,80,0.3)"; ctx.fill();
+    ctx.strokeStyle = "#ff3c50"; ctx.stroke();
+  }
+  const d = S.zoneDraft;
+  if (d && d.length) {
+    polyline(d.length > 1 ? d : [d[0], d[0]], "#ff3c50", 2, [5, 4]);
+    ctx.fillStyle = "#ff3c50";
+    for (const p of d) { ctx.beginPath(); ctx.arc(p.x, p.y, 3 / S.view.scale, 0, 2 * Math.PI); ctx.fill(); }
+  }
+}
+
+/** A length for a label: metres, or kilometres from 1 km. */
+export const lengthLabel = (m) => (m >= 1000 ? `${+(m / 1000).toFixed(3)} km` : `${+m.toFixed(3)} m`);
+const tickLabel = (m, step, unit = "") => (step >= 1000 ? `${+(m / 1000).toFixed(3)}${unit && " km"}` : `${+m.toFixed(3)}${unit && " m"}`);
+
 /** Dark dashes for the raw search paths: readable on the pale free cells. */
 const RAW_INK = "#1b4f8a";
 
@@ -157,21 +180,22 @@ function drawAxes() {
     const sx = v.ox + x * v.scale;
     if (sx < left || sx > canvas.width - 4 * k) continue;
     ctx.beginPath(); ctx.moveTo(sx, top); ctx.lineTo(sx, top - 4 * k); ctx.stroke();
-    ctx.fillText(`${+(x * S.resolution).toFixed(3)}`, sx, top - 4 * k);
+    // The top axis names its unit once the map is large enough for kilometres.
+    ctx.fillText(tickLabel(x * S.resolution, step, step >= 1000 ? "unit" : ""), sx, top - 4 * k);
   }
   ctx.textAlign = "right"; ctx.textBaseline = "middle";
   for (let y = cells; y <= S.height + 1e-9; y += cells) {
     const sy = v.oy + y * v.scale;
     if (sy < top + 8 * k || sy > canvas.height - 4 * k) continue;
     ctx.beginPath(); ctx.moveTo(left, sy); ctx.lineTo(left + 4 * k, sy); ctx.stroke();
-    ctx.fillText(`${+(y * S.resolution).toFixed(3)}`, left - 2 * k, sy);
+    ctx.fillText(tickLabel(y * S.resolution, step), left - 2 * k, sy);
   }
   // The scale bar, bottom right.
   const bar = step * v.scale / S.resolution, bx = canvas.width - bar - 14 * k, by = canvas.height - 12 * k;
   ctx.fillStyle = "#000a"; ctx.fillRect(bx - 6 * k, by - 18 * k, bar + 12 * k, 24 * k);
   ctx.fillStyle = "#e6edf3"; ctx.fillRect(bx, by - 3 * k, bar, 3 * k);
   ctx.textAlign = "center"; ctx.textBaseline = "bottom";
-  ctx.fillText(`${step} m`, bx + bar / 2, by - 4 * k);
+  ctx.fillText(lengthLabel(step), bx + bar / 2, by - 4 * k);
   S.scaleBar = { metres: step, pixels: bar };
 }
 

@@ -2,6 +2,7 @@
 // no-go band, and MovingAI text.
 
 import { S } from "./state.js";
+import { depthColour } from "./chart.js";
 
 export function rows() {
   const out = [];
@@ -20,19 +21,27 @@ export function rebuildImage() {
   const g = img.getContext("2d");
   const data = g.createImageData(S.width, S.height);
   for (let i = 0; i < S.blocked.length; i++) {
-    const v = S.blocked[i] ? [40, 52, 64] : [214, 226, 236];
+    const v = cellColour(i);
     data.data.set([v[0], v[1], v[2], 255], i * 4);
   }
   g.putImageData(data, 0, 0);
   S.image = img;
 }
 
+/** A cell's colour: painted cells dark; on a bathymetry, its depth. */
+function cellColour(i) {
+  if (S.chart && S.chart.depth && !S.painted.has(i)) return depthColour(i);
+  return S.blocked[i] ? [40, 52, 64] : [214, 226, 236];
+}
+
 export function setCell(x, y, blocked) {
   if (x < 0 || y < 0 || x >= S.width || y >= S.height) return;
-  if (S.blocked[y * S.width + x] !== (blocked ? 1 : 0)) S.band.dirty = true;
-  S.blocked[y * S.width + x] = blocked ? 1 : 0;
+  const i = y * S.width + x;
+  if (S.blocked[i] !== (blocked ? 1 : 0)) S.band.dirty = true;
+  S.blocked[i] = blocked ? 1 : 0;
+  if (blocked) S.painted.add(i); else S.painted.delete(i);
   const g = S.image.getContext("2d");
-  g.fillStyle = blocked ? "rgb(40,52,64)" : "rgb(214,226,236)";
+  g.fillStyle = `rgb(${cellColour(i).join(",")})`;
   g.fillRect(x, y, 1, 1);
 }
 

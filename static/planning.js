@@ -6,6 +6,22 @@ import { rows } from "./grid.js";
 import { draw } from "./draw.js";
 import { chosenPlanners, pathKey, plannerLabel, renderPlannerLegend } from "./planners.js";
 import { api } from "./api.js";
+import { gridBody, noGoBody } from "./chart.js";
+
+/** The plan request for what is on screen. */
+export function planRequest(planners = chosenPlanners()) {
+  const radius = Number($("hull-radius").value) || 0, margin = Number($("hull-margin").value) || 0;
+  const body = {
+    ...gridBody(rows()), start: S.start, goal: S.goal, planners,
+    options: {
+      allow_corner_cutting: $("corner").checked, return_expanded: $("show-expanded").checked,
+      vehicle_radius_m: radius, safety_margin_m: margin,
+    },
+  };
+  const noGo = noGoBody();
+  if (noGo) body.no_go = noGo;
+  return body;
+}
 
 export async function plan() {
   if (!S.width) return;
@@ -16,13 +32,7 @@ export async function plan() {
   const radius = Number($("hull-radius").value) || 0, margin = Number($("hull-margin").value) || 0;
   const planners = chosenPlanners();
   if (!planners.length) { status("Choose at least one planner.", true); return; }
-  const body = {
-    grid: { rows: rows() }, start: S.start, goal: S.goal, resolution_m: S.resolution, planners,
-    options: {
-      allow_corner_cutting: $("corner").checked, return_expanded: $("show-expanded").checked,
-      vehicle_radius_m: radius, safety_margin_m: margin,
-    },
-  };
+  const body = planRequest(planners);
   let res;
   try {
     res = await api("/api/v1/plan", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
@@ -32,6 +42,9 @@ export async function plan() {
   }
   if (!res.ok) { status(await problemText(res), true); return; }
   S.plan = await res.json();
+  const onEarth = !!(S.chart && S.chart.georef) && S.plan.results.some((r) => r.found);
+  $("export-geojson").disabled = !onEarth;
+  $("export-qgc").disabled = !onEarth;
   S.band.clearance = (radius + margin) / S.resolution;
   renderMetrics();
   draw();

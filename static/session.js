@@ -7,6 +7,7 @@ import { $, S, status, say } from "./state.js";
 import { rows, setCell } from "./grid.js";
 import { scheduleDraw } from "./plots.js";
 import { api, sessionProtocols } from "./api.js";
+import { gridBody, noGoBody } from "./chart.js";
 
 /** Fields of a scenario body the live mission takes over. */
 const CARRIED = ["vehicle", "dwa", "options", "obstacles", "static_events", "start_heading_rad", "max_time_s",
@@ -37,7 +38,9 @@ export function endSession({ clear = false } = {}) {
 /** The simulation request of what is on screen: the scenario's fields, the inputs on top. */
 export function missionRequest() {
   const sc = S.scenario || {};
-  const body = { grid: { rows: rows() }, start: S.start, goal: S.goal, resolution_m: S.resolution };
+  const body = { ...gridBody(rows()), start: S.start, goal: S.goal };
+  const noGo = noGoBody();
+  if (noGo) body.no_go = noGo;
   for (const k of CARRIED) if (sc[k] !== undefined && sc[k] !== null) body[k] = structuredClone(sc[k]);
   const maxTime = Number($("max-time").value);
   if (maxTime > 0) body.max_time_s = maxTime;

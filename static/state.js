@@ -16,6 +16,10 @@ export const S = {
   session: null,          // live session state
   image: null,            // offscreen canvas with one pixel per cell
   band: { clearance: 0, image: null, pixels: 0, ppc: 1, dirty: true }, // the hull's no-go band
+  chart: null,            // a decoded ROS map or bathymetry: georef, lattice, depths
+  zones: [],              // no-go zones: rings of points in cell units
+  zoneDraft: null,        // the zone being drawn
+  painted: new Set(),     // cells painted blocked by hand (drawn dark on a chart)
 };
 
 // ---------- status and errors ----------

@@ -9,7 +9,7 @@
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
 import { spawn } from "node:child_process";
-import { mkdirSync, writeFileSync } from "node:fs";
+import { mkdirSync, readFileSync, writeFileSync } from "node:fs";
 import { dirname, join } from "node:path";
 import { fileURLToPath } from "node:url";
 import { chromium } from "playwright-core";
@@ -69,6 +69,13 @@ async function pixelAtCell(page, x, y) {
     const px = Math.round(S.view.ox + (cx + 0.5) * S.view.scale), py = Math.round(S.view.oy + (cy + 0.5) * S.view.scale);
     return Array.from(c.getContext("2d").getImageData(px, py, 1, 1).data.slice(0, 3));
   }, [x, y]);
+}
+
+/** All the text of a readable stream (a download). */
+async function streamText(stream) {
+  const chunks = [];
+  for await (const c of stream) chunks.push(c);
+  return Buffer.concat(chunks).toString("utf8");
 }
 
 const near = (rgb, hex) => {
@@ -389,7 +396,6 @@ test("keyboard planning, exports, and a 1024×1024 map that stays quick to draw"
     assert.equal(download.suggestedFilename(), name);
     const path = join(out, name);
     await download.saveAs(path);
-    const { readFileSync } = await import("node:fs");
     assert.ok(check(readFileSync(path, "utf8")), `${name} content`);
   }
   // A 1024×1024 map from disk: loading and one full redraw.
@@ -596,7 +602,7 @@ test("loading a scenario mid-run leaves nothing of the old one on screen", async
   writeFileSync(scen, "version 1\n0\tmaze.map\t512\t512\t1\t2\t3\t4\t5.0\n");
   await page.setInputFiles("#file", scen);
   await page.waitForFunction(() => /Cannot read queries\.scen/.test(document.getElementById("status").innerText));
-  assert.match(await page.locator("#status").innerText(), /MovingAI \.map file, a plan or simulation request/);
+  assert.match(await page.locator("#status").innerText(), /MovingAI \.map file, a ROS map \(\.yaml with its image\), a bathymetry \(\.asc\), a plan or simulation request/);
   assert.deepEqual(errors, []);
   await page.close();
 });
@@ -696,6 +702,168 @@ test("no path: the metrics table says so and why, without a change column", asyn
   assert.match(await page.locator("#same-path").innerText(), /classic A\* and improved A\* found the same path/);
   // Planning time is not judged better or worse.
   assert.equal(await page.locator('#metrics tr[data-metric="planning_time_ms"] td.better, #metrics tr[data-metric="planning_time_ms"] td.worse').count(), 0);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("charts: a bathymetry shades depth with a colour bar, the cursor reads position and depth, a zone drawn by clicking is gone around, and the route exports as GeoJSON and QGC", async () => {
+  const { page, errors } = await openViewer();
+  const asc = join(root, "tests", "data", "bathymetry", "aegean_etopo5.asc");
+  await page.fill("#min-depth", "50");
+  await page.fill("#chart-resolution", "4000");
+  await page.setInputFiles("#file", asc);
+  await page.waitForFunction(() => window.viewer.S.chart && window.viewer.S.chart.depth);
+  const info = await page.evaluate(() => {
+    const { S } = window.viewer;
+    return { w: S.width, h: S.height, res: S.resolution, georef: S.chart.georef, max: S.chart.maxDepth };
+  });
+  assert.equal(info.res, 4000);
+  assert.equal(info.georef.projection, "transverse_mercator");
+  assert.ok(info.max > 2000, `deepest ${info.max} m`);
+  assert.equal(await page.locator("#depth-bar").isVisible(), true);
+  assert.equal(await page.locator("#depth-min").innerText(), "50 m");
+  // Land is tan, deep water dark blue: find a land cell and the deepest one.
+  const cells = await page.evaluate(() => {
+    const { S } = window.viewer, d = S.chart.depth;
+    let land = -1, deep = 0;
+    // The deepest cell away from the edges, where the scale bar and labels are.
+    const middle = (i) => { const x = i % S.width, y = Math.floor(i / S.width); return x > S.width / 4 && x < S.width * 3 / 4 && y > S.height / 4 && y < S.height * 3 / 4; };
+    for (let i = 0; i < d.length; i++) { if (land < 0 && d[i] < -200 && middle(i)) land = i; if (middle(i) && !(d[i] <= d[deep])) deep = i; }
+    return { land: { x: land % S.width, y: Math.floor(land / S.width) }, deep: { x: deep % S.width, y: Math.floor(deep / S.width) } };
+  });
+  assert.ok(near(await pixelAtCell(page, cells.land.x, cells.land.y), "#b59a6a"), "land is tan");
+  const deepRgb = await pixelAtCell(page, cells.deep.x, cells.deep.y);
+  assert.ok(deepRgb[2] > deepRgb[0] + 60, `deep water is blue: ${deepRgb}`);
+  // The cursor over Athens's cell reads its position (within a cell) and says it is land.
+  const athens = await page.evaluate(() => {
+    const { S, geoAt } = window.viewer;
+    // Search the cell whose centre's position is nearest Athens (37.98 N, 23.73 E).
+    let best = null;
+    for (let y = 0; y < S.height; y++) for (let x = 0; x < S.width; x++) {
+      const g = geoAt({ x: x + 0.5, y: y + 0.5 });
+      const d = Math.hypot(g.lat - 37.98, (g.lon - 23.73) * Math.cos(0.663));
+      if (!best || d < best.d) best = { x, y, d };
+    }
+    return best;
+  });
+  assert.ok(athens.d < 0.04, `nearest cell centre ${athens.d}° away`);
+  const box = await page.locator("#map").boundingBox();
+  const screen = await page.evaluate(([x, y]) => window.viewer.toScreen({ x: x + 0.5, y: y + 0.5 }), [athens.x, athens.y]);
+  const dpr = await page.evaluate(() => devicePixelRatio);
+  await page.mouse.move(box.x + screen.x / dpr, box.y + screen.y / dpr);
+  const readout = await page.locator("#cursor").innerText();
+  assert.match(readout, /3[78]\.\d{5}° N, 23\.\d{5}° E · land \d+ m high/);
+  assert.match(readout, /km|\d+\.\d{2}, \d+\.\d{2} m/);
+  // The scale bar is in kilometres on a 1000 km map.
+  assert.ok((await page.evaluate(() => window.viewer.S.scaleBar.metres)) >= 1000);
+  // Start in the Saronic Gulf's deep water, goal north of Heraklion, then plan.
+  const ends = await page.evaluate(() => {
+    const { S, geoAt } = window.viewer;
+    const nearest = (lat, lon) => {
+      let best = null;
+      for (let y = 0; y < S.height; y++) for (let x = 0; x < S.width; x++) {
+        if (S.blocked[y * S.width + x]) continue;
+        const g = geoAt({ x: x + 0.5, y: y + 0.5 });
+        const d = Math.hypot(g.lat - lat, g.lon - lon);
+        if (!best || d < best.d) best = { x, y, d };
+      }
+      return { x: best.x, y: best.y };
+    };
+    S.start = nearest(37.7, 23.6); S.goal = nearest(35.45, 25.15);
+    return { start: S.start, goal: S.goal };
+  });
+  await page.check("#planner-improved_astar").catch(() => {});
+  await page.click("#plan");
+  await page.waitForFunction(() => window.viewer.S.plan && /Planned/.test(document.getElementById("status").innerText));
+  const direct = await page.evaluate(() => window.viewer.S.plan.results.map((r) => r.geodesic_length_m));
+  assert.ok(direct.every((l) => l > 250000 && l < 400000), `${direct}`);
+  // Draw a no-go zone across the middle of the route by clicking its corners.
+  await page.check("input[name=mode][value=zone]");
+  const mid = { x: (ends.start.x + ends.goal.x) / 2, y: (ends.start.y + ends.goal.y) / 2 };
+  const corner = async (dx, dy, dbl = false) => {
+    const p = await page.evaluate(([x, y]) => window.viewer.toScreen({ x, y }), [mid.x + dx, mid.y + dy]);
+    const at = [box.x + p.x / dpr, box.y + p.y / dpr];
+    if (dbl) await page.mouse.dblclick(...at); else await page.mouse.click(...at);
+  };
+  await corner(-6, -6); await corner(6, -6); await corner(6, 6); await corner(-6, 6, true);
+  assert.equal(await page.evaluate(() => window.viewer.S.zones.length), 1);
+  assert.equal(await page.evaluate(() => window.viewer.S.zones[0].length), 4);
+  const request = await page.evaluate(() => window.viewer.planRequest());
+  assert.equal(request.no_go.type, "MultiPolygon");
+  const ring = request.no_go.coordinates[0][0];
+  assert.equal(ring.length, 5);
+  assert.deepEqual(ring[0], ring[4]);
+  assert.ok(ring.every(([lon, lat]) => lon > 22 && lon < 28.5 && lat > 35 && lat < 41), "positions are [lon, lat]");
+  assert.ok(request.grid.georef && request.grid.rows.length === info.h);
+  await page.click("#plan");
+  await page.waitForFunction(() => window.viewer.S.plan && /Planned/.test(document.getElementById("status").innerText));
+  // No waypoint and no leg of any route enters the zone (in cells, on screen).
+  const inZone = await page.evaluate(() => {
+    const { S } = window.viewer, ring = S.zones[0];
+    const inside = (p) => {
+      let c = false;
+      for (let i = 0, j = ring.length - 1; i < ring.length; j = i++) {
+        const a = ring[i], b = ring[j];
+        if ((a.y > p.y) !== (b.y > p.y) && p.x < a.x + ((p.y - a.y) / (b.y - a.y)) * (b.x - a.x)) c = !c;
+      }
+      return c;
+    };
+    let hits = 0;
+    for (const r of S.plan.results) {
+      for (let k = 0; k + 1 < r.path.length; k++) {
+        const a = r.path[k], b = r.path[k + 1];
+        for (let t = 0; t <= 1; t += 0.01) if (inside({ x: a.x + 0.5 + (b.x - a.x) * t, y: a.y + 0.5 + (b.y - a.y) * t })) hits++;
+      }
+    }
+    return hits;
+  });
+  assert.equal(inZone, 0);
+  const around = await page.evaluate(() => window.viewer.S.plan.results.map((r) => r.geodesic_length_m));
+  around.forEach((l, i) => assert.ok(l > direct[i], `${l} > ${direct[i]}`));
+  await page.screenshot({ path: join(out, "viewer-bathymetry.png") });
+  // Exports: GeoJSON and a QGC mission at 20 m.
+  assert.equal(await page.locator("#export-geojson").isEnabled(), true);
+  const [geo] = await Promise.all([page.waitForEvent("download"), page.click("#export-geojson")]);
+  const fc = JSON.parse(await streamText(await geo.createReadStream()));
+  assert.equal(fc.type, "FeatureCollection");
+  assert.equal(fc.features[0].geometry.type, "LineString");
+  const [lon0, lat0] = fc.features[0].geometry.coordinates[0];
+  assert.ok(lon0 > 23 && lon0 < 24 && lat0 > 37 && lat0 < 38, `${lon0}, ${lat0}`);
+  await page.fill("#qgc-depth", "20");
+  const [qgc] = await Promise.all([page.waitForEvent("download"), page.click("#export-qgc")]);
+  assert.match(qgc.suggestedFilename(), /\.plan$/);
+  const mission = JSON.parse(await streamText(await qgc.createReadStream()));
+  assert.equal(mission.fileType, "Plan");
+  assert.ok(mission.mission.items.every((it) => it.command === 16 && it.frame === 3 && it.params[6] === -20));
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("charts: a ROS map opens from its YAML and image together, and the cursor reads map-frame metres", async () => {
+  const { page, errors } = await openViewer();
+  const dir = join(root, "tests", "data", "ros");
+  await page.setInputFiles("#file", [join(dir, "tb3_sandbox.yaml"), join(dir, "tb3_sandbox.pgm")]);
+  await page.waitForFunction(() => window.viewer.S.chart && window.viewer.S.chart.kind === "ros_map");
+  const s = await page.evaluate(() => ({ w: window.viewer.S.width, h: window.viewer.S.height, res: window.viewer.S.resolution, origin: window.viewer.S.chart.origin_m }));
+  assert.equal(s.res, 0.05);
+  assert.deepEqual([s.w, s.h], [384, 384]);
+  // The south-west corner of the image is the YAML's origin.
+  const yaml = readFileSync(join(dir, "tb3_sandbox.yaml"), "utf8");
+  const origin = yaml.match(/origin:\s*\[([^\]]+)\]/)[1].split(",").map(Number);
+  assert.ok(Math.abs(s.origin.x_m - origin[0]) < 1e-9 && Math.abs(s.origin.y_m - origin[1]) < 1e-9);
+  // The cursor at the centre of cell (10, 383) (the bottom row) reads origin + (10.5, 0.5) cells.
+  const box = await page.locator("#map").boundingBox();
+  const dpr = await page.evaluate(() => devicePixelRatio);
+  const p = await page.evaluate(() => window.viewer.toScreen({ x: 10.5, y: 383.5 }));
+  await page.mouse.move(box.x + p.x / dpr, box.y + p.y / dpr);
+  const readout = await page.locator("#cursor").innerText();
+  const m = readout.match(/cell \((\d+), (\d+)\) · (-?\d+\.\d+), (-?\d+\.\d+) m/);
+  assert.ok(m, readout);
+  const [cx, cy] = [Number(m[1]), Number(m[2])];
+  assert.ok(Math.abs(Number(m[3]) - (origin[0] + (cx + 0.5) * 0.05)) <= 0.05 && Math.abs(Number(m[4]) - (origin[1] + (383 - cy + 0.5) * 0.05)) <= 0.05, readout);
+  // A YAML alone says what is missing.
+  await page.setInputFiles("#file", join(dir, "tb3_sandbox.yaml"));
+  await page.waitForFunction(() => /choose the YAML and the image together/.test(document.getElementById("status").innerText));
   assert.deepEqual(errors, []);
   await page.close();
 });
