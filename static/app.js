@@ -12,7 +12,7 @@ import { api } from "./api.js";
 import { plan, renderMetrics } from "./planning.js";
 import { endSession, lastEncounters, missionRequest, running, send, simulate, togglePause } from "./session.js";
 import { eventsCsv, exportCsv, exportEvents, exportJson, missionRecord, trajectoryCsv } from "./export.js";
-import { addZonePoint, chartForm, clearChart, clearZones, closeZone, decode, describePoint, exportRoute, geoAt, setChart } from "./chart.js";
+import { addZonePoint, cellAtGeo, chartForm, clearChart, clearZones, closeZone, decode, describePoint, exportRoute, geoAt, setChart, setLoadedZones } from "./chart.js";
 import { planRequest } from "./planning.js";
 
 /** Fastest moving obstacle the viewer sends, m/s (the server refuses faster ones). */
@@ -244,6 +244,8 @@ function loadRequest(body) {
   if (!r) throw new Error("the JSON has no grid (rows, occupancy or movingai)");
   S.scenario = body;
   setGrid(r, body.start, body.goal, body.resolution_m || 1);
+  setLoadedZones(body.no_go);
+  draw();
   $("max-time").value = body.max_time_s || 600;
 }
 
@@ -253,7 +255,14 @@ async function loadChart(form, name, kind, start = null, goal = null) {
   if (!decoded) return false;
   S.scenario = null;
   setGrid(decoded.rows, null, null, decoded.resolution_m, { decoded, name, kind });
-  S.start = start || firstFree(false); S.goal = goal || firstFree(true);
+  // Endpoints given as positions land on the cell under them.
+  const place = (e) => {
+    if (!e || !e.geo) return e;
+    const p = cellAtGeo(e.geo.lat, e.geo.lon);
+    const c = { x: Math.floor(p.x), y: Math.floor(p.y) };
+    return c.x >= 0 && c.y >= 0 && c.x < S.width && c.y < S.height ? c : null;
+  };
+  S.start = place(start) || firstFree(false); S.goal = place(goal) || firstFree(true);
   draw();
   selectScenario("", name);
   const where = decoded.georef ? ` on the Earth (transverse Mercator, ${decoded.resolution_m} m cells)` : ` (${decoded.resolution_m} m cells)`;
@@ -285,8 +294,14 @@ async function loadFile(fileOrFiles) {
     const g = request && request.grid;
     if (g && (g.bathymetry || g.ros_map || g.georef)) {
       // A chart's request: the server decodes its grid; cell endpoints are kept.
-      const cell = (e) => (e && Number.isInteger(e.x) && Number.isInteger(e.y) ? { x: e.x, y: e.y } : null);
-      await loadChart(g, file.name, g.bathymetry ? "bathymetry" : "request", cell(request.start), cell(request.goal));
+      const cell = (e) => {
+        if (e && Number.isInteger(e.x) && Number.isInteger(e.y)) return { x: e.x, y: e.y };
+        return e && Number.isFinite(e.lat) && Number.isFinite(e.lon) ? { geo: e } : null;
+      };
+      if (await loadChart(g, file.name, g.bathymetry ? "bathymetry" : "request", cell(request.start), cell(request.goal))) {
+        setLoadedZones(request.no_go);
+        draw();
+      }
       return;
     }
     loadRequest(body);
@@ -343,7 +358,7 @@ async function init() {
 }
 
 window.viewer = {
-  S, plan, simulate, loadScenario, loadFile, loadRequest, redraw: draw, toScreen, geoAt, planRequest,
+  S, plan, simulate, loadScenario, loadFile, loadRequest, redraw: draw, toScreen, geoAt, cellAtGeo, planRequest,
   headingSeries, missionRecord, missionRequest, trajectoryCsv, eventsCsv,
 };
 init();

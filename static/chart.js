@@ -59,13 +59,19 @@ export function setChart(decoded, name, kind) {
     origin_m: decoded.origin_m, depth, maxDepth,
     minDepth: kind === "bathymetry" ? Number($("min-depth").value) || 0 : null,
   };
-  S.zones = []; S.zoneDraft = null;
+  S.zones = []; S.zoneDraft = null; S.loadedNoGo = null; S.loadedZoneRings = [];
   renderDepthBar();
+}
+
+/** Shows a request's own no-go zones, which go with its plans as they are. */
+export function setLoadedZones(noGo) {
+  S.loadedNoGo = noGo || null;
+  S.loadedZoneRings = noGo ? zoneRings(noGo) : [];
 }
 
 /** Forgets the chart (a scenario or a plain map was loaded). */
 export function clearChart() {
-  S.chart = null; S.zones = []; S.zoneDraft = null;
+  S.chart = null; S.zones = []; S.zoneDraft = null; S.loadedNoGo = null; S.loadedZoneRings = [];
   renderDepthBar();
 }
 
@@ -129,6 +135,37 @@ export function geoAt(p) {
   return { lat: mix(L.lat), lon: mix(L.lon) };
 }
 
+/** The point in cell units of a position (the lattice's interpolation inverted by Newton's method). */
+export function cellAtGeo(lat, lon) {
+  let p = { x: S.width / 2, y: S.height / 2 };
+  for (let k = 0; k < 30; k++) {
+    const g = geoAt(p), h = 1e-3;
+    const gx = geoAt({ x: p.x + h, y: p.y }), gy = geoAt({ x: p.x, y: p.y + h });
+    const a = (gx.lon - g.lon) / h, b = (gy.lon - g.lon) / h, c = (gx.lat - g.lat) / h, d = (gy.lat - g.lat) / h;
+    const det = a * d - b * c, rl = lon - g.lon, rt = lat - g.lat;
+    const dx = (d * rl - b * rt) / det, dy = (a * rt - c * rl) / det;
+    p = { x: p.x + dx, y: p.y + dy };
+    if (Math.hypot(dx, dy) < 1e-6) break;
+  }
+  return p;
+}
+
+/** The rings of a GeoJSON Polygon, MultiPolygon or FeatureCollection in cell units. */
+export function zoneRings(geojson) {
+  const polygons = [];
+  const take = (g) => {
+    if (!g) return;
+    if (g.type === "Polygon") polygons.push(g.coordinates);
+    else if (g.type === "MultiPolygon") polygons.push(...g.coordinates);
+    else if (g.type === "FeatureCollection") (g.features || []).forEach((f) => take(f.geometry));
+  };
+  take(geojson);
+  const o = S.chart ? S.chart.origin_m : { x_m: 0, y_m: 0 };
+  const toCell = ([a, b]) => (S.chart && S.chart.lattice ? cellAtGeo(b, a)
+    : { x: (a - o.x_m) / S.resolution, y: S.height - (b - o.y_m) / S.resolution });
+  return polygons.flatMap((rings) => rings.map((ring) => ring.map(toCell)));
+}
+
 /** What the cursor readout says of a point in cell units. */
 export function describePoint(p) {
   const cell = { x: Math.floor(p.x), y: Math.floor(p.y) };
@@ -154,6 +191,16 @@ export function gridBody(rows) {
 
 /** The zones drawn, as a GeoJSON MultiPolygon: [lon, lat] on the Earth, map-frame metres otherwise. */
 export function noGoBody() {
+  const loaded = S.loadedNoGo;
+  const drawn = drawnNoGo();
+  if (loaded && drawn) return { type: "FeatureCollection", features: [loaded, drawn].flatMap(asFeatures) };
+  return loaded || drawn;
+}
+
+/** A zone object as Features of a FeatureCollection. */
+const asFeatures = (g) => (g.type === "FeatureCollection" ? g.features : [{ type: "Feature", geometry: g, properties: {} }]);
+
+function drawnNoGo() {
   if (!S.zones || !S.zones.length) return null;
   const position = (p) => {
     const g = geoAt(p);
@@ -186,7 +233,7 @@ export function closeZone() {
 }
 
 export function clearZones() {
-  S.zones = []; S.zoneDraft = null; S.plan = null;
+  S.zones = []; S.zoneDraft = null; S.plan = null; S.loadedNoGo = null; S.loadedZoneRings = [];
   status("No-go zones cleared.");
 }
 

@@ -133,6 +133,14 @@ function drawZones() {
     ctx.fillStyle = "rgba(255,60,80,0.3)"; ctx.fill();
     ctx.strokeStyle = "#ff3c50"; ctx.stroke();
   }
+  // A loaded request's zones: each ring outlined (holes too), filled even-odd.
+  const loaded = S.loadedZoneRings || [];
+  if (loaded.length) {
+    ctx.beginPath();
+    for (const ring of loaded) ring.forEach((p, i) => (i ? ctx.lineTo(p.x, p.y) : ctx.moveTo(p.x, p.y)));
+    ctx.fillStyle = "rgba(255,60,80,0.3)"; ctx.fill("evenodd");
+    ctx.strokeStyle = "#ff3c50"; ctx.stroke();
+  }
   const d = S.zoneDraft;
   if (d && d.length) {
     polyline(d.length > 1 ? d : [d[0], d[0]], "#ff3c50", 2, [5, 4]);

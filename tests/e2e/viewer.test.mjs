@@ -867,3 +867,50 @@ test("charts: a ROS map opens from its YAML and image together, and the cursor r
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test("charts: a request with a bathymetry and a no-go zone opens with its zone drawn, and plans with it", async () => {
+  const { page, errors } = await openViewer();
+  const esri = readFileSync(join(root, "tests", "data", "bathymetry", "aegean_etopo5.asc"), "utf8");
+  const zone = { type: "Polygon", coordinates: [[[24.0, 36.3], [24.7, 36.3], [24.7, 36.9], [24.0, 36.9], [24.0, 36.3]]] };
+  const file = join(out, "aegean-request.json");
+  writeFileSync(file, JSON.stringify({
+    grid: { bathymetry: { esri_ascii: esri, min_depth_m: 50, resolution_m: 4000 } },
+    start: { lat: 37.2, lon: 24.3 }, goal: { lat: 36.0, lon: 24.4 }, no_go: zone,
+  }));
+  await page.setInputFiles("#file", file);
+  await page.waitForFunction(() => window.viewer.S.chart && (window.viewer.S.loadedZoneRings || []).length === 1);
+  // The zone's corners land where the lattice puts those positions, and back.
+  const check = await page.evaluate(() => {
+    const { S, geoAt } = window.viewer;
+    return S.loadedZoneRings[0].map((p) => geoAt(p));
+  });
+  zone.coordinates[0].forEach(([lon, lat], i) => {
+    assert.ok(Math.abs(check[i].lat - lat) < 1e-6 && Math.abs(check[i].lon - lon) < 1e-6, `${i}: ${JSON.stringify(check[i])}`);
+  });
+  // Endpoints given as positions sit on the cells under them.
+  const ends = await page.evaluate(() => [window.viewer.S.start, window.viewer.S.goal].map((c) => window.viewer.geoAt({ x: c.x + 0.5, y: c.y + 0.5 })));
+  const res = 4000 / 111000;
+  assert.ok(Math.abs(ends[0].lat - 37.2) < res && Math.abs(ends[0].lon - 24.3) < res * 1.3, JSON.stringify(ends[0]));
+  assert.ok(Math.abs(ends[1].lat - 36.0) < res && Math.abs(ends[1].lon - 24.4) < res * 1.3, JSON.stringify(ends[1]));
+  const request = await page.evaluate(() => window.viewer.planRequest());
+  assert.deepEqual(request.no_go, zone);
+  await page.click("#plan");
+  await page.waitForFunction(() => window.viewer.S.plan && /Planned|No path/.test(document.getElementById("status").innerText));
+  assert.match(await page.locator("#status").innerText(), /Planned/);
+  // The straight line from start to goal crosses the zone; every route goes round it.
+  const crossings = await page.evaluate(() => {
+    const { S, geoAt } = window.viewer;
+    const inside = ({ lat, lon }) => lon > 24.0 && lon < 24.7 && lat > 36.3 && lat < 36.9;
+    return S.plan.results.map((r) => {
+      let hits = 0;
+      for (let k = 0; k + 1 < r.path.length; k++) {
+        const a = r.path[k], b = r.path[k + 1];
+        for (let t = 0; t <= 1; t += 0.01) if (inside(geoAt({ x: a.x + 0.5 + (b.x - a.x) * t, y: a.y + 0.5 + (b.y - a.y) * t }))) hits++;
+      }
+      return hits;
+    });
+  });
+  assert.deepEqual(crossings, [0, 0]);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
