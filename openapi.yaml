@@ -92,7 +92,7 @@ paths:
         - name: depth_m
           in: query
           required: false
-          description: With `format=qgc`, the waypoints' depth in metres (their altitude is its negative).
+          description: With `format=qgc`, the waypoints' depth in metres (their altitude is its negative); with another format it is refused with 422.
           schema: { type: number, minimum: 0, maximum: 12000 }
       requestBody:
         required: true

@@ -502,10 +502,11 @@ async fn geojson_answers_parse_as_line_strings_in_lon_lat_order() {
             (p["lat"].clone(), p["lon"].clone(), json!(-25.0))
         );
     }
-    for bad in [
-        "format=geojson&depth_m=3",
-        "format=qgc&depth_m=-1",
-        "formt=json",
+    for (bad, status) in [
+        ("format=geojson&depth_m=3", StatusCode::UNPROCESSABLE_ENTITY),
+        ("depth_m=0", StatusCode::UNPROCESSABLE_ENTITY),
+        ("format=qgc&depth_m=-1", StatusCode::BAD_REQUEST),
+        ("formt=json", StatusCode::BAD_REQUEST),
     ] {
         let r = call(
             test_config(),
@@ -515,7 +516,7 @@ async fn geojson_answers_parse_as_line_strings_in_lon_lat_order() {
         )
         .await;
         assert_conforms("/api/v1/plan", "post", &r);
-        assert_eq!(r.status, StatusCode::BAD_REQUEST, "{bad}");
+        assert_eq!(r.status, status, "{bad}");
     }
     // Formats that do not exist, and GeoJSON of a grid not on the Earth.
     let r = call(

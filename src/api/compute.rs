@@ -96,7 +96,13 @@ impl PlanFormat {
             }
         };
         if depth_m.is_some() && !matches!(chosen, Self::Qgc { .. }) {
-            return Err(Problem::bad_query("depth_m is read with format=qgc only"));
+            // Each parameter is well formed; together they make no sense.
+            return Err(Problem::new(
+                StatusCode::UNPROCESSABLE_ENTITY,
+                "invalid-option",
+                "Invalid option",
+                "depth_m is read with format=qgc only",
+            ));
         }
         Ok(chosen)
     }
