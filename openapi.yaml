@@ -619,6 +619,11 @@ components:
           oneOf:
             - $ref: "#/components/schemas/NoGoInput"
             - type: "null"
+        current:
+          description: The water's motion (default still); the vehicle drifts with it.
+          oneOf:
+            - $ref: "#/components/schemas/CurrentInput"
+            - type: "null"
         start_heading_rad:
           type: [number, "null"]
           description: Initial heading (default along the first segment of the plan).
@@ -1363,6 +1368,72 @@ components:
         results:
           type: array
           items: { $ref: "#/components/schemas/PlanResult" }
+    CurrentVelocity:
+      description: |
+        m/s: `{x, y}` in the grid frame (x along the columns, y down the
+        rows), or on a georeferenced grid `{east, north}` (then x = east,
+        y = −north). Each component within ±5 m/s, the speed at most 5 m/s.
+      oneOf:
+        - type: object
+          additionalProperties: false
+          required: [x, y]
+          properties:
+            x: { type: number, minimum: -5, maximum: 5 }
+            y: { type: number, minimum: -5, maximum: 5 }
+        - type: object
+          additionalProperties: false
+          required: [east, north]
+          properties:
+            east: { type: number, minimum: -5, maximum: 5 }
+            north: { type: number, minimum: -5, maximum: 5 }
+    CurrentInput:
+      description: |
+        A current field, exactly one form. The vehicle's velocity over
+        ground is its velocity through the water plus the current where it
+        is; its limits stay relative to the water. The fastest current
+        accepted is 5 m/s (the fastest ocean currents run at 2–3 m/s).
+      oneOf:
+        - type: object
+          additionalProperties: false
+          required: [uniform]
+          properties:
+            uniform: { $ref: "#/components/schemas/CurrentVelocity" }
+        - type: object
+          additionalProperties: false
+          required: [grid]
+          properties:
+            grid:
+              type: object
+              additionalProperties: false
+              required: [width, height, resolution_m]
+              description: |
+                Samples at the centres of `width × height` cells of
+                `resolution_m` from the map's first corner, row-major,
+                interpolated bilinearly (beyond the outer centres, the edge
+                value). `x` and `y`, or `east` and `north`, each `width ×
+                height` values. The field must cover the map.
+              properties:
+                width: { type: integer, minimum: 1, maximum: 1048576 }
+                height: { type: integer, minimum: 1, maximum: 1048576 }
+                resolution_m: { type: number, exclusiveMinimum: 0, maximum: 1000000 }
+                x: { type: array, items: { type: number, minimum: -5, maximum: 5 } }
+                y: { type: array, items: { type: number, minimum: -5, maximum: 5 } }
+                east: { type: array, items: { type: number, minimum: -5, maximum: 5 } }
+                north: { type: array, items: { type: number, minimum: -5, maximum: 5 } }
+        - type: object
+          additionalProperties: false
+          required: [vortex]
+          properties:
+            vortex:
+              type: object
+              additionalProperties: false
+              required: [center_m, max_speed_mps, core_radius_m]
+              description: "A Rankine vortex: speed `max_speed_mps · r / core_radius_m` inside the core, `max_speed_mps · core_radius_m / r` outside."
+              properties:
+                center_m: { $ref: "#/components/schemas/Xy" }
+                max_speed_mps: { type: number, minimum: 0, maximum: 5 }
+                core_radius_m: { type: number, exclusiveMinimum: 0, maximum: 1000000000 }
+                clockwise: { type: [boolean, "null"], default: true, description: Clockwise as drawn (row 0 at the top). }
     DecodedGrid:
       type: object
       additionalProperties: false

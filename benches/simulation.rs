@@ -3,13 +3,15 @@
 //! generated mission suite of `tests/missions.rs` (its reach rate and mean
 //! mission time are printed, without and with two moving obstacles).
 //!
-//! Targets: a DWA step at or under 100 µs on one core; an offline mission
+//! Targets: a DWA step at or under 100 µs on one core, in still water and
+//! in a sampled current; an offline mission
 //! at least 1000× faster than real time; every mission with a route for
 //! the hull reaching the goal.
 
 use std::hint::black_box;
 use std::time::Instant;
 
+use auv_planner::grid::current::CurrentField;
 use auv_planner::grid::los::centre;
 use auv_planner::grid::Cell;
 use auv_planner::sim::control::{ControlContext, LocalController};
@@ -65,22 +67,40 @@ fn dwa_step(c: &mut Criterion) {
             }
         })
         .collect();
-    let mut dwa = Dwa::new(DwaParams::default());
-    c.bench_function("dwa_step_10_obstacles", |b| {
-        b.iter(|| {
-            let ctx = ControlContext {
-                t_s: 10.0,
-                state: &state,
-                vehicle: &vehicle,
-                field: &field,
-                path: &path,
-                obstacles: &obstacles,
-                goal: Point2::new(37.5, 10.5),
-                lateral_offset_m: 0.0,
-            };
-            black_box(dwa.compute(black_box(&ctx)))
-        })
-    });
+    // A sampled current over the map: a 40 × 20 grid of 1 m cells, a
+    // shear across it (0.3 m/s along x at the top, −0.3 at the bottom).
+    let sampled = CurrentField::Sampled {
+        width: 40,
+        height: 20,
+        resolution_m: 1.0,
+        x: (0..800)
+            .map(|i| 0.3 - 0.6 * f64::from(i / 40) / 19.0)
+            .collect(),
+        y: vec![0.05; 800],
+    };
+    let still = CurrentField::none();
+    for (name, current) in [
+        ("dwa_step_10_obstacles", &still),
+        ("dwa_step_10_obstacles_grid_current", &sampled),
+    ] {
+        let mut dwa = Dwa::new(DwaParams::default());
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                let ctx = ControlContext {
+                    t_s: 10.0,
+                    state: &state,
+                    vehicle: &vehicle,
+                    field: &field,
+                    path: &path,
+                    obstacles: &obstacles,
+                    current,
+                    goal: Point2::new(37.5, 10.5),
+                    lateral_offset_m: 0.0,
+                };
+                black_box(dwa.compute(black_box(&ctx)))
+            })
+        });
+    }
 }
 
 fn offline_mission(c: &mut Criterion) {

@@ -228,3 +228,121 @@ fn moving_obstacles_crossing_generated_missions_never_hit_the_vehicle() {
     // Every mission with a route for the hull gets there.
     assert_eq!(reached + no_path, results.len());
 }
+
+/// Share of the oracle-feasible missions that must reach the goal in a
+/// current of 0.1–0.3 of the vehicle's speed, % (measured: see the note
+/// printed by the test).
+const MIN_CURRENT_REACH_PERCENT: usize = 100;
+
+#[test]
+fn generated_missions_in_currents_reach_the_goal_without_collision() {
+    use auv_planner::wire::current::{CurrentInput, VelocityInput};
+    let config = reference_suite(0);
+    let missions = suite::generate(&config).unwrap();
+    let classes: Vec<Class> = missions.iter().map(classify).collect();
+    // Each mission gets its own uniform current: a seeded direction and a
+    // speed of 0.1–0.3 m/s against the default vehicle's 1 m/s.
+    let mut seed: u64 = 2027;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let currents: Vec<(f64, f64)> = missions
+        .iter()
+        .map(|_| {
+            let (angle, speed) = (next() * std::f64::consts::TAU, 0.1 + 0.2 * next());
+            (speed * angle.cos(), speed * angle.sin())
+        })
+        .collect();
+    let results: Vec<_> = std::thread::scope(|scope| {
+        let halves: Vec<_> = [0usize, 1]
+            .into_iter()
+            .map(|half| {
+                let (missions, currents, settings) = (&missions, &currents, &config.settings);
+                scope.spawn(move || {
+                    (half..missions.len())
+                        .step_by(2)
+                        .map(|i| {
+                            let mut s = settings.clone();
+                            s.current = Some(CurrentInput {
+                                uniform: Some(VelocityInput {
+                                    x: Some(currents[i].0),
+                                    y: Some(currents[i].1),
+                                    ..VelocityInput::default()
+                                }),
+                                ..CurrentInput::default()
+                            });
+                            (i, suite::run_mission(&missions[i], &s).unwrap())
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        let mut all: Vec<_> = halves.into_iter().flat_map(|h| h.join().unwrap()).collect();
+        all.sort_by_key(|(i, _)| *i);
+        all.into_iter().map(|(_, r)| r).collect()
+    });
+    let mut feasible = 0;
+    let mut reached = 0;
+    let mut table = std::collections::BTreeMap::new();
+    for ((m, class), r) in missions.iter().zip(&classes).zip(&results) {
+        *table
+            .entry((format!("{class:?}"), format!("{:?}", r.end_reason)))
+            .or_insert(0) += 1;
+        if r.collided {
+            if let Ok(dir) = std::env::var("MISSIONS_DUMP_DIR") {
+                let mut req = m.request(&config.settings);
+                req.current = Some(CurrentInput {
+                    uniform: Some(VelocityInput {
+                        x: Some(currents[m.index].0),
+                        y: Some(currents[m.index].1),
+                        ..VelocityInput::default()
+                    }),
+                    ..CurrentInput::default()
+                });
+                std::fs::write(
+                    format!("{dir}/current-mission-{}.json", m.index),
+                    serde_json::to_string(&req).unwrap(),
+                )
+                .unwrap();
+            }
+        }
+        assert!(!r.collided, "mission {} collided in a current", m.index);
+        assert_ne!(
+            r.end_reason,
+            EndReason::Timeout,
+            "mission {} timed out",
+            m.index
+        );
+        if *class == Class::Infeasible {
+            assert_eq!(r.end_reason, EndReason::NoPath, "mission {}", m.index);
+        }
+        if *class == Class::Feasible {
+            feasible += 1;
+            if r.end_reason == EndReason::GoalReached {
+                reached += 1;
+            } else {
+                eprintln!(
+                    "  feasible mission {} ({:?}, {} m cells) in current {:?}: {:?} after {:.1} s",
+                    m.index,
+                    m.kind,
+                    m.resolution_m,
+                    currents[m.index],
+                    r.end_reason,
+                    r.total_time_s
+                );
+            }
+        }
+    }
+    eprintln!("in currents of 0.1–0.3 m/s, oracle class × outcome:");
+    for ((class, end), n) in &table {
+        eprintln!("  {class:<10} {end:<12} {n}");
+    }
+    eprintln!("feasible: {reached} of {feasible} reach the goal");
+    assert!(
+        reached * 100 >= feasible * MIN_CURRENT_REACH_PERCENT,
+        "{reached} of {feasible} feasible missions reached the goal in a current"
+    );
+}

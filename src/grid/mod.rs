@@ -10,6 +10,7 @@ pub mod bathymetry;
 pub mod bits;
 pub mod clearance;
 mod components;
+pub mod current;
 pub mod esri;
 pub mod field;
 pub mod frame;

@@ -2,6 +2,7 @@
 //! answers, what the engine asks of its safety rules, and the bounds on
 //! what its ticks may cost.
 
+use crate::grid::current::CurrentField;
 use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
 
@@ -32,6 +33,8 @@ pub struct ControlContext<'a> {
     pub field: &'a DistanceField,
     pub path: &'a PathTracker,
     pub obstacles: &'a [MovingObstacle],
+    /// The current the vehicle drifts in.
+    pub current: &'a CurrentField,
     pub goal: Point2<f64>,
     /// Follow the path shifted sideways by this much (positive to
     /// starboard), m: how a head-on or overtaking encounter is avoided.

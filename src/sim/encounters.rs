@@ -16,9 +16,11 @@ pub(super) struct ActiveEncounter {
 
 impl Simulation {
     pub(super) fn update_encounters(&mut self) {
-        let (p_a, v_a, heading) = (
-            self.state.position(),
-            self.state.velocity(),
+        // Velocities over ground: the vehicle's through the water plus the
+        // current it drifts in (obstacles' are given over ground).
+        let p_a = self.state.position();
+        let (v_a, heading) = (
+            self.state.velocity() + self.current.at(p_a),
             self.state.heading_rad,
         );
         let horizon = self.params.encounter_horizon_s;

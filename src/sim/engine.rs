@@ -49,6 +49,7 @@ impl Simulation {
             plan_options,
             obstacles,
             mut static_events,
+            current,
             params,
         } = setup;
         static_events.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
@@ -105,6 +106,7 @@ impl Simulation {
             t_s: 0.0,
             tick: 0,
             obstacles,
+            current,
             pending_static: static_events,
             active_encounters: Vec::new(),
             events: Vec::new(),
@@ -192,6 +194,7 @@ impl Simulation {
             field: &self.field,
             path: &self.tracker,
             obstacles: &self.obstacles,
+            current: &self.current,
             goal: self.goal,
             lateral_offset_m: self
                 .active_encounters
@@ -227,7 +230,14 @@ impl Simulation {
             Mode::Avoiding
         };
         let before = self.state.position();
-        self.state = vehicle::step(&self.vehicle, &self.state, self.command, self.params.dt_s);
+        let drift = self.current.at(before);
+        self.state = vehicle::step_in(
+            &self.vehicle,
+            &self.state,
+            self.command,
+            self.params.dt_s,
+            drift,
+        );
         self.tick += 1;
         self.t_s = self.tick as f64 * self.params.dt_s;
         let pos = self.state.position();

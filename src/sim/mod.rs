@@ -31,6 +31,7 @@ pub mod setup;
 pub mod simplify;
 pub mod vehicle;
 
+use crate::grid::current::CurrentField;
 use nalgebra::Point2;
 
 use crate::grid::{Cell, Grid};
@@ -87,6 +88,7 @@ pub struct Simulation {
     t_s: f64,
     tick: u64,
     obstacles: Vec<MovingObstacle>,
+    current: CurrentField,
     pending_static: Vec<StaticEvent>,
     active_encounters: Vec<ActiveEncounter>,
     events: Vec<SimEvent>,
@@ -126,6 +128,7 @@ impl Simulation {
             + samples * std::mem::size_of::<TrajectorySample>()
             + ticks * std::mem::size_of::<Point2<f64>>()
             + self.obstacles.len() * OBSTACLE_BYTES
+            + self.current.samples() * 2 * std::mem::size_of::<f64>()
             + self
                 .pending_static
                 .iter()

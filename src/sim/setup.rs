@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::dwa::DwaParams;
 use super::obstacles::MovingObstacle;
 use super::vehicle::VehicleParams;
+use crate::grid::current::CurrentField;
 use crate::grid::{Cell, Grid};
 use crate::plan::{PlanOptions, PlannerKind};
 
@@ -81,5 +82,7 @@ pub struct SimSetup {
     pub plan_options: PlanOptions,
     pub obstacles: Vec<MovingObstacle>,
     pub static_events: Vec<StaticEvent>,
+    /// The water's motion (still by default): the vehicle drifts with it.
+    pub current: CurrentField,
     pub params: SimParams,
 }

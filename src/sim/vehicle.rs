@@ -89,7 +89,8 @@ impl VehicleState {
         Point2::new(self.x_m, self.y_m)
     }
 
-    /// Velocity over ground, m/s.
+    /// Velocity through the water, m/s (over ground in still water: add
+    /// the current for the velocity over ground).
     pub fn velocity(&self) -> Vector2<f64> {
         Vector2::new(self.heading_rad.cos(), self.heading_rad.sin()) * self.surge_mps
     }
@@ -134,6 +135,22 @@ pub fn step(p: &VehicleParams, s: &VehicleState, cmd: Command, dt_s: f64) -> Veh
         surge_mps: surge,
         yaw_rate_radps: yaw_rate,
     }
+}
+
+/// [`step`] in a current: the pose also moves with the water, `current`
+/// m/s over ground (sampled where the step starts); the velocities and
+/// their limits stay relative to the water.
+pub fn step_in(
+    p: &VehicleParams,
+    s: &VehicleState,
+    cmd: Command,
+    dt_s: f64,
+    current: Vector2<f64>,
+) -> VehicleState {
+    let mut next = step(p, s, cmd, dt_s);
+    next.x_m += current.x * dt_s;
+    next.y_m += current.y * dt_s;
+    next
 }
 
 /// The surge after `dt_s` under a surge command (the surge part of

@@ -6,6 +6,7 @@
 //!   field, and the decoding of JSON documents that classifies them.
 //! - [`grid`]: the grid forms, cells and grid summaries as clients give and
 //!   get them.
+//! - [`current`]: current fields as clients give them.
 //! - [`decode`]: a grid form decoded for clients that draw it.
 //! - [`endpoint`]: starts and goals as cells, metres or positions.
 //! - [`location`]: map frames and georeferences as responses report them.
@@ -23,6 +24,7 @@
 //!
 //! Nothing in the core depends on this module.
 
+pub mod current;
 pub mod decode;
 pub mod endpoint;
 pub mod error;

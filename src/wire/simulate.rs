@@ -9,6 +9,7 @@ use super::grid::{endpoint, EndpointInput, GeoPoint, GridInput, GridSummary, Loc
 use super::obstacles::{validate_obstacle, ObstacleInput, StaticEventInput};
 use super::plan::PlanResult;
 use super::plan::{OptionsInput, MAX_CLEARANCE_CELLS};
+use crate::grid::current::CurrentField;
 use crate::plan::PlannerKind;
 use crate::sim::dwa::DwaParams;
 use crate::sim::obstacles::MovingObstacle;
@@ -56,6 +57,13 @@ pub struct SimRequest {
     /// No-go zones, blocked before planning (as in a plan request).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub no_go: Option<super::zones::NoGoInput>,
+    /// The water's motion (default: still): the vehicle drifts with it.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "super::objects::optional"
+    )]
+    pub current: Option<super::current::CurrentInput>,
     /// Initial heading; default: along the first segment of the plan.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_heading_rad: Option<f64>,
@@ -129,6 +137,7 @@ impl SimRequest {
             goal: self.goal.or(base.goal),
             resolution_m: self.resolution_m.or(base.resolution_m),
             no_go: self.no_go.or(base.no_go),
+            current: self.current.or(base.current),
             start_heading_rad: self.start_heading_rad.or(base.start_heading_rad),
             vehicle: self.vehicle.or(base.vehicle),
             dwa: self.dwa.or(base.dwa),
@@ -383,7 +392,14 @@ impl SimRequest {
                 format!("max_recoveries must be within 0..={MAX_RECOVERIES}"),
             ));
         }
+        let current = request
+            .current
+            .as_ref()
+            .map(|c| c.field(&grid, resolution_m, &location, "/current"))
+            .transpose()?
+            .unwrap_or_else(CurrentField::none);
         let setup = SimSetup {
+            current,
             grid,
             start,
             goal,

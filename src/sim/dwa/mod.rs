@@ -129,9 +129,16 @@ impl Dwa {
         let mut dynamic_gap = f64::INFINITY;
         let mut tau = ctx.t_s;
         let mut contact_s = None;
+        let still = ctx.current.is_still();
         for (k, (&u, t)) in surge.iter().zip(turns).enumerate() {
-            x += u * t.cos * dt;
-            y += u * t.sin * dt;
+            // The water carries the vehicle: sampled where each step starts.
+            let c = if still {
+                nalgebra::Vector2::zeros()
+            } else {
+                ctx.current.at(Point2::new(x, y))
+            };
+            x += (u * t.cos + c.x) * dt;
+            y += (u * t.sin + c.y) * dt;
             tau += dt;
             let (gap, dyn_gap) =
                 self.gaps(ctx, Point2::new(x, y), u_before.max(u), tau, dt, Some(k))?;
@@ -290,7 +297,15 @@ impl Dwa {
                 break;
             }
             let before = s;
-            s = vehicle::step(v, &s, brake, dt);
+            // Stopping in a current the vehicle can stem means holding
+            // station against it; one faster than the vehicle carries it.
+            let c = ctx.current.at(s.position());
+            let drift = if c.norm() < v.max_surge_mps {
+                nalgebra::Vector2::zeros()
+            } else {
+                c
+            };
+            s = vehicle::step_in(v, &s, brake, dt, drift);
             tau += dt;
             let u = before.surge_mps.max(s.surge_mps);
             let (_, dyn_gap) = self.gaps(ctx, s.position(), u, tau, dt, None)?;
@@ -313,6 +328,26 @@ impl Dwa {
         }
         Some(contact)
     }
+}
+
+/// In a current, the command that holds the vehicle where it is: bow
+/// into the water's motion, surge stemming the part of it along the bow.
+/// `None` in still water, where braking is what holds it.
+fn hold_station(ctx: &ControlContext<'_>) -> Option<Command> {
+    if ctx.current.is_still() {
+        return None;
+    }
+    let upstream = -ctx.current.at(ctx.state.position());
+    if upstream.norm() < 1e-6 {
+        return None;
+    }
+    let v = ctx.vehicle;
+    let h = ctx.state.heading_rad;
+    let error = wrap_angle(upstream.y.atan2(upstream.x) - h);
+    Some(Command {
+        surge_mps: (upstream.x * h.cos() + upstream.y * h.sin()).clamp(0.0, v.max_surge_mps),
+        yaw_rate_radps: (2.0 * error).clamp(-v.max_yaw_rate_radps, v.max_yaw_rate_radps),
+    })
 }
 
 impl LocalController for Dwa {
@@ -423,10 +458,22 @@ impl LocalController for Dwa {
                 let progress = ((pursuit.arc_length_m - ctx.path.progress_m()) / p.progress_cap_m)
                     .clamp(0.0, 1.0);
                 let bearing = (target.y - end.y).atan2(target.x - end.x);
+                // In a current the vehicle crabs: what must point at the
+                // target is its course over ground, not its bow.
+                let course = if ctx.current.is_still() {
+                    r.end.heading_rad
+                } else {
+                    let over_ground = r.end.velocity() + ctx.current.at(end);
+                    if over_ground.norm() > 1e-3 {
+                        over_ground.y.atan2(over_ground.x)
+                    } else {
+                        r.end.heading_rad
+                    }
+                };
                 let heading = if (target - end).norm() < 1e-9 {
                     1.0
                 } else {
-                    1.0 - wrap_angle(bearing - r.end.heading_rad).abs() / std::f64::consts::PI
+                    1.0 - wrap_angle(bearing - course).abs() / std::f64::consts::PI
                 };
                 // Clearance beyond what is required, saturating at its cap (a
                 // wide berth is not better than enough); a moving obstacle
@@ -487,14 +534,14 @@ impl LocalController for Dwa {
                     lookahead,
                 },
                 None => ControlOutput {
-                    command: Command {
+                    command: hold_station(ctx).unwrap_or(Command {
                         surge_mps: 0.0,
                         yaw_rate_radps: if s.surge_mps > 1e-3 {
                             self.last.yaw_rate_radps
                         } else {
                             0.0
                         },
-                    },
+                    }),
                     admissible: 0,
                     chosen_dynamic_gap_m: f64::INFINITY,
                     lookahead,
