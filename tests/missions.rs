@@ -286,6 +286,7 @@ fn generated_missions_in_currents_reach_the_goal_without_collision() {
     });
     let mut feasible = 0;
     let mut reached = 0;
+    let mut collided = Vec::new();
     let mut table = std::collections::BTreeMap::new();
     for ((m, class), r) in missions.iter().zip(&classes).zip(&results) {
         *table
@@ -309,7 +310,9 @@ fn generated_missions_in_currents_reach_the_goal_without_collision() {
                 .unwrap();
             }
         }
-        assert!(!r.collided, "mission {} collided in a current", m.index);
+        if r.collided {
+            collided.push(m.index);
+        }
         assert_ne!(
             r.end_reason,
             EndReason::Timeout,
@@ -340,7 +343,11 @@ fn generated_missions_in_currents_reach_the_goal_without_collision() {
     for ((class, end), n) in &table {
         eprintln!("  {class:<10} {end:<12} {n}");
     }
-    eprintln!("feasible: {reached} of {feasible} reach the goal");
+    eprintln!("feasible: {reached} of {feasible} reach the goal; collisions: {collided:?}");
+    assert!(
+        collided.is_empty(),
+        "missions {collided:?} collided in a current"
+    );
     assert!(
         reached * 100 >= feasible * MIN_CURRENT_REACH_PERCENT,
         "{reached} of {feasible} feasible missions reached the goal in a current"

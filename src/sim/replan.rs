@@ -240,13 +240,21 @@ pub(super) fn recovery_turn(
         return None;
     }
     let v = ctx.vehicle;
+    // In a current, the turn stems the part of it along the bow, so that
+    // the vehicle does not drift while it turns.
+    let h = ctx.state.heading_rad;
+    let upstream = -ctx.current.at(pos);
     let turn = Command {
-        surge_mps: 0.0,
+        surge_mps: (upstream.x * h.cos() + upstream.y * h.sin()).clamp(0.0, v.max_surge_mps),
         yaw_rate_radps: (2.0 * error).clamp(-v.max_yaw_rate_radps, v.max_yaw_rate_radps),
     };
     if controller.admissible(ctx, turn) {
         Some(turn)
     } else {
-        Some(Command::default())
+        // Brake: in still water to rest, in a current stemming it.
+        Some(Command {
+            surge_mps: turn.surge_mps,
+            yaw_rate_radps: 0.0,
+        })
     }
 }

@@ -390,6 +390,20 @@ impl LocalController for Dwa {
                 (corner_speed * corner_speed + brake(d)).sqrt()
             })
             .fold(v.max_surge_mps.min(brake(goal_distance).sqrt()), f64::min);
+        // The target is a speed over ground along the track: through the
+        // water, that is more against a head current and less with a
+        // following one.
+        let target_speed = if ctx.current.is_still() {
+            target_speed
+        } else {
+            let along = lookahead - s.position();
+            let along = if along.norm() > 1e-9 {
+                along / along.norm()
+            } else {
+                nalgebra::Vector2::new(s.heading_rad.cos(), s.heading_rad.sin())
+            };
+            (target_speed - ctx.current.at(s.position()).dot(&along)).clamp(0.0, v.max_surge_mps)
+        };
 
         let (u_lo, u_hi) = (
             (s.surge_mps - v.max_surge_accel_mps2 * p.window_s).max(0.0),
