@@ -251,10 +251,8 @@ pub(super) fn recovery_turn(
     if controller.admissible(ctx, turn) {
         Some(turn)
     } else {
-        // Brake: in still water to rest, in a current stemming it.
-        Some(Command {
-            surge_mps: turn.surge_mps,
-            yaw_rate_radps: 0.0,
-        })
+        // Brake: in still water to rest, in a current holding station
+        // (bow into it, stemming it).
+        Some(crate::sim::dwa::hold_station(ctx).unwrap_or_default())
     }
 }

@@ -156,6 +156,20 @@ fn within_bound(v: Vector2<f64>, pointer: String) -> Result<(), RequestError> {
     Ok(())
 }
 
+/// A request's `current`: the field it gives, or still water.
+pub fn field_of(
+    input: &Option<CurrentInput>,
+    grid: &Grid,
+    resolution_m: f64,
+    location: &Location,
+) -> Result<CurrentField, RequestError> {
+    input
+        .as_ref()
+        .map(|c| c.field(grid, resolution_m, location, "/current"))
+        .transpose()
+        .map(|f| f.unwrap_or_else(CurrentField::none))
+}
+
 impl CurrentInput {
     /// The field, checked against the grid it must cover.
     pub fn field(

@@ -9,7 +9,6 @@ use super::grid::{endpoint, EndpointInput, GeoPoint, GridInput, GridSummary, Loc
 use super::obstacles::{validate_obstacle, ObstacleInput, StaticEventInput};
 use super::plan::PlanResult;
 use super::plan::{OptionsInput, MAX_CLEARANCE_CELLS};
-use crate::grid::current::CurrentField;
 use crate::plan::PlannerKind;
 use crate::sim::dwa::DwaParams;
 use crate::sim::obstacles::MovingObstacle;
@@ -392,12 +391,7 @@ impl SimRequest {
                 format!("max_recoveries must be within 0..={MAX_RECOVERIES}"),
             ));
         }
-        let current = request
-            .current
-            .as_ref()
-            .map(|c| c.field(&grid, resolution_m, &location, "/current"))
-            .transpose()?
-            .unwrap_or_else(CurrentField::none);
+        let current = super::current::field_of(&request.current, &grid, resolution_m, &location)?;
         let setup = SimSetup {
             current,
             grid,

@@ -333,7 +333,7 @@ impl Dwa {
 /// In a current, the command that holds the vehicle where it is: bow
 /// into the water's motion, surge stemming the part of it along the bow.
 /// `None` in still water, where braking is what holds it.
-fn hold_station(ctx: &ControlContext<'_>) -> Option<Command> {
+pub fn hold_station(ctx: &ControlContext<'_>) -> Option<Command> {
     if ctx.current.is_still() {
         return None;
     }
@@ -390,10 +390,11 @@ impl LocalController for Dwa {
                 (corner_speed * corner_speed + brake(d)).sqrt()
             })
             .fold(v.max_surge_mps.min(brake(goal_distance).sqrt()), f64::min);
-        // The target is a speed over ground along the track: through the
-        // water, that is more against a head current and less with a
-        // following one.
-        let target_speed = if ctx.current.is_still() {
+        // Slowing for a corner or the goal, the target is a speed over
+        // ground along the track: through the water, that is more against
+        // a head current and less with a following one. Cruising, it is
+        // the full speed through the water.
+        let target_speed = if ctx.current.is_still() || target_speed >= v.max_surge_mps {
             target_speed
         } else {
             let along = lookahead - s.position();
