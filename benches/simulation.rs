@@ -79,8 +79,10 @@ fn dwa_step(c: &mut Criterion) {
         y: vec![0.05; 800],
     };
     let still = CurrentField::none();
+    let faint = CurrentField::Uniform(nalgebra::Vector2::new(0.001, 0.0));
     for (name, current) in [
         ("dwa_step_10_obstacles", &still),
+        ("dwa_step_10_obstacles_faint_current", &faint),
         ("dwa_step_10_obstacles_grid_current", &sampled),
     ] {
         let mut dwa = Dwa::new(DwaParams::default());
