@@ -198,6 +198,11 @@ impl Simulation {
         self.controller.as_ref()
     }
 
+    /// The current the vehicle drifts in.
+    pub fn current(&self) -> &CurrentField {
+        &self.current
+    }
+
     pub fn sim_params(&self) -> &SimParams {
         &self.params
     }

@@ -323,7 +323,9 @@ impl SimRequest {
             MAX_MISSION_S,
             false,
         )?;
-        crate::sim::control::check_cost(&crate::sim::dwa::Dwa::new(dwa), obstacles.len(), dt_s)
+        let current = super::current::field_of(&request.current, &grid, resolution_m, &location)?;
+        let load = obstacles.len() + current.cost_in_obstacles();
+        crate::sim::control::check_cost(&crate::sim::dwa::Dwa::new(dwa), load, dt_s)
             .map_err(|e| invalid("/dwa", e))?;
         if max_time_s / dt_s > MAX_TICKS {
             return Err(invalid(
@@ -391,7 +393,6 @@ impl SimRequest {
                 format!("max_recoveries must be within 0..={MAX_RECOVERIES}"),
             ));
         }
-        let current = super::current::field_of(&request.current, &grid, resolution_m, &location)?;
         let setup = SimSetup {
             current,
             grid,

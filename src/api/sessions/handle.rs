@@ -125,7 +125,8 @@ impl Session {
                         .await;
                 }
                 let dt_s = live.sim.sim_params().dt_s;
-                let obstacles = live.sim.obstacle_count() + 1;
+                let obstacles =
+                    live.sim.obstacle_count() + 1 + live.sim.current().cost_in_obstacles();
                 if let Err(e) =
                     crate::sim::control::check_cost(live.sim.controller(), obstacles, dt_s)
                 {
