@@ -6,7 +6,6 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{decode_json, Limits, RequestError};
 use super::grid::{GeorefSummary, GridInput, PointM};
-use crate::grid::Cell;
 
 /// A decode request: a grid, and the cell side of forms that have none.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -93,19 +92,7 @@ pub fn decode_json_grid(body: &[u8], limits: &Limits) -> Result<DecodedGrid, Req
             lon,
         }
     });
-    let rows = (0..grid.height())
-        .map(|y| {
-            (0..grid.width())
-                .map(|x| {
-                    if grid.is_free(Cell::new(x, y)) {
-                        '.'
-                    } else {
-                        '@'
-                    }
-                })
-                .collect()
-        })
-        .collect();
+    let rows = grid.to_rows();
     Ok(DecodedGrid {
         width: grid.width(),
         height: grid.height(),
