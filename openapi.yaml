@@ -450,6 +450,20 @@ components:
               items: { $ref: "#/components/schemas/CellInput" }
         - type: object
           additionalProperties: false
+          description: |
+            Replace the current from the next tick on (a forecast update),
+            `null` for still water; checked against the mission's grid as
+            `current` in `start` is. A mission planned with `objective`
+            `time` replans from where the vehicle is (event `replanned`).
+          required: [type, current]
+          properties:
+            type: { const: set_current }
+            current:
+              oneOf:
+                - $ref: "#/components/schemas/CurrentInput"
+                - type: "null"
+        - type: object
+          additionalProperties: false
           required: [type, time_scale]
           properties:
             type: { const: set_time_scale }
@@ -532,6 +546,8 @@ components:
         radius_m: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.4 }
         surge_time_constant_s: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 1.0 }
         yaw_time_constant_s: { type: number, exclusiveMinimum: 0, maximum: 10000, default: 0.5 }
+        hotel_power_w: { type: number, minimum: 0, maximum: 10000, default: 100, description: "Hotel load (sensors, computers, payload), W: the power model is `P = hotel_power_w + drag_power_w_at_1mps · u³`, `u` the speed through the water in m/s." }
+        drag_power_w_at_1mps: { type: number, minimum: 0, maximum: 10000, default: 50, description: Propulsion power at 1 m/s through the water, W; it scales as the cube of the speed. }
     DwaParams:
       type: object
       additionalProperties: false
@@ -757,7 +773,7 @@ components:
         t_s: { type: number, minimum: 0 }
         kind:
           type: string
-          enum: [encounter, avoidance_started, avoidance_cleared, static_added, replanned, replan_failed, obstacle_added, obstacle_removed, goal_reached, collision, timeout, no_path, stalled, recovery_started, stopped]
+          enum: [encounter, avoidance_started, avoidance_cleared, static_added, replanned, replan_failed, obstacle_added, obstacle_removed, current_changed, goal_reached, collision, timeout, no_path, stalled, recovery_started, stopped]
         obstacle_id: { type: string }
         encounter: { $ref: "#/components/schemas/Encounter" }
         cells:
@@ -770,10 +786,11 @@ components:
     SimSummary:
       type: object
       additionalProperties: false
-      required: [total_time_s, distance_travelled_m, turning_points, turning_angle_deg, min_clearance_m, min_obstacle_clearance_m, max_cross_track_error_m, encounters, replans, stalls, planning_time_ms, expanded_nodes, reached_goal, collided, end_reason]
+      required: [total_time_s, distance_travelled_m, energy_used_kj, turning_points, turning_angle_deg, min_clearance_m, min_obstacle_clearance_m, max_cross_track_error_m, encounters, replans, stalls, planning_time_ms, expanded_nodes, reached_goal, collided, end_reason]
       properties:
         total_time_s: { type: number, minimum: 0 }
         distance_travelled_m: { type: number, minimum: 0 }
+        energy_used_kj: { type: number, minimum: 0, description: "Energy the vehicle drew: `∫ (hotel_power_w + drag_power_w_at_1mps · u³) dt`, `u` its speed through the water each tick." }
         turning_points: { type: integer, minimum: 0, description: Of the travelled path, simplified to 0.2 m first. }
         turning_angle_deg: { type: number, minimum: 0 }
         min_clearance_m: { type: number, description: Smallest surface gap to any obstacle, static or moving. }
@@ -1236,6 +1253,39 @@ components:
             centre within this distance, metres (at most 64 cells); the
             answer's `start`/`goal` say where and how far. 0: such a point
             is refused.
+        objective:
+          description: |
+            What the planners minimise: `distance` (default, the paper's) or
+            `time`, the travel time at `cruise_speed_mps` through the water
+            in the request's `current`. A step of direction `ê` and length
+            `l` then takes `l / s`, `s = c·ê + sqrt(V² − (c×ê)²)` with the
+            current `c` at the step's midpoint; a step without a positive
+            `s` is impassable. The heuristic is distance / (V + the field's
+            fastest current), so classic A* stays optimal. Smoothing takes a
+            shortcut only if it is no slower. `jps` refuses `time` in a
+            current (it needs uniform step costs).
+          oneOf:
+            - type: string
+              enum: [distance, time]
+            - type: "null"
+        cruise_speed_mps:
+          type: [number, "null"]
+          exclusiveMinimum: 0
+          maximum: 10
+          default: 1.0
+          description: Speed through the water for `travel_time_s`, `energy_kj` and the time objective, m/s. A simulation's is its vehicle's `max_surge_mps` (refused here).
+        hotel_power_w:
+          type: [number, "null"]
+          minimum: 0
+          maximum: 10000
+          default: 100
+          description: Hotel load of the power model for `energy_kj`, W (a simulation's is `/vehicle/hotel_power_w`, refused here).
+        drag_power_w_at_1mps:
+          type: [number, "null"]
+          minimum: 0
+          maximum: 10000
+          default: 50
+          description: Propulsion power at 1 m/s of the power model, W (scales as speed³; a simulation's is `/vehicle/drag_power_w_at_1mps`, refused here).
     PlanRequest:
       type: object
       additionalProperties: false
@@ -1261,6 +1311,11 @@ components:
           items: { $ref: "#/components/schemas/PlannerKind" }
           description: Planners to run, in this order (default `[astar, improved_astar]`).
         options: { $ref: "#/components/schemas/Options" }
+        current:
+          description: The water's motion (default still), for `travel_time_s`, `energy_kj` and `options.objective` `time`.
+          oneOf:
+            - $ref: "#/components/schemas/CurrentInput"
+            - type: "null"
     GridSummary:
       type: object
       additionalProperties: false
@@ -1289,6 +1344,8 @@ components:
         - obstacle_rate
         - fallback_used
         - min_clearance_m
+        - travel_time_s
+        - energy_kj
       properties:
         expanded_nodes:
           type: integer
@@ -1307,6 +1364,14 @@ components:
           type: [number, "null"]
           minimum: 0
           description: Smallest distance from the returned path to a blocked cell or the map's edge (null without a path).
+        travel_time_s:
+          type: [number, "null"]
+          minimum: 0
+          description: Predicted time along `path` at `cruise_speed_mps` through the water, in the current (sampled every half cell); null without a path or where the current is too strong to make headway along some leg.
+        energy_kj:
+          type: [number, "null"]
+          minimum: 0
+          description: "Predicted energy of that travel, `(hotel_power_w + drag_power_w_at_1mps · V³) · travel_time_s`, kJ; null as `travel_time_s` is."
     PlanResult:
       type: object
       additionalProperties: false
@@ -1346,8 +1411,8 @@ components:
       properties:
         reason:
           type: string
-          enum: [unreachable, too_narrow]
-          description: "`unreachable`: not even a point gets from start to goal; `too_narrow`: a point does, but every route is narrower than the hull needs."
+          enum: [unreachable, too_narrow, current_too_strong]
+          description: "`unreachable`: not even a point gets from start to goal; `too_narrow`: a point does, but every route is narrower than the hull needs; `current_too_strong`: the hull fits, but minimising time no route makes headway against the current at the cruise speed."
         required_clearance_m: { type: number, minimum: 0, description: The hull's radius plus the safety margin. }
         best_clearance_m:
           type: [number, "null"]

@@ -411,6 +411,7 @@ fn plan(args: PlanArgs) -> Result<(), String> {
         no_go: None,
         planners: args.planners.clone(),
         options: options.clone(),
+        current: None,
     };
     let request = match (&args.request, &args.map, &args.preset) {
         (Some(path), _, _) => {

@@ -242,6 +242,7 @@ async fn get_preset(Path(name): Path<String>) -> Result<Json<PlanRequest>, Probl
         no_go: None,
         planners: None,
         options: Default::default(),
+        current: None,
     }))
 }
 

@@ -54,7 +54,7 @@ impl GlobalPlanner for AStar {
         };
         let outcome = search_on(
             problem.grid,
-            open.setting.terrain(),
+            open.setting.terrain(problem),
             problem.start,
             problem.goal,
             &params,

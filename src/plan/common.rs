@@ -39,8 +39,10 @@ impl Setting {
         }
     }
 
-    pub(crate) fn terrain(&self) -> Terrain<'_> {
+    /// What the search of `problem` runs on.
+    pub(crate) fn terrain<'a>(&'a self, problem: &PlanProblem<'a>) -> Terrain<'a> {
         Terrain {
+            time: problem.options.timed(problem.resolution_m),
             hull: self.hull.as_deref(),
             soft: self.soft.as_deref().map(|map| SoftCost {
                 clearance_cells: map.clearance_padded(),
@@ -164,6 +166,8 @@ fn unreachable(
             obstacle_rate,
             fallback_used: false,
             min_clearance_m: None,
+            travel_time_s: None,
+            energy_kj: None,
         },
     }
 }
@@ -194,6 +198,10 @@ fn finish(
     } = finished;
     let Some(raw_path) = outcome.path else {
         let mut none = unreachable(problem, None, planner, weight, obstacle_rate, started);
+        if problem.options.timed(problem.resolution_m).is_some() {
+            // The point or hull can get there, but not against this current.
+            none.no_path = Some(NoPath::current_too_strong(problem));
+        }
         none.metrics.expanded_nodes = outcome.expanded;
         none.metrics.fallback_used = fallback_used;
         return none;
@@ -206,7 +214,8 @@ fn finish(
             .clearance_m
             .max(problem.options.required_clearance_m()))
             / r;
-        smoothing::smooth(problem.grid, &raw_path, clearance_cells)
+        let timed = problem.options.timed(r);
+        smoothing::smooth_timed(problem.grid, &raw_path, clearance_cells, timed.as_ref())
     } else {
         raw_path.clone()
     };
@@ -222,6 +231,9 @@ fn finish(
         metrics::path_clearance_above(problem.grid, &path, floor_cells).map(|c| c * r);
     let planning_time_ms = elapsed_ms(started);
     let (turning_points, turning_angle_rad) = metrics::turning(&path);
+    let options = problem.options;
+    let travel_time_s = options.travel(r).path_time_s(&path);
+    let energy_kj = travel_time_s.map(|t| options.power.energy_kj(options.cruise_speed_mps, t));
     PlanOutcome {
         planner,
         expanded: None,
@@ -239,6 +251,8 @@ fn finish(
             obstacle_rate,
             fallback_used,
             min_clearance_m,
+            travel_time_s,
+            energy_kj,
         },
         path,
         raw_path,

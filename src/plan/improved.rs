@@ -77,7 +77,7 @@ impl GlobalPlanner for ImprovedAStar {
         };
         let mut outcome = search_on(
             problem.grid,
-            open.setting.terrain(),
+            open.setting.terrain(problem),
             problem.start,
             problem.goal,
             &params,
@@ -93,7 +93,7 @@ impl GlobalPlanner for ImprovedAStar {
             let first_expanded = outcome.expanded;
             outcome = search_on(
                 problem.grid,
-                open.setting.terrain(),
+                open.setting.terrain(problem),
                 problem.start,
                 problem.goal,
                 &params,

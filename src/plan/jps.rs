@@ -60,6 +60,11 @@ impl GlobalPlanner for Jps {
                 "clearance_weight",
                 "needs uniform step costs, not a clearance cost",
             ),
+            (
+                options.minimises_time_in_current(),
+                "objective",
+                "needs uniform step costs, not travel times in a current",
+            ),
         ];
         match refused.into_iter().find(|(set, _, _)| *set) {
             Some((_, option, what)) => Err(Unsupported {

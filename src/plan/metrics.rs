@@ -39,6 +39,13 @@ pub struct Metrics {
     /// The smallest clearance along the returned path (distance to the
     /// nearest blocked cell or the map's edge), m; `null` without a path.
     pub min_clearance_m: Option<f64>,
+    /// Predicted time along the returned path at the cruise speed through
+    /// the water, in the current, s; `null` without a path, or where the
+    /// current is too strong to make headway along some leg of it.
+    pub travel_time_s: Option<f64>,
+    /// Predicted energy of that travel by the power model, kJ; `null` as
+    /// `travel_time_s` is.
+    pub energy_kj: Option<f64>,
 }
 
 /// Length of a cell path between cell centres, in cells.

@@ -16,6 +16,7 @@
 //!   setting, smoothing and measuring the result).
 //! - [`search`], [`dense`], `open`: the shared grid search and its memory.
 //! - [`smoothing`], [`metrics`]: Floyd smoothing and the paper's metrics.
+//! - [`travel`]: time and energy in a current, and the time objective.
 //! - `astar`, `improved`, [`jps`], [`theta`]: the planners.
 
 mod astar;
@@ -32,6 +33,8 @@ pub mod outcome;
 pub mod search;
 pub mod smoothing;
 pub mod theta;
+mod tighten;
+pub mod travel;
 
 pub use astar::{AStar, AStarOptions};
 pub use budget::{Budget, Stopped};
@@ -42,6 +45,7 @@ pub use metrics::Metrics;
 pub use options::{Heuristic, PlanOptions, DEFAULT_CLEARANCE_DECAY_M};
 pub use outcome::{NoPath, NoPathReason, PlanOutcome};
 pub use search::{SoftCost, Terrain, Workspace};
+pub use travel::{Objective, PowerModel, Travel};
 
 use crate::grid::{Cell, Grid};
 

@@ -6,8 +6,13 @@ use serde::{Deserialize, Serialize};
 
 use super::astar::AStarOptions;
 use super::improved::ImprovedOptions;
+use super::travel::{Objective, PowerModel, Travel, DEFAULT_CRUISE_SPEED_MPS};
+use crate::grid::current::CurrentField;
 use crate::grid::hull::HullMap;
 use crate::grid::Grid;
+
+/// The still water, for queries without a current.
+static STILL_WATER: CurrentField = CurrentField::Uniform(nalgebra::Vector2::new(0.0, 0.0));
 
 /// Default distance over which the soft clearance cost falls to zero, m.
 pub const DEFAULT_CLEARANCE_DECAY_M: f64 = 1.0;
@@ -51,6 +56,14 @@ pub struct PlanOptions {
     pub astar: AStarOptions,
     /// Improved A*'s own options.
     pub improved: ImprovedOptions,
+    /// What the planners minimise.
+    pub objective: Objective,
+    /// The water's motion (`None`: still water).
+    pub current: Option<Arc<CurrentField>>,
+    /// Speed through the water at which times are predicted, m/s.
+    pub cruise_speed_mps: f64,
+    /// The power model energies are predicted with.
+    pub power: PowerModel,
 }
 
 impl PlanOptions {
@@ -58,6 +71,29 @@ impl PlanOptions {
     /// radius plus the safety margin.
     pub fn required_clearance_m(&self) -> f64 {
         self.vehicle_radius_m + self.safety_margin_m
+    }
+
+    /// How long paths take at the cruise speed in this query's current.
+    pub fn travel(&self, resolution_m: f64) -> Travel<'_> {
+        Travel {
+            field: self.current.as_deref().unwrap_or(&STILL_WATER),
+            speed_mps: self.cruise_speed_mps,
+            resolution_m,
+        }
+    }
+
+    /// The travel a search must minimise the time of: with the time
+    /// objective in a current (in still water time is length over speed,
+    /// and the distance search already minimises it).
+    pub fn timed(&self, resolution_m: f64) -> Option<Travel<'_>> {
+        self.minimises_time_in_current()
+            .then(|| self.travel(resolution_m))
+    }
+
+    /// Whether the objective is time and the water moves.
+    pub fn minimises_time_in_current(&self) -> bool {
+        let moving = self.current.as_deref().is_some_and(|c| !c.is_still());
+        self.objective == Objective::Time && moving
     }
 
     /// The configuration space these options plan on (on a grid of
@@ -85,6 +121,10 @@ impl Default for PlanOptions {
             clearance_decay_m: DEFAULT_CLEARANCE_DECAY_M,
             astar: AStarOptions::default(),
             improved: ImprovedOptions::default(),
+            objective: Objective::Distance,
+            current: None,
+            cruise_speed_mps: DEFAULT_CRUISE_SPEED_MPS,
+            power: PowerModel::default(),
         }
     }
 }

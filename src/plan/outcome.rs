@@ -34,6 +34,9 @@ pub enum NoPathReason {
     /// A point could get there, but every route is narrower than the hull
     /// needs (or the hull does not fit at the start or the goal).
     TooNarrow,
+    /// The hull could get there in still water, but no route makes
+    /// headway against the current at the cruise speed.
+    CurrentTooStrong,
 }
 
 /// The explanation of a `found: false` result.
@@ -52,6 +55,26 @@ pub struct NoPath {
 }
 
 impl NoPath {
+    /// A route exists, but the current sweeps the vehicle off every one.
+    pub fn current_too_strong(problem: &PlanProblem<'_>) -> Self {
+        let options = problem.options;
+        let max_mps = options
+            .current
+            .as_deref()
+            .map_or(0.0, |c| c.max_speed_mps());
+        Self {
+            reason: NoPathReason::CurrentTooStrong,
+            required_clearance_m: options.required_clearance_m(),
+            best_clearance_m: None,
+            narrowest: None,
+            detail: format!(
+                "no route from {} to {} makes headway at {} m/s through the water: the \
+                 current (up to {max_mps:.2} m/s) is too strong somewhere on every one",
+                problem.start, problem.goal, options.cruise_speed_mps
+            ),
+        }
+    }
+
     /// Explains why no path joins `start` and `goal` for the options' hull.
     /// `hull` is a configuration space already built for this grid (any
     /// radius: every one holds the centre clearances of all free cells);

@@ -14,7 +14,9 @@
 //! share its locals), followed by its tests.
 
 use super::open::OpenList;
+use super::travel::{ground_speed_mps, Travel};
 use super::{Budget, Heuristic, Stopped};
+use crate::grid::current::CurrentField;
 use crate::grid::hull::HullMap;
 use crate::grid::{Cell, Grid};
 
@@ -54,7 +56,8 @@ pub struct SearchParams {
 pub struct SearchOutcome {
     pub path: Option<Vec<Cell>>,
     pub expanded: u64,
-    /// Path cost in cells (steps of 1 and √2), when found.
+    /// Path cost in cells (steps of 1 and √2, times the soft cost's factor
+    /// and, minimising time, `V / s`), when found.
     pub cost_cells: f64,
 }
 
@@ -219,6 +222,8 @@ pub struct Terrain<'a> {
     pub hull: Option<&'a HullMap>,
     /// A soft clearance cost on top of the step length.
     pub soft: Option<SoftCost<'a>>,
+    /// Minimise travel time in this current instead of length.
+    pub time: Option<Travel<'a>>,
 }
 
 /// A step cost that grows near obstacles, in the spirit of Nav2's inflation
@@ -277,9 +282,15 @@ impl MoveRule for MaskMoves<'_> {
     }
 }
 
-/// The cost of one step.
+/// The cost of one step: `d` its direction, `(x, y)` the cell it leaves.
 trait StepCost {
-    fn cost(&self, from: usize, to: usize, length: f64) -> f64;
+    fn cost(&self, from: usize, to: usize, d: usize, x: i64, y: i64, length: f64) -> f64;
+
+    /// What the distance heuristic is multiplied by to stay a lower bound
+    /// on this cost.
+    fn heuristic_scale(&self) -> f64 {
+        1.0
+    }
 }
 
 /// The step's length.
@@ -287,15 +298,78 @@ struct Length;
 
 impl StepCost for Length {
     #[inline]
-    fn cost(&self, _: usize, _: usize, length: f64) -> f64 {
+    fn cost(&self, _: usize, _: usize, _: usize, _: i64, _: i64, length: f64) -> f64 {
         length
     }
 }
 
 impl StepCost for SoftCost<'_> {
     #[inline]
-    fn cost(&self, from: usize, to: usize, length: f64) -> f64 {
+    fn cost(&self, from: usize, to: usize, _: usize, _: i64, _: i64, length: f64) -> f64 {
         length * (1.0 + 0.5 * (self.penalty(from) + self.penalty(to)))
+    }
+}
+
+/// Travel time instead of length, in the units of length: a step costs its
+/// cost on `C` times `V / s`, `s` the ground speed along it in the current
+/// at the step's midpoint (so in still water exactly its length), and
+/// infinity when the vehicle cannot make headway along it.
+struct Timed<'a, C> {
+    inner: C,
+    field: &'a CurrentField,
+    speed_mps: f64,
+    resolution_m: f64,
+    /// `V / s` per direction in a uniform current.
+    uniform: Option<[f64; 8]>,
+    scale: f64,
+}
+
+/// The unit vectors of [`DIRECTIONS`].
+fn unit_directions() -> [nalgebra::Vector2<f64>; 8] {
+    DIRECTIONS.map(|(dx, dy)| nalgebra::Vector2::new(dx as f64, dy as f64).normalize())
+}
+
+impl<'a, C> Timed<'a, C> {
+    fn new(inner: C, travel: Travel<'a>) -> Self {
+        let v = travel.speed_mps;
+        let factor = |c, e| ground_speed_mps(c, e, v).map_or(f64::INFINITY, |s| v / s);
+        let uniform = match travel.field {
+            CurrentField::Uniform(c) => Some(unit_directions().map(|e| factor(*c, e))),
+            _ => None,
+        };
+        Self {
+            inner,
+            field: travel.field,
+            speed_mps: v,
+            resolution_m: travel.resolution_m,
+            uniform,
+            scale: travel.heuristic_scale(),
+        }
+    }
+}
+
+impl<C: StepCost> StepCost for Timed<'_, C> {
+    #[inline]
+    fn cost(&self, from: usize, to: usize, d: usize, x: i64, y: i64, length: f64) -> f64 {
+        let factor = match &self.uniform {
+            Some(f) => f[d],
+            None => {
+                let (dx, dy) = DIRECTIONS[d];
+                let r = self.resolution_m;
+                let mid = nalgebra::Point2::new(
+                    (x as f64 + 0.5 + 0.5 * dx as f64) * r,
+                    (y as f64 + 0.5 + 0.5 * dy as f64) * r,
+                );
+                let e = nalgebra::Vector2::new(dx as f64, dy as f64) / length;
+                ground_speed_mps(self.field.at(mid), e, self.speed_mps)
+                    .map_or(f64::INFINITY, |s| self.speed_mps / s)
+            }
+        };
+        self.inner.cost(from, to, d, x, y, length) * factor
+    }
+
+    fn heuristic_scale(&self) -> f64 {
+        self.scale * self.inner.heuristic_scale()
     }
 }
 
@@ -336,31 +410,42 @@ pub fn search_on(
         stride: grid.stride(),
         corner_cutting: params.corner_cutting,
     };
+    let query = Query {
+        grid,
+        start,
+        goal,
+        params,
+        budget,
+    };
     // One monomorphised search per combination: the point robot's loop
     // stays exactly as fast as before.
-    match (terrain.hull, terrain.soft) {
-        (None, None) => run(grid, start, goal, params, &point, &Length, buffers, budget),
-        (None, Some(soft)) => run(grid, start, goal, params, &point, &soft, buffers, budget),
-        (Some(h), None) => run(
-            grid,
-            start,
-            goal,
-            params,
-            &MaskMoves(h.moves()),
-            &Length,
-            buffers,
-            budget,
-        ),
-        (Some(h), Some(soft)) => run(
-            grid,
-            start,
-            goal,
-            params,
-            &MaskMoves(h.moves()),
-            &soft,
-            buffers,
-            budget,
-        ),
+    match terrain.hull {
+        None => with_costs(&query, &point, terrain, buffers),
+        Some(h) => with_costs(&query, &MaskMoves(h.moves()), terrain, buffers),
+    }
+}
+
+/// What one search is asked.
+struct Query<'a> {
+    grid: &'a Grid,
+    start: Cell,
+    goal: Cell,
+    params: &'a SearchParams,
+    budget: &'a Budget,
+}
+
+/// [`run`] with the step cost the terrain asks for.
+fn with_costs<M: MoveRule>(
+    query: &Query<'_>,
+    rule: &M,
+    terrain: Terrain<'_>,
+    buffers: Buffers<'_>,
+) -> Result<SearchOutcome, Stopped> {
+    match (terrain.soft, terrain.time) {
+        (None, None) => run(query, rule, &Length, buffers),
+        (Some(soft), None) => run(query, rule, &soft, buffers),
+        (None, Some(t)) => run(query, rule, &Timed::new(Length, t), buffers),
+        (Some(soft), Some(t)) => run(query, rule, &Timed::new(soft, t), buffers),
     }
 }
 
@@ -373,17 +458,19 @@ struct Buffers<'a> {
 }
 
 /// The search proper.
-#[allow(clippy::too_many_arguments)] // one private call site per terrain
 fn run<M: MoveRule, C: StepCost>(
-    grid: &Grid,
-    start: Cell,
-    goal: Cell,
-    params: &SearchParams,
+    query: &Query<'_>,
     rule: &M,
     cost: &C,
     buffers: Buffers<'_>,
-    budget: &Budget,
 ) -> Result<SearchOutcome, Stopped> {
+    let &Query {
+        grid,
+        start,
+        goal,
+        params,
+        budget,
+    } = query;
     let Buffers {
         g: g_of,
         tags,
@@ -398,7 +485,7 @@ fn run<M: MoveRule, C: StepCost>(
     let (gx, gy) = (i64::from(goal.x), i64::from(goal.y));
     let start_i = grid.padded_index(start);
     let goal_i = grid.padded_index(goal);
-    let weight = params.weight;
+    let weight = params.weight * cost.heuristic_scale();
 
     g_of[start_i] = 0.0;
     tags[start_i] = seen << TAG_STAMP_SHIFT;
@@ -446,7 +533,11 @@ fn run<M: MoveRule, C: StepCost>(
             if stamp == closed {
                 continue;
             }
-            let ng = g + cost.cost(i, n, step_length[d]);
+            let step = cost.cost(i, n, d, cx, cy, step_length[d]);
+            if step == f64::INFINITY {
+                continue; // no headway against the current
+            }
+            let ng = g + step;
             if stamp == seen && ng >= g_of[n] {
                 continue;
             }

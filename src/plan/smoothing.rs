@@ -10,7 +10,15 @@
 //!
 //! Every shortcut replaces a sub-path by a straight segment between its ends,
 //! so by the triangle inequality smoothing never makes a path longer.
+//! Minimising time in a current, a shortcut is taken only when its travel
+//! time (sampled along it) is no longer than that of the sub-path it
+//! replaces: a straight line across a current can be slower than a bend
+//! that rides it; and the shortcut path is then pulled tight
+//! as an elastic band (`tighten::relax`): the grid's zigzags need it, and
+//! a straight shortcut may be worth bending.
 
+use super::tighten::{self, Segments};
+use super::travel::Travel;
 use crate::grid::los::cells_visible;
 use crate::grid::{Cell, Grid};
 
@@ -23,12 +31,86 @@ pub const MAX_HIDDEN_RUN: usize = 8;
 /// Smooths a cell path; `clearance_cells` is the minimum distance a shortcut
 /// keeps from blocked cells (0 for none). The result keeps start and goal.
 pub fn smooth(grid: &Grid, path: &[Cell], clearance_cells: f64) -> Vec<Cell> {
+    smooth_timed(grid, path, clearance_cells, None)
+}
+
+/// [`smooth`], taking only shortcuts that do not increase the travel time
+/// when `travel` is given.
+pub fn smooth_timed(
+    grid: &Grid,
+    path: &[Cell],
+    clearance_cells: f64,
+    travel: Option<&Travel<'_>>,
+) -> Vec<Cell> {
     let kept = drop_collinear(path);
-    let forward = shortcut(grid, &kept, clearance_cells);
+    let forward = shortcut(grid, &kept, clearance_cells, travel.map(|t| (t, false)));
     let mut reversed: Vec<Cell> = forward.into_iter().rev().collect();
-    reversed = shortcut(grid, &reversed, clearance_cells);
+    reversed = shortcut(grid, &reversed, clearance_cells, travel.map(|t| (t, true)));
     reversed.reverse();
-    reversed
+    match travel {
+        // Shortcuts alone leave the grid's zigzags where the straight line
+        // is slower; pulling the waypoints tight removes them.
+        Some(&travel) => tighten::relax(
+            &TimedSegments {
+                grid,
+                clearance_cells,
+                travel,
+            },
+            reversed,
+            RELAX_SPACING_CELLS,
+        ),
+        None => reversed,
+    }
+}
+
+/// Waypoint spacing of the elastic band that time-aware smoothing relaxes,
+/// cells.
+const RELAX_SPACING_CELLS: i64 = 8;
+
+/// Segments costed by their travel time, visible with the clearance.
+struct TimedSegments<'a> {
+    grid: &'a Grid,
+    clearance_cells: f64,
+    travel: Travel<'a>,
+}
+
+impl Segments for TimedSegments<'_> {
+    fn grid(&self) -> &Grid {
+        self.grid
+    }
+
+    fn visible(&self, a: Cell, b: Cell) -> bool {
+        cells_visible(self.grid, a, b, self.clearance_cells)
+    }
+
+    fn traversable(&self, c: Cell) -> bool {
+        self.grid.is_free(c)
+    }
+
+    fn cost(&self, a: (i64, i64), b: (i64, i64)) -> f64 {
+        tighten::segment_cost(Some(&self.travel), a, b)
+    }
+}
+
+/// Travel times of the legs into each point from the start of `points`
+/// (cumulative; `reversed`: the points run against the direction of
+/// travel). An impassable leg counts as infinitely long.
+fn arrival_times_s(travel: &Travel<'_>, points: &[Cell], reversed: bool) -> Vec<f64> {
+    let mut at = Vec::with_capacity(points.len());
+    let mut sum = 0.0;
+    at.push(sum);
+    for w in points.windows(2) {
+        sum += leg_time_s(travel, w[0], w[1], reversed);
+        at.push(sum);
+    }
+    at
+}
+
+/// The time of the leg from `a` to `b` in the list, travelled in the
+/// direction of travel; infinity when impassable.
+fn leg_time_s(travel: &Travel<'_>, a: Cell, b: Cell, reversed: bool) -> f64 {
+    let (from, to) = if reversed { (b, a) } else { (a, b) };
+    travel.cells_time_s(from, to).unwrap_or(f64::INFINITY)
 }
 
 /// Keeps the ends and every cell where the step direction changes.
@@ -53,12 +135,27 @@ pub fn drop_collinear(path: &[Cell]) -> Vec<Cell> {
 }
 
 /// Greedy pass: from each kept point, jump to the farthest later point in
-/// line of sight (within the bounded scan). Consecutive points are always
-/// joined (their straight run is part of the input path).
-fn shortcut(grid: &Grid, points: &[Cell], clearance_cells: f64) -> Vec<Cell> {
+/// line of sight (within the bounded scan), and with `timed` no slower
+/// than the points it skips. Consecutive points are always joined (their
+/// straight run is part of the input path).
+fn shortcut(
+    grid: &Grid,
+    points: &[Cell],
+    clearance_cells: f64,
+    timed: Option<(&Travel<'_>, bool)>,
+) -> Vec<Cell> {
     if points.len() <= 2 {
         return points.to_vec();
     }
+    let arrivals = timed.map(|(t, reversed)| arrival_times_s(t, points, reversed));
+    let no_slower = |i: usize, j: usize| match (timed, &arrivals) {
+        (Some((t, reversed)), Some(at)) => {
+            // A relative tolerance for sums of the same legs' rounding.
+            let via = at[j] - at[i];
+            leg_time_s(t, points[i], points[j], reversed) <= via * (1.0 + 1e-12)
+        }
+        _ => true,
+    };
     let mut out = vec![points[0]];
     let mut i = 0;
     while i + 1 < points.len() {
@@ -68,6 +165,7 @@ fn shortcut(grid: &Grid, points: &[Cell], clearance_cells: f64) -> Vec<Cell> {
             if leaves_freely(grid, points[i], points[j])
                 && leaves_freely(grid, points[j], points[i])
                 && cells_visible(grid, points[i], points[j], clearance_cells)
+                && no_slower(i, j)
             {
                 next = j;
                 hidden = 0;

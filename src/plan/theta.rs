@@ -8,6 +8,8 @@
 
 use super::dense::{DenseSearch, NO_PARENT};
 use super::search::{SearchOutcome, Workspace};
+use super::tighten::{self, distance, Segments};
+use super::travel::Travel;
 use super::{
     Budget, GlobalPlanner, Opening, PlanError, PlanOptions, PlanOutcome, PlanProblem, PlannerKind,
     Unsupported,
@@ -71,15 +73,18 @@ impl GlobalPlanner for ThetaStar {
         // Segments keep the hull's clearance, or the asked-for one if larger.
         let clearance_cells =
             options.clearance_m.max(options.required_clearance_m()) / problem.resolution_m;
+        let time = options.timed(problem.resolution_m);
         let space = Space {
             grid: problem.grid,
             hull: open.setting.hull(),
             clearance_cells,
+            heuristic_scale: time.as_ref().map_or(1.0, Travel::heuristic_scale),
+            time,
         };
         let dense: &mut DenseSearch = ws.scratch();
         let mut outcome = lazy_theta_star(&space, problem.start, problem.goal, dense, budget)?;
         if let Some(path) = outcome.path.take() {
-            outcome.path = Some(space.refine(path));
+            outcome.path = Some(tighten::refine(&space, path));
         }
         let smoothing = options.smoothing.unwrap_or(true);
         let mut planned = open.finish(problem, outcome, smoothing, false, 1.0, false);
@@ -90,14 +95,23 @@ impl GlobalPlanner for ThetaStar {
     }
 }
 
-/// Where the vehicle may be and what it can see.
+/// Where the vehicle may be, what it can see, and what a segment costs.
 struct Space<'a> {
     grid: &'a Grid,
     hull: Option<&'a HullMap>,
     clearance_cells: f64,
+    /// Minimise travel time in this current instead of length.
+    time: Option<Travel<'a>>,
+    /// What the distance to the goal is multiplied by to stay a lower bound.
+    heuristic_scale: f64,
 }
 
 impl Space<'_> {
+    /// A lower bound on the cost from `a` to the goal.
+    fn estimate(&self, a: (i64, i64), goal: (i64, i64)) -> f64 {
+        distance(a, goal) * self.heuristic_scale
+    }
+
     /// Whether the grid step `d` (an index into `DIRECTIONS`) from `(x, y)`
     /// is legal: for the hull, a move of its configuration space; for the
     /// point, onto a free cell, a diagonal only between two free cells.
@@ -114,12 +128,17 @@ impl Space<'_> {
             }
         }
     }
+}
+
+impl Segments for Space<'_> {
+    fn grid(&self) -> &Grid {
+        self.grid
+    }
 
     fn visible(&self, a: Cell, b: Cell) -> bool {
         cells_visible(self.grid, a, b, self.clearance_cells)
     }
 
-    /// Whether the vehicle may stand on the cell.
     fn traversable(&self, c: Cell) -> bool {
         match self.hull {
             Some(h) => h.traversable(self.grid, c),
@@ -127,97 +146,9 @@ impl Space<'_> {
         }
     }
 
-    /// Pulls the path tight: drops a waypoint its neighbours see past, or
-    /// moves it to an adjacent cell centre where both its segments stay
-    /// visible and get shorter, until nothing changes (a bounded number of
-    /// passes). The search puts bends at the centres its parents allow;
-    /// this finds the nearby centres that bend less.
-    fn refine(&self, mut path: Vec<Cell>) -> Vec<Cell> {
-        let xy = |c: Cell| (i64::from(c.x), i64::from(c.y));
-        for _ in 0..REFINE_PASSES {
-            let mut changed = false;
-            let mut i = 1;
-            while i + 1 < path.len() {
-                let (a, b) = (path[i - 1], path[i + 1]);
-                if self.visible(a, b) {
-                    path.remove(i);
-                    changed = true;
-                    continue;
-                }
-                let here = distance(xy(a), xy(path[i])) + distance(xy(path[i]), xy(b));
-                let mut best = (here - 1e-9, path[i]);
-                for (dx, dy) in DIRECTIONS {
-                    let (x, y) = (i64::from(path[i].x) + dx, i64::from(path[i].y) + dy);
-                    if !self.grid.contains(x, y) {
-                        continue;
-                    }
-                    let c = Cell::new(x as u32, y as u32);
-                    let through = distance(xy(a), (x, y)) + distance((x, y), xy(b));
-                    if through < best.0
-                        && self.traversable(c)
-                        && self.visible(a, c)
-                        && self.visible(c, b)
-                    {
-                        best = (through, c);
-                    }
-                }
-                if best.1 != path[i] {
-                    path[i] = best.1;
-                    changed = true;
-                }
-                i += 1;
-            }
-            if !changed && !self.cut_corners(&mut path) {
-                break;
-            }
-        }
-        path
+    fn cost(&self, a: (i64, i64), b: (i64, i64)) -> f64 {
+        tighten::segment_cost(self.time.as_ref(), a, b)
     }
-
-    /// Bends earlier: for each waypoint, a centre on the segment leading to
-    /// it that sees one of the next [`CUT_REACH`] waypoints directly, when
-    /// that is shorter. Returns whether the path changed.
-    fn cut_corners(&self, path: &mut Vec<Cell>) -> bool {
-        let xy = |c: Cell| (i64::from(c.x), i64::from(c.y));
-        let length = |p: &[Cell]| {
-            p.windows(2)
-                .map(|w| distance(xy(w[0]), xy(w[1])))
-                .sum::<f64>()
-        };
-        for i in 1..path.len().saturating_sub(1) {
-            let (a, b) = (xy(path[i - 1]), xy(path[i]));
-            let steps = (b.0 - a.0).abs().max((b.1 - a.1).abs());
-            for k in (i + 1..path.len()).take(CUT_REACH) {
-                let old = length(&path[i - 1..=k]);
-                for t in 1..steps {
-                    // The centre nearest the segment at this step.
-                    let c = Cell::new(
-                        (a.0 + (b.0 - a.0) * t / steps) as u32,
-                        (a.1 + (b.1 - a.1) * t / steps) as u32,
-                    );
-                    let new = distance(a, xy(c)) + distance(xy(c), xy(path[k]));
-                    if new < old - 1e-9
-                        && self.traversable(c)
-                        && self.visible(path[i - 1], c)
-                        && self.visible(c, path[k])
-                    {
-                        path.splice(i..k, [c]);
-                        return true;
-                    }
-                }
-            }
-        }
-        false
-    }
-}
-
-/// Most passes of [`Space::refine`].
-const REFINE_PASSES: usize = 64;
-/// How many waypoints ahead [`Space::cut_corners`] looks.
-const CUT_REACH: usize = 3;
-
-fn distance(a: (i64, i64), b: (i64, i64)) -> f64 {
-    (((a.0 - b.0).pow(2) + (a.1 - b.1).pow(2)) as f64).sqrt()
 }
 
 /// The search: start and goal are traversable.
@@ -236,7 +167,7 @@ fn lazy_theta_star(
     let xy = |c: Cell| (i64::from(c.x), i64::from(c.y));
     let goal_xy = xy(goal);
     let s = ws.index(i64::from(start.x), i64::from(start.y));
-    ws.relax(s, 0.0, NO_PARENT, distance(xy(start), goal_xy));
+    ws.relax(s, 0.0, NO_PARENT, space.estimate(xy(start), goal_xy));
     let mut expanded = 0u64;
     while let Some(node) = ws.pop() {
         let n = node as usize;
@@ -260,11 +191,17 @@ fn lazy_theta_star(
                 // The step back from the neighbour to here.
                 let back = (d + 4) % 8;
                 if ws.closed(m) && space.step(mx, my, back) {
-                    let g = ws.g(m) + distance((mx, my), (x, y));
+                    let g = ws.g(m) + space.cost((mx, my), (x, y));
                     if g < best.0 {
                         best = (g, m as u32);
                     }
                 }
+            }
+            if best.1 == NO_PARENT {
+                // Every step in is against too strong a current (only
+                // minimising time; in still water the neighbour that
+                // queued this cell can always step to it).
+                continue;
             }
             ws.set(n, best.0, best.1);
         }
@@ -288,8 +225,18 @@ fn lazy_theta_star(
             }
             let (mx, my) = (x + dx, y + dy);
             let m = ws.index(mx, my);
-            let g = from_g + distance(from_xy, (mx, my));
-            ws.relax(m, g, from, distance((mx, my), goal_xy));
+            let mut best = (from_g + space.cost(from_xy, (mx, my)), from);
+            if space.time.is_some() && from != node {
+                // Time is no metric: the parent's straight line can be
+                // slower than the step from here.
+                let step = ws.g(n) + space.cost((x, y), (mx, my));
+                if step < best.0 {
+                    best = (step, node);
+                }
+            }
+            if best.0 < f64::INFINITY {
+                ws.relax(m, best.0, best.1, space.estimate((mx, my), goal_xy));
+            }
         }
     }
     Ok(SearchOutcome {

@@ -114,6 +114,7 @@ impl Simulation {
             trail: vec![start_point],
             end: None,
             distance_m: 0.0,
+            energy_j: 0.0,
             min_clearance_m: f64::INFINITY,
             min_obstacle_clearance_m: f64::INFINITY,
             max_cte_m: 0.0,
@@ -242,6 +243,8 @@ impl Simulation {
         self.t_s = self.tick as f64 * self.params.dt_s;
         let pos = self.state.position();
         self.distance_m += (pos - before).norm();
+        // The power drawn at the speed through the water over the tick.
+        self.energy_j += self.vehicle.power().power_w(self.state.surge_mps) * self.params.dt_s;
         self.trail.push(pos);
         self.tracker.update(pos);
         self.max_cte_m = self.max_cte_m.max(self.tracker.distance_to(pos));
@@ -315,6 +318,7 @@ impl Simulation {
         SimSummary {
             total_time_s: self.t_s,
             distance_travelled_m: self.distance_m,
+            energy_used_kj: self.energy_j / 1e3,
             turning_points,
             turning_angle_deg: turning_rad.to_degrees(),
             min_clearance_m: if self.min_clearance_m.is_finite() {

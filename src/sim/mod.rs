@@ -61,6 +61,8 @@ pub use simplify::simplify;
 pub const BYTES_PER_CELL: usize = 40;
 /// Bytes a simulation holds whatever its map.
 const MEMORY_FIXED_BYTES: usize = 128 * 1024;
+/// Bytes a sampled current holds per sample (its two components).
+pub const CURRENT_SAMPLE_BYTES: usize = 2 * std::mem::size_of::<f64>();
 /// Bytes one moving obstacle holds, with its track.
 const OBSTACLE_BYTES: usize = 4096;
 
@@ -96,6 +98,8 @@ pub struct Simulation {
     trail: Vec<Point2<f64>>,
     end: Option<EndReason>,
     distance_m: f64,
+    /// Energy drawn so far, J.
+    energy_j: f64,
     min_clearance_m: f64,
     min_obstacle_clearance_m: f64,
     max_cte_m: f64,
@@ -128,7 +132,7 @@ impl Simulation {
             + samples * std::mem::size_of::<TrajectorySample>()
             + ticks * std::mem::size_of::<Point2<f64>>()
             + self.obstacles.len() * OBSTACLE_BYTES
-            + self.current.samples() * 2 * std::mem::size_of::<f64>()
+            + self.current.samples() * CURRENT_SAMPLE_BYTES
             + self
                 .pending_static
                 .iter()
@@ -144,6 +148,11 @@ impl Simulation {
     /// The global path being followed now (world points).
     pub fn current_path(&self) -> &[Point2<f64>] {
         self.tracker.points()
+    }
+
+    /// Cell side, m.
+    pub fn resolution_m(&self) -> f64 {
+        self.resolution_m
     }
 
     pub fn t_s(&self) -> f64 {
@@ -261,6 +270,18 @@ impl Simulation {
         self.active_encounters.retain(|a| a.id != id);
         self.event(EventKind::ObstacleRemoved).obstacle_id = Some(id.to_string());
         Ok(())
+    }
+
+    /// Changes the current from the next tick on (a forecast update).
+    /// Planning for time, the vehicle replans from where it is in the new
+    /// current, keeping its old path when no new one is found.
+    pub fn set_current(&mut self, field: CurrentField) {
+        self.plan_options.current = (!field.is_still()).then(|| std::sync::Arc::new(field.clone()));
+        self.current = field;
+        self.event(EventKind::CurrentChanged);
+        if self.plan_options.objective == crate::plan::Objective::Time {
+            self.replan(Vec::new(), &[]);
+        }
     }
 
     /// Number of moving obstacles (present or still to appear).

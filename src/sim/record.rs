@@ -26,6 +26,8 @@ pub enum EventKind {
     /// A moving obstacle was added or removed during the run.
     ObstacleAdded,
     ObstacleRemoved,
+    /// The client changed the current (a forecast update).
+    CurrentChanged,
     GoalReached,
     Collision,
     Timeout,
@@ -108,6 +110,9 @@ pub enum EndReason {
 pub struct SimSummary {
     pub total_time_s: f64,
     pub distance_travelled_m: f64,
+    /// Energy drawn by the vehicle's power model (hotel load plus drag
+    /// power at each tick's speed through the water), kJ.
+    pub energy_used_kj: f64,
     /// Turning points of the travelled path (simplified to 0.2 m first).
     pub turning_points: u32,
     pub turning_angle_deg: f64,

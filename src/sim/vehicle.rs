@@ -7,6 +7,8 @@
 use nalgebra::{Point2, Vector2};
 use serde::{Deserialize, Serialize};
 
+use crate::plan::travel::PowerModel;
+
 /// Vehicle limits and dynamics. Every field has a documented default and can
 /// be overridden per run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -26,6 +28,11 @@ pub struct VehicleParams {
     pub surge_time_constant_s: f64,
     /// Time constant of the yaw-rate response to a command, s.
     pub yaw_time_constant_s: f64,
+    /// Hotel load (sensors, computers, payload), W.
+    pub hotel_power_w: f64,
+    /// Propulsion power at 1 m/s through the water, W; it scales as the
+    /// cube of the speed through the water.
+    pub drag_power_w_at_1mps: f64,
 }
 
 impl Default for VehicleParams {
@@ -38,13 +45,34 @@ impl Default for VehicleParams {
             radius_m: 0.4,
             surge_time_constant_s: 1.0,
             yaw_time_constant_s: 0.5,
+            hotel_power_w: PowerModel::default().hotel_power_w,
+            drag_power_w_at_1mps: PowerModel::default().drag_power_w_at_1mps,
         }
     }
 }
 
 impl VehicleParams {
-    /// Names the first parameter that is not a positive finite number.
+    /// The power model of this vehicle.
+    pub fn power(&self) -> PowerModel {
+        PowerModel {
+            hotel_power_w: self.hotel_power_w,
+            drag_power_w_at_1mps: self.drag_power_w_at_1mps,
+        }
+    }
+
+    /// Names the first parameter that is not a positive finite number up to
+    /// 10⁴ (the powers may be 0).
     pub fn validate(&self) -> Result<(), (&'static str, f64)> {
+        let powers = [
+            ("hotel_power_w", self.hotel_power_w),
+            ("drag_power_w_at_1mps", self.drag_power_w_at_1mps),
+        ];
+        if let Some(bad) = powers
+            .into_iter()
+            .find(|(_, v)| !(v.is_finite() && *v >= 0.0 && *v <= 1.0e4))
+        {
+            return Err(bad);
+        }
         let fields = [
             ("max_surge_mps", self.max_surge_mps),
             ("max_yaw_rate_radps", self.max_yaw_rate_radps),

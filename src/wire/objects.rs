@@ -44,6 +44,14 @@ pub fn optional<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
     Option::<Object<T>>::deserialize(d).map(|o| o.map(|Object(t)| t))
 }
 
+/// An object or `null` for a field that must be present (with
+/// `#[serde(default)]`, a missing field stays `None`).
+pub fn one_or_null<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+    d: D,
+) -> Result<Option<Option<T>>, D::Error> {
+    optional(d).map(Some)
+}
+
 pub fn list<'de, D: Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<Vec<T>, D::Error> {
     Vec::<Object<T>>::deserialize(d).map(|v| v.into_iter().map(|Object(t)| t).collect())
 }

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{check_range, ErrorKind, RequestError};
 use super::grid::MAX_TOLERANCE_CELLS;
+use crate::plan::travel::{Objective, PowerModel, DEFAULT_CRUISE_SPEED_MPS};
 use crate::plan::{
     AStarOptions, Heuristic, ImprovedOptions, PlanOptions, PlannerKind, DEFAULT_MIN_OBSTACLE_RATE,
 };
@@ -50,7 +51,26 @@ pub struct OptionsInput {
     /// centre within this distance, m (default 0: it is refused).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub endpoint_tolerance_m: Option<f64>,
+    /// What the planners minimise (default `distance`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objective: Option<Objective>,
+    /// Speed through the water for travel times, m/s (default 1; a
+    /// simulation's is its vehicle's `max_surge_mps`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cruise_speed_mps: Option<f64>,
+    /// Hotel load for energies, W (a simulation's is its vehicle's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hotel_power_w: Option<f64>,
+    /// Propulsion power at 1 m/s for energies, W (a simulation's is its
+    /// vehicle's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drag_power_w_at_1mps: Option<f64>,
 }
+
+/// Fastest accepted cruise speed, m/s (an AUV cruises at 1–2.5 m/s).
+pub const MAX_CRUISE_SPEED_MPS: f64 = 10.0;
+/// Largest accepted power of the power model, W.
+pub const MAX_POWER_W: f64 = 1.0e4;
 
 /// Largest soft clearance cost weight.
 pub const MAX_CLEARANCE_WEIGHT: f64 = 100.0;
@@ -126,7 +146,39 @@ impl OptionsInput {
             crate::plan::DEFAULT_CLEARANCE_DECAY_M.min(max_m),
             false,
         )?;
+        let cruise_speed_mps = self
+            .cruise_speed_mps
+            .map(|v| {
+                check_range(
+                    v,
+                    "/options/cruise_speed_mps",
+                    0.0,
+                    MAX_CRUISE_SPEED_MPS,
+                    false,
+                )
+            })
+            .transpose()?
+            .unwrap_or(DEFAULT_CRUISE_SPEED_MPS);
+        let power = |value: Option<f64>, name: &str, default: f64| {
+            value
+                .map(|w| check_range(w, &format!("/options/{name}"), 0.0, MAX_POWER_W, true))
+                .transpose()
+                .map(|w| w.unwrap_or(default))
+        };
+        let defaults = PowerModel::default();
+        let power = PowerModel {
+            hotel_power_w: power(self.hotel_power_w, "hotel_power_w", defaults.hotel_power_w)?,
+            drag_power_w_at_1mps: power(
+                self.drag_power_w_at_1mps,
+                "drag_power_w_at_1mps",
+                defaults.drag_power_w_at_1mps,
+            )?,
+        };
         Ok(PlanOptions {
+            objective: self.objective.unwrap_or_default(),
+            current: None,
+            cruise_speed_mps,
+            power,
             vehicle_radius_m,
             safety_margin_m,
             clearance_weight,

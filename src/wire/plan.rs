@@ -41,6 +41,10 @@ pub struct PlanRequest {
     pub planners: Option<Vec<PlannerKind>>,
     #[serde(default, deserialize_with = "super::objects::one")]
     pub options: OptionsInput,
+    /// The water's motion (default: still), for travel times and the time
+    /// objective.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current: Option<super::current::CurrentInput>,
 }
 
 /// The response to a plan request.
@@ -167,7 +171,11 @@ impl PlanRequest {
                 list.clone()
             }
         };
-        let options = self.options.to_options(resolution_m)?;
+        let mut options = self.options.to_options(resolution_m)?;
+        if self.current.is_some() {
+            let field = super::current::field_of(&self.current, &grid, resolution_m, &location)?;
+            options.current = Some(std::sync::Arc::new(field));
+        }
         self.options.check_owners(&planners)?;
         for kind in &planners {
             kind.planner().check(&options).map_err(|u| {

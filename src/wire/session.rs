@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use super::current::CurrentInput;
 use super::error::{ErrorKind, RequestError};
 use super::grid::{CellInput, GridSummary};
 use super::obstacles::{validate_obstacle, ObstacleInput};
@@ -41,6 +42,11 @@ pub enum ClientMessage {
     Resume,
     SetTimeScale {
         time_scale: f64,
+    },
+    /// Replace the current (`None`: still water); checked against the
+    /// mission's grid by the session.
+    SetCurrent {
+        current: Option<Box<CurrentInput>>,
     },
     Stop,
 }
@@ -290,6 +296,21 @@ pub fn decode_client(text: &str) -> Result<ClientMessage, RequestError> {
                 time_scale: time_scale(value, "/time_scale")?,
             }
         }
+        "set_current" => {
+            #[derive(Deserialize)]
+            #[serde(deny_unknown_fields)]
+            struct SetCurrent {
+                #[serde(default, deserialize_with = "super::objects::one_or_null")]
+                current: Option<Option<CurrentInput>>,
+            }
+            let (b, _) = body::<SetCurrent>(text, false)?;
+            let current = b
+                .current
+                .ok_or_else(|| bad("/current", "missing field `current` (null for still water)"))?;
+            ClientMessage::SetCurrent {
+                current: current.map(Box::new),
+            }
+        }
         "pause" | "resume" | "stop" => {
             body::<Empty>(text, false)?;
             match kind.as_str() {
@@ -302,7 +323,7 @@ pub fn decode_client(text: &str) -> Result<ClientMessage, RequestError> {
             return Err(bad(
                 "/type",
                 format!(
-                    "unknown message type {other:?}; expected start, add_obstacle, remove_obstacle, add_static, pause, resume, set_time_scale or stop"
+                    "unknown message type {other:?}; expected start, add_obstacle, remove_obstacle, add_static, set_current, pause, resume, set_time_scale or stop"
                 ),
             ))
         }

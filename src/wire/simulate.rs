@@ -232,8 +232,29 @@ impl SimRequest {
                 "a simulation plans for its vehicle's own hull: set /vehicle/radius_m instead",
             ));
         }
+        let vehicle_owns = [
+            (options_input.cruise_speed_mps.is_some(), "cruise_speed_mps", "max_surge_mps"),
+            (options_input.hotel_power_w.is_some(), "hotel_power_w", "hotel_power_w"),
+            (
+                options_input.drag_power_w_at_1mps.is_some(),
+                "drag_power_w_at_1mps",
+                "drag_power_w_at_1mps",
+            ),
+        ];
+        if let Some((_, option, own)) = vehicle_owns.iter().find(|(set, _, _)| *set) {
+            return Err(invalid(
+                format!("/options/{option}"),
+                format!("a simulation plans with its vehicle's own {own}: set /vehicle/{own} instead"),
+            ));
+        }
+        let current = super::current::field_of(&request.current, &grid, resolution_m, &location)?;
         let mut plan_options = options_input.to_options(resolution_m)?;
         plan_options.vehicle_radius_m = vehicle.radius_m;
+        plan_options.cruise_speed_mps = vehicle.max_surge_mps;
+        plan_options.power = vehicle.power();
+        if !current.is_still() {
+            plan_options.current = Some(std::sync::Arc::new(current.clone()));
+        }
         if options_input.safety_margin_m.is_none() {
             plan_options.safety_margin_m = DEFAULT_SAFETY_MARGIN_M;
         }
@@ -323,7 +344,6 @@ impl SimRequest {
             MAX_MISSION_S,
             false,
         )?;
-        let current = super::current::field_of(&request.current, &grid, resolution_m, &location)?;
         let load = obstacles.len() + current.cost_in_obstacles();
         crate::sim::control::check_cost(&crate::sim::dwa::Dwa::new(dwa), load, dt_s)
             .map_err(|e| invalid("/dwa", e))?;

@@ -11,6 +11,57 @@ use crate::wire::simulate::RunParameters;
 use crate::wire::Limits;
 
 impl Session {
+    /// Replaces the running mission's current, once it is checked against
+    /// the mission's grid, its tick cost fits the controller's budget and
+    /// its samples fit the session memory.
+    async fn set_current(
+        &mut self,
+        current: Option<Box<crate::wire::current::CurrentInput>>,
+    ) -> Result<(), Closed> {
+        let config = &self.state.config;
+        let live = self.live.as_mut().expect("a mission is running");
+        let grid = live.sim.grid();
+        let field = match &current {
+            None => crate::grid::current::CurrentField::none(),
+            Some(c) => match c.field(grid, live.sim.resolution_m(), &live.location, "/current") {
+                Ok(f) => f,
+                Err(e) => return self.send(&ServerMessage::error(&e)).await,
+            },
+        };
+        let dt_s = live.sim.sim_params().dt_s;
+        let load = live.sim.obstacle_count() + field.cost_in_obstacles();
+        if let Err(e) = crate::sim::control::check_cost(live.sim.controller(), load, dt_s) {
+            return self.error(format!("this current is refused: {e}")).await;
+        }
+        // A larger sampled field takes more of the session memory; a
+        // smaller one keeps the reservation made.
+        let more_bytes = (field.samples().saturating_sub(live.sim.current().samples()))
+            * crate::sim::CURRENT_SAMPLE_BYTES;
+        if more_bytes > 0 {
+            let kib = u32::try_from(more_bytes.div_ceil(1024)).unwrap_or(u32::MAX);
+            let Ok(extra) = self
+                .state
+                .session_memory
+                .clone()
+                .try_acquire_many_owned(kib)
+            else {
+                let total_mib = config.session_memory_bytes >> 20;
+                return self
+                    .error(format!(
+                        "this current's {} samples need {} KiB more than the mission holds, more \
+                         than the server's {total_mib} MiB for sessions has free",
+                        field.samples(),
+                        kib
+                    ))
+                    .await;
+            };
+            live.memory.merge(extra);
+        }
+        // A replan may follow: compute work.
+        self.on_pool(move |live| live.sim.set_current(field)).await;
+        self.flush().await
+    }
+
     /// Decodes a message: small ones here, large ones on the compute pool.
     async fn decode(
         &self,
@@ -55,11 +106,11 @@ impl Session {
                 let budget = crate::plan::Budget::unlimited()
                     .with_deadline(std::time::Instant::now(), config.plan_deadline());
                 let submitted = self.state.compute.submit(move || {
-                    let setup = crate::wire::scenarios::resolve(*request)?
-                        .validate(&limits, max_obstacles)?;
+                    let (setup, location) = crate::wire::scenarios::resolve(*request)?
+                        .validate_located(&limits, max_obstacles)?;
                     let parameters = RunParameters::of(&setup);
                     let sim = Simulation::new_within(setup, &budget)?;
-                    Ok::<_, crate::wire::RequestError>((parameters, sim))
+                    Ok::<_, crate::wire::RequestError>((parameters, sim, location))
                 });
                 let built = match submitted {
                     Ok(answer) => answer.await,
@@ -69,7 +120,7 @@ impl Session {
                             .await
                     }
                 };
-                let (parameters, sim) = match built {
+                let (parameters, sim, location) = match built {
                     Ok(Ok(pair)) => pair,
                     Ok(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
                     Err(_) => return self.error("the mission could not be set up").await,
@@ -98,7 +149,8 @@ impl Session {
                 })
                 .await?;
                 self.live = Some(Live {
-                    _memory: memory,
+                    memory,
+                    location,
                     sim,
                     paused: false,
                     time_scale,
@@ -163,6 +215,7 @@ impl Session {
                     Err(e) => self.send(&ServerMessage::error(&e)).await,
                 }
             }
+            ClientMessage::SetCurrent { current } => self.set_current(current).await,
             ClientMessage::Pause => {
                 self.live.as_mut().expect("checked above").paused = true;
                 Ok(())

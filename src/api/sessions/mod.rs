@@ -162,7 +162,9 @@ fn not_a_websocket(rejection: &WebSocketUpgradeRejection) -> Response {
 /// One session's mutable state.
 struct Live {
     /// The mission's share of `--session-memory-bytes`, returned when it ends.
-    _memory: tokio::sync::OwnedSemaphorePermit,
+    memory: tokio::sync::OwnedSemaphorePermit,
+    /// Where the mission's grid lies (for currents given east/north).
+    location: crate::wire::Location,
     sim: Simulation,
     paused: bool,
     time_scale: f64,

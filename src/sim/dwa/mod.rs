@@ -438,14 +438,24 @@ impl LocalController for Dwa {
         for i in 0..p.surge_samples {
             self.surge_profile(ctx, lerp(u_lo, u_hi, i, p.surge_samples), &mut surges);
         }
-        for j in 0..p.yaw_rate_samples {
-            self.turn_profile(ctx, lerp(r_lo, r_hi, j, p.yaw_rate_samples), &mut turns);
+        let mut yaw_rates: Vec<f64> = (0..p.yaw_rate_samples)
+            .map(|j| lerp(r_lo, r_hi, j, p.yaw_rate_samples))
+            .collect();
+        // In a current, the turn onto the crab heading that makes good the
+        // look-ahead's bearing at full speed: the even samples straddle it,
+        // and a vehicle holding a bow between them would slow down to make
+        // its course good instead of turning onto it.
+        if let Some(rate) = crab_yaw_rate(ctx, lookahead, p.horizon_s) {
+            yaw_rates.push(rate.clamp(r_lo, r_hi));
+        }
+        for &rate in &yaw_rates {
+            self.turn_profile(ctx, rate, &mut turns);
         }
         for i in 0..p.surge_samples {
-            for j in 0..p.yaw_rate_samples {
+            for (j, &yaw_rate_radps) in yaw_rates.iter().enumerate() {
                 let cmd = Command {
                     surge_mps: lerp(u_lo, u_hi, i, p.surge_samples),
-                    yaw_rate_radps: lerp(r_lo, r_hi, j, p.yaw_rate_samples),
+                    yaw_rate_radps,
                 };
                 let (i, j) = (i as usize, j as usize);
                 let Some(r) = self.rollout_profiled(
@@ -566,4 +576,30 @@ impl LocalController for Dwa {
         self.last = out.command;
         out
     }
+}
+
+/// The yaw rate that turns the bow, over `horizon_s`, onto the heading
+/// whose velocity through the water at full surge plus the current makes a
+/// course over ground straight at `target`; `None` in still water or where
+/// the current leaves no headway that way.
+fn crab_yaw_rate(
+    ctx: &ControlContext<'_>,
+    target: nalgebra::Point2<f64>,
+    horizon_s: f64,
+) -> Option<f64> {
+    if ctx.current.is_still() {
+        return None;
+    }
+    let s = ctx.state;
+    let to = target - s.position();
+    if to.norm() < 1e-6 {
+        return None;
+    }
+    let e = to / to.norm();
+    let c = ctx.current.at(s.position());
+    let v = ctx.vehicle.max_surge_mps;
+    let ground = crate::plan::travel::ground_speed_mps(c, e, v)?;
+    let water = e * ground - c;
+    let heading = water.y.atan2(water.x);
+    Some(wrap_angle(heading - s.heading_rad) / horizon_s)
 }
