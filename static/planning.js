@@ -82,6 +82,9 @@ export function renderMetrics() {
     ["Path length (m)", "path_length_m", 2, true],
     ["Turning points", "turning_points", 0, true],
     ["Turning angle (°)", "turning_angle_deg", 2, true],
+    // At the cruise speed in the current (null: no headway on some leg).
+    ["Travel time (s)", "travel_time_s", 1, true],
+    ["Energy (kJ)", "energy_kj", 2, true],
     // Planning times vary from run to run: their change is not a verdict.
     ["Planning time (ms)", "planning_time_ms", 3, false],
   ];
@@ -91,13 +94,17 @@ export function renderMetrics() {
     tr.dataset.metric = key;
     let html = `<td>${label}</td>`;
     for (const r of results) {
-      if (r.found) html += `<td data-planner="${r.planner}">${r.metrics[key].toFixed(d)}</td>`;
+      if (r.found) {
+        const v = r.metrics[key];
+        html += `<td data-planner="${r.planner}">${v === null ? "no headway" : v.toFixed(d)}</td>`;
+      }
       else if (row === 0) {
         const why = r.no_path ? `${say(r.no_path.reason)}: ${r.no_path.detail}` : "start and goal are not connected";
         html += `<td class="nopath" data-planner="${r.planner}" rowspan="${rowsDef.length}">no path (${why})</td>`;
       }
     }
-    if (compare) {
+    if (compare && (first.metrics[key] === null || last.metrics[key] === null)) html += "<td></td>";
+    else if (compare) {
       const x = first.metrics[key], y = last.metrics[key];
       const change = x === 0 ? 0 : ((y - x) / x) * 100;
       const verdict = !judged ? "" : change < 0 ? "better" : change > 0 ? "worse" : "";

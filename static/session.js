@@ -11,7 +11,7 @@ import { gridBody, noGoBody } from "./chart.js";
 
 /** Fields of a scenario body the live mission takes over. */
 const CARRIED = ["vehicle", "dwa", "options", "obstacles", "static_events", "start_heading_rad", "max_time_s",
-  "goal_tolerance_m", "encounter_horizon_s", "stall_time_s", "stall_progress_m", "max_recoveries", "planner"];
+  "goal_tolerance_m", "encounter_horizon_s", "stall_time_s", "stall_progress_m", "max_recoveries", "planner", "current"];
 
 /** Puts the controls and the badge back to "no mission running". */
 function controlsIdle() {
@@ -210,6 +210,7 @@ export function renderSummary(sum) {
   const rowsDef = [
     ["Total time (s)", sum.total_time_s.toFixed(2)],
     ["Distance travelled (m)", sum.distance_travelled_m.toFixed(2)],
+    ["Energy used (kJ)", sum.energy_used_kj.toFixed(2)],
     ["Expanded nodes", sum.expanded_nodes],
     ["Turning points", sum.turning_points],
     ["Turning angle (°)", sum.turning_angle_deg.toFixed(2)],

@@ -413,3 +413,58 @@ async fn an_idle_session_is_closed_and_its_slot_comes_back() {
     assert_eq!(summary["summary"]["reached_goal"], true);
     server.stop().await;
 }
+
+#[tokio::test]
+async fn set_current_checks_the_field_and_replans_a_mission_planned_for_time() {
+    let server = common::start_server(Config::default()).await;
+    let mut ws = connect(&server).await;
+    let rows: Vec<String> = (0..40).map(|_| ".".repeat(80)).collect();
+    send(
+        &mut ws,
+        json!({"type": "start", "grid": {"rows": rows}, "start": {"x": 3, "y": 20},
+               "goal": {"x": 76, "y": 20}, "options": {"objective": "time"}, "time_scale": 10}),
+    )
+    .await;
+    let session = next(&mut ws).await;
+    assert_eq!(session["type"], "session", "{session:#}");
+    // A field too fast, and one that misses most of the map: error frames
+    // with the pointers, and the mission goes on.
+    send(
+        &mut ws,
+        json!({"type": "set_current", "current": {"uniform": {"x": 7.0, "y": 0.0}}}),
+    )
+    .await;
+    let (error, _) = until(&mut ws, "error").await;
+    assert_eq!(error["pointer"], "/current/uniform/x", "{error:#}");
+    send(
+        &mut ws,
+        json!({"type": "set_current", "current": {"grid": {"width": 1, "height": 1, "resolution_m": 5.0, "x": [0.1], "y": [0.0]}}}),
+    )
+    .await;
+    let (error, _) = until(&mut ws, "error").await;
+    assert_eq!(error["pointer"], "/current/grid", "{error:#}");
+    send(&mut ws, json!({"type": "set_current"})).await;
+    let (error, _) = until(&mut ws, "error").await;
+    assert_eq!(error["pointer"], "/current", "{error:#}");
+    // A vortex on the route: the event, then a new plan for time.
+    send(
+        &mut ws,
+        json!({"type": "set_current", "current": {"vortex": {"center_m": {"x": 40.0, "y": 20.5}, "max_speed_mps": 0.5, "core_radius_m": 8.0}}}),
+    )
+    .await;
+    let (summary, seen) = until(&mut ws, "summary").await;
+    let kinds: Vec<&str> = seen
+        .iter()
+        .filter(|v| v["type"] == "event")
+        .map(|v| v["event"]["kind"].as_str().unwrap())
+        .collect();
+    let changed = kinds
+        .iter()
+        .position(|k| *k == "current_changed")
+        .expect("current_changed");
+    assert_eq!(kinds.get(changed + 1), Some(&"replanned"), "{kinds:?}");
+    assert_eq!(summary["summary"]["reached_goal"], true, "{summary:#}");
+    assert!(summary["summary"]["energy_used_kj"].as_f64().unwrap() > 0.0);
+    ws.close(None).await.unwrap();
+    server.stop().await;
+}

@@ -301,7 +301,10 @@ async fn scenarios_list_fetch_and_run() {
             "crossing-port",
             "crossing-starboard",
             "cluttered-field",
-            "rooms-and-doors"
+            "rooms-and-doors",
+            "uniform-current-crossing",
+            "vortex",
+            "channel-crossing"
         ]
     );
     for id in &ids {

@@ -161,7 +161,10 @@ fn in_a_uniform_current_the_mission_takes_the_planned_time_plus_the_lag() {
     let still = simulate(&mission((0.0, 0.0)));
     let d = 119.0;
     let lag_s = still.summary().total_time_s - d;
-    assert!((lag_s - 4.2).abs() < 0.5, "the still-water lag is {lag_s} s");
+    assert!(
+        (lag_s - 4.2).abs() < 0.5,
+        "the still-water lag is {lag_s} s"
+    );
     let mut rng = Rng(0x1a6);
     for case in 0..6 {
         let angle = rng.range(0.0, std::f64::consts::TAU);
@@ -275,7 +278,10 @@ async fn a_band_crossing_is_planned_within_three_percent_of_the_optimum() {
     }
     // The straight line's time is the closed form, 49.5 m + 40 m at 0.6 m/s
     // + 49.5 m, up to the field's one-cell ramps at the band's edges.
-    assert!((straight_s - (49.5 + 40.0 / 0.6 + 49.5)).abs() < 0.5, "{straight_s}");
+    assert!(
+        (straight_s - (49.5 + 40.0 / 0.6 + 49.5)).abs() < 0.5,
+        "{straight_s}"
+    );
 }
 
 #[tokio::test]
@@ -388,10 +394,7 @@ fn vortex_missions_reach_the_goal_and_the_time_route_saves_time() {
     }
     let planned = |sim: &Simulation| sim.plan().metrics.travel_time_s.unwrap();
     let (pd, pt) = (planned(&distance), planned(&time));
-    let (sd, st) = (
-        distance.summary().total_time_s,
-        time.summary().total_time_s,
-    );
+    let (sd, st) = (distance.summary().total_time_s, time.summary().total_time_s);
     eprintln!(
         "vortex: planned {pd:.1} s (distance) against {pt:.1} s (time), {:.1} % saved; \
          simulated {sd:.1} s against {st:.1} s, {:.1} % saved; energy {:.1} against {:.1} kJ",
@@ -459,7 +462,14 @@ fn step_time_s(field: &CurrentField, r: f64, v: f64, a: (i64, i64), b: (i64, i64
 
 /// Dijkstra over classic A*'s moves (8-connected, no corner cut) with the
 /// time costs.
-fn dijkstra_time_s(grid: &Grid, field: &CurrentField, r: f64, v: f64, s: Cell, t: Cell) -> Option<f64> {
+fn dijkstra_time_s(
+    grid: &Grid,
+    field: &CurrentField,
+    r: f64,
+    v: f64,
+    s: Cell,
+    t: Cell,
+) -> Option<f64> {
     let (w, h) = (i64::from(grid.width()), i64::from(grid.height()));
     let free = |x: i64, y: i64| {
         (0..w).contains(&x) && (0..h).contains(&y) && grid.is_free(Cell::new(x as u32, y as u32))
@@ -571,7 +581,9 @@ fn classic_astar_minimising_time_matches_dijkstra() {
             }
         }
     }
-    eprintln!("time objective against Dijkstra: {found} paths equal, {none} without a path in both");
+    eprintln!(
+        "time objective against Dijkstra: {found} paths equal, {none} without a path in both"
+    );
     assert_eq!(found + none, 40);
     assert!(found >= 20, "{found} paths");
 }

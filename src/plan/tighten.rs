@@ -27,8 +27,9 @@ pub(crate) fn segment_cost(time: Option<&Travel<'_>>, a: (i64, i64), b: (i64, i6
         None => distance(a, b),
         Some(t) => {
             let r = t.resolution_m;
-            let at =
-                |(x, y): (i64, i64)| nalgebra::Point2::new((x as f64 + 0.5) * r, (y as f64 + 0.5) * r);
+            let at = |(x, y): (i64, i64)| {
+                nalgebra::Point2::new((x as f64 + 0.5) * r, (y as f64 + 0.5) * r)
+            };
             t.segment_time_s(at(a), at(b))
                 .map_or(f64::INFINITY, |s| s * t.speed_mps / r)
         }
@@ -58,7 +59,10 @@ pub(crate) fn relax<S: Segments>(space: &S, path: Vec<Cell>, spacing: i64) -> Ve
     let mut dense = Vec::with_capacity(path.len());
     for w in path.windows(2) {
         let (a, b) = (w[0], w[1]);
-        let (dx, dy) = (i64::from(b.x) - i64::from(a.x), i64::from(b.y) - i64::from(a.y));
+        let (dx, dy) = (
+            i64::from(b.x) - i64::from(a.x),
+            i64::from(b.y) - i64::from(a.y),
+        );
         let pieces = (dx.abs().max(dy.abs()) / spacing).max(1);
         dense.push(a);
         for k in 1..pieces {

@@ -144,8 +144,14 @@ mod tests {
     fn ground_speed_with_against_and_across() {
         let east = Vector2::new(1.0, 0.0);
         // With and against: V ± c.
-        assert_eq!(ground_speed_mps(Vector2::new(0.5, 0.0), east, 1.5), Some(2.0));
-        assert_eq!(ground_speed_mps(Vector2::new(-0.5, 0.0), east, 1.5), Some(1.0));
+        assert_eq!(
+            ground_speed_mps(Vector2::new(0.5, 0.0), east, 1.5),
+            Some(2.0)
+        );
+        assert_eq!(
+            ground_speed_mps(Vector2::new(-0.5, 0.0), east, 1.5),
+            Some(1.0)
+        );
         // Straight across: the vehicle crabs, sqrt(V² − c²) = 0.8 for 1, 0.6.
         let s = ground_speed_mps(Vector2::new(0.0, 0.6), east, 1.0).unwrap();
         assert!((s - 0.8).abs() < 1e-12);

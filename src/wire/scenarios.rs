@@ -14,6 +14,7 @@ use std::sync::OnceLock;
 use nalgebra::{Point2, Vector2};
 use serde::Serialize;
 
+use super::current::{CurrentGridInput, CurrentInput, PointInput, VelocityInput, VortexInput};
 use super::error::{ErrorKind, Limits, RequestError};
 use super::grid::{CellInput, GridInput};
 use super::obstacles::StaticEventInput;
@@ -174,6 +175,18 @@ const INFO: &[ScenarioInfo; SCENARIOS] = &[
         id: "rooms-and-doors",
         description: "4×4 rooms with doors 1–3 m wide: the 0.8 m hull fits a 1 m door with 0.1 m a side, and the plan takes one only where a wider door is far",
     },
+    ScenarioInfo {
+        id: "uniform-current-crossing",
+        description: "open water, 0.4 m/s across the route: the vehicle crabs up-current to hold its track (planned for time)",
+    },
+    ScenarioInfo {
+        id: "vortex",
+        description: "a clockwise Rankine vortex (0.5 m/s at its 8 m core) on the route: the time route rides its eastward side",
+    },
+    ScenarioInfo {
+        id: "channel-crossing",
+        description: "a 12 m band of 0.8 m/s across the route: the time route enters up-stream and lets the band carry it",
+    },
 ];
 
 /// Every scenario, in a fixed order.
@@ -213,7 +226,7 @@ pub fn resolve(request: SimRequest) -> Result<SimRequest, RequestError> {
 }
 
 /// Number of built-in scenarios.
-const SCENARIOS: usize = 9;
+const SCENARIOS: usize = 12;
 
 /// A request on a rows grid with default vehicle and controller.
 pub fn base(rows: &[&str], start: (u32, u32), goal: (u32, u32)) -> SimRequest {
@@ -385,8 +398,76 @@ fn build(name: &str) -> SimRequest {
         }
         "cluttered-field" => base(CLUTTERED_40X40, (2, 2), (37, 37)),
         "rooms-and-doors" => base(ROOMS_40X40, (2, 2), (37, 37)),
+        "uniform-current-crossing" => in_current(
+            60,
+            30,
+            CurrentInput {
+                uniform: Some(VelocityInput {
+                    x: Some(0.0),
+                    y: Some(0.4),
+                    ..VelocityInput::default()
+                }),
+                ..CurrentInput::default()
+            },
+        ),
+        "vortex" => in_current(
+            60,
+            40,
+            CurrentInput {
+                vortex: Some(VortexInput {
+                    center_m: PointInput { x: 30.0, y: 20.5 },
+                    max_speed_mps: 0.5,
+                    core_radius_m: 8.0,
+                    clockwise: Some(true),
+                }),
+                ..CurrentInput::default()
+            },
+        ),
+        "channel-crossing" => {
+            let (w, h) = (60usize, 40usize);
+            let y = (0..w * h)
+                .map(|i| {
+                    if (24..36).contains(&(i % w)) {
+                        0.8
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            in_current(
+                w,
+                h,
+                CurrentInput {
+                    grid: Some(CurrentGridInput {
+                        width: w as i64,
+                        height: h as i64,
+                        resolution_m: 1.0,
+                        x: Some(vec![0.0; w * h]),
+                        y: Some(y),
+                        east: None,
+                        north: None,
+                    }),
+                    ..CurrentInput::default()
+                },
+            )
+        }
         _ => unreachable!("every scenario in INFO is built"),
     }
+}
+
+/// Open water `w × h` at 1 m, from the middle of the west side to the
+/// middle of the east side, in `current`, planned for time.
+fn in_current(w: usize, h: usize, current: CurrentInput) -> SimRequest {
+    let rows: Vec<String> = (0..h).map(|_| ".".repeat(w)).collect();
+    let rows: Vec<&str> = rows.iter().map(String::as_str).collect();
+    let mid = (h / 2) as u32;
+    let mut req = base(&rows, (2, mid), (w as u32 - 3, mid));
+    req.current = Some(current);
+    req.options = Some(super::options::OptionsInput {
+        objective: Some(crate::plan::Objective::Time),
+        ..Default::default()
+    });
+    req
 }
 
 /// The free cells of the 2×2 block nearest to `q` (a point on the path).

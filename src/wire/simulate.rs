@@ -1,6 +1,10 @@
 //! The JSON body of a simulation (`POST /api/v1/simulate` and a session's
 //! `start` message) and its validation into a [`SimSetup`], with JSON
 //! pointers to bad fields.
+//!
+//! Long because validation walks every field of a mission in document
+//! order (grid, endpoints, vehicle, controller, planner options, obstacles,
+//! events, timing, current), one check after another, each with its pointer.
 
 use serde::{Deserialize, Serialize};
 
@@ -233,8 +237,16 @@ impl SimRequest {
             ));
         }
         let vehicle_owns = [
-            (options_input.cruise_speed_mps.is_some(), "cruise_speed_mps", "max_surge_mps"),
-            (options_input.hotel_power_w.is_some(), "hotel_power_w", "hotel_power_w"),
+            (
+                options_input.cruise_speed_mps.is_some(),
+                "cruise_speed_mps",
+                "max_surge_mps",
+            ),
+            (
+                options_input.hotel_power_w.is_some(),
+                "hotel_power_w",
+                "hotel_power_w",
+            ),
             (
                 options_input.drag_power_w_at_1mps.is_some(),
                 "drag_power_w_at_1mps",
@@ -244,7 +256,9 @@ impl SimRequest {
         if let Some((_, option, own)) = vehicle_owns.iter().find(|(set, _, _)| *set) {
             return Err(invalid(
                 format!("/options/{option}"),
-                format!("a simulation plans with its vehicle's own {own}: set /vehicle/{own} instead"),
+                format!(
+                    "a simulation plans with its vehicle's own {own}: set /vehicle/{own} instead"
+                ),
             ));
         }
         let current = super::current::field_of(&request.current, &grid, resolution_m, &location)?;

@@ -100,7 +100,7 @@ test("a preset plans and the table shows the REST API's numbers; both paths are 
   const res = await fetch(base + "/api/v1/plan", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
   assert.equal(res.status, 200);
   const api = await res.json();
-  for (const [key, digits] of [["expanded_nodes", 0], ["path_length_m", 2], ["turning_points", 0], ["turning_angle_deg", 2]]) {
+  for (const [key, digits] of [["expanded_nodes", 0], ["path_length_m", 2], ["turning_points", 0], ["turning_angle_deg", 2], ["travel_time_s", 1], ["energy_kj", 2]]) {
     for (const r of api.results) {
       const shown = await page.locator(`#metrics tr[data-metric="${key}"] td[data-planner="${r.planner}"]`).innerText();
       assert.equal(shown, r.metrics[key].toFixed(digits), `${key} of ${r.planner}`);

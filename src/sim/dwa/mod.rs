@@ -457,7 +457,7 @@ impl LocalController for Dwa {
                     surge_mps: lerp(u_lo, u_hi, i, p.surge_samples),
                     yaw_rate_radps,
                 };
-                let (i, j) = (i as usize, j as usize);
+                let i = i as usize;
                 let Some(r) = self.rollout_profiled(
                     ctx,
                     &surges[i * steps..(i + 1) * steps],
