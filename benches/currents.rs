@@ -16,9 +16,7 @@ use std::time::Instant;
 
 use auv_planner::grid::current::CurrentField;
 use auv_planner::grid::{Cell, Grid};
-use auv_planner::plan::{
-    Budget, GlobalPlanner, Objective, PlanOptions, PlanProblem, PlannerKind, Workspace,
-};
+use auv_planner::plan::{Budget, Objective, PlanOptions, PlanProblem, PlannerKind, Workspace};
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector2;
 
