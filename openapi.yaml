@@ -1259,7 +1259,7 @@ components:
             `time`, the travel time at `cruise_speed_mps` through the water
             in the request's `current`. A step of direction `ê` and length
             `l` then takes `l / s`, `s = c·ê + sqrt(V² − (c×ê)²)` with the
-            current `c` at the step's midpoint; a step without a positive
+            current `c` the mean of the currents at its two cell centres; a step without a positive
             `s` is impassable. The heuristic is distance / (V + the field's
             fastest current), so classic A* stays optimal. Smoothing takes a
             shortcut only if it is no slower. `jps` refuses `time` in a
@@ -1367,7 +1367,7 @@ components:
         travel_time_s:
           type: [number, "null"]
           minimum: 0
-          description: Predicted time along `path` at `cruise_speed_mps` through the water, in the current (sampled every half cell); null without a path or where the current is too strong to make headway along some leg.
+          description: Predicted time along `path` at `cruise_speed_mps` through the water, in the current (by the midpoint rule on pieces of at most a cell); null without a path or where the current is too strong to make headway along some leg.
         energy_kj:
           type: [number, "null"]
           minimum: 0

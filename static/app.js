@@ -12,6 +12,7 @@ import { api } from "./api.js";
 import { plan, renderMetrics } from "./planning.js";
 import { endSession, lastEncounters, missionRequest, running, send, simulate, togglePause } from "./session.js";
 import { eventsCsv, exportCsv, exportEvents, exportJson, missionRecord, trajectoryCsv } from "./export.js";
+import { fieldOf } from "./currents.js";
 import { addZonePoint, cellAtGeo, chartForm, clearChart, clearZones, closeZone, decode, describePoint, exportRoute, geoAt, setChart, setLoadedZones } from "./chart.js";
 import { planRequest } from "./planning.js";
 
@@ -208,11 +209,19 @@ async function loadScenario(id) {
   if (!res.ok) { status(await problemText(res), true); return; }
   const body = await res.json();
   S.scenario = body;
+  setCurrent(body);
   setGrid(body.grid.rows, body.start, body.goal, body.resolution_m || 1);
   $("max-time").value = body.max_time_s || 600;
   $("vehicle-radius").value = "";
   selectScenario(id);
   status(`Loaded ${id}: ${S.width}×${S.height}.`);
+}
+
+/** Takes a body's current (and its objective) for drawing and planning. */
+function setCurrent(body) {
+  S.current = fieldOf(body && body.current);
+  const objective = body && body.options && body.options.objective;
+  $("objective").value = objective === "time" ? "time" : "distance";
 }
 
 /** Shows `id` in the picker; a file's name gets an entry of its own. */
@@ -243,6 +252,7 @@ function loadRequest(body) {
   }
   if (!r) throw new Error("the JSON has no grid (rows, occupancy or movingai)");
   S.scenario = body;
+  setCurrent(body);
   setGrid(r, body.start, body.goal, body.resolution_m || 1);
   setLoadedZones(body.no_go);
   draw();
@@ -254,6 +264,7 @@ async function loadChart(form, name, kind, start = null, goal = null) {
   const decoded = await decode(form, name);
   if (!decoded) return false;
   S.scenario = null;
+  setCurrent(null);
   setGrid(decoded.rows, null, null, decoded.resolution_m, { decoded, name, kind });
   // Endpoints given as positions land on the cell under them.
   const place = (e) => {
@@ -320,7 +331,7 @@ async function init() {
   $("pause").onclick = togglePause;
   $("stop").onclick = () => send({ type: "stop" });
   $("speed").onchange = () => send({ type: "set_time_scale", time_scale: Number($("speed").value) });
-  for (const id of ["show-raw", "show-band", "show-plan", "show-trail"]) $(id).onchange = draw;
+  for (const id of ["show-raw", "show-band", "show-plan", "show-trail", "show-current"]) $(id).onchange = draw;
   // The cells come with a plan: plan again when they are asked for.
   $("show-expanded").onchange = () => (S.plan && $("show-expanded").checked ? plan() : draw());
   $("export-json").onclick = exportJson;

@@ -4,6 +4,7 @@
 import { $, S, canvas, ctx } from "./state.js";
 import { bandImage } from "./grid.js";
 import { COLORS, hexToRgba, pathKey, plannerColour } from "./planners.js";
+import { drawCurrents } from "./currents.js";
 
 export function resize() {
   const r = canvas.getBoundingClientRect();
@@ -58,6 +59,7 @@ export function draw() {
   ctx.drawImage(S.image, 0, 0);
   const band = $("show-band").checked ? bandImage() : null;
   if (band) ctx.drawImage(band, 0, 0, S.width, S.height);
+  drawCurrents();
   drawZones();
   const w = 3;
   if (S.plan && $("show-expanded").checked) {

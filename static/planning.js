@@ -15,11 +15,12 @@ export function planRequest(planners = chosenPlanners()) {
     ...gridBody(rows()), start: S.start, goal: S.goal, planners,
     options: {
       allow_corner_cutting: $("corner").checked, return_expanded: $("show-expanded").checked,
-      vehicle_radius_m: radius, safety_margin_m: margin,
+      vehicle_radius_m: radius, safety_margin_m: margin, objective: $("objective").value,
     },
   };
   const noGo = noGoBody();
   if (noGo) body.no_go = noGo;
+  if (S.current && S.scenario && S.scenario.current) body.current = S.scenario.current;
   return body;
 }
 

@@ -42,6 +42,9 @@ export function missionRequest() {
   const noGo = noGoBody();
   if (noGo) body.no_go = noGo;
   for (const k of CARRIED) if (sc[k] !== undefined && sc[k] !== null) body[k] = structuredClone(sc[k]);
+  if ($("objective").value === "time" || (body.options && body.options.objective)) {
+    body.options = { ...(body.options || {}), objective: $("objective").value };
+  }
   const maxTime = Number($("max-time").value);
   if (maxTime > 0) body.max_time_s = maxTime;
   const radius = Number($("vehicle-radius").value);

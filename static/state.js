@@ -20,6 +20,7 @@ export const S = {
   zones: [],              // no-go zones: rings of points in cell units
   zoneDraft: null,        // the zone being drawn
   painted: new Set(),     // cells painted blocked by hand (drawn dark on a chart)
+  current: null,          // the loaded current: {at(x_m, y_m) → [x, y] m/s, max}
 };
 
 // ---------- status and errors ----------
@@ -42,6 +43,7 @@ const WORDS = {
   recovery_started: "recovery started", too_narrow: "too narrow for the hull", unreachable: "unreachable",
   head_on: "head-on", overtaking: "overtaking", crossing: "crossing", tracking: "tracking", avoiding: "avoiding",
   blocked: "blocked", recovering: "recovering", port: "port", starboard: "starboard",
+  current_too_strong: "the current is too strong", current_changed: "current changed",
 };
 export const say = (code) => (code == null ? "" : WORDS[code] || String(code).replace(/_/g, " "));
 

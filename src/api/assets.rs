@@ -70,6 +70,11 @@ const FILES: &[(&str, &str, &str)] = &[
         include_str!("../../static/chart.js"),
     ),
     (
+        "currents.js",
+        "text/javascript; charset=utf-8",
+        include_str!("../../static/currents.js"),
+    ),
+    (
         "style.css",
         "text/css; charset=utf-8",
         include_str!("../../static/style.css"),

@@ -79,6 +79,9 @@ pub struct Workspace {
     tags: Vec<u32>,
     generation: u32,
     open: OpenList,
+    /// The current at each cell's centre, for searches minimising time in
+    /// a non-uniform current (made on first use).
+    currents: Vec<[f32; 2]>,
     /// Other planners' own buffers, one of each type, made on first use.
     scratch: Vec<Box<dyn std::any::Any + Send + Sync>>,
 }
@@ -103,7 +106,10 @@ impl Workspace {
 
     /// Bytes held by the per-cell buffers and the open list.
     pub fn retained_bytes(&self) -> usize {
-        self.g.capacity() * 8 + self.tags.capacity() * 4 + self.open.retained_bytes()
+        self.g.capacity() * 8
+            + self.tags.capacity() * 4
+            + self.currents.capacity() * 8
+            + self.open.retained_bytes()
     }
 
     /// The cells the last search expanded (closed), in index order.
@@ -282,9 +288,25 @@ impl MoveRule for MaskMoves<'_> {
     }
 }
 
-/// The cost of one step: `d` its direction, `(x, y)` the cell it leaves.
+/// The cost of one step: `d` its direction, `(x, y)` the cell it leaves;
+/// `fresh`: the search has not seen the cell it enters this query.
 trait StepCost {
-    fn cost(&self, from: usize, to: usize, d: usize, x: i64, y: i64, length: f64) -> f64;
+    #[allow(clippy::too_many_arguments)] // the hot loop's locals, passed as they are
+    fn cost(
+        &mut self,
+        from: usize,
+        to: usize,
+        d: usize,
+        x: i64,
+        y: i64,
+        length: f64,
+        fresh: bool,
+    ) -> f64;
+
+    /// Readies the cost for a search from padded cell `i` at `(x, y)`.
+    fn prime(&mut self, i: usize, x: i64, y: i64) {
+        let _ = (i, x, y);
+    }
 
     /// What the distance heuristic is multiplied by to stay a lower bound
     /// on this cost.
@@ -298,22 +320,33 @@ struct Length;
 
 impl StepCost for Length {
     #[inline]
-    fn cost(&self, _: usize, _: usize, _: usize, _: i64, _: i64, length: f64) -> f64 {
+    fn cost(&mut self, _: usize, _: usize, _: usize, _: i64, _: i64, length: f64, _: bool) -> f64 {
         length
     }
 }
 
 impl StepCost for SoftCost<'_> {
     #[inline]
-    fn cost(&self, from: usize, to: usize, _: usize, _: i64, _: i64, length: f64) -> f64 {
+    fn cost(
+        &mut self,
+        from: usize,
+        to: usize,
+        _: usize,
+        _: i64,
+        _: i64,
+        length: f64,
+        _: bool,
+    ) -> f64 {
         length * (1.0 + 0.5 * (self.penalty(from) + self.penalty(to)))
     }
 }
 
 /// Travel time instead of length, in the units of length: a step costs its
-/// cost on `C` times `V / s`, `s` the ground speed along it in the current
-/// at the step's midpoint (so in still water exactly its length), and
-/// infinity when the vehicle cannot make headway along it.
+/// cost on `C` times `V / s`, `s` the ground speed along it in the mean of
+/// the currents at the two cell centres (so in still water exactly its
+/// length), and infinity when the vehicle cannot make headway along it.
+/// A non-uniform field is read once per cell the search sees, into the
+/// workspace's current buffer (single precision), as it first sees it.
 struct Timed<'a, C> {
     inner: C,
     field: &'a CurrentField,
@@ -321,6 +354,9 @@ struct Timed<'a, C> {
     resolution_m: f64,
     /// `V / s` per direction in a uniform current.
     uniform: Option<[f64; 8]>,
+    /// The current at each padded cell's centre, valid for the cells seen.
+    cells: &'a mut [[f32; 2]],
+    units: [nalgebra::Vector2<f64>; 8],
     scale: f64,
 }
 
@@ -330,11 +366,12 @@ fn unit_directions() -> [nalgebra::Vector2<f64>; 8] {
 }
 
 impl<'a, C> Timed<'a, C> {
-    fn new(inner: C, travel: Travel<'a>) -> Self {
+    fn new(inner: C, travel: Travel<'a>, cells: &'a mut [[f32; 2]]) -> Self {
         let v = travel.speed_mps;
         let factor = |c, e| ground_speed_mps(c, e, v).map_or(f64::INFINITY, |s| v / s);
+        let units = unit_directions();
         let uniform = match travel.field {
-            CurrentField::Uniform(c) => Some(unit_directions().map(|e| factor(*c, e))),
+            CurrentField::Uniform(c) => Some(units.map(|e| factor(*c, e))),
             _ => None,
         };
         Self {
@@ -343,29 +380,59 @@ impl<'a, C> Timed<'a, C> {
             speed_mps: v,
             resolution_m: travel.resolution_m,
             uniform,
+            cells,
+            units,
             scale: travel.heuristic_scale(),
         }
+    }
+
+    /// Reads the field at the centre of cell `(x, y)` (padded index `i`).
+    #[inline]
+    fn read(&mut self, i: usize, x: i64, y: i64) {
+        let r = self.resolution_m;
+        let c = self.field.at(nalgebra::Point2::new(
+            (x as f64 + 0.5) * r,
+            (y as f64 + 0.5) * r,
+        ));
+        self.cells[i] = [c.x as f32, c.y as f32];
     }
 }
 
 impl<C: StepCost> StepCost for Timed<'_, C> {
     #[inline]
-    fn cost(&self, from: usize, to: usize, d: usize, x: i64, y: i64, length: f64) -> f64 {
+    fn cost(
+        &mut self,
+        from: usize,
+        to: usize,
+        d: usize,
+        x: i64,
+        y: i64,
+        length: f64,
+        fresh: bool,
+    ) -> f64 {
         let factor = match &self.uniform {
             Some(f) => f[d],
             None => {
-                let (dx, dy) = DIRECTIONS[d];
-                let r = self.resolution_m;
-                let mid = nalgebra::Point2::new(
-                    (x as f64 + 0.5 + 0.5 * dx as f64) * r,
-                    (y as f64 + 0.5 + 0.5 * dy as f64) * r,
+                if fresh {
+                    let (dx, dy) = DIRECTIONS[d];
+                    self.read(to, x + dx, y + dy);
+                }
+                let (a, b) = (self.cells[from], self.cells[to]);
+                let c = nalgebra::Vector2::new(
+                    0.5 * (f64::from(a[0]) + f64::from(b[0])),
+                    0.5 * (f64::from(a[1]) + f64::from(b[1])),
                 );
-                let e = nalgebra::Vector2::new(dx as f64, dy as f64) / length;
-                ground_speed_mps(self.field.at(mid), e, self.speed_mps)
+                ground_speed_mps(c, self.units[d], self.speed_mps)
                     .map_or(f64::INFINITY, |s| self.speed_mps / s)
             }
         };
-        self.inner.cost(from, to, d, x, y, length) * factor
+        self.inner.cost(from, to, d, x, y, length, fresh) * factor
+    }
+
+    fn prime(&mut self, i: usize, x: i64, y: i64) {
+        if self.uniform.is_none() {
+            self.read(i, x, y);
+        }
     }
 
     fn heuristic_scale(&self) -> f64 {
@@ -398,7 +465,20 @@ pub fn search_on(
 ) -> Result<SearchOutcome, Stopped> {
     ws.prepare(grid.padded_len());
     let seen = ws.generation * 2;
-    let Workspace { g, tags, open, .. } = ws;
+    if terrain
+        .time
+        .is_some_and(|t| !matches!(t.field, CurrentField::Uniform(_)))
+        && ws.currents.len() < grid.padded_len()
+    {
+        ws.currents.resize(grid.padded_len(), [0.0; 2]);
+    }
+    let Workspace {
+        g,
+        tags,
+        open,
+        currents,
+        ..
+    } = ws;
     let buffers = Buffers {
         g,
         tags,
@@ -420,8 +500,8 @@ pub fn search_on(
     // One monomorphised search per combination: the point robot's loop
     // stays exactly as fast as before.
     match terrain.hull {
-        None => with_costs(&query, &point, terrain, buffers),
-        Some(h) => with_costs(&query, &MaskMoves(h.moves()), terrain, buffers),
+        None => with_costs(&query, &point, terrain, buffers, currents),
+        Some(h) => with_costs(&query, &MaskMoves(h.moves()), terrain, buffers, currents),
     }
 }
 
@@ -440,12 +520,13 @@ fn with_costs<M: MoveRule>(
     rule: &M,
     terrain: Terrain<'_>,
     buffers: Buffers<'_>,
+    currents: &mut [[f32; 2]],
 ) -> Result<SearchOutcome, Stopped> {
     match (terrain.soft, terrain.time) {
-        (None, None) => run(query, rule, &Length, buffers),
-        (Some(soft), None) => run(query, rule, &soft, buffers),
-        (None, Some(t)) => run(query, rule, &Timed::new(Length, t), buffers),
-        (Some(soft), Some(t)) => run(query, rule, &Timed::new(soft, t), buffers),
+        (None, None) => run(query, rule, Length, buffers),
+        (Some(soft), None) => run(query, rule, soft, buffers),
+        (None, Some(t)) => run(query, rule, Timed::new(Length, t, currents), buffers),
+        (Some(soft), Some(t)) => run(query, rule, Timed::new(soft, t, currents), buffers),
     }
 }
 
@@ -461,7 +542,7 @@ struct Buffers<'a> {
 fn run<M: MoveRule, C: StepCost>(
     query: &Query<'_>,
     rule: &M,
-    cost: &C,
+    mut cost: C,
     buffers: Buffers<'_>,
 ) -> Result<SearchOutcome, Stopped> {
     let &Query {
@@ -489,6 +570,7 @@ fn run<M: MoveRule, C: StepCost>(
 
     g_of[start_i] = 0.0;
     tags[start_i] = seen << TAG_STAMP_SHIFT;
+    cost.prime(start_i, i64::from(start.x), i64::from(start.y));
     let h0 = heuristic(
         params.heuristic,
         gx - i64::from(start.x),
@@ -533,7 +615,7 @@ fn run<M: MoveRule, C: StepCost>(
             if stamp == closed {
                 continue;
             }
-            let step = cost.cost(i, n, d, cx, cy, step_length[d]);
+            let step = cost.cost(i, n, d, cx, cy, step_length[d], stamp != seen);
             if step == f64::INFINITY {
                 continue; // no headway against the current
             }

@@ -19,6 +19,7 @@
 
 use super::tighten::{self, Segments};
 use super::travel::Travel;
+use crate::grid::current::CurrentField;
 use crate::grid::los::cells_visible;
 use crate::grid::{Cell, Grid};
 
@@ -49,8 +50,11 @@ pub fn smooth_timed(
     reversed.reverse();
     match travel {
         // Shortcuts alone leave the grid's zigzags where the straight line
-        // is slower; pulling the waypoints tight removes them.
-        Some(&travel) => tighten::relax(
+        // is slower; pulling the waypoints tight removes them. In a uniform
+        // current a straight line is the fastest way between its ends (the
+        // points reachable in a time are a disc drifting with the water),
+        // so the shortcuts are enough there.
+        Some(&travel) if !matches!(travel.field, CurrentField::Uniform(_)) => tighten::relax(
             &TimedSegments {
                 grid,
                 clearance_cells,
@@ -59,7 +63,7 @@ pub fn smooth_timed(
             reversed,
             RELAX_SPACING_CELLS,
         ),
-        None => reversed,
+        _ => reversed,
     }
 }
 

@@ -46,7 +46,7 @@ pub(crate) fn distance(a: (i64, i64), b: (i64, i64)) -> f64 {
 /// passes). The search puts bends at the centres its parents allow;
 /// this finds the nearby centres that bend less.
 pub(crate) fn refine<S: Segments>(space: &S, path: Vec<Cell>) -> Vec<Cell> {
-    refine_with(space, path, 1e-9)
+    refine_with(space, path, 1e-9, 0.0)
 }
 
 /// Relaxes a path as an elastic band: every segment longer than `spacing`
@@ -74,26 +74,40 @@ pub(crate) fn relax<S: Segments>(space: &S, path: Vec<Cell>, spacing: i64) -> Ve
         }
     }
     dense.extend(path.last());
-    refine(space, refine_with(space, dense, -1e-9))
+    let relaxed = refine_with(space, dense, -1e-9, RELAX_MIN_GAIN);
+    refine(space, relaxed)
 }
 
 /// [`refine`], dropping a waypoint when the direct segment costs at most
-/// `slack` more than the two it replaces.
-fn refine_with<S: Segments>(space: &S, mut path: Vec<Cell>, slack: f64) -> Vec<Cell> {
+/// `slack` more than the two it replaces, and stopping once a pass gains
+/// less than `min_gain` of the path's cost.
+fn refine_with<S: Segments>(
+    space: &S,
+    mut path: Vec<Cell>,
+    slack: f64,
+    min_gain: f64,
+) -> Vec<Cell> {
     let xy = |c: Cell| (i64::from(c.x), i64::from(c.y));
+    let total = |p: &[Cell]| -> f64 { p.windows(2).map(|w| space.cost(xy(w[0]), xy(w[1]))).sum() };
+    let mut before = if min_gain > 0.0 { total(&path) } else { 0.0 };
     for _ in 0..REFINE_PASSES {
+        if min_gain > 0.0 {
+            let now = total(&path);
+            if before - now < min_gain * now && before != now {
+                break;
+            }
+            before = now;
+        }
         let mut changed = false;
         let mut i = 1;
         while i + 1 < path.len() {
             let (a, b) = (path[i - 1], path[i + 1]);
-            let direct = space.cost(xy(a), xy(b));
-            let via = space.cost(xy(a), xy(path[i])) + space.cost(xy(path[i]), xy(b));
-            if space.visible(a, b) && direct <= via + slack {
+            let here = space.cost(xy(a), xy(path[i])) + space.cost(xy(path[i]), xy(b));
+            if space.visible(a, b) && space.cost(xy(a), xy(b)) <= here + slack {
                 path.remove(i);
                 changed = true;
                 continue;
             }
-            let here = space.cost(xy(a), xy(path[i])) + space.cost(xy(path[i]), xy(b));
             let mut best = (here - 1e-9, path[i]);
             for (dx, dy) in DIRECTIONS {
                 let (x, y) = (i64::from(path[i].x) + dx, i64::from(path[i].y) + dy);
@@ -159,6 +173,9 @@ fn cut_corners<S: Segments>(space: &S, path: &mut Vec<Cell>) -> bool {
     false
 }
 
+/// The elastic band stops once a pass gains less than this share of the
+/// path's cost.
+const RELAX_MIN_GAIN: f64 = 1e-3;
 /// Most passes of [`refine`].
 const REFINE_PASSES: usize = 64;
 /// How many waypoints ahead [`cut_corners`] looks.

@@ -7,8 +7,8 @@
 //! speed is `s = c·ê + sqrt(V² − (c×ê)²)`. With `|c×ê| > V` it cannot hold
 //! the line at all, and with `s ≤ 0` it is swept back: the way is
 //! impassable. A segment's time is `∫ dl / s`, by the midpoint rule on
-//! pieces of at most half a cell (exact for a uniform current, which makes
-//! `s` constant).
+//! pieces of at most a cell (exact for a uniform current, which makes `s`
+//! constant).
 //!
 //! Energy: the vehicle draws its hotel load `P_h` (sensors, computers) and
 //! the power to overcome drag, which grows with the cube of its speed
@@ -106,7 +106,7 @@ impl Travel<'_> {
         if let CurrentField::Uniform(c) = self.field {
             return ground_speed_mps(*c, e, self.speed_mps).map(|s| length_m / s);
         }
-        let pieces = (2.0 * length_m / self.resolution_m).ceil().max(1.0);
+        let pieces = (length_m / self.resolution_m).ceil().max(1.0);
         let piece_m = length_m / pieces;
         let mut time_s = 0.0;
         for k in 0..pieces as usize {
@@ -177,17 +177,18 @@ mod tests {
             speed_mps: 1.0,
             resolution_m: 10.0,
         };
-        // From centre to centre, 10 m, in two pieces: c = 0.125 and 0.375
-        // at their midpoints (bilinear between the centres).
+        // From the first centre 15 m on, in two pieces of 7.5 m: c = 0.1875
+        // and 0.5 at their midpoints (bilinear between the centres, flat
+        // beyond the last).
         let t = travel
-            .segment_time_s(Point2::new(5.0, 5.0), Point2::new(15.0, 5.0))
+            .segment_time_s(Point2::new(5.0, 5.0), Point2::new(20.0, 5.0))
             .unwrap();
-        assert!((t - (5.0 / 1.125 + 5.0 / 1.375)).abs() < 1e-12, "{t}");
+        assert!((t - (7.5 / 1.1875 + 7.5 / 1.5)).abs() < 1e-12, "{t}");
         // Back against it, slower.
         let back = travel
-            .segment_time_s(Point2::new(15.0, 5.0), Point2::new(5.0, 5.0))
+            .segment_time_s(Point2::new(20.0, 5.0), Point2::new(5.0, 5.0))
             .unwrap();
-        assert!((back - (5.0 / 0.875 + 5.0 / 0.625)).abs() < 1e-12, "{back}");
+        assert!((back - (7.5 / 0.5 + 7.5 / 0.8125)).abs() < 1e-12, "{back}");
     }
 
     #[test]

@@ -61,6 +61,8 @@ pub use simplify::simplify;
 pub const BYTES_PER_CELL: usize = 40;
 /// Bytes a simulation holds whatever its map.
 const MEMORY_FIXED_BYTES: usize = 128 * 1024;
+/// Bytes the planner's workspace adds per cell when planning for time.
+pub const TIME_SEARCH_BYTES_PER_CELL: usize = 8;
 /// Bytes a sampled current holds per sample (its two components).
 pub const CURRENT_SAMPLE_BYTES: usize = 2 * std::mem::size_of::<f64>();
 /// Bytes one moving obstacle holds, with its track.
@@ -133,6 +135,13 @@ impl Simulation {
             + ticks * std::mem::size_of::<Point2<f64>>()
             + self.obstacles.len() * OBSTACLE_BYTES
             + self.current.samples() * CURRENT_SAMPLE_BYTES
+            // Planning for time, the workspace reads the current per cell
+            // (whatever the current now: a session can change it).
+            + if self.plan_options.objective == crate::plan::Objective::Time {
+                cells * TIME_SEARCH_BYTES_PER_CELL
+            } else {
+                0
+            }
             + self
                 .pending_static
                 .iter()

@@ -914,3 +914,46 @@ test("charts: a request with a bathymetry and a no-go zone opens with its zone d
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test("currents: a scenario's current is drawn as arrows thinned to the zoom with a speed scale, and the plan minimises time in it", async () => {
+  const { page, errors } = await openViewer();
+  await page.selectOption("#scenario", "channel-crossing");
+  await page.waitForFunction(() => window.viewer.S.current && window.viewer.S.width === 60);
+  assert.equal(await page.locator("#current-bar").isVisible(), true);
+  assert.equal(await page.locator("#current-max").innerText(), "0.80 m/s");
+  assert.equal(await page.locator("#objective").inputValue(), "time");
+  // Arrows only in the band (columns 24..36 carry the current; bilinear
+  // ramps one cell wide beyond them), fewer when zoomed out.
+  const counts = await page.evaluate(() => {
+    const { S, redraw } = window.viewer;
+    const at = [];
+    for (const scale of [S.view.scale, S.view.scale / 2]) {
+      S.view.scale = scale;
+      redraw();
+      at.push(S.drawnArrows);
+    }
+    return at;
+  });
+  assert.ok(counts[0] > 0 && counts[1] > 0 && counts[1] < counts[0], JSON.stringify(counts));
+  await page.screenshot({ path: join(out, "viewer-currents.png") });
+  // The plan request carries the current and the objective; travel times
+  // and energies fill the metrics table.
+  const request = await page.evaluate(() => window.viewer.planRequest());
+  assert.equal(request.options.objective, "time");
+  assert.ok(request.current && request.current.grid, JSON.stringify(Object.keys(request)));
+  await page.click("#plan");
+  await page.waitForFunction(() => window.viewer.S.plan && /Planned/.test(document.getElementById("status").innerText));
+  const timed = await page.evaluate(() => window.viewer.S.plan.results.map((r) => r.metrics.travel_time_s));
+  for (const r of await page.evaluate(() => window.viewer.S.plan.results)) {
+    const shown = await page.locator(`#metrics tr[data-metric="travel_time_s"] td[data-planner="${r.planner}"]`).innerText();
+    assert.equal(shown, r.metrics.travel_time_s.toFixed(1));
+  }
+  // The distance objective's routes take longer in this current.
+  await page.selectOption("#objective", "distance");
+  await page.click("#plan");
+  await page.waitForFunction((t) => window.viewer.S.plan && window.viewer.S.plan.results[0].metrics.travel_time_s !== t[0], timed);
+  const straight = await page.evaluate(() => window.viewer.S.plan.results.map((r) => r.metrics.travel_time_s));
+  straight.forEach((t, i) => assert.ok(t > timed[i], `${t} s against ${timed[i]} s`));
+  assert.deepEqual(errors, []);
+  await page.close();
+});
