@@ -230,11 +230,11 @@ fn moving_obstacles_crossing_generated_missions_never_hit_the_vehicle() {
 }
 
 /// Share of the oracle-feasible missions that must reach the goal in a
-/// current of 0.1–0.3 of the vehicle's speed, % (measured: 105 of 109; the
-/// four others stall stemming a current in a narrow place, and say so).
+/// current of 0.1–0.3 of the vehicle's speed, % (measured: 106 of 109; the
+/// three others stall stemming a current in a narrow place, and say so).
 /// The target is every one; this floor makes a change that loses missions
 /// fail.
-const MIN_CURRENT_REACH_PERCENT: usize = 96;
+const MIN_CURRENT_REACH_PERCENT: usize = 97;
 
 #[test]
 fn generated_missions_in_currents_reach_the_goal_without_collision() {

@@ -130,13 +130,15 @@ impl Dwa {
         let mut tau = ctx.t_s;
         let mut contact_s = None;
         let still = ctx.current.is_still();
+        let mut c = nalgebra::Vector2::zeros();
+        let every = ((CURRENT_SAMPLE_S / dt).round() as usize).max(1);
         for (k, (&u, t)) in surge.iter().zip(turns).enumerate() {
-            // The water carries the vehicle: sampled where each step starts.
-            let c = if still {
-                nalgebra::Vector2::zeros()
-            } else {
-                ctx.current.at(Point2::new(x, y))
-            };
+            // The water carries the vehicle: sampled where a step starts,
+            // every half second of the roll-out (the vehicle moves under a
+            // metre between two samples; a roll-out is the hot loop).
+            if !still && k % every == 0 {
+                c = ctx.current.at(Point2::new(x, y));
+            }
             x += (u * t.cos + c.x) * dt;
             y += (u * t.sin + c.y) * dt;
             tau += dt;
@@ -577,6 +579,10 @@ impl LocalController for Dwa {
         out
     }
 }
+
+/// Roll-out time between two samples of the current, s (two steps at the
+/// default 0.25 s step).
+const CURRENT_SAMPLE_S: f64 = 0.5;
 
 /// The yaw rate that turns the bow, over `horizon_s`, onto the heading
 /// whose velocity through the water at full surge plus the current makes a
