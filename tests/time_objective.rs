@@ -528,9 +528,17 @@ fn classic_astar_minimising_time_matches_dijkstra() {
         let goal = Cell::new(w - 2, rng.range(0.0, f64::from(h)) as u32);
         grid.set_blocked(start, false);
         grid.set_blocked(goal, false);
-        // Half the cases a coarse random sampled field up to 1.1 m/s (some
-        // steps impassable), half a vortex.
-        let field = if case % 2 == 0 {
+        // A third of the cases a coarse random sampled field up to 1.1 m/s
+        // (some steps impassable), a third a vortex, a third a uniform
+        // current up to 1.2 m/s (the heuristic is then the straight line's
+        // time; past 1 m/s some goals are out of reach).
+        let field = if case % 3 == 2 {
+            let (speed, angle) = (rng.range(0.2, 1.2), rng.range(0.0, std::f64::consts::TAU));
+            CurrentField::Uniform(nalgebra::Vector2::new(
+                speed * angle.cos(),
+                speed * angle.sin(),
+            ))
+        } else if case % 3 == 0 {
             let (fw, fh) = (10usize, 8usize);
             let speed = |rng: &mut Rng| rng.range(-0.8, 0.8);
             CurrentField::Sampled {
@@ -545,7 +553,7 @@ fn classic_astar_minimising_time_matches_dijkstra() {
                 center_m: Point2::new(rng.range(0.0, 80.0), rng.range(0.0, 60.0)),
                 max_speed_mps: rng.range(0.3, 1.2),
                 core_radius_m: rng.range(4.0, 20.0),
-                clockwise: case % 4 == 1,
+                clockwise: case % 2 == 1,
             }
         };
         let options = PlanOptions {
@@ -585,5 +593,5 @@ fn classic_astar_minimising_time_matches_dijkstra() {
         "time objective against Dijkstra: {found} paths equal, {none} without a path in both"
     );
     assert_eq!(found + none, 40);
-    assert!(found >= 20, "{found} paths");
+    assert!(found >= 20 && none >= 1, "{found} paths, {none} without");
 }

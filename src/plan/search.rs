@@ -308,10 +308,10 @@ trait StepCost {
         let _ = (i, x, y);
     }
 
-    /// What the distance heuristic is multiplied by to stay a lower bound
-    /// on this cost.
-    fn heuristic_scale(&self) -> f64 {
-        1.0
+    /// A lower bound on the cost of reaching a cell `(dx, dy)` away, on
+    /// which the search's heuristic stands (the distance for lengths).
+    fn estimate(&self, kind: Heuristic, dx: i64, dy: i64) -> f64 {
+        heuristic(kind, dx, dy)
     }
 }
 
@@ -352,8 +352,9 @@ struct Timed<'a, C> {
     field: &'a CurrentField,
     speed_mps: f64,
     resolution_m: f64,
-    /// `V / s` per direction in a uniform current.
+    /// `V / s` per direction in a uniform current, and the current.
     uniform: Option<[f64; 8]>,
+    uniform_current: nalgebra::Vector2<f64>,
     /// The current at each padded cell's centre, valid for the cells seen.
     cells: &'a mut [[f32; 2]],
     units: [nalgebra::Vector2<f64>; 8],
@@ -370,9 +371,9 @@ impl<'a, C> Timed<'a, C> {
         let v = travel.speed_mps;
         let factor = |c, e| ground_speed_mps(c, e, v).map_or(f64::INFINITY, |s| v / s);
         let units = unit_directions();
-        let uniform = match travel.field {
-            CurrentField::Uniform(c) => Some(units.map(|e| factor(*c, e))),
-            _ => None,
+        let (uniform, uniform_current) = match travel.field {
+            CurrentField::Uniform(c) => (Some(units.map(|e| factor(*c, e))), *c),
+            _ => (None, nalgebra::Vector2::zeros()),
         };
         Self {
             inner,
@@ -380,6 +381,7 @@ impl<'a, C> Timed<'a, C> {
             speed_mps: v,
             resolution_m: travel.resolution_m,
             uniform,
+            uniform_current,
             cells,
             units,
             scale: travel.heuristic_scale(),
@@ -435,8 +437,22 @@ impl<C: StepCost> StepCost for Timed<'_, C> {
         }
     }
 
-    fn heuristic_scale(&self) -> f64 {
-        self.scale * self.inner.heuristic_scale()
+    /// In a uniform current the straight line's time, which no path beats
+    /// (the points reachable in a given time form a disc drifting with the
+    /// water) and which keeps the triangle inequality: exact in open water.
+    /// Elsewhere the distance over `V + max |c|`.
+    fn estimate(&self, kind: Heuristic, dx: i64, dy: i64) -> f64 {
+        if self.uniform.is_none() {
+            return self.inner.estimate(kind, dx, dy) * self.scale;
+        }
+        let (x, y) = (dx as f64, dy as f64);
+        let d = (x * x + y * y).sqrt();
+        if d == 0.0 {
+            return 0.0;
+        }
+        let e = nalgebra::Vector2::new(x / d, y / d);
+        ground_speed_mps(self.uniform_current, e, self.speed_mps)
+            .map_or(f64::INFINITY, |s| d * self.speed_mps / s)
     }
 }
 
@@ -566,16 +582,25 @@ fn run<M: MoveRule, C: StepCost>(
     let (gx, gy) = (i64::from(goal.x), i64::from(goal.y));
     let start_i = grid.padded_index(start);
     let goal_i = grid.padded_index(goal);
-    let weight = params.weight * cost.heuristic_scale();
+    let weight = params.weight;
 
     g_of[start_i] = 0.0;
     tags[start_i] = seen << TAG_STAMP_SHIFT;
     cost.prime(start_i, i64::from(start.x), i64::from(start.y));
-    let h0 = heuristic(
+    let h0 = cost.estimate(
         params.heuristic,
         gx - i64::from(start.x),
         gy - i64::from(start.y),
     );
+    if h0 == f64::INFINITY {
+        // No headway towards the goal in a uniform current: nothing can
+        // reach it (the current sweeps every course that way aside).
+        return Ok(SearchOutcome {
+            path: None,
+            expanded: 0,
+            cost_cells: f64::INFINITY,
+        });
+    }
     open.push(weight * h0, 0.0, start_i as u32);
     let mut expanded = 0u64;
 
@@ -626,8 +651,10 @@ fn run<M: MoveRule, C: StepCost>(
             g_of[n] = ng;
             tags[n] = seen << TAG_STAMP_SHIFT | d as u32;
             let (dx, dy) = DIRECTIONS[d];
-            let h = heuristic(params.heuristic, gx - (cx + dx), gy - (cy + dy));
-            open.push(ng + weight * h, ng, n as u32);
+            let h = cost.estimate(params.heuristic, gx - (cx + dx), gy - (cy + dy));
+            if h < f64::INFINITY {
+                open.push(ng + weight * h, ng, n as u32);
+            }
         }
     }
     Ok(SearchOutcome {

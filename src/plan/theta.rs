@@ -14,6 +14,7 @@ use super::{
     Budget, GlobalPlanner, Opening, PlanError, PlanOptions, PlanOutcome, PlanProblem, PlannerKind,
     Unsupported,
 };
+use crate::grid::current::CurrentField;
 use crate::grid::hull::HullMap;
 use crate::grid::los::cells_visible;
 use crate::grid::{Cell, Grid, DIRECTIONS};
@@ -107,9 +108,16 @@ struct Space<'a> {
 }
 
 impl Space<'_> {
-    /// A lower bound on the cost from `a` to the goal.
+    /// A lower bound on the cost from `a` to the goal: in a uniform
+    /// current the straight line's time (no path is faster), elsewhere the
+    /// distance scaled by `V / (V + max |c|)` minimising time.
     fn estimate(&self, a: (i64, i64), goal: (i64, i64)) -> f64 {
-        distance(a, goal) * self.heuristic_scale
+        match &self.time {
+            Some(t) if matches!(t.field, CurrentField::Uniform(_)) => {
+                tighten::segment_cost(Some(t), a, goal)
+            }
+            _ => distance(a, goal) * self.heuristic_scale,
+        }
     }
 
     /// Whether the grid step `d` (an index into `DIRECTIONS`) from `(x, y)`
@@ -167,7 +175,16 @@ fn lazy_theta_star(
     let xy = |c: Cell| (i64::from(c.x), i64::from(c.y));
     let goal_xy = xy(goal);
     let s = ws.index(i64::from(start.x), i64::from(start.y));
-    ws.relax(s, 0.0, NO_PARENT, space.estimate(xy(start), goal_xy));
+    let h0 = space.estimate(xy(start), goal_xy);
+    if h0 == f64::INFINITY {
+        // No headway towards the goal in a uniform current: unreachable.
+        return Ok(SearchOutcome {
+            path: None,
+            expanded: 0,
+            cost_cells: 0.0,
+        });
+    }
+    ws.relax(s, 0.0, NO_PARENT, h0);
     let mut expanded = 0u64;
     while let Some(node) = ws.pop() {
         let n = node as usize;
@@ -226,16 +243,23 @@ fn lazy_theta_star(
             let (mx, my) = (x + dx, y + dy);
             let m = ws.index(mx, my);
             let mut best = (from_g + space.cost(from_xy, (mx, my)), from);
-            if space.time.is_some() && from != node {
-                // Time is no metric: the parent's straight line can be
-                // slower than the step from here.
+            if space
+                .time
+                .as_ref()
+                .is_some_and(|t| !matches!(t.field, CurrentField::Uniform(_)))
+                && from != node
+            {
+                // In a non-uniform current time has no triangle inequality:
+                // the parent's straight line can be slower than the step
+                // from here (in a uniform one it never is).
                 let step = ws.g(n) + space.cost((x, y), (mx, my));
                 if step < best.0 {
                     best = (step, node);
                 }
             }
-            if best.0 < f64::INFINITY {
-                ws.relax(m, best.0, best.1, space.estimate((mx, my), goal_xy));
+            let h = space.estimate((mx, my), goal_xy);
+            if best.0 < f64::INFINITY && h < f64::INFINITY {
+                ws.relax(m, best.0, best.1, h);
             }
         }
     }
