@@ -468,3 +468,61 @@ async fn set_current_checks_the_field_and_replans_a_mission_planned_for_time() {
     ws.close(None).await.unwrap();
     server.stop().await;
 }
+
+/// The session memory the server has reserved for missions now, bytes.
+async fn reserved_bytes(server: &LoopbackServer) -> u64 {
+    let ready: Value = reqwest::get(format!("http://{}/readyz", server.addr))
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    ready["session_memory_reserved_bytes"].as_u64().unwrap()
+}
+
+#[tokio::test]
+async fn a_larger_current_reserves_its_samples_or_is_refused() {
+    let rows: Vec<String> = (0..40).map(|_| ".".repeat(80)).collect();
+    let start = json!({"type": "start", "grid": {"rows": rows}, "start": {"x": 3, "y": 20},
+        "goal": {"x": 76, "y": 20}, "time_scale": 1});
+    let field = |n: usize, resolution_m: f64| {
+        json!({"type": "set_current", "current": {"grid": {"width": n, "height": n,
+            "resolution_m": resolution_m, "x": vec![0.1; n * n], "y": vec![0.0; n * n]}}})
+    };
+    // What the mission reserves, on a server with room to spare.
+    let server = common::start_server(Config::default()).await;
+    let mut ws = connect(&server).await;
+    send(&mut ws, start.clone()).await;
+    assert_eq!(next(&mut ws).await["type"], "session");
+    let mission = reserved_bytes(&server).await;
+    ws.close(None).await.unwrap();
+    server.stop().await;
+    // A server with 64 KiB more than that: 10 000 samples (156 KiB) do not
+    // fit and are refused, the mission going on; 400 (6 KiB) fit and are
+    // reserved.
+    let config = Config {
+        session_memory_bytes: mission as usize + (64 << 10),
+        ..Config::default()
+    };
+    let server = common::start_server(config).await;
+    let mut ws = connect(&server).await;
+    send(&mut ws, start).await;
+    assert_eq!(next(&mut ws).await["type"], "session");
+    send(&mut ws, field(100, 0.8)).await;
+    let (error, _) = until(&mut ws, "error").await;
+    let message = error["message"].as_str().unwrap();
+    assert!(message.contains("10000 samples"), "{message}");
+    assert_eq!(reserved_bytes(&server).await, mission);
+    send(&mut ws, field(20, 4.0)).await;
+    loop {
+        let (event, _) = until(&mut ws, "event").await;
+        if event["event"]["kind"] == "current_changed" {
+            break;
+        }
+    }
+    assert_eq!(reserved_bytes(&server).await, mission + 7 * 1024);
+    send(&mut ws, json!({"type": "stop"})).await;
+    until(&mut ws, "summary").await;
+    ws.close(None).await.unwrap();
+    server.stop().await;
+}
