@@ -8,7 +8,7 @@ mod common;
 use auv_planner::grid::bathymetry;
 use auv_planner::grid::esri::EsriGrid;
 use axum::http::{Method, StatusCode};
-use common::{assert_conforms, call, test_config};
+use common::{assert_conforms, call, post_conforming, test_config};
 use geographiclib_rs::{DirectGeodesic, Geodesic, InverseGeodesic};
 use serde_json::{json, Value};
 
@@ -96,14 +96,7 @@ fn samples(path: &[(f64, f64)], step_m: f64) -> Vec<(f64, f64)> {
 }
 
 async fn plan(body: Value) -> Value {
-    let r = call(
-        test_config(),
-        Method::POST,
-        "/api/v1/plan",
-        Some(&body.to_string()),
-    )
-    .await;
-    assert_conforms("/api/v1/plan", "post", &r);
+    let r = post_conforming("/api/v1/plan", &body).await;
     assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
     r.body
 }
@@ -356,14 +349,7 @@ async fn a_plain_grid_with_a_georef_answers_in_lat_lon() {
 #[tokio::test]
 async fn bad_charts_get_clear_errors_with_pointers() {
     let problem = |body: Value| async move {
-        let r = call(
-            test_config(),
-            Method::POST,
-            "/api/v1/plan",
-            Some(&body.to_string()),
-        )
-        .await;
-        assert_conforms("/api/v1/plan", "post", &r);
+        let r = post_conforming("/api/v1/plan", &body).await;
         (
             r.status,
             r.body["pointer"].as_str().unwrap_or_default().to_string(),
@@ -631,14 +617,7 @@ async fn simulated_trajectories_carry_lat_lon_on_georeferenced_grids() {
         "goal": {"x": 27, "y": 15},
         "max_time_s": 600,
     });
-    let r = call(
-        test_config(),
-        Method::POST,
-        "/api/v1/simulate",
-        Some(&body.to_string()),
-    )
-    .await;
-    assert_conforms("/api/v1/simulate", "post", &r);
+    let r = post_conforming("/api/v1/simulate", &body).await;
     assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
     assert_eq!(r.body["reached_goal"], true);
     assert!(r.body["plan"]["path_geo"].is_array());

@@ -7,7 +7,7 @@ mod common;
 use auv_planner::sim::Simulation;
 use auv_planner::wire::{Limits, SimRequest};
 use axum::http::{Method, StatusCode};
-use common::{assert_conforms, call, test_config};
+use common::{call, post_conforming, test_config};
 use serde_json::{json, Value};
 
 const LIMITS: Limits = Limits { max_cells: 1 << 20 };
@@ -151,14 +151,7 @@ async fn bad_current_fields_are_refused_with_pointers() {
     ];
     for (current, pointer) in cases {
         let body = open_water(20, 10, current.clone());
-        let r = call(
-            test_config(),
-            Method::POST,
-            "/api/v1/simulate",
-            Some(&body.to_string()),
-        )
-        .await;
-        assert_conforms("/api/v1/simulate", "post", &r);
+        let r = post_conforming("/api/v1/simulate", &body).await;
         assert_eq!(
             r.status,
             StatusCode::UNPROCESSABLE_ENTITY,

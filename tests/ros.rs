@@ -11,7 +11,7 @@ use std::process::Command;
 use auv_planner::grid::ros::RosMap;
 use axum::http::{Method, StatusCode};
 use base64::Engine as _;
-use common::{assert_conforms, call, test_config};
+use common::{call, post_conforming, test_config};
 use serde_json::{json, Value};
 
 fn data(name: &str) -> PathBuf {
@@ -152,14 +152,7 @@ async fn plans_between_map_frame_points_over_rest() {
         json!({"x_m": sx + 0.01, "y_m": sy - 0.02}),
         json!({"x_m": gx, "y_m": gy}),
     );
-    let r = call(
-        test_config(),
-        Method::POST,
-        "/api/v1/plan",
-        Some(&body.to_string()),
-    )
-    .await;
-    assert_conforms("/api/v1/plan", "post", &r);
+    let r = post_conforming("/api/v1/plan", &body).await;
     assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
     let result = &r.body["results"][0];
     assert_eq!(result["found"], true, "{:#}", result);
@@ -206,14 +199,7 @@ async fn a_point_on_an_occupied_cell_is_refused_with_a_pointer() {
     let (x, y) = sandbox_point(col, row);
     let ((sc, sr), _) = sandbox_endpoints();
     let body = ros_body(json!({"x": sc, "y": sr}), json!({"x_m": x, "y_m": y}));
-    let r = call(
-        test_config(),
-        Method::POST,
-        "/api/v1/plan",
-        Some(&body.to_string()),
-    )
-    .await;
-    assert_conforms("/api/v1/plan", "post", &r);
+    let r = post_conforming("/api/v1/plan", &body).await;
     assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY, "{:#}", r.body);
     assert_eq!(r.body["pointer"], "/goal");
     assert_eq!(
@@ -270,14 +256,7 @@ async fn a_point_on_an_occupied_cell_is_refused_with_a_pointer() {
     // A broken YAML and image are pointed at.
     let mut body = ros_body(json!({"x": sc, "y": sr}), json!({"x": sc, "y": sr}));
     body["grid"]["ros_map"]["yaml"] = json!("image: x.pgm\nresolution: 0.05\norigin: [0, 0, 1.57]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n");
-    let r = call(
-        test_config(),
-        Method::POST,
-        "/api/v1/plan",
-        Some(&body.to_string()),
-    )
-    .await;
-    assert_conforms("/api/v1/plan", "post", &r);
+    let r = post_conforming("/api/v1/plan", &body).await;
     assert_eq!(
         (r.status, r.body["pointer"].as_str()),
         (StatusCode::UNPROCESSABLE_ENTITY, Some("/grid/ros_map/yaml"))

@@ -15,8 +15,8 @@ use auv_planner::plan::{
 };
 use auv_planner::sim::Simulation;
 use auv_planner::wire::{Limits, SimRequest};
-use axum::http::{Method, StatusCode};
-use common::{assert_conforms, call, test_config};
+use axum::http::StatusCode;
+use common::post_conforming;
 use nalgebra::Point2;
 use serde_json::{json, Value};
 
@@ -54,14 +54,7 @@ fn open_rows(w: usize, h: usize) -> Vec<String> {
 }
 
 async fn plan(body: &Value) -> Value {
-    let r = call(
-        test_config(),
-        Method::POST,
-        "/api/v1/plan",
-        Some(&body.to_string()),
-    )
-    .await;
-    assert_conforms("/api/v1/plan", "post", &r);
+    let r = post_conforming("/api/v1/plan", body).await;
     assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
     r.body
 }
@@ -339,14 +332,7 @@ async fn jps_refuses_the_time_objective_in_a_current() {
         "options": {"objective": "time"},
         "current": {"uniform": {"x": 0.2, "y": 0.0}},
     });
-    let r = call(
-        test_config(),
-        Method::POST,
-        "/api/v1/plan",
-        Some(&body.to_string()),
-    )
-    .await;
-    assert_conforms("/api/v1/plan", "post", &r);
+    let r = post_conforming("/api/v1/plan", &body).await;
     assert_eq!(r.status, StatusCode::UNPROCESSABLE_ENTITY);
     assert_eq!(r.body["pointer"], "/options/objective");
     // In still water time is length over speed: jps answers.

@@ -3,8 +3,8 @@
 
 mod common;
 
-use axum::http::{Method, StatusCode};
-use common::{assert_conforms, call, test_config, Reply};
+use axum::http::StatusCode;
+use common::{post_conforming, Reply};
 use serde_json::{json, Value};
 
 /// An open 40 × 20 map at 1 m, start (2, 10) and goal (37, 10): the direct
@@ -13,14 +13,7 @@ async fn plan_with(no_go: Value, planners: &[&str]) -> Reply {
     let rows: Vec<String> = (0..20).map(|_| ".".repeat(40)).collect();
     let body = json!({"grid": {"rows": rows}, "start": {"x": 2, "y": 10}, "goal": {"x": 37, "y": 10},
         "planners": planners, "no_go": no_go});
-    let r = call(
-        test_config(),
-        Method::POST,
-        "/api/v1/plan",
-        Some(&body.to_string()),
-    )
-    .await;
-    assert_conforms("/api/v1/plan", "post", &r);
+    let r = post_conforming("/api/v1/plan", &body).await;
     r
 }
 
@@ -131,14 +124,7 @@ async fn a_simulated_vehicle_keeps_its_hull_out_of_a_zone() {
     let zone = json!({"type": "Polygon", "coordinates": [[[15.0, 4.0], [25.0, 4.0], [25.0, 16.0], [15.0, 16.0], [15.0, 4.0]]]});
     let body = json!({"grid": {"rows": rows}, "start": {"x": 2, "y": 10}, "goal": {"x": 37, "y": 10},
         "no_go": zone, "max_time_s": 300});
-    let r = call(
-        test_config(),
-        Method::POST,
-        "/api/v1/simulate",
-        Some(&body.to_string()),
-    )
-    .await;
-    assert_conforms("/api/v1/simulate", "post", &r);
+    let r = post_conforming("/api/v1/simulate", &body).await;
     assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
     assert_eq!(r.body["reached_goal"], true);
     let radius_m = r.body["parameters"]["vehicle"]["radius_m"]

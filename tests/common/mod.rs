@@ -50,6 +50,14 @@ pub async fn call(config: Config, method: Method, uri: &str, body: Option<&str>)
     }
 }
 
+/// Posts a JSON body to `route` on the router in-process, and checks the
+/// reply against the response `openapi.yaml` documents for it.
+pub async fn post_conforming(route: &str, body: &Value) -> Reply {
+    let reply = call(test_config(), Method::POST, route, Some(&body.to_string())).await;
+    assert_conforms(route, "post", &reply);
+    reply
+}
+
 /// `openapi.yaml` as JSON.
 pub fn openapi() -> &'static Value {
     static DOC: OnceLock<Value> = OnceLock::new();
