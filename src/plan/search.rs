@@ -288,20 +288,23 @@ impl MoveRule for MaskMoves<'_> {
     }
 }
 
-/// The cost of one step: `d` its direction, `(x, y)` the cell it leaves;
-/// `fresh`: the search has not seen the cell it enters this query.
+/// One step of the search: padded cells `from` and `to`, its direction
+/// `d` in [`DIRECTIONS`], the cell `(x, y)` it leaves, its length in cells,
+/// and whether the search has not seen `to` this query (`fresh`).
+#[derive(Clone, Copy)]
+struct Step {
+    from: usize,
+    to: usize,
+    d: usize,
+    x: i64,
+    y: i64,
+    length: f64,
+    fresh: bool,
+}
+
+/// The cost of one step.
 trait StepCost {
-    #[allow(clippy::too_many_arguments)] // the hot loop's locals, passed as they are
-    fn cost(
-        &mut self,
-        from: usize,
-        to: usize,
-        d: usize,
-        x: i64,
-        y: i64,
-        length: f64,
-        fresh: bool,
-    ) -> f64;
+    fn cost(&mut self, step: Step) -> f64;
 
     /// Readies the cost for a search from padded cell `i` at `(x, y)`.
     fn prime(&mut self, i: usize, x: i64, y: i64) {
@@ -320,24 +323,15 @@ struct Length;
 
 impl StepCost for Length {
     #[inline]
-    fn cost(&mut self, _: usize, _: usize, _: usize, _: i64, _: i64, length: f64, _: bool) -> f64 {
-        length
+    fn cost(&mut self, step: Step) -> f64 {
+        step.length
     }
 }
 
 impl StepCost for SoftCost<'_> {
     #[inline]
-    fn cost(
-        &mut self,
-        from: usize,
-        to: usize,
-        _: usize,
-        _: i64,
-        _: i64,
-        length: f64,
-        _: bool,
-    ) -> f64 {
-        length * (1.0 + 0.5 * (self.penalty(from) + self.penalty(to)))
+    fn cost(&mut self, step: Step) -> f64 {
+        step.length * (1.0 + 0.5 * (self.penalty(step.from) + self.penalty(step.to)))
     }
 }
 
@@ -402,22 +396,14 @@ impl<'a, C> Timed<'a, C> {
 
 impl<C: StepCost> StepCost for Timed<'_, C> {
     #[inline]
-    fn cost(
-        &mut self,
-        from: usize,
-        to: usize,
-        d: usize,
-        x: i64,
-        y: i64,
-        length: f64,
-        fresh: bool,
-    ) -> f64 {
+    fn cost(&mut self, step: Step) -> f64 {
+        let Step { from, to, d, .. } = step;
         let factor = match &self.uniform {
             Some(f) => f[d],
             None => {
-                if fresh {
+                if step.fresh {
                     let (dx, dy) = DIRECTIONS[d];
-                    self.read(to, x + dx, y + dy);
+                    self.read(to, step.x + dx, step.y + dy);
                 }
                 let (a, b) = (self.cells[from], self.cells[to]);
                 let c = nalgebra::Vector2::new(
@@ -428,7 +414,7 @@ impl<C: StepCost> StepCost for Timed<'_, C> {
                     .map_or(f64::INFINITY, |s| self.speed_mps / s)
             }
         };
-        self.inner.cost(from, to, d, x, y, length, fresh) * factor
+        self.inner.cost(step) * factor
     }
 
     fn prime(&mut self, i: usize, x: i64, y: i64) {
@@ -640,7 +626,15 @@ fn run<M: MoveRule, C: StepCost>(
             if stamp == closed {
                 continue;
             }
-            let step = cost.cost(i, n, d, cx, cy, step_length[d], stamp != seen);
+            let step = cost.cost(Step {
+                from: i,
+                to: n,
+                d,
+                x: cx,
+                y: cy,
+                length: step_length[d],
+                fresh: stamp != seen,
+            });
             if step == f64::INFINITY {
                 continue; // no headway against the current
             }
