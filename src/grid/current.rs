@@ -52,6 +52,12 @@ impl CurrentField {
         matches!(self, Self::Uniform(c) if c.x == 0.0 && c.y == 0.0)
     }
 
+    /// Whether the current is the same everywhere (so a straight line is
+    /// the fastest way between two points).
+    pub fn is_uniform(&self) -> bool {
+        matches!(self, Self::Uniform(_))
+    }
+
     /// The current at a point, m/s.
     pub fn at(&self, p: Point2<f64>) -> Vector2<f64> {
         match self {

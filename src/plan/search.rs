@@ -467,10 +467,7 @@ pub fn search_on(
 ) -> Result<SearchOutcome, Stopped> {
     ws.prepare(grid.padded_len());
     let seen = ws.generation * 2;
-    if terrain
-        .time
-        .is_some_and(|t| !matches!(t.field, CurrentField::Uniform(_)))
-        && ws.currents.len() < grid.padded_len()
+    if terrain.time.is_some_and(|t| !t.field.is_uniform()) && ws.currents.len() < grid.padded_len()
     {
         ws.currents.resize(grid.padded_len(), [0.0; 2]);
     }

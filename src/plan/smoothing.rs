@@ -19,7 +19,6 @@
 
 use super::tighten::{self, Segments};
 use super::travel::Travel;
-use crate::grid::current::CurrentField;
 use crate::grid::los::cells_visible;
 use crate::grid::{Cell, Grid};
 
@@ -54,7 +53,7 @@ pub fn smooth_timed(
         // current a straight line is the fastest way between its ends (the
         // points reachable in a time are a disc drifting with the water),
         // so the shortcuts are enough there.
-        Some(&travel) if !matches!(travel.field, CurrentField::Uniform(_)) => tighten::relax(
+        Some(&travel) if !travel.field.is_uniform() => tighten::relax(
             &TimedSegments {
                 grid,
                 clearance_cells,

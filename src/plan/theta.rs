@@ -14,7 +14,6 @@ use super::{
     Budget, GlobalPlanner, Opening, PlanError, PlanOptions, PlanOutcome, PlanProblem, PlannerKind,
     Unsupported,
 };
-use crate::grid::current::CurrentField;
 use crate::grid::hull::HullMap;
 use crate::grid::los::cells_visible;
 use crate::grid::{Cell, Grid, DIRECTIONS};
@@ -113,9 +112,7 @@ impl Space<'_> {
     /// distance scaled by `V / (V + max |c|)` minimising time.
     fn estimate(&self, a: (i64, i64), goal: (i64, i64)) -> f64 {
         match &self.time {
-            Some(t) if matches!(t.field, CurrentField::Uniform(_)) => {
-                tighten::segment_cost(Some(t), a, goal)
-            }
+            Some(t) if t.field.is_uniform() => tighten::segment_cost(Some(t), a, goal),
             _ => distance(a, goal) * self.heuristic_scale,
         }
     }
@@ -243,12 +240,7 @@ fn lazy_theta_star(
             let (mx, my) = (x + dx, y + dy);
             let m = ws.index(mx, my);
             let mut best = (from_g + space.cost(from_xy, (mx, my)), from);
-            if space
-                .time
-                .as_ref()
-                .is_some_and(|t| !matches!(t.field, CurrentField::Uniform(_)))
-                && from != node
-            {
+            if space.time.as_ref().is_some_and(|t| !t.field.is_uniform()) && from != node {
                 // In a non-uniform current time has no triangle inequality:
                 // the parent's straight line can be slower than the step
                 // from here (in a uniform one it never is).
