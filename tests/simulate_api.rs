@@ -448,3 +448,28 @@ async fn a_mission_may_start_and_end_at_map_frame_points() {
         "start (3.5 m, 16.5 m) falls on cell (3, 3), which is blocked"
     );
 }
+
+#[tokio::test]
+async fn options_a_simulation_takes_from_its_vehicle_are_refused_with_where_to_set_them() {
+    for (option, value, own) in [
+        ("vehicle_radius_m", 0.5, "radius_m"),
+        ("cruise_speed_mps", 1.5, "max_surge_mps"),
+        ("hotel_power_w", 80.0, "hotel_power_w"),
+        ("drag_power_w_at_1mps", 40.0, "drag_power_w_at_1mps"),
+    ] {
+        let body = json!({"scenario": "paper-20x20", "options": {option: value}});
+        let r = simulate(&body.to_string()).await;
+        let pointer = format!("/options/{option}");
+        assert_problem(
+            &r,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-option",
+            Some(&pointer),
+        );
+        let detail = r.body["detail"].as_str().unwrap();
+        assert!(
+            detail.contains(&format!("set /vehicle/{own} instead")),
+            "{detail}"
+        );
+    }
+}

@@ -230,35 +230,38 @@ impl SimRequest {
             )
         })?;
         let options_input = request.options.clone().unwrap_or_default();
-        if options_input.vehicle_radius_m.is_some() {
-            return Err(invalid(
-                "/options/vehicle_radius_m",
-                "a simulation plans for its vehicle's own hull: set /vehicle/radius_m instead",
-            ));
-        }
+        // Options a simulation takes from its vehicle instead: the option,
+        // what the vehicle has instead, the vehicle's field.
         let vehicle_owns = [
+            (
+                options_input.vehicle_radius_m.is_some(),
+                "vehicle_radius_m",
+                "plans for its vehicle's own hull",
+                "radius_m",
+            ),
             (
                 options_input.cruise_speed_mps.is_some(),
                 "cruise_speed_mps",
+                "plans with its vehicle's own max_surge_mps",
                 "max_surge_mps",
             ),
             (
                 options_input.hotel_power_w.is_some(),
                 "hotel_power_w",
+                "plans with its vehicle's own hotel_power_w",
                 "hotel_power_w",
             ),
             (
                 options_input.drag_power_w_at_1mps.is_some(),
                 "drag_power_w_at_1mps",
+                "plans with its vehicle's own drag_power_w_at_1mps",
                 "drag_power_w_at_1mps",
             ),
         ];
-        if let Some((_, option, own)) = vehicle_owns.iter().find(|(set, _, _)| *set) {
+        if let Some((_, option, what, own)) = vehicle_owns.iter().find(|owned| owned.0) {
             return Err(invalid(
                 format!("/options/{option}"),
-                format!(
-                    "a simulation plans with its vehicle's own {own}: set /vehicle/{own} instead"
-                ),
+                format!("a simulation {what}: set /vehicle/{own} instead"),
             ));
         }
         let current = super::current::field_of(&request.current, &grid, resolution_m, &location)?;
