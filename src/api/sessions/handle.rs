@@ -18,12 +18,15 @@ impl Session {
         &mut self,
         current: Option<Box<crate::wire::current::CurrentInput>>,
     ) -> Result<(), Closed> {
-        let config = &self.state.config;
-        let live = self.live.as_mut().expect("a mission is running");
-        let grid = live.sim.grid();
+        let live = self.live.as_ref().expect("a mission is running");
         let field = match &current {
             None => crate::grid::current::CurrentField::none(),
-            Some(c) => match c.field(grid, live.sim.resolution_m(), &live.location, "/current") {
+            Some(c) => match c.field(
+                live.sim.grid(),
+                live.sim.resolution_m(),
+                &live.location,
+                "/current",
+            ) {
                 Ok(f) => f,
                 Err(e) => return self.send(&ServerMessage::error(&e)).await,
             },
@@ -38,23 +41,18 @@ impl Session {
         let more_bytes = (field.samples().saturating_sub(live.sim.current().samples()))
             * crate::sim::CURRENT_SAMPLE_BYTES;
         if more_bytes > 0 {
-            let kib = u32::try_from(more_bytes.div_ceil(1024)).unwrap_or(u32::MAX);
-            let Ok(extra) = self
-                .state
-                .session_memory
-                .clone()
-                .try_acquire_many_owned(kib)
-            else {
-                let total_mib = config.session_memory_bytes >> 20;
+            let Some(extra) = self.reserve_bytes(more_bytes) else {
+                let total_mib = self.state.config.session_memory_bytes >> 20;
                 return self
                     .error(format!(
                         "this current's {} samples need {} KiB more than the mission holds, more \
                          than the server's {total_mib} MiB for sessions has free",
                         field.samples(),
-                        kib
+                        more_bytes.div_ceil(1024)
                     ))
                     .await;
             };
+            let live = self.live.as_mut().expect("a mission is running");
             live.memory.merge(extra);
         }
         // A replan may follow: compute work.

@@ -277,7 +277,13 @@ impl Session {
 
     /// Reserves the mission's memory bound, if it fits what is left.
     fn reserve_memory(&self, sim: &Simulation) -> Option<tokio::sync::OwnedSemaphorePermit> {
-        let kib = u32::try_from(sim.memory_bound_bytes().div_ceil(1024)).ok()?;
+        self.reserve_bytes(sim.memory_bound_bytes())
+    }
+
+    /// Reserves `bytes` (in whole KiB) of the sessions' memory, if they fit
+    /// what is left.
+    fn reserve_bytes(&self, bytes: usize) -> Option<tokio::sync::OwnedSemaphorePermit> {
+        let kib = u32::try_from(bytes.div_ceil(1024)).ok()?;
         self.state
             .session_memory
             .clone()
