@@ -123,7 +123,7 @@ impl Session {
                     Ok(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
                     Err(_) => return self.error("the mission could not be set up").await,
                 };
-                let Some(memory) = self.reserve_memory(&sim) else {
+                let Some(memory) = self.reserve_bytes(sim.memory_bound_bytes()) else {
                     let bound_mib = sim.memory_bound_bytes().div_ceil(1 << 20);
                     let left_mib = self.state.session_memory.available_permits() / 1024;
                     let total_mib = config.session_memory_bytes >> 20;

@@ -275,11 +275,6 @@ impl Session {
         }
     }
 
-    /// Reserves the mission's memory bound, if it fits what is left.
-    fn reserve_memory(&self, sim: &Simulation) -> Option<tokio::sync::OwnedSemaphorePermit> {
-        self.reserve_bytes(sim.memory_bound_bytes())
-    }
-
     /// Reserves `bytes` (in whole KiB) of the sessions' memory, if they fit
     /// what is left.
     fn reserve_bytes(&self, bytes: usize) -> Option<tokio::sync::OwnedSemaphorePermit> {
