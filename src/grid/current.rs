@@ -72,7 +72,9 @@ impl CurrentField {
                 // Cell-centre coordinates, clamped to the outer centres.
                 let fx = (p.x / resolution_m - 0.5).clamp(0.0, (*width - 1) as f64);
                 let fy = (p.y / resolution_m - 0.5).clamp(0.0, (*height - 1) as f64);
-                let (c0, r0) = (fx.floor() as usize, fy.floor() as usize);
+                // Both are at least 0 (or NaN, which truncates to 0), so
+                // truncation is the floor, without a call to `floor`.
+                let (c0, r0) = (fx as usize, fy as usize);
                 let (c1, r1) = ((c0 + 1).min(width - 1), (r0 + 1).min(height - 1));
                 let (tx, ty) = (fx - c0 as f64, fy - r0 as f64);
                 let lerp = |v: &[f64]| {

@@ -81,18 +81,18 @@ pub(crate) fn relax<S: Segments>(space: &S, path: Vec<Cell>, spacing: i64) -> Ve
 /// [`refine`], dropping a waypoint when the direct segment costs at most
 /// `slack` more than the two it replaces, and stopping once a pass gains
 /// less than `min_gain` of the path's cost.
-fn refine_with<S: Segments>(
-    space: &S,
-    mut path: Vec<Cell>,
-    slack: f64,
-    min_gain: f64,
-) -> Vec<Cell> {
-    let xy = |c: Cell| (i64::from(c.x), i64::from(c.y));
-    let total = |p: &[Cell]| -> f64 { p.windows(2).map(|w| space.cost(xy(w[0]), xy(w[1]))).sum() };
-    let mut before = if min_gain > 0.0 { total(&path) } else { 0.0 };
+///
+/// Each segment's cost is kept with the path, and a waypoint is looked at
+/// again only when it or a neighbour changed since it last stayed put (the
+/// look depends on nothing else), so a pass costs what changed in the one
+/// before, not the whole path; the result is the same as looking at every
+/// waypoint every pass.
+fn refine_with<S: Segments>(space: &S, path: Vec<Cell>, slack: f64, min_gain: f64) -> Vec<Cell> {
+    let mut band = Band::new(space, path);
+    let mut before = if min_gain > 0.0 { band.total() } else { 0.0 };
     for _ in 0..REFINE_PASSES {
         if min_gain > 0.0 {
-            let now = total(&path);
+            let now = band.total();
             if before - now < min_gain * now && before != now {
                 break;
             }
@@ -100,75 +100,174 @@ fn refine_with<S: Segments>(
         }
         let mut changed = false;
         let mut i = 1;
-        while i + 1 < path.len() {
-            let (a, b) = (path[i - 1], path[i + 1]);
-            let here = space.cost(xy(a), xy(path[i])) + space.cost(xy(path[i]), xy(b));
-            if space.visible(a, b) && space.cost(xy(a), xy(b)) <= here + slack {
-                path.remove(i);
-                changed = true;
+        while i + 1 < band.path.len() {
+            if !band.look[i] {
+                i += 1;
                 continue;
             }
-            let mut best = (here - 1e-9, path[i]);
+            band.look[i] = false;
+            let (a, b) = (band.path[i - 1], band.path[i + 1]);
+            let here = band.cost[i - 1] + band.cost[i];
+            if space.visible(a, b) {
+                let direct = space.cost(xy(a), xy(b));
+                if direct <= here + slack {
+                    band.remove(i, direct);
+                    changed = true;
+                    continue;
+                }
+            }
+            let mut best = (here - 1e-9, band.path[i], (0.0, 0.0));
             for (dx, dy) in DIRECTIONS {
-                let (x, y) = (i64::from(path[i].x) + dx, i64::from(path[i].y) + dy);
+                let (x, y) = (
+                    i64::from(band.path[i].x) + dx,
+                    i64::from(band.path[i].y) + dy,
+                );
                 if !space.grid().contains(x, y) {
                     continue;
                 }
                 let c = Cell::new(x as u32, y as u32);
-                let through = space.cost(xy(a), (x, y)) + space.cost((x, y), xy(b));
-                if through < best.0
+                let (into, out) = (space.cost(xy(a), (x, y)), space.cost((x, y), xy(b)));
+                if into + out < best.0
                     && space.traversable(c)
                     && space.visible(a, c)
                     && space.visible(c, b)
                 {
-                    best = (through, c);
+                    best = (into + out, c, (into, out));
                 }
             }
-            if best.1 != path[i] {
-                path[i] = best.1;
+            if best.1 != band.path[i] {
+                band.replace(i, best.1, best.2);
                 changed = true;
             }
             i += 1;
         }
-        if !changed && !cut_corners(space, &mut path) {
+        if !changed && !cut_corners(space, &mut band) {
             break;
         }
     }
-    path
+    band.path
+}
+
+fn xy(c: Cell) -> (i64, i64) {
+    (i64::from(c.x), i64::from(c.y))
+}
+
+/// A path being tightened, with what each of its segments costs
+/// (`cost[i]`: from waypoint `i` to `i + 1`) and which waypoints need a
+/// look: by the moves (`look`) and by [`cut_corners`] (`cut`, whose look
+/// at waypoint `i` depends on waypoints `i − 1 ..= i + CUT_REACH`).
+struct Band {
+    path: Vec<Cell>,
+    cost: Vec<f64>,
+    look: Vec<bool>,
+    cut: Vec<bool>,
+}
+
+impl Band {
+    fn new<S: Segments>(space: &S, path: Vec<Cell>) -> Self {
+        let cost = path
+            .windows(2)
+            .map(|w| space.cost(xy(w[0]), xy(w[1])))
+            .collect();
+        let n = path.len();
+        Self {
+            path,
+            cost,
+            look: vec![true; n],
+            cut: vec![true; n],
+        }
+    }
+
+    /// The path's cost, summed in order.
+    fn total(&self) -> f64 {
+        self.cost.iter().sum()
+    }
+
+    /// Waypoint `j` or its place changed: its neighbours' looks and the
+    /// corner cuts whose window holds it are due again.
+    fn touched(&mut self, j: usize) {
+        let n = self.path.len();
+        for i in j.saturating_sub(1)..(j + 2).min(n) {
+            self.look[i] = true;
+        }
+        for i in j.saturating_sub(CUT_REACH + 1)..(j + 2).min(n) {
+            self.cut[i] = true;
+        }
+    }
+
+    /// Moves waypoint `i` to `c`, its segments now costing `into` and `out`.
+    fn replace(&mut self, i: usize, c: Cell, (into, out): (f64, f64)) {
+        self.path[i] = c;
+        self.cost[i - 1] = into;
+        self.cost[i] = out;
+        self.touched(i);
+    }
+
+    /// Drops waypoint `i`, the segment past it costing `direct`.
+    fn remove(&mut self, i: usize, direct: f64) {
+        self.path.remove(i);
+        self.look.remove(i);
+        self.cut.remove(i);
+        self.cost.remove(i);
+        self.cost[i - 1] = direct;
+        self.touched(i - 1);
+        self.touched(i);
+    }
+
+    /// Replaces waypoints `i..k` by `c`, its segments costing `into` and
+    /// `out`.
+    fn splice(&mut self, i: usize, k: usize, c: Cell, (into, out): (f64, f64)) {
+        self.path.splice(i..k, [c]);
+        self.look.splice(i..k, [true]);
+        self.cut.splice(i..k, [true]);
+        self.cost.splice(i - 1..k, [into, out]);
+        self.touched(i - 1);
+        self.touched(i);
+        self.touched(i + 1);
+    }
 }
 
 /// Bends earlier: for each waypoint, a centre on the segment leading to
 /// it that sees one of the next [`CUT_REACH`] waypoints directly, when
-/// that is shorter. Returns whether the path changed.
-fn cut_corners<S: Segments>(space: &S, path: &mut Vec<Cell>) -> bool {
-    let xy = |c: Cell| (i64::from(c.x), i64::from(c.y));
-    let length = |p: &[Cell]| {
-        p.windows(2)
-            .map(|w| space.cost(xy(w[0]), xy(w[1])))
-            .sum::<f64>()
-    };
-    for i in 1..path.len().saturating_sub(1) {
-        let (a, b) = (xy(path[i - 1]), xy(path[i]));
+/// that is cheaper. Returns whether the path changed (at the first such
+/// bend). Waypoints whose window did not change since they last found
+/// nothing are passed over.
+fn cut_corners<S: Segments>(space: &S, band: &mut Band) -> bool {
+    let mut into = Vec::new();
+    for i in 1..band.path.len().saturating_sub(1) {
+        if !band.cut[i] {
+            continue;
+        }
+        let (a, b) = (xy(band.path[i - 1]), xy(band.path[i]));
         let steps = (b.0 - a.0).abs().max((b.1 - a.1).abs());
-        for k in (i + 1..path.len()).take(CUT_REACH) {
-            let old = length(&path[i - 1..=k]);
+        // The centre nearest the segment at each step, and the cost to it.
+        let at = |t: i64| {
+            Cell::new(
+                (a.0 + (b.0 - a.0) * t / steps) as u32,
+                (a.1 + (b.1 - a.1) * t / steps) as u32,
+            )
+        };
+        into.clear();
+        into.extend((1..steps).map(|t| space.cost(a, xy(at(t)))));
+        let mut old = band.cost[i - 1];
+        for k in (i + 1..band.path.len()).take(CUT_REACH) {
+            old += band.cost[k - 1];
             for t in 1..steps {
-                // The centre nearest the segment at this step.
-                let c = Cell::new(
-                    (a.0 + (b.0 - a.0) * t / steps) as u32,
-                    (a.1 + (b.1 - a.1) * t / steps) as u32,
-                );
-                let new = space.cost(a, xy(c)) + space.cost(xy(c), xy(path[k]));
+                let c = at(t);
+                let out = space.cost(xy(c), xy(band.path[k]));
+                let new = into[t as usize - 1] + out;
                 if new < old - 1e-9
                     && space.traversable(c)
-                    && space.visible(path[i - 1], c)
-                    && space.visible(c, path[k])
+                    && space.visible(band.path[i - 1], c)
+                    && space.visible(c, band.path[k])
                 {
-                    path.splice(i..k, [c]);
+                    let first = into[t as usize - 1];
+                    band.splice(i, k, c, (first, out));
                     return true;
                 }
             }
         }
+        band.cut[i] = false;
     }
     false
 }

@@ -7,8 +7,10 @@
 //! speed is `s = c·ê + sqrt(V² − (c×ê)²)`. With `|c×ê| > V` it cannot hold
 //! the line at all, and with `s ≤ 0` it is swept back: the way is
 //! impassable. A segment's time is `∫ dl / s`, by the midpoint rule on
-//! pieces of at most a cell (exact for a uniform current, which makes `s`
-//! constant).
+//! pieces of at most a map cell, or of half the sample spacing of a
+//! sampled field coarser than that (the bilinear field is smooth between
+//! its samples); it is exact for a uniform current, which makes `s`
+//! constant.
 //!
 //! Energy: the vehicle draws its hotel load `P_h` (sensors, computers) and
 //! the power to overcome drag, which grows with the cube of its speed
@@ -106,7 +108,7 @@ impl Travel<'_> {
         if let CurrentField::Uniform(c) = self.field {
             return ground_speed_mps(*c, e, self.speed_mps).map(|s| length_m / s);
         }
-        let pieces = (length_m / self.resolution_m).ceil().max(1.0);
+        let pieces = (length_m / self.piece_m()).ceil().max(1.0);
         let piece_m = length_m / pieces;
         let mut time_s = 0.0;
         for k in 0..pieces as usize {
@@ -114,6 +116,17 @@ impl Travel<'_> {
             time_s += piece_m / ground_speed_mps(self.field.at(mid), e, self.speed_mps)?;
         }
         Some(time_s)
+    }
+
+    /// The longest piece a segment's time sums over, m: a map cell, or
+    /// half the sample spacing of a coarser sampled field. Never shorter
+    /// than a cell, so a segment costs at most one sample a cell it
+    /// crosses.
+    fn piece_m(&self) -> f64 {
+        match self.field {
+            CurrentField::Sampled { resolution_m, .. } => self.resolution_m.max(resolution_m / 2.0),
+            _ => self.resolution_m,
+        }
     }
 
     /// Time between two cell centres, s.
