@@ -205,6 +205,53 @@ mod tests {
     }
 
     #[test]
+    fn pieces_of_half_a_coarse_fields_spacing_keep_the_time_within_three_thousandths() {
+        // A field of 16 m samples (smooth eddies up to 0.6 m/s) on a map
+        // of 1 m cells: 8 m pieces, against the integral on 1 cm pieces.
+        // The components turn by 0.7–0.9 rad from sample to sample; the
+        // worst of these segments is 0.17 % off.
+        let (w, h) = (12usize, 12usize);
+        let field = CurrentField::Sampled {
+            width: w,
+            height: h,
+            resolution_m: 16.0,
+            x: (0..w * h)
+                .map(|i| 0.6 * ((i % w) as f64 * 0.9).sin())
+                .collect(),
+            y: (0..w * h)
+                .map(|i| 0.6 * ((i / w) as f64 * 0.7).cos())
+                .collect(),
+        };
+        let travel = Travel {
+            field: &field,
+            speed_mps: 1.5,
+            resolution_m: 1.0,
+        };
+        let fine = |a: Point2<f64>, b: Point2<f64>| {
+            let d = b - a;
+            let (n, e) = (d.norm() * 100.0, d.normalize());
+            (0..n as usize)
+                .map(|k| {
+                    let c = field.at(a + d * ((k as f64 + 0.5) / n.floor()));
+                    d.norm() / n.floor() / ground_speed_mps(c, e, 1.5).unwrap()
+                })
+                .sum::<f64>()
+        };
+        for (a, b) in [
+            ((5.0, 5.0), (180.0, 20.0)),
+            ((100.0, 3.0), (7.0, 150.0)),
+            ((40.5, 60.5), (60.5, 61.5)),
+        ] {
+            let (a, b) = (Point2::new(a.0, a.1), Point2::new(b.0, b.1));
+            let (t, exact) = (travel.segment_time_s(a, b).unwrap(), fine(a, b));
+            assert!(
+                (t - exact).abs() < 3e-3 * exact,
+                "{a} → {b}: {t} s, {exact} s"
+            );
+        }
+    }
+
+    #[test]
     fn energy_is_hotel_plus_cubic_drag() {
         let p = PowerModel {
             hotel_power_w: 100.0,
