@@ -382,8 +382,9 @@ impl<'a, C> Timed<'a, C> {
         }
     }
 
-    /// Reads the field at the centre of cell `(x, y)` (padded index `i`).
-    #[inline]
+    /// Reads the field at the centre of cell `(x, y)` (padded index `i`):
+    /// once a cell, so kept out of line of the step cost.
+    #[inline(never)]
     fn read(&mut self, i: usize, x: i64, y: i64) {
         let r = self.resolution_m;
         let c = self.field.at(nalgebra::Point2::new(
@@ -395,7 +396,7 @@ impl<'a, C> Timed<'a, C> {
 }
 
 impl<C: StepCost> StepCost for Timed<'_, C> {
-    #[inline]
+    #[inline(always)]
     fn cost(&mut self, step: Step) -> f64 {
         let Step { from, to, d, .. } = step;
         let factor = match &self.uniform {

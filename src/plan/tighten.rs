@@ -108,13 +108,11 @@ fn refine_with<S: Segments>(space: &S, path: Vec<Cell>, slack: f64, min_gain: f6
             band.look[i] = false;
             let (a, b) = (band.path[i - 1], band.path[i + 1]);
             let here = band.cost[i - 1] + band.cost[i];
-            if space.visible(a, b) {
-                let direct = space.cost(xy(a), xy(b));
-                if direct <= here + slack {
-                    band.remove(i, direct);
-                    changed = true;
-                    continue;
-                }
+            let direct = space.cost(xy(a), xy(b));
+            if direct <= here + slack && space.visible(a, b) {
+                band.remove(i, direct);
+                changed = true;
+                continue;
             }
             let mut best = (here - 1e-9, band.path[i], (0.0, 0.0));
             for (dx, dy) in DIRECTIONS {
@@ -247,21 +245,24 @@ fn cut_corners<S: Segments>(space: &S, band: &mut Band) -> bool {
                 (a.1 + (b.1 - a.1) * t / steps) as u32,
             )
         };
+        // The cost to each, and (once asked) whether it can be stood on
+        // and seen from the waypoint before.
         into.clear();
-        into.extend((1..steps).map(|t| space.cost(a, xy(at(t)))));
+        into.extend((1..steps).map(|t| (space.cost(a, xy(at(t))), None)));
         let mut old = band.cost[i - 1];
         for k in (i + 1..band.path.len()).take(CUT_REACH) {
             old += band.cost[k - 1];
             for t in 1..steps {
                 let c = at(t);
+                let (first, reachable) = &mut into[t as usize - 1];
                 let out = space.cost(xy(c), xy(band.path[k]));
-                let new = into[t as usize - 1] + out;
-                if new < old - 1e-9
-                    && space.traversable(c)
-                    && space.visible(band.path[i - 1], c)
+                if *first + out < old - 1e-9
+                    && *reachable.get_or_insert_with(|| {
+                        space.traversable(c) && space.visible(band.path[i - 1], c)
+                    })
                     && space.visible(c, band.path[k])
                 {
-                    let first = into[t as usize - 1];
+                    let first = *first;
                     band.splice(i, k, c, (first, out));
                     return true;
                 }
