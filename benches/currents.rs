@@ -112,8 +112,8 @@ fn settings(grid: &Grid) -> Vec<(&'static str, PlanOptions)> {
 /// Best of three rounds, ms per query, and the ratio to distance.
 fn report() {
     println!("\nms per query (best of 3 rounds, 60 queries), and time / distance:");
-    println!("| map | planner | distance | time, uniform 0.3 m/s | time, eddies ≤ 0.5 m/s | predicted time saved (eddies) |");
-    println!("|---|---|---:|---:|---:|---:|");
+    println!("| map | planner | distance | time, uniform 0.3 m/s | time, eddies ≤ 0.5 m/s | expansions, eddies / distance | predicted time saved (eddies) |");
+    println!("|---|---|---:|---:|---:|---:|---:|");
     for file in MAPS {
         let (grid, qs) = queries(file);
         let settings = settings(&grid);
@@ -121,13 +121,15 @@ fn report() {
             let mut ws = Workspace::new();
             let mut best = vec![f64::INFINITY; settings.len()];
             let mut travel = vec![0.0; settings.len()];
+            let mut expanded = vec![0; settings.len()];
             for _ in 0..3 {
                 for (k, (_, options)) in settings.iter().enumerate() {
                     let t0 = Instant::now();
-                    let (time_s, _) = run(&grid, &qs, kind, options, &mut ws);
+                    let (time_s, nodes) = run(&grid, &qs, kind, options, &mut ws);
                     let ms = t0.elapsed().as_secs_f64() * 1e3 / qs.len() as f64;
                     best[k] = best[k].min(ms);
                     travel[k] = time_s;
+                    expanded[k] = nodes;
                 }
             }
             // The distance routes' times in the eddies, for the saving.
@@ -135,12 +137,13 @@ fn report() {
             in_eddies.current = settings[2].1.current.clone();
             let (distance_in_eddies_s, _) = run(&grid, &qs, kind, &in_eddies, &mut ws);
             println!(
-                "| {file} | {kind} | {:.3} | {:.3} ({:.2}×) | {:.3} ({:.2}×) | {:.1} % |",
+                "| {file} | {kind} | {:.3} | {:.3} ({:.2}×) | {:.3} ({:.2}×) | {:.2}× | {:.1} % |",
                 best[0],
                 best[1],
                 best[1] / best[0],
                 best[2],
                 best[2] / best[0],
+                expanded[2] as f64 / expanded[0] as f64,
                 (distance_in_eddies_s - travel[2]) / distance_in_eddies_s * 100.0
             );
         }

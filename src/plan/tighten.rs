@@ -143,6 +143,13 @@ fn refine_with<S: Segments>(space: &S, path: Vec<Cell>, slack: f64, min_gain: f6
             break;
         }
     }
+    debug_assert!(
+        band.path
+            .windows(2)
+            .zip(&band.cost)
+            .all(|(w, &c)| c.to_bits() == space.cost(xy(w[0]), xy(w[1])).to_bits()),
+        "a kept segment cost went stale"
+    );
     band.path
 }
 
