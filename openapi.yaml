@@ -1367,7 +1367,7 @@ components:
         travel_time_s:
           type: [number, "null"]
           minimum: 0
-          description: Predicted time along `path` at `cruise_speed_mps` through the water, in the current (by the midpoint rule on pieces of at most a cell); null without a path or where the current is too strong to make headway along some leg.
+          description: Predicted time along `path` at `cruise_speed_mps` through the water, in the current (by the midpoint rule on pieces of at most a cell, or of half the sample spacing of a coarser sampled field); null without a path or where the current is too strong to make headway along some leg.
         energy_kj:
           type: [number, "null"]
           minimum: 0

@@ -108,11 +108,14 @@ impl Travel<'_> {
         if let CurrentField::Uniform(c) = self.field {
             return ground_speed_mps(*c, e, self.speed_mps).map(|s| length_m / s);
         }
-        let pieces = (length_m / self.piece_m()).ceil().max(1.0);
-        let piece_m = length_m / pieces;
+        // ⌈length / piece⌉ without the library call `f64::ceil` becomes on
+        // the baseline x86-64 target (the quotient is positive and finite).
+        let q = length_m / self.piece_m();
+        let pieces = (q as usize + usize::from((q as usize as f64) < q)).max(1);
+        let piece_m = length_m / pieces as f64;
         let mut time_s = 0.0;
-        for k in 0..pieces as usize {
-            let mid = a + d * ((k as f64 + 0.5) / pieces);
+        for k in 0..pieces {
+            let mid = a + d * ((k as f64 + 0.5) / pieces as f64);
             time_s += piece_m / ground_speed_mps(self.field.at(mid), e, self.speed_mps)?;
         }
         Some(time_s)
@@ -208,8 +211,9 @@ mod tests {
     fn pieces_of_half_a_coarse_fields_spacing_keep_the_time_within_three_thousandths() {
         // A field of 16 m samples (smooth eddies up to 0.6 m/s) on a map
         // of 1 m cells: 8 m pieces, against the integral on 1 cm pieces.
-        // The components turn by 0.7–0.9 rad from sample to sample; the
-        // worst of these segments is 0.17 % off.
+        // Sines advancing 0.7–0.9 rad a sample: the components change by
+        // up to 40 % of their range from one sample to the next. The worst
+        // of these segments is 0.17 % off.
         let (w, h) = (12usize, 12usize);
         let field = CurrentField::Sampled {
             width: w,
