@@ -5,6 +5,11 @@
 //! (a segment that touches a blocked square is blocked) and the hull's
 //! clearance. When it fails, the cell falls back to its best expanded grid
 //! neighbour, so every path is made of visible segments.
+//!
+//! Minimising time in a non-uniform current, a parent's line costs a
+//! sample of the field every piece; the search keeps the lines it costed
+//! in a small direct-mapped memo, since the cells round an expanded one
+//! share its parent and ask for the same lines again.
 
 use super::dense::{DenseSearch, NO_PARENT};
 use super::search::{SearchOutcome, Workspace};
@@ -182,6 +187,11 @@ fn lazy_theta_star(
         });
     }
     ws.relax(s, 0.0, NO_PARENT, h0);
+    let mut memo = space
+        .time
+        .as_ref()
+        .is_some_and(|t| !t.field.is_uniform())
+        .then(LineMemo::new);
     let mut expanded = 0u64;
     while let Some(node) = ws.pop() {
         let n = node as usize;
@@ -239,8 +249,15 @@ fn lazy_theta_star(
             }
             let (mx, my) = (x + dx, y + dy);
             let m = ws.index(mx, my);
-            let mut best = (from_g + space.cost(from_xy, (mx, my)), from);
-            if space.time.as_ref().is_some_and(|t| !t.field.is_uniform()) && from != node {
+            if ws.closed(m) {
+                continue; // relaxing it would change nothing
+            }
+            let line = match memo.as_mut() {
+                Some(memo) => memo.cost(from, m as u32, || space.cost(from_xy, (mx, my))),
+                None => space.cost(from_xy, (mx, my)),
+            };
+            let mut best = (from_g + line, from);
+            if memo.is_some() && from != node {
                 // In a non-uniform current time has no triangle inequality:
                 // the parent's straight line can be slower than the step
                 // from here (in a uniform one it never is).
@@ -260,4 +277,43 @@ fn lazy_theta_star(
         expanded,
         cost_cells: 0.0,
     })
+}
+
+/// The costs of the parent lines a search in a non-uniform current has
+/// already asked for, direct-mapped on `(parent, cell)`. Such a line costs
+/// a sample of the field every piece, and the cells round an expanded one
+/// share its parent, so their neighbours ask for the same lines again.
+struct LineMemo {
+    slots: Vec<(u64, f64)>,
+}
+
+/// Bytes of a Theta* search's line memo (planning for time in a
+/// non-uniform current).
+pub const LINE_MEMO_BYTES: usize = LineMemo::SLOTS * std::mem::size_of::<(u64, f64)>();
+
+impl LineMemo {
+    /// Slots, a power of two (64 KiB).
+    const SLOTS: usize = 1 << 12;
+
+    fn new() -> Self {
+        Self {
+            slots: vec![(u64::MAX, 0.0); Self::SLOTS],
+        }
+    }
+
+    /// The cost of the line from `from` to `to`, computed by `cost` when
+    /// not kept.
+    fn cost(&mut self, from: u32, to: u32, cost: impl FnOnce() -> f64) -> f64 {
+        let key = u64::from(from) << 32 | u64::from(to);
+        let slot = (key.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (64 - Self::SLOTS.trailing_zeros()))
+            as usize;
+        match self.slots[slot] {
+            (k, c) if k == key => c,
+            _ => {
+                let c = cost();
+                self.slots[slot] = (key, c);
+                c
+            }
+        }
+    }
 }

@@ -136,9 +136,10 @@ impl Simulation {
             + self.obstacles.len() * OBSTACLE_BYTES
             + self.current.samples() * CURRENT_SAMPLE_BYTES
             // Planning for time, the workspace reads the current per cell
-            // (whatever the current now: a session can change it).
+            // (whatever the current now: a session can change it), and
+            // Theta* keeps the costs of the lines it tried.
             + if self.plan_options.objective == crate::plan::Objective::Time {
-                cells * TIME_SEARCH_BYTES_PER_CELL
+                cells * TIME_SEARCH_BYTES_PER_CELL + crate::plan::theta::LINE_MEMO_BYTES
             } else {
                 0
             }
