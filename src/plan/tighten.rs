@@ -46,7 +46,8 @@ pub(crate) fn distance(a: (i64, i64), b: (i64, i64)) -> f64 {
 /// passes). The search puts bends at the centres its parents allow;
 /// this finds the nearby centres that bend less.
 pub(crate) fn refine<S: Segments>(space: &S, path: Vec<Cell>) -> Vec<Cell> {
-    refine_with(space, path, 1e-9, 0.0)
+    let band = Band::new(space, path);
+    refine_with(space, band, 1e-9, 0.0).path
 }
 
 /// Relaxes a path as an elastic band: every segment longer than `spacing`
@@ -74,8 +75,16 @@ pub(crate) fn relax<S: Segments>(space: &S, path: Vec<Cell>, spacing: i64) -> Ve
         }
     }
     dense.extend(path.last());
-    let relaxed = refine_with(space, dense, -1e-9, RELAX_MIN_GAIN);
-    refine(space, relaxed)
+    let mut band = refine_with(space, Band::new(space, dense), -1e-9, RELAX_MIN_GAIN);
+    // The last refine drops where the relaxation kept: a waypoint that
+    // stayed put since its neighbours last changed would stay put again,
+    // but may now be dropped.
+    for look in &mut band.look {
+        if *look == Look::Settled {
+            *look = Look::Drop;
+        }
+    }
+    refine_with(space, band, 1e-9, 0.0).path
 }
 
 /// [`refine`], dropping a waypoint when the direct segment costs at most
@@ -87,8 +96,7 @@ pub(crate) fn relax<S: Segments>(space: &S, path: Vec<Cell>, spacing: i64) -> Ve
 /// look depends on nothing else), so a pass costs what changed in the one
 /// before, not the whole path; the result is the same as looking at every
 /// waypoint every pass.
-fn refine_with<S: Segments>(space: &S, path: Vec<Cell>, slack: f64, min_gain: f64) -> Vec<Cell> {
-    let mut band = Band::new(space, path);
+fn refine_with<S: Segments>(space: &S, mut band: Band, slack: f64, min_gain: f64) -> Band {
     let mut before = if min_gain > 0.0 { band.total() } else { 0.0 };
     for _ in 0..REFINE_PASSES {
         if min_gain > 0.0 {
@@ -101,17 +109,21 @@ fn refine_with<S: Segments>(space: &S, path: Vec<Cell>, slack: f64, min_gain: f6
         let mut changed = false;
         let mut i = 1;
         while i + 1 < band.path.len() {
-            if !band.look[i] {
+            let look = std::mem::replace(&mut band.look[i], Look::Settled);
+            if look == Look::Settled {
                 i += 1;
                 continue;
             }
-            band.look[i] = false;
             let (a, b) = (band.path[i - 1], band.path[i + 1]);
             let here = band.cost[i - 1] + band.cost[i];
             let direct = space.cost(xy(a), xy(b));
             if direct <= here + slack && space.visible(a, b) {
                 band.remove(i, direct);
                 changed = true;
+                continue;
+            }
+            if look == Look::Drop {
+                i += 1;
                 continue;
             }
             let mut best = (here - 1e-9, band.path[i], (0.0, 0.0));
@@ -150,7 +162,7 @@ fn refine_with<S: Segments>(space: &S, path: Vec<Cell>, slack: f64, min_gain: f6
             .all(|(w, &c)| c.to_bits() == space.cost(xy(w[0]), xy(w[1])).to_bits()),
         "a kept segment cost went stale"
     );
-    band.path
+    band
 }
 
 fn xy(c: Cell) -> (i64, i64) {
@@ -164,8 +176,19 @@ fn xy(c: Cell) -> (i64, i64) {
 struct Band {
     path: Vec<Cell>,
     cost: Vec<f64>,
-    look: Vec<bool>,
+    look: Vec<Look>,
     cut: Vec<bool>,
+}
+
+/// What a waypoint's next look is to try.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Look {
+    /// Nothing: it stayed put since it or a neighbour last changed.
+    Settled,
+    /// Only dropping it (it would not move, but the slack changed).
+    Drop,
+    /// Dropping it, then moving it.
+    Full,
 }
 
 impl Band {
@@ -178,7 +201,7 @@ impl Band {
         Self {
             path,
             cost,
-            look: vec![true; n],
+            look: vec![Look::Full; n],
             cut: vec![true; n],
         }
     }
@@ -193,7 +216,7 @@ impl Band {
     fn touched(&mut self, j: usize) {
         let n = self.path.len();
         for i in j.saturating_sub(1)..(j + 2).min(n) {
-            self.look[i] = true;
+            self.look[i] = Look::Full;
         }
         for i in j.saturating_sub(CUT_REACH + 1)..(j + 2).min(n) {
             self.cut[i] = true;
@@ -223,7 +246,7 @@ impl Band {
     /// `out`.
     fn splice(&mut self, i: usize, k: usize, c: Cell, (into, out): (f64, f64)) {
         self.path.splice(i..k, [c]);
-        self.look.splice(i..k, [true]);
+        self.look.splice(i..k, [Look::Full]);
         self.cut.splice(i..k, [true]);
         self.cost.splice(i - 1..k, [into, out]);
         self.touched(i - 1);
