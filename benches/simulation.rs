@@ -80,13 +80,20 @@ fn dwa_step(c: &mut Criterion) {
     };
     let still = CurrentField::none();
     let faint = CurrentField::Uniform(nalgebra::Vector2::new(0.001, 0.0));
-    for (name, current) in [
-        ("dwa_step_10_obstacles", &still),
-        ("dwa_step_10_obstacles_faint_current", &faint),
-        ("dwa_step_10_obstacles_grid_current", &sampled),
-    ] {
+    // Without obstacles too: what one obstacle and a current add to a tick
+    // (for `tick_cost` and `CurrentField::cost_in_obstacles`).
+    for (n, (water, current)) in [0, 10].into_iter().flat_map(|n| {
+        [
+            ("", &still),
+            ("_faint_current", &faint),
+            ("_grid_current", &sampled),
+        ]
+        .map(|w| (n, w))
+    }) {
+        let name = format!("dwa_step_{n}_obstacles{water}");
+        let obstacles = &obstacles[..n];
         let mut dwa = Dwa::new(DwaParams::default());
-        c.bench_function(name, |b| {
+        c.bench_function(&name, |b| {
             b.iter(|| {
                 let ctx = ControlContext {
                     t_s: 10.0,
@@ -94,7 +101,7 @@ fn dwa_step(c: &mut Criterion) {
                     vehicle: &vehicle,
                     field: &field,
                     path: &path,
-                    obstacles: &obstacles,
+                    obstacles,
                     current,
                     goal: Point2::new(37.5, 10.5),
                     lateral_offset_m: 0.0,

@@ -107,10 +107,14 @@ impl CurrentField {
         }
     }
 
-    /// What the field adds to a controller tick's cost, in moving obstacles:
-    /// a current is sampled at every roll-out step, about what one moving
-    /// obstacle costs there (measured: 95 µs against 52 µs a DWA step with
-    /// 10 obstacles); still water adds nothing.
+    /// What the field adds to a controller tick's cost, in moving obstacles
+    /// as `tick_cost` counts them (each as much again as the roll-outs
+    /// themselves): a current is sampled along every roll-out, which
+    /// costs about the roll-outs again (measured in `benches/simulation.rs`:
+    /// a DWA step without obstacles takes 30 µs in still water and 57 µs in
+    /// a sampled current; an obstacle adds 2.6 µs, so the count is
+    /// conservative for obstacles and about even for a current); still
+    /// water adds nothing.
     pub fn cost_in_obstacles(&self) -> usize {
         usize::from(!self.is_still())
     }
