@@ -268,7 +268,7 @@ fn cut_corners<S: Segments>(space: &S, band: &mut Band) -> bool {
         }
         let (a, b) = (xy(band.path[i - 1]), xy(band.path[i]));
         let steps = (b.0 - a.0).abs().max((b.1 - a.1).abs());
-        // The centre nearest the segment at each step, and the cost to it.
+        // The centre nearest the segment at step `t`.
         let at = |t: i64| {
             Cell::new(
                 (a.0 + (b.0 - a.0) * t / steps) as u32,
