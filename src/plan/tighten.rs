@@ -136,12 +136,11 @@ fn refine_with<S: Segments>(space: &S, mut band: Band, slack: f64, min_gain: f64
                     continue;
                 }
                 let c = Cell::new(x as u32, y as u32);
+                if !space.traversable(c) {
+                    continue;
+                }
                 let (into, out) = (space.cost(xy(a), (x, y)), space.cost((x, y), xy(b)));
-                if into + out < best.0
-                    && space.traversable(c)
-                    && space.visible(a, c)
-                    && space.visible(c, b)
-                {
+                if into + out < best.0 && space.visible(a, c) && space.visible(c, b) {
                     best = (into + out, c, (into, out));
                 }
             }
