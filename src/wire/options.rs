@@ -159,7 +159,7 @@ impl OptionsInput {
             })
             .transpose()?
             .unwrap_or(DEFAULT_CRUISE_SPEED_MPS);
-        let power = |value: Option<f64>, name: &str, default: f64| {
+        let watts = |value: Option<f64>, name: &str, default: f64| {
             value
                 .map(|w| check_range(w, &format!("/options/{name}"), 0.0, MAX_POWER_W, true))
                 .transpose()
@@ -167,8 +167,8 @@ impl OptionsInput {
         };
         let defaults = PowerModel::default();
         let power = PowerModel {
-            hotel_power_w: power(self.hotel_power_w, "hotel_power_w", defaults.hotel_power_w)?,
-            drag_power_w_at_1mps: power(
+            hotel_power_w: watts(self.hotel_power_w, "hotel_power_w", defaults.hotel_power_w)?,
+            drag_power_w_at_1mps: watts(
                 self.drag_power_w_at_1mps,
                 "drag_power_w_at_1mps",
                 defaults.drag_power_w_at_1mps,
