@@ -301,25 +301,64 @@ async fn a_current_stronger_than_the_vehicle_against_the_goal_is_current_too_str
     let answer = plan(&distance).await;
     assert_eq!(answer["results"][0]["found"], true);
     assert!(answer["results"][0]["metrics"]["travel_time_s"].is_null());
-    // A mission planned for time ends at once with the reason.
-    let sim = simulate(&json!({
-        "grid": {"rows": open_rows(60, 30)},
+    // A mission ends at once with the reason, planned for time or for
+    // distance (whose route the vehicle could not fly).
+    for objective in ["time", "distance"] {
+        let sim = simulate(&json!({
+            "grid": {"rows": open_rows(60, 30)},
+            "start": {"x": 5, "y": 15},
+            "goal": {"x": 50, "y": 15},
+            "options": {"objective": objective},
+            "current": {"uniform": {"x": -1.2, "y": 0.0}},
+        }));
+        let s = sim.summary();
+        assert_eq!(s.total_time_s, 0.0, "{objective}");
+        assert_eq!(
+            serde_json::to_value(s.end_reason).unwrap(),
+            json!("no_path"),
+            "{objective}: {s:?}"
+        );
+        assert_eq!(
+            serde_json::to_value(sim.plan().no_path.as_ref().unwrap().reason).unwrap(),
+            json!("current_too_strong"),
+            "{objective}"
+        );
+    }
+}
+
+#[test]
+fn a_distance_route_without_headway_is_flown_when_some_route_has_it() {
+    // A jet of 1.3 m/s against the vehicle down rows 12..18, the straight
+    // route's rows; still water above and below it. The distance route
+    // runs down the jet, where the vehicle makes no headway, but a route
+    // round it does: the mission flies and reaches the goal.
+    let (w, h) = (60usize, 30usize);
+    let x: Vec<f64> = (0..w * h)
+        .map(|i| {
+            if (12..18).contains(&(i / w)) {
+                -1.3
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let request = json!({
+        "grid": {"rows": open_rows(w, h)},
         "start": {"x": 5, "y": 15},
         "goal": {"x": 50, "y": 15},
-        "options": {"objective": "time"},
-        "current": {"uniform": {"x": -1.2, "y": 0.0}},
-    }));
+        "current": {"grid": {"width": w, "height": h, "resolution_m": 1.0, "x": x, "y": vec![0.0; w * h]}},
+        "max_time_s": 600.0,
+    });
+    let sim = simulate(&request);
+    assert!(sim.plan().found, "{:?}", sim.plan().no_path);
+    assert!(sim.plan().metrics.travel_time_s.is_none());
     let s = sim.summary();
-    assert_eq!(s.total_time_s, 0.0);
-    assert_eq!(
+    assert_ne!(
         serde_json::to_value(s.end_reason).unwrap(),
         json!("no_path"),
         "{s:?}"
     );
-    assert_eq!(
-        serde_json::to_value(sim.plan().no_path.as_ref().unwrap().reason).unwrap(),
-        json!("current_too_strong")
-    );
+    assert!(s.total_time_s > 0.0);
 }
 
 #[tokio::test]

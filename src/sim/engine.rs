@@ -13,7 +13,66 @@ use super::vehicle::{self, Command, VehicleState};
 use super::{tracker_on, Simulation, TRAIL_SIMPLIFY_TOLERANCE_M};
 use crate::grid::los::centre;
 use crate::grid::Cell;
-use crate::plan::{metrics, Budget, GlobalPlanner, PlanProblem, Workspace};
+use crate::plan::{
+    metrics, AStar, Budget, GlobalPlanner, NoPathReason, Objective, PlanError, PlanOptions,
+    PlanOutcome, PlanProblem, Workspace,
+};
+
+/// A route planned for distance in a current may have a leg along which
+/// the vehicle, at its largest surge, makes no headway (no travel time).
+/// Then classic A* planning for time settles whether any route does: when
+/// none does, the mission has no path, `current_too_strong`, at once,
+/// instead of flying until it stalls; when one does, the distance route
+/// is flown as asked.
+#[allow(clippy::too_many_arguments)]
+fn headway_checked(
+    mut plan: PlanOutcome,
+    grid: &crate::grid::Grid,
+    start: Cell,
+    goal: Cell,
+    resolution_m: f64,
+    options: &PlanOptions,
+    workspace: &mut Workspace,
+    budget: &Budget,
+) -> Result<PlanOutcome, SimStopped> {
+    if !plan.found || options.objective == Objective::Time || options.current.is_none() {
+        return Ok(plan);
+    }
+    if plan.metrics.travel_time_s.is_some() {
+        return Ok(plan);
+    }
+    let timed = PlanOptions {
+        objective: Objective::Time,
+        ..options.clone()
+    };
+    let problem = PlanProblem {
+        grid,
+        start,
+        goal,
+        resolution_m,
+        options: &timed,
+    };
+    let check = AStar
+        .plan(&problem, workspace, budget)
+        .map_err(|e| match e {
+            PlanError::Stopped(stopped) => SimStopped {
+                stopped,
+                t_s: 0.0,
+                ticks: 0,
+            },
+            endpoint => panic!("a validated setup has valid endpoints: {endpoint}"),
+        })?;
+    if let Some(none) = check
+        .no_path
+        .filter(|n| !check.found && n.reason == NoPathReason::CurrentTooStrong)
+    {
+        plan.found = false;
+        plan.path.clear();
+        plan.raw_path.clear();
+        plan.no_path = Some(none);
+    }
+    Ok(plan)
+}
 
 impl Simulation {
     /// Plans the global path and places the vehicle at the start.
@@ -74,6 +133,16 @@ impl Simulation {
                     endpoint => panic!("a validated setup has valid endpoints: {endpoint}"),
                 })?
         };
+        let plan = headway_checked(
+            plan,
+            &grid,
+            start,
+            goal,
+            resolution_m,
+            &plan_options,
+            &mut workspace,
+            budget,
+        )?;
         let to_world = |c: Cell| centre(c) * resolution_m;
         let points: Vec<Point2<f64>> = plan.path.iter().map(|&c| to_world(c)).collect();
         let start_point = to_world(start);

@@ -137,8 +137,12 @@ impl Simulation {
             + self.current.samples() * CURRENT_SAMPLE_BYTES
             // Planning for time, the workspace reads the current per cell
             // (whatever the current now: a session can change it), and
-            // Theta* keeps the costs of the lines it tried.
-            + if self.plan_options.objective == crate::plan::Objective::Time {
+            // Theta* keeps the costs of the lines it tried; planning for
+            // distance in a current, the first plan may be checked by one
+            // for time.
+            + if self.plan_options.objective == crate::plan::Objective::Time
+                || self.plan_options.current.is_some()
+            {
                 cells * TIME_SEARCH_BYTES_PER_CELL + crate::plan::theta::LINE_MEMO_BYTES
             } else {
                 0
