@@ -24,44 +24,34 @@ use crate::plan::{
 /// none does, the mission has no path, `current_too_strong`, at once,
 /// instead of flying until it stalls; when one does, the distance route
 /// is flown as asked.
-#[allow(clippy::too_many_arguments)]
 fn headway_checked(
     mut plan: PlanOutcome,
-    grid: &crate::grid::Grid,
-    start: Cell,
-    goal: Cell,
-    resolution_m: f64,
-    options: &PlanOptions,
+    problem: &PlanProblem<'_>,
     workspace: &mut Workspace,
     budget: &Budget,
 ) -> Result<PlanOutcome, SimStopped> {
-    if !plan.found || options.objective == Objective::Time || options.current.is_none() {
-        return Ok(plan);
-    }
-    if plan.metrics.travel_time_s.is_some() {
+    let options = problem.options;
+    if !plan.found
+        || options.objective == Objective::Time
+        || options.current.is_none()
+        || plan.metrics.travel_time_s.is_some()
+    {
         return Ok(plan);
     }
     let timed = PlanOptions {
         objective: Objective::Time,
         ..options.clone()
     };
-    let problem = PlanProblem {
-        grid,
-        start,
-        goal,
-        resolution_m,
-        options: &timed,
-    };
     let check = AStar
-        .plan(&problem, workspace, budget)
-        .map_err(|e| match e {
-            PlanError::Stopped(stopped) => SimStopped {
-                stopped,
-                t_s: 0.0,
-                ticks: 0,
+        .plan(
+            &PlanProblem {
+                options: &timed,
+                ..*problem
             },
-            endpoint => panic!("a validated setup has valid endpoints: {endpoint}"),
-        })?;
+            workspace,
+            budget,
+        )
+        .map_err(stopped_at_start)?;
     if let Some(none) = check
         .no_path
         .filter(|n| !check.found && n.reason == NoPathReason::CurrentTooStrong)
@@ -72,6 +62,19 @@ fn headway_checked(
         plan.no_path = Some(none);
     }
     Ok(plan)
+}
+
+/// A first plan that did not finish: stopped by its budget at t = 0 (a
+/// validated setup has valid endpoints, so nothing else can fail).
+fn stopped_at_start(e: PlanError) -> SimStopped {
+    match e {
+        PlanError::Stopped(stopped) => SimStopped {
+            stopped,
+            t_s: 0.0,
+            ticks: 0,
+        },
+        endpoint => panic!("a validated setup has valid endpoints: {endpoint}"),
+    }
 }
 
 impl Simulation {
@@ -122,27 +125,11 @@ impl Simulation {
                 resolution_m,
                 options: &plan_options,
             };
-            planner
+            let plan = planner
                 .plan(&problem, &mut workspace, budget)
-                .map_err(|e| match e {
-                    crate::plan::PlanError::Stopped(stopped) => SimStopped {
-                        stopped,
-                        t_s: 0.0,
-                        ticks: 0,
-                    },
-                    endpoint => panic!("a validated setup has valid endpoints: {endpoint}"),
-                })?
+                .map_err(stopped_at_start)?;
+            headway_checked(plan, &problem, &mut workspace, budget)?
         };
-        let plan = headway_checked(
-            plan,
-            &grid,
-            start,
-            goal,
-            resolution_m,
-            &plan_options,
-            &mut workspace,
-            budget,
-        )?;
         let to_world = |c: Cell| centre(c) * resolution_m;
         let points: Vec<Point2<f64>> = plan.path.iter().map(|&c| to_world(c)).collect();
         let start_point = to_world(start);
