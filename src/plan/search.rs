@@ -346,9 +346,8 @@ struct Timed<'a, C> {
     field: &'a CurrentField,
     speed_mps: f64,
     resolution_m: f64,
-    /// `V / s` per direction in a uniform current, and the current.
+    /// `V / s` per direction in a uniform current.
     uniform: Option<[f64; 8]>,
-    uniform_current: nalgebra::Vector2<f64>,
     /// The current at each padded cell's centre, valid for the cells seen.
     cells: &'a mut [[f32; 2]],
     units: [nalgebra::Vector2<f64>; 8],
@@ -365,9 +364,9 @@ impl<'a, C> Timed<'a, C> {
         let v = travel.speed_mps;
         let factor = |c, e| ground_speed_mps(c, e, v).map_or(f64::INFINITY, |s| v / s);
         let units = unit_directions();
-        let (uniform, uniform_current) = match travel.field {
-            CurrentField::Uniform(c) => (Some(units.map(|e| factor(*c, e))), *c),
-            _ => (None, nalgebra::Vector2::zeros()),
+        let uniform = match travel.field {
+            CurrentField::Uniform(c) => Some(units.map(|e| factor(*c, e))),
+            _ => None,
         };
         Self {
             inner,
@@ -375,7 +374,6 @@ impl<'a, C> Timed<'a, C> {
             speed_mps: v,
             resolution_m: travel.resolution_m,
             uniform,
-            uniform_current,
             cells,
             units,
             scale: travel.heuristic_scale(),
@@ -429,17 +427,16 @@ impl<C: StepCost> StepCost for Timed<'_, C> {
     /// water) and which keeps the triangle inequality: exact in open water.
     /// Elsewhere the distance over `V + max |c|`.
     fn estimate(&self, kind: Heuristic, dx: i64, dy: i64) -> f64 {
-        if self.uniform.is_none() {
+        let CurrentField::Uniform(c) = self.field else {
             return self.inner.estimate(kind, dx, dy) * self.scale;
-        }
+        };
         let (x, y) = (dx as f64, dy as f64);
         let d = (x * x + y * y).sqrt();
         if d == 0.0 {
             return 0.0;
         }
         let e = nalgebra::Vector2::new(x / d, y / d);
-        ground_speed_mps(self.uniform_current, e, self.speed_mps)
-            .map_or(f64::INFINITY, |s| d * self.speed_mps / s)
+        ground_speed_mps(*c, e, self.speed_mps).map_or(f64::INFINITY, |s| d * self.speed_mps / s)
     }
 }
 
