@@ -50,7 +50,12 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Ready" }
-              example: { status: ready, compute_threads: 2, compute_running: 0, compute_queued: 0, compute_queue_max: 256, sessions_active: 0, sessions_max: 256, session_memory_reserved_bytes: 0, session_memory_bytes: 402653184, connections_open: 1, connections_max: 1024 }
+              example: { status: ready, compute_threads: 2, compute_running: 0, compute_queued: 0, compute_queue_max: 256, sessions_active: 0, sessions_max: 256, session_memory_reserved_bytes: 0, session_memory_bytes: 402653184, connections_open: 1, connections_max: 1024, queued_body_bytes: 0, queued_body_bytes_max: 33554432 }
+        "503":
+          description: Every compute thread is busy and requests are missing their deadlines; send work elsewhere until it clears.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Ready" }
   /metrics:
     get:
       summary: Prometheus metrics
@@ -86,13 +91,14 @@ paths:
             (`application/geo+json`; the grid must be georeferenced, else
             422). `qgc`: a QGroundControl `.plan` mission of the first
             planner that found a path, one `NAV_WAYPOINT` (command 16,
-            frame 3) per waypoint at altitude `-depth_m`. Any other query
-            parameter is refused with 400.
+            frame 3) per waypoint at altitude `-depth_m`. The query is
+            percent-decoded; any other query parameter, a repeated one, or
+            a bad value is refused with 400 `bad-query`.
           schema: { type: string, enum: [json, geojson, qgc], default: json }
         - name: depth_m
           in: query
           required: false
-          description: With `format=qgc`, the waypoints' depth in metres (their altitude is its negative); with another format it is refused with 422.
+          description: With `format=qgc`, the waypoints' depth in metres (their altitude is its negative, 0 at depth 0); out of range, repeated, or with another format it is refused with 400 `bad-query`.
           schema: { type: number, minimum: 0, maximum: 12000 }
       requestBody:
         required: true
@@ -848,9 +854,12 @@ components:
     Ready:
       type: object
       additionalProperties: false
-      required: [status, compute_threads, compute_running, compute_queued, compute_queue_max, sessions_active, sessions_max, session_memory_reserved_bytes, session_memory_bytes, connections_open, connections_max]
+      required: [status, compute_threads, compute_running, compute_queued, compute_queue_max, sessions_active, sessions_max, session_memory_reserved_bytes, session_memory_bytes, connections_open, connections_max, queued_body_bytes, queued_body_bytes_max]
       properties:
-        status: { type: string, const: ready }
+        status:
+          type: string
+          enum: [ready, saturated]
+          description: "`saturated` (with 503) while every compute thread is busy and requests missed their deadlines within the last 2 s."
         compute_threads:
           type: integer
           minimum: 1
@@ -870,6 +879,8 @@ components:
         session_memory_bytes: { type: integer, minimum: 0, description: "`--session-memory-bytes`" }
         connections_open: { type: integer, minimum: 0, description: Open connections, WebSocket sessions included. }
         connections_max: { type: integer, minimum: 0, description: "`--max-connections`" }
+        queued_body_bytes: { type: integer, minimum: 0, description: Request body bytes waiting for a compute thread. }
+        queued_body_bytes_max: { type: integer, minimum: 0, description: "`--max-queued-body-bytes`; past it, 503." }
     CellInput:
       type: object
       additionalProperties: false
@@ -1270,7 +1281,7 @@ components:
             - type: "null"
         cruise_speed_mps:
           type: [number, "null"]
-          exclusiveMinimum: 0
+          minimum: 0.01
           maximum: 10
           default: 1.0
           description: Speed through the water for `travel_time_s`, `energy_kj` and the time objective, m/s. A simulation's is its vehicle's `max_surge_mps` (refused here).

@@ -3,6 +3,10 @@
 //! Berlin street map scaled up 4× and 8× (each cell becomes a block), and
 //! seeded random maps with 20 % obstacles.
 //!
+//! Also no-go zones burned into a free 2048² map (the scanline, with the
+//! check that its rings make polygons): a 100 000-vertex ring, smooth and
+//! spiked, and 24 999 thin slivers. Target: 100 000 vertices in under 1 s.
+//!
 //! Target: a 1024² query in under 50 ms; memory per query a few bytes per
 //! cell (the workspace holds 12 bytes per padded cell; the grid keeps 1 byte
 //! per cell for the map, 4 for component labels and 4 for the obstacle-rate
@@ -215,5 +219,70 @@ fn large_maps(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, large_maps);
+/// A closed ring of `n` vertices round the map's centre, radius 900 cells,
+/// its vertices `spike` of the radius out of round in a cycle of 7.
+fn zone_ring(n: usize, spike: f64) -> Vec<nalgebra::Point2<f64>> {
+    let mut ring: Vec<_> = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            let r = 900.0 * (1.0 + spike * (k % 7) as f64 / 7.0);
+            nalgebra::Point2::new(1024.0 + r * a.cos(), 1024.0 + r * a.sin())
+        })
+        .collect();
+    ring.push(ring[0]);
+    ring
+}
+
+fn zones(c: &mut Criterion) {
+    use auv_planner::grid::{rings, zones::Zone};
+    let slivers: Vec<Zone> = (0..24_999)
+        .map(|i| {
+            let x = 0.08 * f64::from(i);
+            let p = |x: f64, y: f64| nalgebra::Point2::new(x, y);
+            Zone {
+                rings: vec![vec![
+                    p(x, 100.0),
+                    p(x + 0.02, 100.0),
+                    p(x + 30.0, 300.0),
+                    p(x, 100.0),
+                ]],
+            }
+        })
+        .collect();
+    let cases = [
+        (
+            "ring 100k smooth",
+            vec![Zone {
+                rings: vec![zone_ring(100_000, 0.0)],
+            }],
+        ),
+        (
+            "ring 100k spiked",
+            vec![Zone {
+                rings: vec![zone_ring(100_000, 0.1)],
+            }],
+        ),
+        ("slivers 24999 x 200 rows", slivers),
+    ];
+    let mut group = c.benchmark_group("zones/2048");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
+    for (name, zones) in &cases {
+        group.bench_function(*name, |b| {
+            b.iter(|| {
+                let mut grid = Grid::open(2048, 2048);
+                for z in zones {
+                    rings::check(&z.rings, &Budget::unlimited()).unwrap();
+                }
+                auv_planner::grid::zones::burn(&mut grid, black_box(zones), &Budget::unlimited())
+                    .unwrap()
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, large_maps, zones);
 criterion_main!(benches);

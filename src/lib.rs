@@ -51,6 +51,7 @@
 //! returns.
 
 pub mod api;
+pub mod budget;
 pub mod grid;
 pub mod plan;
 pub mod pool;

@@ -759,3 +759,469 @@ async fn sessions_hold_no_more_memory_than_they_reserve() {
     }
     survived(server, "missions up to the sessions' memory").await;
 }
+
+/// The plan deadline with default flags, and the 10 % an answer may take past it.
+const PLAN_DEADLINE: Duration = Duration::from_millis(5_000);
+const DEADLINE_SLACK: Duration = Duration::from_millis(500);
+
+/// The compute threads' work a stopped request may leave after its answer.
+const FREED_WITHIN: Duration = Duration::from_millis(100);
+
+/// POSTs `body` to `/api/v1/plan`: the status, the problem type, and how long.
+async fn post_plan(addr: &str, body: String) -> (u16, String, Duration) {
+    let t = Instant::now();
+    let res = tokio::time::timeout(
+        WAIT,
+        reqwest::Client::new()
+            .post(format!("http://{addr}/api/v1/plan"))
+            .header("content-type", "application/json")
+            .body(body)
+            .send(),
+    )
+    .await
+    .expect("an answer in time")
+    .unwrap();
+    let status = res.status().as_u16();
+    let kind = res
+        .json::<Value>()
+        .await
+        .ok()
+        .and_then(|v| v["type"].as_str().map(str::to_string))
+        .unwrap_or_default();
+    (status, kind, t.elapsed())
+}
+
+/// Waits until no compute thread runs; how long that took.
+async fn threads_free(addr: &str) -> Duration {
+    let t = Instant::now();
+    while readyz(addr).await["compute_running"] != 0 {
+        assert!(t.elapsed() < WAIT, "the compute threads never came free");
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    t.elapsed()
+}
+
+/// One attack on the plan route, `copies` at once, and what it must leave:
+/// each answer `status` with problem type `kind` (empty for a 200) within
+/// the deadline plus 10 %; the compute threads free within 100 ms of the
+/// last answer; a small plan from another client, sent while the attack
+/// runs, answered 200 before its own deadline; and the server's peak
+/// memory under `rss_bound` over what it held before.
+async fn stage_attack(
+    server: &Binary,
+    name: &str,
+    body: &str,
+    copies: usize,
+    status: u16,
+    kind: &str,
+    rss_bound: u64,
+) -> Duration {
+    let addr = server.addr.clone();
+    let before = server.rss_bytes();
+    let attacks: Vec<_> = (0..copies)
+        .map(|_| tokio::spawn(post_plan_owned(addr.clone(), body.to_string())))
+        .collect();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let small = post_plan(
+        &addr,
+        r#"{"grid": {"rows": ["....", ".@@.", "...."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 3, "y": 2}}"#
+            .to_string(),
+    )
+    .await;
+    let mut slowest = Duration::ZERO;
+    for a in attacks {
+        let (s, k, took) = a.await.unwrap();
+        assert_eq!((s, k.as_str()), (status, kind), "{name}");
+        assert!(
+            took <= PLAN_DEADLINE + DEADLINE_SLACK,
+            "{name}: answered after {took:?}"
+        );
+        slowest = slowest.max(took);
+    }
+    let freed = threads_free(&addr).await;
+    eprintln!(
+        "{name}: {copies} answered {status} within {slowest:?}, threads free {freed:?} later; \
+         a small plan beside it: {} after {:?}",
+        small.0, small.2
+    );
+    assert!(
+        freed <= FREED_WITHIN,
+        "{name}: threads busy {freed:?} after the answers"
+    );
+    assert_eq!(small.0, 200, "{name}: the small plan got {}", small.0);
+    assert!(
+        small.2 < PLAN_DEADLINE,
+        "{name}: the small plan took {:?}",
+        small.2
+    );
+    let grown = server.peak_rss_bytes().saturating_sub(before);
+    eprintln!(
+        "{name}: peak memory {} MiB over the {} MiB before",
+        grown >> 20,
+        before >> 20
+    );
+    assert!(
+        grown < rss_bound,
+        "{name}: peak memory grew {} MiB",
+        grown >> 20
+    );
+    slowest
+}
+
+async fn post_plan_owned(addr: String, body: String) -> (u16, String, Duration) {
+    post_plan(&addr, body).await
+}
+
+const INVALID_GRID: &str = "urn:auv-planner:problem:invalid-grid";
+const INVALID_BODY: &str = "urn:auv-planner:problem:invalid-body";
+const DEADLINE: &str = "urn:auv-planner:problem:deadline-exceeded";
+const MIB: u64 = 1 << 20;
+
+/// A ROS map of 8 × 8 free pixels with `extra` appended to its YAML.
+fn ros_plan(extra: &str) -> String {
+    use base64::Engine as _;
+    let mut png_bytes = Vec::new();
+    {
+        let mut e = png::Encoder::new(&mut png_bytes, 8, 8);
+        e.set_color(png::ColorType::Grayscale);
+        e.set_depth(png::BitDepth::Eight);
+        e.write_header()
+            .unwrap()
+            .write_image_data(&[254; 64])
+            .unwrap();
+    }
+    let yaml = format!(
+        "image: m.png\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.25\n{extra}"
+    );
+    json!({"grid": {"ros_map": {"yaml": yaml,
+        "image_base64": base64::engine::general_purpose::STANDARD.encode(&png_bytes)}},
+        "start": {"x": 0, "y": 0}, "goal": {"x": 7, "y": 7}})
+    .to_string()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn nested_and_oversized_yaml_is_refused_before_parsing() {
+    let _serial = serial().await;
+    let server = Binary::start(&[]);
+    // 80 000 levels of flow nesting (before: 11.7 s of a compute thread
+    // each), two at once; then a YAML of 20 000 bytes of comments.
+    let nested = ros_plan(&format!(
+        "x: {}{}\n",
+        "[".repeat(80_000),
+        "]".repeat(80_000)
+    ));
+    let took = stage_attack(
+        &server,
+        "deeply nested YAML",
+        &nested,
+        2,
+        422,
+        INVALID_GRID,
+        32 * MIB,
+    )
+    .await;
+    assert!(took < Duration::from_millis(500), "{took:?}");
+    let long = ros_plan(&"# a comment line of padding\n".repeat(800));
+    stage_attack(
+        &server,
+        "oversized YAML",
+        &long,
+        2,
+        422,
+        INVALID_GRID,
+        32 * MIB,
+    )
+    .await;
+    survived(server, "nested and oversized YAML").await;
+}
+
+/// A 2048 × 2048 open map whose plan crosses it, with `no_go` zones.
+fn open_map_with(no_go: Value) -> String {
+    let rows = vec![".".repeat(2048); 2048];
+    json!({"grid": {"rows": rows}, "start": {"x": 2, "y": 2}, "goal": {"x": 2045, "y": 2045},
+        "planners": ["astar"], "no_go": no_go})
+    .to_string()
+}
+
+/// A closed ring of `n` positions round (`cx`, `cy`), radius `r` ± 10 %.
+fn ring_round(cx: f64, cy: f64, r: f64, n: usize) -> Vec<[f64; 2]> {
+    let mut ring: Vec<[f64; 2]> = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            let rho = r * (1.0 + 0.1 * (k % 7) as f64 / 7.0);
+            [cx + rho * a.cos(), cy + rho * a.sin()]
+        })
+        .collect();
+    ring.push(ring[0]);
+    ring
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
+    let _serial = serial().await;
+    let server = Binary::start(&[]);
+    // A 20 000-vertex ring 300 cells across (before: 25 s of a thread),
+    // and 99 999 vertices 1800 cells across: burned in well under a second.
+    for (n, r) in [(20_000, 150.0), (99_999, 900.0)] {
+        let zone = json!({"type": "Polygon", "coordinates": [ring_round(1024.0, 1024.0, r, n)]});
+        let took = stage_attack(
+            &server,
+            &format!("a {n}-vertex ring"),
+            &open_map_with(zone),
+            1,
+            200,
+            "",
+            160 * MIB,
+        )
+        .await;
+        assert!(took < PLAN_DEADLINE, "{took:?}");
+    }
+    // 24 999 thin slivers (4 positions each), 200 rows tall: burned in time.
+    let slivers = |tall: f64| {
+        let polygons: Vec<Value> = (0..24_999)
+            .map(|i| {
+                let x = 0.08 * f64::from(i);
+                json!([[
+                    [x, 100.0],
+                    [x + 0.02, 100.0],
+                    [x + 30.0, 100.0 + tall],
+                    [x, 100.0]
+                ]])
+            })
+            .collect();
+        open_map_with(json!({"type": "MultiPolygon", "coordinates": polygons}))
+    };
+    let took = stage_attack(
+        &server,
+        "24 999 short slivers",
+        &slivers(200.0),
+        1,
+        200,
+        "",
+        160 * MIB,
+    )
+    .await;
+    assert!(took < PLAN_DEADLINE, "{took:?}");
+    // The same across every row (before: about 45 minutes of a thread):
+    // more than the deadline allows, stopped at it, two at once.
+    stage_attack(
+        &server,
+        "24 999 slivers across every row",
+        &slivers(1900.0),
+        2,
+        503,
+        DEADLINE,
+        320 * MIB,
+    )
+    .await;
+    // A zigzag of 99 993 edges, each across every row: more work than the
+    // deadline allows, stopped at it, two at once.
+    let mut zigzag: Vec<[f64; 2]> = (0..99_990)
+        .map(|i| [0.02 * f64::from(i), if i % 2 == 0 { -1.0 } else { 2049.0 }])
+        .collect();
+    // Closed round the outside, so that it crosses nothing.
+    let last = zigzag[zigzag.len() - 1][0];
+    zigzag.extend([[last, 2100.0], [-1.0, 2100.0], [-1.0, -1.0], zigzag[0]]);
+    let zone = json!({"type": "Polygon", "coordinates": [zigzag]});
+    stage_attack(
+        &server,
+        "a zigzag across every row",
+        &open_map_with(zone),
+        2,
+        503,
+        DEADLINE,
+        320 * MIB,
+    )
+    .await;
+    survived(server, "heavy zones on 2048²").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_million_positions_are_refused_while_they_stream() {
+    let _serial = serial().await;
+    let server = Binary::start(&[]);
+    // 1.3 million positions, 7.8 MB (before: a 252 MiB peak for one).
+    let ring: Vec<[u8; 2]> = vec![[1, 1]; 1_300_000];
+    let body = json!({"grid": {"rows": ["....", "....", "...."]}, "start": {"x": 0, "y": 0},
+        "goal": {"x": 3, "y": 2}, "no_go": {"type": "Polygon", "coordinates": [ring]}})
+    .to_string();
+    assert!(
+        body.len() > 7_500_000 && body.len() < 8 << 20,
+        "{}",
+        body.len()
+    );
+    // Twice the body, for the two at once, and a little for the allocator.
+    let bound = 2 * 2 * body.len() as u64 + 16 * MIB;
+    stage_attack(
+        &server,
+        "a million positions",
+        &body,
+        2,
+        422,
+        INVALID_BODY,
+        bound,
+    )
+    .await;
+    survived(server, "a million positions").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_flood_behind_busy_threads_is_bounded_in_bytes_and_expires() {
+    let _serial = serial().await;
+    let server = Binary::start(&[]);
+    let addr = server.addr.clone();
+    // Both threads busy to the deadline.
+    let mut zigzag: Vec<[f64; 2]> = (0..99_990)
+        .map(|i| [0.02 * f64::from(i), if i % 2 == 0 { -1.0 } else { 2049.0 }])
+        .collect();
+    // Closed round the outside, so that it crosses nothing.
+    let last = zigzag[zigzag.len() - 1][0];
+    zigzag.extend([[last, 2100.0], [-1.0, 2100.0], [-1.0, -1.0], zigzag[0]]);
+    let heavy = open_map_with(json!({"type": "Polygon", "coordinates": [zigzag]}));
+    let busy: Vec<_> = (0..2)
+        .map(|_| tokio::spawn(post_plan_owned(addr.clone(), heavy.clone())))
+        .collect();
+    while readyz(&addr).await["compute_running"] != 2 {
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    let before = server.rss_bytes();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    // A small plan queued first; then 60 bodies of 7.8 MB, 6 at a time
+    // (before: 526 MiB held after the last answer).
+    let small = tokio::spawn(post_plan_owned(
+        addr.clone(),
+        r#"{"grid": {"rows": ["...."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 3, "y": 0}}"#
+            .to_string(),
+    ));
+    let rows = vec![".".repeat(1900); 4100];
+    let flood =
+        json!({"grid": {"rows": rows}, "start": {"x": 0, "y": 0}, "goal": {"x": 5, "y": 5}})
+            .to_string();
+    assert!(
+        flood.len() > 7_500_000 && flood.len() < 8 << 20,
+        "{}",
+        flood.len()
+    );
+    let mut statuses = Vec::new();
+    let mut most_queued = 0u64;
+    for _ in 0..10 {
+        let wave: Vec<_> = (0..6)
+            .map(|_| tokio::spawn(post_plan_owned(addr.clone(), flood.clone())))
+            .collect();
+        most_queued = most_queued.max(readyz(&addr).await["queued_body_bytes"].as_u64().unwrap());
+        for w in wave {
+            let (s, kind, took) = w.await.unwrap();
+            assert!(took <= PLAN_DEADLINE + DEADLINE_SLACK, "{took:?}");
+            statuses.push((s, kind));
+        }
+    }
+    let overloaded = statuses
+        .iter()
+        .filter(|(s, k)| *s == 503 && k.ends_with(":overloaded"))
+        .count();
+    eprintln!(
+        "60 bodies of 7.8 MB behind busy threads: {overloaded} refused at once, {} queued bytes at most",
+        most_queued
+    );
+    assert!(most_queued <= 32 * MIB, "{most_queued}");
+    // The first wave came while the threads were busy: of its six, only
+    // as many as the 32 MiB budget holds could wait; the rest were refused.
+    let fit = (32 * MIB / flood.len() as u64) as usize;
+    assert!(overloaded >= 6 - fit, "{overloaded} refused, {fit} fit");
+    for b in busy {
+        let (s, kind, _) = b.await.unwrap();
+        assert_eq!((s, kind.as_str()), (503, DEADLINE));
+    }
+    let (s, _, took) = small.await.unwrap();
+    assert_eq!(s, 200, "the small plan queued behind the busy threads");
+    assert!(took < PLAN_DEADLINE + DEADLINE_SLACK, "{took:?}");
+    assert!(threads_free(&addr).await <= Duration::from_secs(1));
+    let grown = server.peak_rss_bytes().saturating_sub(before);
+    eprintln!("peak memory grew {} MiB under the flood", grown >> 20);
+    // The queued bodies' budget, the bodies being read (6 at once), and
+    // the two threads' work on them.
+    assert!(
+        grown < 32 * MIB + 6 * 8 * MIB + 2 * 100 * MIB,
+        "{} MiB",
+        grown >> 20
+    );
+    survived(server, "a flood of large bodies behind busy threads").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn readyz_says_saturated_while_requests_miss_their_deadlines() {
+    let _serial = serial().await;
+    // One compute thread, held by a simulation for 6 s; plans have 1 s.
+    let server = Binary::start(&[
+        "--max-concurrent-plans",
+        "1",
+        "--plan-deadline-ms",
+        "1000",
+        "--simulate-deadline-ms",
+        "6000",
+    ]);
+    let addr = server.addr.clone();
+    let status = |addr: String| async move {
+        let res = reqwest::get(format!("http://{addr}/readyz")).await.unwrap();
+        let code = res.status().as_u16();
+        (code, res.json::<Value>().await.unwrap())
+    };
+    assert_eq!(status(addr.clone()).await.0, 200);
+    let long = json!({"grid": {"occupancy": {"width": 1024, "height": 1024, "data": vec![0; 1024 * 1024]}},
+        "start": {"x": 1, "y": 1}, "goal": {"x": 1020, "y": 1020}, "max_time_s": 3600, "dt_s": 1.0,
+        "dwa": {"surge_samples": 101, "yaw_rate_samples": 101, "horizon_s": 60}});
+    let sim = {
+        let addr = addr.clone();
+        tokio::spawn(async move {
+            reqwest::Client::new()
+                .post(format!("http://{addr}/api/v1/simulate"))
+                .header("content-type", "application/json")
+                .body(long.to_string())
+                .send()
+                .await
+                .unwrap()
+                .status()
+                .as_u16()
+        })
+    };
+    while readyz(&addr).await["compute_running"] != 1 {
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    // Ready while busy: nothing has missed its deadline yet.
+    assert_eq!(status(addr.clone()).await.0, 200);
+    // A plan queued behind it misses its deadline.
+    let (s, kind, _) = post_plan(
+        &addr,
+        r#"{"grid": {"rows": ["...."]}, "start": {"x": 0, "y": 0}, "goal": {"x": 3, "y": 0}}"#
+            .to_string(),
+    )
+    .await;
+    assert_eq!((s, kind.as_str()), (503, DEADLINE));
+    let missed = Instant::now();
+    let (code, body) = status(addr.clone()).await;
+    assert_eq!(
+        (code, body["status"].as_str()),
+        (503, Some("saturated")),
+        "{body}"
+    );
+    // Ready again once no request has missed its deadline for 2 s, the
+    // simulation still running.
+    let mut ready_after = None;
+    while missed.elapsed() < Duration::from_millis(3500) {
+        let (code, body) = status(addr.clone()).await;
+        if code == 200 {
+            assert_eq!(body["compute_running"], 1, "{body}");
+            ready_after = Some(missed.elapsed());
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let ready_after = ready_after.expect("ready again within 3.5 s of the last miss");
+    eprintln!("/readyz: saturated after a missed deadline, ready again {ready_after:?} later");
+    assert!(
+        ready_after >= Duration::from_millis(1900),
+        "{ready_after:?}"
+    );
+    assert_eq!(sim.await.unwrap(), 503);
+    survived(server, "a missed deadline behind a busy thread").await;
+}

@@ -243,7 +243,14 @@ fn metric_distances_are_within_half_a_percent_of_geodesics_anywhere() {
         "monterey_etopo5.asc",
     ] {
         let raster = EsriGrid::parse(&asc(name), 1 << 20).unwrap();
-        let b = bathymetry::resample(&raster, 0.0, Some(2000.0), 1 << 22).unwrap();
+        let b = bathymetry::resample(
+            &raster,
+            0.0,
+            Some(2000.0),
+            1 << 22,
+            &auv_planner::plan::Budget::unlimited(),
+        )
+        .unwrap();
         let (w_m, h_m) = (
             f64::from(b.grid.width()) * 2000.0,
             f64::from(b.grid.height()) * 2000.0,
@@ -275,7 +282,14 @@ fn metric_distances_are_within_half_a_percent_of_geodesics_anywhere() {
 #[test]
 fn lat_lon_to_cell_and_back_is_within_half_a_cell() {
     let raster = EsriGrid::parse(&asc("aegean_etopo5.asc"), 1 << 20).unwrap();
-    let b = bathymetry::resample(&raster, 0.0, Some(2000.0), 1 << 22).unwrap();
+    let b = bathymetry::resample(
+        &raster,
+        0.0,
+        Some(2000.0),
+        1 << 22,
+        &auv_planner::plan::Budget::unlimited(),
+    )
+    .unwrap();
     let mut seed = 11;
     for _ in 0..1000 {
         let lat = 35.1 + lcg(&mut seed) * 5.8;
@@ -489,8 +503,8 @@ async fn geojson_answers_parse_as_line_strings_in_lon_lat_order() {
         );
     }
     for (bad, status) in [
-        ("format=geojson&depth_m=3", StatusCode::UNPROCESSABLE_ENTITY),
-        ("depth_m=0", StatusCode::UNPROCESSABLE_ENTITY),
+        ("format=geojson&depth_m=3", StatusCode::BAD_REQUEST),
+        ("depth_m=0", StatusCode::BAD_REQUEST),
         ("format=qgc&depth_m=-1", StatusCode::BAD_REQUEST),
         ("formt=json", StatusCode::BAD_REQUEST),
     ] {

@@ -220,10 +220,9 @@ async fn a_point_on_an_occupied_cell_is_refused_with_a_pointer() {
         (StatusCode::UNPROCESSABLE_ENTITY, Some("/start"))
     );
     assert!(
-        r.body["detail"]
-            .as_str()
-            .unwrap()
-            .contains("is outside the 384×384 grid"),
+        r.body["detail"].as_str().unwrap()
+            == "start (-50 m, 0 m) is outside the map: it lies at (-50.000 m, 0.000 m) in the \
+                map frame, and the 384×384 grid covers x_m -10.000…9.200 and y_m -10.000…9.200",
         "{:#}",
         r.body
     );

@@ -221,7 +221,9 @@ async fn limits_on_obstacles_and_time() {
     let detail = r.body["detail"].as_str().unwrap();
     assert!(
         detail.starts_with("the simulation exceeded its deadline of 1 ms after")
-            || detail.ends_with("1 ms while planning its route, before its first tick"),
+            || detail.ends_with("1 ms while planning its route, before its first tick")
+            || detail.starts_with("the request's deadline of 1 ms passed while decoding the grid")
+            || detail.starts_with("the request's deadline of 1 ms passed before a compute thread"),
         "{detail}"
     );
     // A controller heavier than the cost model allows: 101 × 101 samples,

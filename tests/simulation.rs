@@ -352,7 +352,21 @@ fn a_deadline_that_passes_while_planning_stops_the_simulation_before_its_first_t
         Instant::now() - Duration::from_secs(1),
         Duration::from_millis(250),
     );
+    // The whole request, stopped at its first stage: decoding.
     let e = auv_planner::wire::simulate_json(body.as_bytes(), &LIMITS, 64, &passed).unwrap_err();
+    assert_eq!(e.kind, auv_planner::wire::ErrorKind::DeadlineExceeded);
+    assert_eq!(
+        e.detail,
+        "the request's deadline of 250 ms passed while decoding the grid"
+    );
+    // Decoded in time, its planning stopped before the first tick.
+    let request: auv_planner::wire::SimRequest = serde_json::from_str(&body).unwrap();
+    let setup = request.validate(&LIMITS, 64).unwrap();
+    let e = auv_planner::wire::RequestError::from(
+        auv_planner::sim::Simulation::new_within(setup, &passed)
+            .err()
+            .expect("stopped before its first tick"),
+    );
     assert_eq!(e.kind, auv_planner::wire::ErrorKind::DeadlineExceeded);
     assert_eq!(
         e.detail,

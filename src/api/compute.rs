@@ -5,12 +5,14 @@
 
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use tokio::sync::Semaphore;
+
 use axum::body::{to_bytes, Body, Bytes};
-use axum::extract::{RawQuery, State};
-use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use axum::extract::{Query, State};
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode, Uri};
 use axum::response::{IntoResponse, Response};
 
 use super::{AppState, Problem};
@@ -25,12 +27,21 @@ thread_local! {
     static WORKSPACE: RefCell<Workspace> = RefCell::new(Workspace::new());
 }
 
-/// Sets the flag when dropped: a request whose client went away stops its search.
-struct CancelOnDrop(Arc<AtomicBool>);
+/// A body waiting for a compute thread, with its share of the queue's byte budget.
+type QueuedBody = Arc<Mutex<Option<(Bytes, tokio::sync::OwnedSemaphorePermit)>>>;
 
-impl Drop for CancelOnDrop {
+/// When the request is done with (answered, timed out, or its client gone):
+/// sets the cancel flag, so that running work stops, and drops the body if
+/// it is still waiting, so that queued work holds no memory.
+struct Abandon {
+    cancel: Arc<AtomicBool>,
+    queued: QueuedBody,
+}
+
+impl Drop for Abandon {
     fn drop(&mut self) {
-        self.0.store(true, Ordering::Relaxed);
+        self.cancel.store(true, Ordering::Relaxed);
+        drop(self.queued.lock().unwrap_or_else(|e| e.into_inner()).take());
     }
 }
 
@@ -47,20 +58,24 @@ enum PlanFormat {
 
 impl PlanFormat {
     /// The `format` query parameter (default `json`) and, for `qgc`, the
-    /// waypoints' `depth_m`; other parameters are refused, so that a
-    /// misspelt one is not silently ignored.
-    fn of(query: Option<&str>) -> Result<Self, Problem> {
-        let mut format = "json";
-        let mut depth_m = None;
+    /// waypoints' `depth_m`, percent-decoded. Every fault of the query is a
+    /// 400 `bad-query`: an unknown parameter (so that a misspelt one is not
+    /// silently ignored), a repeated one, a bad value, `depth_m` without
+    /// `format=qgc`.
+    fn of(uri: &Uri) -> Result<Self, Problem> {
         let clip = |v: &str| v.chars().take(40).collect::<String>();
-        for pair in query
-            .unwrap_or_default()
-            .split('&')
-            .filter(|p| !p.is_empty())
-        {
-            let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
-            match key {
-                "format" => format = value,
+        let Query(pairs) = Query::<Vec<(String, String)>>::try_from_uri(uri)
+            .map_err(|e| Problem::bad_query(format!("the query string is not readable: {e}")))?;
+        let (mut format, mut depth_m) = (None::<String>, None::<f64>);
+        for (i, (key, value)) in pairs.iter().enumerate() {
+            let value = value.clone();
+            match key.as_str() {
+                "format" | "depth_m" if pairs[..i].iter().any(|(k, _)| k == key) => {
+                    return Err(Problem::bad_query(format!(
+                        "`{key}` is given more than once; give it once"
+                    )))
+                }
+                "format" => format = Some(value),
                 "depth_m" => {
                     let depth = value
                         .parse::<f64>()
@@ -69,7 +84,7 @@ impl PlanFormat {
                         .ok_or_else(|| {
                             Problem::bad_query(format!(
                                 "depth_m must be a number of metres within 0..=12000, got `{}`",
-                                clip(value)
+                                clip(&value)
                             ))
                         })?;
                     depth_m = Some(depth);
@@ -82,11 +97,12 @@ impl PlanFormat {
                 }
             }
         }
-        let chosen = match format {
+        let chosen = match format.as_deref().unwrap_or("json") {
             "json" => Self::Json,
             "geojson" => Self::GeoJson,
+            // 0 − depth: a depth of 0 is altitude 0, not −0.
             "qgc" => Self::Qgc {
-                altitude_m: -depth_m.unwrap_or(0.0),
+                altitude_m: 0.0 - depth_m.unwrap_or(0.0),
             },
             other => {
                 return Err(Problem::bad_query(format!(
@@ -96,13 +112,7 @@ impl PlanFormat {
             }
         };
         if depth_m.is_some() && !matches!(chosen, Self::Qgc { .. }) {
-            // Each parameter is well formed; together they make no sense.
-            return Err(Problem::new(
-                StatusCode::UNPROCESSABLE_ENTITY,
-                "invalid-option",
-                "Invalid option",
-                "depth_m is read with format=qgc only",
-            ));
+            return Err(Problem::bad_query("depth_m is read with format=qgc only"));
         }
         Ok(chosen)
     }
@@ -130,11 +140,11 @@ impl PlanFormat {
 
 pub(super) async fn plan(
     State(state): State<Arc<AppState>>,
-    RawQuery(query): RawQuery,
+    uri: Uri,
     headers: HeaderMap,
     body: Body,
 ) -> Response {
-    let format = match PlanFormat::of(query.as_deref()) {
+    let format = match PlanFormat::of(&uri) {
         Ok(f) => f,
         Err(p) => return p.into_response(),
     };
@@ -176,8 +186,8 @@ pub(super) async fn decode_grid(
     };
     let deadline = state.config.plan_deadline();
     respond(
-        compute(&state, &headers, body, deadline, move |bytes, _budget| {
-            wire::decode::decode_json_grid(bytes, &limits)
+        compute(&state, &headers, body, deadline, move |bytes, budget| {
+            wire::decode::decode_json_grid(bytes, &limits, budget)
                 .map(|g| serde_json::to_vec(&g).expect("decoded grids serialise"))
         })
         .await,
@@ -233,16 +243,50 @@ where
     let arrived = Instant::now();
     check_content_type(headers)?;
     let bytes = read_body(state, headers, body).await?;
+    // The body waits for a thread against the queue's byte budget.
+    let total = state
+        .config
+        .max_queued_body_bytes
+        .clamp(1, Semaphore::MAX_PERMITS);
+    let permits = u32::try_from(bytes.len().clamp(1, total)).unwrap_or(u32::MAX);
+    let Ok(waiting) = state
+        .queued_body_bytes
+        .clone()
+        .try_acquire_many_owned(permits)
+    else {
+        state.metrics.record_shed(super::observe::Shed::Overloaded);
+        return Err(Problem::overloaded(format!(
+            "request bodies waiting for a compute thread already hold {} of {total} bytes \
+             (--max-queued-body-bytes); try again shortly",
+            total - state.queued_body_bytes.available_permits()
+        )));
+    };
     let cancel = Arc::new(AtomicBool::new(false));
-    let _guard = CancelOnDrop(cancel.clone());
+    // The body and its permit, taken by the job when it starts, or dropped
+    // by the guard when the request is done with first: a request that
+    // expires in the queue frees its body at once, and its job ends at once.
+    let queued: QueuedBody = Arc::new(Mutex::new(Some((bytes, waiting))));
+    let _guard = Abandon {
+        cancel: cancel.clone(),
+        queued: queued.clone(),
+    };
     let budget = Budget::unlimited()
         .with_deadline(arrived, deadline)
         .with_cancel_flag(cancel);
     let answer = state
         .compute
         .submit(move || {
+            let taken = queued.lock().unwrap_or_else(|e| e.into_inner()).take();
             // The deadline may have passed, or the client gone, in the queue.
             budget.check(0)?;
+            let Some((bytes, waiting)) = taken else {
+                return Err(wire::RequestError::new(
+                    wire::ErrorKind::Cancelled,
+                    "",
+                    "the request expired in the queue",
+                ));
+            };
+            drop(waiting);
             work(&bytes, &budget)
         })
         .map_err(|full| {
@@ -253,7 +297,18 @@ where
     // passes in the queue (or in work that does not stop in time) the answer
     // is 503 at once, and the dropped guard stops the work.
     let left = deadline.saturating_sub(arrived.elapsed());
-    match tokio::time::timeout(left + DEADLINE_GRACE, answer).await {
+    let outcome = tokio::time::timeout(left + DEADLINE_GRACE, answer).await;
+    if matches!(
+        outcome,
+        Err(_)
+            | Ok(Ok(Err(wire::RequestError {
+                kind: wire::ErrorKind::DeadlineExceeded,
+                ..
+            })))
+    ) {
+        state.record_deadline_miss();
+    }
+    match outcome {
         Ok(Ok(result)) => result.map_err(Problem::from),
         Ok(Err(lost)) => {
             tracing::error!(error = %lost, "computation lost");

@@ -30,6 +30,8 @@ pub const DEFAULT_SESSION_IDLE_TIMEOUT_MS: u64 = 300_000;
 pub const DEFAULT_BODY_READ_TIMEOUT_MS: u64 = 30_000;
 /// Default `--max-inflight-body-bytes`.
 pub const DEFAULT_MAX_INFLIGHT_BODY_BYTES: usize = 64 * 1024 * 1024;
+/// Default `--max-queued-body-bytes`: four of the largest bodies.
+pub const DEFAULT_MAX_QUEUED_BODY_BYTES: usize = 32 * 1024 * 1024;
 /// Default `--write-timeout-ms`.
 pub const DEFAULT_WRITE_TIMEOUT_MS: u64 = 10_000;
 /// Default `--max-connections`.
@@ -149,6 +151,11 @@ pub struct Config {
     /// one); past it a request is refused at once with 503.
     #[arg(long, env = "AUV_PLANNER_MAX_INFLIGHT_BODY_BYTES", default_value_t = DEFAULT_MAX_INFLIGHT_BODY_BYTES)]
     pub max_inflight_body_bytes: usize,
+    /// Request body bytes held by computations waiting for a compute
+    /// thread; past it a request is refused at once with 503 (a waiting
+    /// request whose deadline passes frees its body at once).
+    #[arg(long, env = "AUV_PLANNER_MAX_QUEUED_BODY_BYTES", default_value_t = DEFAULT_MAX_QUEUED_BODY_BYTES)]
+    pub max_queued_body_bytes: usize,
     /// A session with no mission running (none, finished or paused) whose
     /// client sends nothing for this long is closed (code 1000), in
     /// milliseconds. Sessions are also pinged every 30 s, and one whose
@@ -204,6 +211,7 @@ impl Default for Config {
             write_timeout_ms: DEFAULT_WRITE_TIMEOUT_MS,
             body_read_timeout_ms: DEFAULT_BODY_READ_TIMEOUT_MS,
             max_inflight_body_bytes: DEFAULT_MAX_INFLIGHT_BODY_BYTES,
+            max_queued_body_bytes: DEFAULT_MAX_QUEUED_BODY_BYTES,
             session_idle_timeout_ms: DEFAULT_SESSION_IDLE_TIMEOUT_MS,
             session_memory_bytes: DEFAULT_SESSION_MEMORY_BYTES,
             max_connections: DEFAULT_MAX_CONNECTIONS,

@@ -233,10 +233,89 @@ struct Io {
     write_timeout: Duration,
     /// Running while a write makes no progress.
     stall: Option<Pin<Box<Sleep>>>,
+    /// hyper's own refusal of a request it cannot parse, being written as a
+    /// problem document instead: the bytes and how many are sent.
+    rewrite: Option<(Vec<u8>, usize)>,
     _counted: Counted,
 }
 
+/// hyper's own answer to a request it cannot parse (a request line over
+/// 65 534 bytes, headers over its buffer, not HTTP): a bare 4xx head with
+/// no body and no content type, after which it closes the connection.
+/// Every answer of the router has a content type.
+fn hyper_refusal(head: &[u8]) -> Option<u16> {
+    if !head.starts_with(b"HTTP/1.1 4") {
+        return None;
+    }
+    // hyper's refusals are a few short lines.
+    let head = &head[..head.len().min(512)];
+    let end = head.windows(4).position(|w| w == b"\r\n\r\n")?;
+    let head = std::str::from_utf8(&head[..end]).ok()?.to_ascii_lowercase();
+    let status: u16 = head.strip_prefix("http/1.1 4")?.get(..2)?.parse().ok()?;
+    (head.contains("\r\ncontent-length: 0") && !head.contains("\r\ncontent-type:"))
+        .then_some(400 + status)
+}
+
+/// hyper's refusal as every other error is: problem+json, with a request id.
+fn refusal_problem(status: u16) -> Vec<u8> {
+    let (kind, title, detail) = match status {
+        414 => (
+            "uri-too-long",
+            "URI Too Long",
+            "the request line is longer than the 65534 bytes the server reads; send what the \
+             query carries in the request body",
+        ),
+        431 => (
+            "headers-too-large",
+            "Request Header Fields Too Large",
+            "the request's headers are larger than the server reads",
+        ),
+        _ => (
+            "bad-request",
+            "Bad Request",
+            "the request is not HTTP/1.1 the server can read",
+        ),
+    };
+    let body = serde_json::json!({
+        "type": format!("urn:auv-planner:problem:{kind}"),
+        "title": title,
+        "status": status,
+        "detail": detail,
+        "request_id": super::observe::new_id(),
+    })
+    .to_string();
+    format!(
+        "HTTP/1.1 {status} {title}\r\ncontent-type: {}\r\ncontent-length: {}\r\n\
+         connection: close\r\n\r\n{body}",
+        super::problem::PROBLEM_JSON,
+        body.len()
+    )
+    .into_bytes()
+}
+
 impl Io {
+    /// Writes the problem document in place of hyper's bare refusal (`len`:
+    /// the bytes hyper handed over, reported written once it is sent).
+    fn poll_rewrite(&mut self, cx: &mut Context<'_>, len: usize) -> Poll<io::Result<usize>> {
+        loop {
+            let Some((bytes, sent)) = &mut self.rewrite else {
+                return Poll::Ready(Ok(len));
+            };
+            if *sent == bytes.len() {
+                return Poll::Ready(Ok(len));
+            }
+            let result = Pin::new(&mut self.stream).poll_write(cx, &bytes[*sent..]);
+            match result {
+                Poll::Ready(Ok(n)) => {
+                    *sent += n;
+                    self.stall = None;
+                }
+                Poll::Ready(Err(e)) => return Poll::Ready(Err(e)),
+                Poll::Pending => return self.pending_write(cx),
+            }
+        }
+    }
+
     /// Turns a write that has made no progress for the write timeout into
     /// an error.
     fn pending_write<T>(&mut self, cx: &mut Context<'_>) -> Poll<io::Result<T>> {
@@ -289,6 +368,12 @@ impl AsyncWrite for Io {
         cx: &mut Context<'_>,
         buf: &[u8],
     ) -> Poll<io::Result<usize>> {
+        if self.rewrite.is_none() {
+            self.rewrite = hyper_refusal(buf).map(|s| (refusal_problem(s), 0));
+        }
+        if self.rewrite.is_some() {
+            return self.poll_rewrite(cx, buf.len());
+        }
         let result = Pin::new(&mut self.stream).poll_write(cx, buf);
         self.wrote(result, cx)
     }
@@ -298,6 +383,15 @@ impl AsyncWrite for Io {
         cx: &mut Context<'_>,
         bufs: &[io::IoSlice<'_>],
     ) -> Poll<io::Result<usize>> {
+        if self.rewrite.is_none() {
+            self.rewrite = bufs
+                .first()
+                .and_then(|b| hyper_refusal(b))
+                .map(|s| (refusal_problem(s), 0));
+        }
+        if self.rewrite.is_some() {
+            return self.poll_rewrite(cx, bufs.iter().map(|b| b.len()).sum());
+        }
         let result = Pin::new(&mut self.stream).poll_write_vectored(cx, bufs);
         self.wrote(result, cx)
     }
@@ -363,6 +457,7 @@ pub async fn run(
             stream,
             conn: conn.clone(),
             write_timeout: limits.write_timeout,
+            rewrite: None,
             stall: None,
             _counted: Counted(registry.clone()),
         };

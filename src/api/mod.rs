@@ -46,6 +46,13 @@ pub struct AppState {
     pub metrics: observe::Metrics,
     /// Request body bytes that may be read at once (one permit a byte).
     pub body_bytes: Arc<Semaphore>,
+    /// Request body bytes that may wait for a compute thread (one permit a byte).
+    pub queued_body_bytes: Arc<Semaphore>,
+    /// When a request last missed its deadline (ms since `started`, 0 for
+    /// never): `/readyz` reads it.
+    pub last_deadline_miss_ms: std::sync::atomic::AtomicU64,
+    /// When the state was made: the clock `last_deadline_miss_ms` counts on.
+    pub started: std::time::Instant,
     /// Memory the live missions may still reserve (one permit a KiB).
     pub session_memory: Arc<Semaphore>,
     /// Open connections (WebSocket sessions included).
@@ -59,6 +66,9 @@ impl AppState {
             .max_inflight_body_bytes
             .clamp(1, Semaphore::MAX_PERMITS);
         let session_memory_kib = (config.session_memory_bytes / 1024).min(Semaphore::MAX_PERMITS);
+        let queued_body_bytes = config
+            .max_queued_body_bytes
+            .clamp(1, Semaphore::MAX_PERMITS);
         Arc::new(Self {
             compute: ComputePool::new(config.compute_threads(), config.max_queued_plans),
             config,
@@ -67,6 +77,9 @@ impl AppState {
             shutdown: tokio::sync::watch::Sender::new(false),
             metrics: observe::Metrics::default(),
             body_bytes: Arc::new(Semaphore::new(body_bytes)),
+            queued_body_bytes: Arc::new(Semaphore::new(queued_body_bytes)),
+            last_deadline_miss_ms: std::sync::atomic::AtomicU64::new(0),
+            started: std::time::Instant::now(),
             session_memory: Arc::new(Semaphore::new(session_memory_kib)),
             connections_open: Arc::default(),
         })
@@ -75,6 +88,26 @@ impl AppState {
     /// Live WebSocket sessions.
     pub fn sessions_active(&self) -> usize {
         self.config.max_sessions - self.session_slots.available_permits()
+    }
+
+    /// Notes that a request missed its deadline now.
+    pub fn record_deadline_miss(&self) {
+        let ms = self.started.elapsed().as_millis() as u64;
+        self.last_deadline_miss_ms
+            .store(ms.max(1), std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Whether compute is saturated past the deadlines: every compute
+    /// thread busy, and a request missed its deadline within the last
+    /// [`SATURATION_WINDOW`]. A load balancer should send work elsewhere.
+    pub fn saturated(&self) -> bool {
+        let last = self
+            .last_deadline_miss_ms
+            .load(std::sync::atomic::Ordering::Relaxed);
+        let now = self.started.elapsed().as_millis() as u64;
+        self.compute.running() >= self.compute.workers()
+            && last > 0
+            && now.saturating_sub(last) < SATURATION_WINDOW.as_millis() as u64
     }
 
     /// Memory the live missions have reserved, in bytes.
@@ -185,9 +218,22 @@ async fn healthz() -> Json<serde_json::Value> {
     Json(json!({"status": "ok"}))
 }
 
-async fn readyz(State(state): State<Arc<AppState>>) -> Json<serde_json::Value> {
-    Json(json!({
-        "status": "ready",
+/// How recent a missed deadline keeps a busy server not ready.
+pub const SATURATION_WINDOW: std::time::Duration = std::time::Duration::from_secs(2);
+
+/// `GET /readyz`: 200 with the counts while the server takes work; 503
+/// (`"status": "saturated"`) while every compute thread is busy and
+/// requests are missing their deadlines, so that a load balancer sends
+/// work elsewhere until it clears.
+async fn readyz(State(state): State<Arc<AppState>>) -> Response {
+    let saturated = state.saturated();
+    let status = if saturated {
+        StatusCode::SERVICE_UNAVAILABLE
+    } else {
+        StatusCode::OK
+    };
+    let body = Json(json!({
+        "status": if saturated { "saturated" } else { "ready" },
         "compute_threads": state.compute.workers(),
         "compute_running": state.compute.running(),
         "compute_queued": state.compute.queued(),
@@ -198,7 +244,11 @@ async fn readyz(State(state): State<Arc<AppState>>) -> Json<serde_json::Value> {
         "session_memory_bytes": state.config.session_memory_bytes,
         "connections_open": state.connections_open.load(std::sync::atomic::Ordering::Relaxed),
         "connections_max": state.config.max_connections,
-    }))
+        "queued_body_bytes": state.config.max_queued_body_bytes.clamp(1, Semaphore::MAX_PERMITS)
+            - state.queued_body_bytes.available_permits(),
+        "queued_body_bytes_max": state.config.max_queued_body_bytes,
+    }));
+    (status, body).into_response()
 }
 
 fn preset_summary(p: &Preset) -> serde_json::Value {

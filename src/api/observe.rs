@@ -264,7 +264,7 @@ fn client_id(value: &HeaderValue) -> Option<String> {
 }
 
 /// A process-unique id: a start-time prefix and a counter.
-fn new_id() -> String {
+pub(super) fn new_id() -> String {
     static NEXT: AtomicU64 = AtomicU64::new(0);
     static PREFIX: std::sync::OnceLock<u32> = std::sync::OnceLock::new();
     let prefix = PREFIX.get_or_init(|| {

@@ -16,6 +16,7 @@ use super::esri::EsriGrid;
 use super::frame::MapFrame;
 use super::geo::{self, Georef, GeorefError, LatLon};
 use super::Grid;
+use crate::budget::{Budget, Stopped};
 
 /// Edge samples per side when projecting the raster's outline.
 const OUTLINE_SAMPLES: usize = 64;
@@ -48,6 +49,8 @@ pub enum BathymetryError {
         cells: u64,
         max_cells: u64,
     },
+    #[error(transparent)]
+    Stopped(#[from] Stopped),
 }
 
 /// A raster resampled onto a metric grid.
@@ -86,11 +89,14 @@ fn centre_of(raster: &EsriGrid) -> LatLon {
 
 /// Resamples `raster` at `resolution_m` (default: its own, see
 /// [`native_resolution_m`]); cells shallower than `min_depth_m` are blocked.
+/// Every row of corners, raster values and cells checks `budget` (a row
+/// of a 2048-wide grid projects about 4000 points: a few milliseconds).
 pub fn resample(
     raster: &EsriGrid,
     min_depth_m: f64,
     resolution_m: Option<f64>,
     max_cells: u64,
+    budget: &Budget,
 ) -> Result<Bathymetry, BathymetryError> {
     let (x_min, x_max) = raster.x_range();
     let (y_min, y_max) = raster.y_range();
@@ -178,6 +184,7 @@ pub fn resample(
     // Corners (width + 1) × (height + 1), counted up from the south-west.
     let mut corners = Vec::with_capacity((width + 1) * (height + 1));
     for up in 0..=height {
+        budget.check(0)?;
         for col in 0..=width {
             corners.push(elevation(
                 col as f64 * resolution_m,
@@ -189,6 +196,7 @@ pub fn resample(
     // Raster values inside a cell, which the corners may miss.
     let mut shallow_inside = vec![false; width * height];
     for r in 0..raster.nrows {
+        budget.check(0)?;
         for c in 0..raster.ncols {
             let lat = raster.y_center + (raster.nrows - 1 - r) as f64 * raster.cellsize;
             let lon = geo::wrap_lon(raster.x_center + c as f64 * raster.cellsize);
@@ -203,6 +211,7 @@ pub fn resample(
     let mut blocked = vec![true; width * height];
     let mut depth_m = vec![f32::NAN; width * height];
     for row in 0..height {
+        budget.check(0)?;
         let up = height - 1 - row;
         for col in 0..width {
             let centre = elevation(
@@ -243,7 +252,14 @@ mod tests {
 
     #[test]
     fn only_cells_deep_at_centre_and_corners_are_free() {
-        let b = resample(&basin(), 100.0, Some(10_000.0), 1 << 20).unwrap();
+        let b = resample(
+            &basin(),
+            100.0,
+            Some(10_000.0),
+            1 << 20,
+            &Budget::unlimited(),
+        )
+        .unwrap();
         // About 111 km square at 10 km cells: 12 × 12 (the outline bulges a little).
         assert_eq!((b.grid.width(), b.grid.height()), (12, 12));
         let free: Vec<(u32, u32)> = (0..12)
@@ -279,7 +295,7 @@ mod tests {
     #[test]
     fn too_many_cells_and_other_units_are_refused() {
         assert!(matches!(
-            resample(&basin(), 50.0, Some(10.0), 1 << 20),
+            resample(&basin(), 50.0, Some(10.0), 1 << 20, &Budget::unlimited()),
             Err(BathymetryError::TooLarge { .. })
         ));
         let metres = EsriGrid::parse(
@@ -288,7 +304,7 @@ mod tests {
         )
         .unwrap();
         assert!(matches!(
-            resample(&metres, 50.0, None, 1 << 20),
+            resample(&metres, 50.0, None, 1 << 20, &Budget::unlimited()),
             Err(BathymetryError::NotGeographic { .. })
         ));
     }

@@ -45,6 +45,29 @@ impl MapFrame {
         )
     }
 
+    /// [`MapFrame::cell_of`], checked: `None` when the point is not finite
+    /// or so far off that its cell numbers are not exact.
+    pub fn checked_cell_of(&self, x_m: f64, y_m: f64) -> Option<(i64, i64)> {
+        const EXACT: f64 = (1u64 << 52) as f64;
+        let r = self.resolution_m;
+        let col = ((x_m - self.origin_x_m) / r).floor();
+        let up = ((y_m - self.origin_y_m) / r).floor();
+        (col.abs() < EXACT && up.abs() < EXACT)
+            .then(|| (col as i64, i64::from(self.height) - 1 - up as i64))
+    }
+
+    /// The map-frame box a grid `width` cells wide covers: x from, x to,
+    /// y from, y to, m.
+    pub fn extent_m(&self, width: u32) -> (f64, f64, f64, f64) {
+        let r = self.resolution_m;
+        (
+            self.origin_x_m,
+            self.origin_x_m + f64::from(width) * r,
+            self.origin_y_m,
+            self.origin_y_m + f64::from(self.height) * r,
+        )
+    }
+
     /// The grid cell (column, row) under a map-frame point (m); it may lie
     /// outside the grid.
     pub fn cell_of(&self, x_m: f64, y_m: f64) -> (i64, i64) {

@@ -19,6 +19,7 @@
 use super::components::Components;
 use super::field::DistanceField;
 use super::{Cell, Grid, DIRECTIONS};
+use crate::budget::{Budget, Stopped};
 
 /// The configuration space of one hull radius on one grid.
 #[derive(Debug, Clone)]
@@ -42,11 +43,23 @@ impl HullMap {
     /// every free cell, no corner cutting), with centre clearances exact up
     /// to `cap_cells` (at least the radius; infinite for all of them).
     pub fn new(grid: &Grid, radius_cells: f64, cap_cells: f64) -> Self {
+        Self::new_within(grid, radius_cells, cap_cells, &Budget::unlimited())
+            .expect("an unlimited budget never stops")
+    }
+
+    /// [`HullMap::new`] within a request's budget, checked every row (a
+    /// 2048² map with a wide hull takes seconds).
+    pub fn new_within(
+        grid: &Grid,
+        radius_cells: f64,
+        cap_cells: f64,
+        budget: &Budget,
+    ) -> Result<Self, Stopped> {
         let cap_cells = cap_cells.max(radius_cells);
         let (w, h) = (grid.width(), grid.height());
         let stride = grid.stride();
         let len = grid.padded_len();
-        let clearance_cells = centre_clearances(grid, cap_cells);
+        let clearance_cells = centre_clearances(grid, cap_cells, budget)?;
         let mut blocked = vec![true; len];
         let mut traversable = 0;
         for (i, &c) in clearance_cells.iter().enumerate() {
@@ -58,6 +71,7 @@ impl HullMap {
         let mut moves = vec![0u8; len];
         let step = |dx: i64, dy: i64| dy as isize * stride as isize + dx as isize;
         for y in 0..i64::from(h) {
+            budget.check(0)?;
             let row = (y as usize + 1) * stride + 1;
             for x in 0..i64::from(w) {
                 let i = row + x as usize;
@@ -82,8 +96,9 @@ impl HullMap {
                 moves[i] = mask;
             }
         }
+        budget.check(0)?;
         let components = Components::label_with(grid, &blocked, Some(&moves));
-        Self {
+        Ok(Self {
             radius_cells,
             cap_cells,
             blocked,
@@ -91,7 +106,7 @@ impl HullMap {
             clearance_cells,
             traversable,
             components,
-        }
+        })
     }
 
     /// The hull radius this map was built for, cells.
@@ -144,7 +159,7 @@ impl HullMap {
 /// the centres within the cap around it; when that would be more work than
 /// a whole-map distance field (a large cap), the field gives the exact
 /// values instead.
-fn centre_clearances(grid: &Grid, cap: f64) -> Vec<f32> {
+fn centre_clearances(grid: &Grid, cap: f64, budget: &Budget) -> Result<Vec<f32>, Stopped> {
     let (w, h) = (i64::from(grid.width()), i64::from(grid.height()));
     let stride = grid.stride();
     let blocked = grid.blocked_padded();
@@ -189,8 +204,10 @@ fn centre_clearances(grid: &Grid, cap: f64) -> Vec<f32> {
     };
     let cells = grid.cell_count();
     let dilate = reach <= 64 && boundary.len().saturating_mul(offsets.len()) <= 8 * cells;
+    budget.check(0)?;
     let field = (!dilate).then(|| DistanceField::new(grid, 1.0));
     for y in 0..h {
+        budget.check(0)?;
         for x in 0..w {
             let i = (y as usize + 1) * stride + x as usize + 1;
             if blocked[i] {
@@ -211,7 +228,10 @@ fn centre_clearances(grid: &Grid, cap: f64) -> Vec<f32> {
             .iter()
             .map(|&(dx, dy, d)| (dy as isize * stride as isize + dx as isize, dx, dy, d))
             .collect();
-        for &b in &boundary {
+        for (k, &b) in boundary.iter().enumerate() {
+            if k % 1024 == 0 {
+                budget.check(0)?;
+            }
             let (bx, by) = ((b % stride) as i64 - 1, (b / stride) as i64 - 1);
             // Squares at least `reach` from the edges need no bounds checks.
             let inside = bx >= reach && by >= reach && bx + reach < w && by + reach < h;
@@ -226,7 +246,7 @@ fn centre_clearances(grid: &Grid, cap: f64) -> Vec<f32> {
             }
         }
     }
-    out
+    Ok(out)
 }
 
 /// Whether the diagonal step from `(x, y)` by `(dx, dy)` keeps `radius`
@@ -347,7 +367,7 @@ mod tests {
         let field = DistanceField::new(&g, 1.0);
         // Small caps dilate from the boundary; large ones use the field.
         for cap in [0.5, 1.0, 1.5, 2.9, 7.0, 70.0, f64::INFINITY] {
-            let c = centre_clearances(&g, cap);
+            let c = centre_clearances(&g, cap, &Budget::unlimited()).unwrap();
             for y in 0..g.height() {
                 for x in 0..g.width() {
                     let cell = Cell::new(x, y);

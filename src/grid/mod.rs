@@ -17,9 +17,12 @@ pub mod frame;
 pub mod geo;
 pub mod hull;
 pub mod image;
+pub mod lonlat;
 pub mod los;
 mod parse;
+pub mod rings;
 pub mod ros;
+mod ros_yaml;
 pub mod zones;
 
 use std::sync::{Arc, Mutex, OnceLock};
@@ -195,10 +198,52 @@ impl Grid {
             } else {
                 self.blocked_count -= 1;
             }
-            self.components = OnceLock::new();
-            self.bits = OnceLock::new();
-            self.hulls = HullCache::default();
+            self.forget_derived();
         }
+    }
+
+    /// Blocks cells `x0..=x1` of row `y` (within the map); returns how
+    /// many were free. Derived data is recomputed on next use.
+    ///
+    /// # Panics
+    /// When the run is not within the map.
+    pub fn block_run(&mut self, y: u32, x0: u32, x1: u32) -> usize {
+        let newly = self.block_run_kept(y, x0, x1);
+        if newly > 0 {
+            self.forget_derived();
+        }
+        newly
+    }
+
+    /// [`Grid::block_run`] without dropping the derived data: the caller
+    /// calls [`Grid::forget_derived`] once its runs are done.
+    pub(crate) fn block_run_kept(&mut self, y: u32, x0: u32, x1: u32) -> usize {
+        assert!(
+            y < self.height && x0 <= x1 && x1 < self.width,
+            "a run within the map"
+        );
+        let base = (y as usize + 1) * self.stride + 1;
+        let run = &mut self.blocked[base + x0 as usize..=base + x1 as usize];
+        let newly = run.iter().filter(|&&b| !b).count();
+        run.fill(true);
+        self.blocked_count += newly;
+        newly
+    }
+
+    /// Drops the derived data (components, bit rows, configuration
+    /// spaces), to be rebuilt on next use; cheap when none was built.
+    pub(crate) fn forget_derived(&mut self) {
+        if self.components.get().is_some() {
+            self.components = OnceLock::new();
+        }
+        if self.bits.get().is_some() {
+            self.bits = OnceLock::new();
+        }
+        self.hulls
+            .0
+            .get_mut()
+            .unwrap_or_else(|e| e.into_inner())
+            .clear();
     }
 
     /// The map as bit rows (and columns) for block-based scans, built on
@@ -218,6 +263,17 @@ impl Grid {
     /// kept for the most recent few. The lock is held while building, so
     /// concurrent users of one grid build it once.
     pub fn hull(&self, radius_cells: f64, cap_cells: f64) -> Arc<hull::HullMap> {
+        self.hull_within(radius_cells, cap_cells, &crate::budget::Budget::unlimited())
+            .expect("an unlimited budget never stops")
+    }
+
+    /// [`Grid::hull`] within a request's budget: a build it stops is not kept.
+    pub fn hull_within(
+        &self,
+        radius_cells: f64,
+        cap_cells: f64,
+        budget: &crate::budget::Budget,
+    ) -> Result<Arc<hull::HullMap>, crate::budget::Stopped> {
         let cap_cells = cap_cells.max(radius_cells);
         let mut cache = self.hulls.lock();
         if let Some(i) = cache.iter().position(|h| {
@@ -226,14 +282,19 @@ impl Grid {
         }) {
             let map = cache.remove(i);
             cache.push(Arc::clone(&map));
-            return map;
+            return Ok(map);
         }
-        let map = Arc::new(hull::HullMap::new(self, radius_cells, cap_cells));
+        let map = Arc::new(hull::HullMap::new_within(
+            self,
+            radius_cells,
+            cap_cells,
+            budget,
+        )?);
         if cache.len() == HULL_CACHE {
             cache.remove(0);
         }
         cache.push(Arc::clone(&map));
-        map
+        Ok(map)
     }
 
     /// Blocked cells / all cells of the whole map.

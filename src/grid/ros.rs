@@ -18,10 +18,10 @@
 //!
 //! A yaw other than 0 in `origin` is refused: the grid is axis-aligned.
 
-use serde::Deserialize;
-
 pub use super::frame::MapFrame;
 use super::image::{Image, ImageError};
+use super::ros_yaml::{check_yaml_shape, describe, number};
+pub use super::ros_yaml::{MAX_YAML_BYTES, MAX_YAML_DEPTH};
 
 /// How pixels become occupancy values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -68,48 +68,59 @@ pub enum RosMapError {
     TooLarge { cells: u64, max_cells: u64 },
 }
 
-#[derive(Deserialize)]
-struct YamlFile {
-    image: String,
-    resolution: f64,
-    origin: Vec<f64>,
-    #[serde(default)]
-    negate: YamlFlag,
-    occupied_thresh: f64,
-    free_thresh: f64,
-    #[serde(default)]
-    mode: Option<String>,
-}
-
-/// `negate` as Nav2 takes it: 0/1 or a boolean.
-#[derive(Deserialize, Default)]
-#[serde(untagged)]
-enum YamlFlag {
-    #[default]
-    Absent,
-    Bool(bool),
-    Int(i64),
-}
+/// Largest |origin| coordinate, m: 10 000 km, a quarter of the Earth's
+/// circumference (beyond it a map frame is not a place).
+pub const MAX_ORIGIN_M: f64 = 1.0e7;
+/// Finest and coarsest resolution of a ROS map, m a cell.
+pub const MIN_RESOLUTION_M: f64 = 1.0e-3;
+pub const MAX_ROS_RESOLUTION_M: f64 = 1.0e4;
+/// Widest and tallest ROS map, m (as wide as a georeferenced map may be).
+pub const MAX_MAP_SPAN_M: f64 = super::geo::MAX_SPAN_M;
 
 impl RosMapInfo {
     /// Reads and checks the YAML text.
     pub fn parse(text: &str) -> Result<Self, RosMapError> {
         let bad = |m: String| RosMapError::Yaml(m);
-        let y: YamlFile = serde_norway::from_str(text).map_err(|e| bad(e.to_string()))?;
-        if !(y.resolution.is_finite() && y.resolution > 0.0) {
+        check_yaml_shape(text).map_err(bad)?;
+        let doc: serde_norway::Value =
+            serde_norway::from_str(text).map_err(|e| bad(e.to_string()))?;
+        let Some(map) = doc.as_mapping() else {
+            return Err(bad(
+                "it must be a mapping of keys (image, resolution, origin, …)".into(),
+            ));
+        };
+        let field = |name: &str| map.get(name);
+        let required =
+            |name: &str| field(name).ok_or_else(|| bad(format!("missing field `{name}`")));
+        let number_of = |name: &str| -> Result<f64, RosMapError> {
+            number(required(name)?).ok_or_else(|| bad(format!("{name} must be a number")))
+        };
+        let image = required("image")?
+            .as_str()
+            .ok_or_else(|| bad("image must be a file name".into()))?
+            .to_string();
+        let resolution = number_of("resolution")?;
+        if !(MIN_RESOLUTION_M..=MAX_ROS_RESOLUTION_M).contains(&resolution) {
             return Err(bad(format!(
-                "resolution must be a positive number, got {}",
-                y.resolution
+                "resolution must be a number of metres within {MIN_RESOLUTION_M}..={MAX_ROS_RESOLUTION_M}, got {resolution}"
             )));
         }
-        let [x, yy, yaw] = y.origin[..] else {
+        let origin: Vec<Option<f64>> = required("origin")?
+            .as_sequence()
+            .ok_or_else(|| bad("origin must be [x, y, yaw]".into()))?
+            .iter()
+            .map(number)
+            .collect();
+        let [Some(x), Some(yy), Some(yaw)] = origin[..] else {
             return Err(bad(format!(
-                "origin must be [x, y, yaw], got {} numbers",
-                y.origin.len()
+                "origin must be [x, y, yaw], three numbers, got {} items",
+                origin.len()
             )));
         };
-        if !(x.is_finite() && yy.is_finite() && yaw.is_finite()) {
-            return Err(bad("origin must hold finite numbers".into()));
+        if !(x.abs() <= MAX_ORIGIN_M && yy.abs() <= MAX_ORIGIN_M && yaw.is_finite()) {
+            return Err(bad(format!(
+                "origin must hold finite numbers, x and y within ±{MAX_ORIGIN_M} m, got [{x}, {yy}, {yaw}]"
+            )));
         }
         if yaw != 0.0 {
             return Err(bad(format!(
@@ -117,45 +128,57 @@ impl RosMapInfo {
                  image and give yaw 0"
             )));
         }
-        let negate = match y.negate {
-            YamlFlag::Absent => false,
-            YamlFlag::Bool(b) => b,
-            YamlFlag::Int(0) => false,
-            YamlFlag::Int(1) => true,
-            YamlFlag::Int(n) => return Err(bad(format!("negate must be 0 or 1, got {n}"))),
+        let negate = match field("negate") {
+            None => false,
+            Some(v) => match (v.as_bool(), v.as_i64()) {
+                (Some(b), _) => b,
+                (_, Some(0)) => false,
+                (_, Some(1)) => true,
+                _ => {
+                    return Err(bad(format!(
+                        "negate must be 0, 1, true or false, got {}",
+                        describe(v)
+                    )))
+                }
+            },
         };
+        let occupied_thresh = number_of("occupied_thresh")?;
+        let free_thresh = number_of("free_thresh")?;
         for (name, v) in [
-            ("occupied_thresh", y.occupied_thresh),
-            ("free_thresh", y.free_thresh),
+            ("occupied_thresh", occupied_thresh),
+            ("free_thresh", free_thresh),
         ] {
             if !(0.0..=1.0).contains(&v) {
                 return Err(bad(format!("{name} must be within 0..=1, got {v}")));
             }
         }
-        if y.free_thresh >= y.occupied_thresh {
+        if free_thresh >= occupied_thresh {
             return Err(bad(format!(
-                "free_thresh ({}) must be below occupied_thresh ({})",
-                y.free_thresh, y.occupied_thresh
+                "free_thresh ({free_thresh}) must be below occupied_thresh ({occupied_thresh})"
             )));
         }
-        let mode = match y.mode.as_deref() {
-            None | Some("trinary") => RosMode::Trinary,
-            Some("scale") => RosMode::Scale,
-            Some("raw") => RosMode::Raw,
-            Some(other) => {
-                return Err(bad(format!(
-                    "mode {other:?} is not one of trinary, scale, raw"
-                )))
-            }
+        let mode = match field("mode") {
+            None => RosMode::Trinary,
+            Some(m) => match m.as_str() {
+                Some("trinary") => RosMode::Trinary,
+                Some("scale") => RosMode::Scale,
+                Some("raw") => RosMode::Raw,
+                _ => {
+                    return Err(bad(format!(
+                        "mode {} is not one of trinary, scale, raw",
+                        describe(m)
+                    )))
+                }
+            },
         };
         Ok(Self {
-            image: y.image,
-            resolution_m: y.resolution,
+            image,
+            resolution_m: resolution,
             origin_x_m: x,
             origin_y_m: yy,
             negate,
-            occupied_thresh: y.occupied_thresh,
-            free_thresh: y.free_thresh,
+            occupied_thresh,
+            free_thresh,
             mode,
         })
     }
@@ -219,6 +242,16 @@ impl RosMap {
             ImageError::Invalid(m) => RosMapError::Image(m),
             ImageError::TooLarge { cells, max_cells } => RosMapError::TooLarge { cells, max_cells },
         })?;
+        for (side, pixels) in [("wide", img.width), ("tall", img.height)] {
+            let span_m = f64::from(pixels) * info.resolution_m;
+            if span_m > MAX_MAP_SPAN_M {
+                return Err(RosMapError::Yaml(format!(
+                    "at resolution {} m the {pixels}-pixel image is {span_m:.0} m {side}, \
+                     more than the {MAX_MAP_SPAN_M} m a map may span",
+                    info.resolution_m
+                )));
+            }
+        }
         let mut occupancy = Vec::with_capacity(img.width as usize * img.height as usize);
         for y in 0..img.height {
             for x in 0..img.width {
@@ -372,10 +405,13 @@ mod tests {
                 ok.replace("[0, 0, 0]", "[0, 0]"),
                 "origin must be [x, y, yaw]",
             ),
-            (ok.replace("mode: scale", "mode: fancy"), "mode \"fancy\""),
+            (
+                ok.replace("mode: scale", "mode: fancy"),
+                "mode `fancy` is not",
+            ),
             (
                 ok.replace("0.05", "-1"),
-                "resolution must be a positive number",
+                "resolution must be a number of metres within 0.001..=10000, got -1",
             ),
             (
                 ok.replace("free_thresh: 0.25", "free_thresh: 0.7"),
@@ -383,9 +419,21 @@ mod tests {
             ),
             (
                 ok.replace("negate: false", "negate: 2"),
-                "negate must be 0 or 1",
+                "negate must be 0, 1, true or false, got `2`",
             ),
             (ok.replace("image: m.pgm\n", ""), "missing field `image`"),
+            (
+                format!("{ok}x: [[[[[1]]]]]\n"),
+                "line 8 nests deeper than the 4 levels",
+            ),
+            (
+                format!("{ok}y: &a 1\nz: *a\n"),
+                "line 8 has an anchor or alias (`&`)",
+            ),
+            (
+                format!("{ok}# {}\n", "-".repeat(16_400)),
+                "more than the 16384 a map file needs",
+            ),
         ] {
             let e = RosMapInfo::parse(&bad).unwrap_err().to_string();
             assert!(e.contains(says), "{bad}: {e}");

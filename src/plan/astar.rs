@@ -42,7 +42,7 @@ impl GlobalPlanner for AStar {
         budget: &Budget,
     ) -> Result<PlanOutcome, PlanError> {
         let options = problem.options;
-        let open = Opening::of(problem, self.kind());
+        let open = Opening::of(problem, self.kind(), budget)?;
         if let Some(none) = open.unreachable(problem, ws, 1.0) {
             return Ok(none);
         }

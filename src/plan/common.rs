@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use super::{metrics, search, smoothing, Metrics, PlanOutcome, PlanProblem, PlannerKind};
-use super::{NoPath, SoftCost, Terrain, Workspace};
+use super::{Budget, NoPath, SoftCost, Stopped, Terrain, Workspace};
 use crate::grid::hull::HullMap;
 
 /// What one query plans on: the hull's configuration space (when it has a
@@ -22,21 +22,22 @@ pub(crate) struct Setting {
 }
 
 impl Setting {
-    pub(crate) fn of(problem: &PlanProblem<'_>) -> Self {
+    pub(crate) fn of(problem: &PlanProblem<'_>, budget: &Budget) -> Result<Self, Stopped> {
         let options = problem.options;
         let r = problem.resolution_m;
         let required_cells = options.required_clearance_m() / r;
         let map = (required_cells > 0.0 || options.clearance_weight > 0.0)
-            .then(|| options.hull_map(problem.grid, r));
+            .then(|| options.hull_map_within(problem.grid, r, budget))
+            .transpose()?;
         let hull = map.clone().filter(|_| required_cells > 0.0);
         let soft = map.filter(|_| options.clearance_weight > 0.0);
-        Self {
+        Ok(Self {
             hull,
             soft,
             required_cells,
             weight: options.clearance_weight,
             decay_cells: options.clearance_decay_m / r,
-        }
+        })
     }
 
     /// What the search of `problem` runs on.
@@ -79,15 +80,19 @@ pub(crate) struct Opening {
 
 impl Opening {
     /// Starts the clock on `kind`'s plan of `problem`.
-    pub(crate) fn of(problem: &PlanProblem<'_>, kind: PlannerKind) -> Self {
-        Self {
+    pub(crate) fn of(
+        problem: &PlanProblem<'_>,
+        kind: PlannerKind,
+        budget: &Budget,
+    ) -> Result<Self, Stopped> {
+        Ok(Self {
             kind,
             started: Instant::now(),
             obstacle_rate: problem
                 .grid
                 .obstacle_rate_between(problem.start, problem.goal),
-            setting: Setting::of(problem),
-        }
+            setting: Setting::of(problem, budget)?,
+        })
     }
 
     /// The answer when the hull (or the point) cannot reach the goal at all:

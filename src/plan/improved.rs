@@ -61,7 +61,7 @@ impl GlobalPlanner for ImprovedAStar {
         budget: &Budget,
     ) -> Result<PlanOutcome, PlanError> {
         let options = problem.options;
-        let open = Opening::of(problem, self.kind());
+        let open = Opening::of(problem, self.kind(), budget)?;
         let own = options.improved;
         let weight = own
             .heuristic_weight

@@ -87,7 +87,7 @@ impl GlobalPlanner for Jps {
         if let Err(e) = self.check(problem.options) {
             panic!("jps was asked for an option it refuses: {}", e.detail);
         }
-        let open = Opening::of(problem, self.kind());
+        let open = Opening::of(problem, self.kind(), budget)?;
         if let Some(none) = open.unreachable(problem, ws, 1.0) {
             return Ok(none);
         }

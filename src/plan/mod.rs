@@ -10,7 +10,8 @@
 //!
 //! - [`kind`]: planner names and the registry's lookups.
 //! - [`options`]: the options of a query.
-//! - [`budget`]: deadlines and cancel flags, and how a search was stopped.
+//! - [`Budget`] and [`Stopped`] (from [`crate::budget`]): deadlines and
+//!   cancel flags, and how a search was stopped.
 //! - [`outcome`]: what a planner returns, and why no path was found.
 //! - `common`: what every planner's plan does around its search (the hull's
 //!   setting, smoothing and measuring the result).
@@ -20,7 +21,6 @@
 //! - `astar`, `improved`, [`jps`], [`theta`]: the planners.
 
 mod astar;
-pub mod budget;
 mod common;
 pub mod dense;
 mod improved;
@@ -36,8 +36,8 @@ pub mod theta;
 mod tighten;
 pub mod travel;
 
+pub use crate::budget::{Budget, Stopped};
 pub use astar::{AStar, AStarOptions};
-pub use budget::{Budget, Stopped};
 pub(crate) use common::{with_expanded, Opening};
 pub use improved::{improved_weight, ImprovedAStar, ImprovedOptions, DEFAULT_MIN_OBSTACLE_RATE};
 pub use kind::{PlannerKind, UnknownPlanner};

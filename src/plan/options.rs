@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::astar::AStarOptions;
 use super::improved::ImprovedOptions;
 use super::travel::{Objective, PowerModel, Travel, DEFAULT_CRUISE_SPEED_MPS};
+use crate::budget::{Budget, Stopped};
 use crate::grid::current::CurrentField;
 use crate::grid::hull::HullMap;
 use crate::grid::Grid;
@@ -100,10 +101,22 @@ impl PlanOptions {
     /// `resolution_m` cells): the hull plus margin, its centre clearances
     /// exact as far out as the soft cost reads them.
     pub fn hull_map(&self, grid: &Grid, resolution_m: f64) -> Arc<HullMap> {
+        self.hull_map_within(grid, resolution_m, &Budget::unlimited())
+            .expect("an unlimited budget never stops")
+    }
+
+    /// [`PlanOptions::hull_map`] within a request's budget.
+    pub fn hull_map_within(
+        &self,
+        grid: &Grid,
+        resolution_m: f64,
+        budget: &Budget,
+    ) -> Result<Arc<HullMap>, Stopped> {
         let radius_cells = self.required_clearance_m() / resolution_m;
-        grid.hull(
+        grid.hull_within(
             radius_cells,
             radius_cells + self.clearance_decay_m.max(0.0) / resolution_m,
+            budget,
         )
     }
 }

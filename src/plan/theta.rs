@@ -70,7 +70,7 @@ impl GlobalPlanner for ThetaStar {
                 e.detail
             );
         }
-        let open = Opening::of(problem, self.kind());
+        let open = Opening::of(problem, self.kind(), budget)?;
         if let Some(none) = open.unreachable(problem, ws, 1.0) {
             return Ok(none);
         }

@@ -353,16 +353,23 @@ impl Simulation {
     }
 
     /// Runs to the end unless the budget (deadline, cancel flag) stops it
-    /// first; the budget is checked before every tick (a clock read, against
-    /// tens of microseconds a tick), so a deadline holds to within one tick.
+    /// first. The budget is checked before every tick, with the longest
+    /// tick so far to spare: a tick cannot stop midway (the heaviest
+    /// controller's take a few hundred milliseconds), so one that would end
+    /// past the deadline is not begun, and the answer comes by the deadline.
     pub fn run_within(&mut self, budget: &Budget) -> Result<(), SimStopped> {
+        let mut longest = std::time::Duration::ZERO;
         while self.end.is_none() {
-            budget.check(self.tick).map_err(|stopped| SimStopped {
-                stopped,
-                t_s: self.t_s,
-                ticks: self.tick,
-            })?;
+            budget
+                .check_ahead(self.tick, longest)
+                .map_err(|stopped| SimStopped {
+                    stopped,
+                    t_s: self.t_s,
+                    ticks: self.tick,
+                })?;
+            let started = std::time::Instant::now();
             self.step();
+            longest = longest.max(started.elapsed());
         }
         Ok(())
     }

@@ -56,9 +56,13 @@ pub struct DecodedGrid {
 const LATTICE_SIDE: u32 = 64;
 
 /// Decodes a request body.
-pub fn decode_json_grid(body: &[u8], limits: &Limits) -> Result<DecodedGrid, RequestError> {
+pub fn decode_json_grid(
+    body: &[u8],
+    limits: &Limits,
+    budget: &crate::plan::Budget,
+) -> Result<DecodedGrid, RequestError> {
     let request: DecodeRequest = decode_json(body)?;
-    let located = request.grid.locate(limits, request.resolution_m)?;
+    let located = request.grid.locate(limits, request.resolution_m, budget)?;
     let (grid, location) = (&located.grid, &located.location);
     let lattice = location.georef.as_ref().map(|georef| {
         let step = grid

@@ -201,10 +201,12 @@ impl EndpointInput {
                 ))
             }
         };
-        let (col, row) = frame.cell_of(x_m, y_m);
-        if !grid.contains(col, row) {
-            return Err(outside(grid, pointer, &named, Some((col, row))));
-        }
+        let Some((col, row)) = frame
+            .checked_cell_of(x_m, y_m)
+            .filter(|&(col, row)| grid.contains(col, row))
+        else {
+            return Err(outside_frame(grid, frame, pointer, &named, (x_m, y_m)));
+        };
         let cell = Cell::new(col as u32, row as u32);
         if grid.is_free(cell) {
             return Ok(Resolved { cell, moved_m: 0.0 });
@@ -262,30 +264,54 @@ fn nearest_free(
     best
 }
 
-/// The error for an endpoint off the grid; `named` is the endpoint as
-/// given, `would_be` the cell a point would fall on.
-fn outside(grid: &Grid, pointer: &str, named: &str, would_be: Option<(i64, i64)>) -> RequestError {
+/// The error for a cell off the grid; `named` is the endpoint as given.
+fn outside(grid: &Grid, pointer: &str, named: &str) -> RequestError {
     RequestError::new(
         ErrorKind::InvalidEndpoint,
         pointer,
         format!(
-            "{} {named} is outside the {}×{} grid (x in 0..{}, y in 0..{}){}",
+            "{} {named} is outside the {}×{} grid (x in 0..{}, y in 0..{})",
             &pointer[1..],
             grid.width(),
             grid.height(),
             grid.width(),
             grid.height(),
-            would_be
-                .map(|(col, row)| format!(": it would be cell ({col}, {row})"))
-                .unwrap_or_default()
         ),
     )
+}
+
+/// The error for a point off the map, named in the map frame's metres.
+fn outside_frame(
+    grid: &Grid,
+    frame: &MapFrame,
+    pointer: &str,
+    named: &str,
+    (x_m, y_m): (f64, f64),
+) -> RequestError {
+    let which = &pointer[1..];
+    let (x0, x1, y0, y1) = frame.extent_m(grid.width());
+    let detail = if x_m.is_finite() && y_m.is_finite() {
+        format!(
+            "{which} {named} is outside the map: it lies at ({x_m:.3} m, {y_m:.3} m) in the map \
+             frame, and the {}×{} grid covers x_m {x0:.3}…{x1:.3} and y_m {y0:.3}…{y1:.3}",
+            grid.width(),
+            grid.height()
+        )
+    } else {
+        format!(
+            "{which} {named} is too far from the map to place in its frame (the {}×{} grid \
+             covers x_m {x0:.3}…{x1:.3} and y_m {y0:.3}…{y1:.3})",
+            grid.width(),
+            grid.height()
+        )
+    };
+    RequestError::new(ErrorKind::InvalidEndpoint, pointer, detail)
 }
 
 pub(crate) fn endpoint(grid: &Grid, input: CellInput, pointer: &str) -> Result<Cell, RequestError> {
     if !grid.contains(input.x, input.y) {
         let named = format!("({}, {})", input.x, input.y);
-        return Err(outside(grid, pointer, &named, None));
+        return Err(outside(grid, pointer, &named));
     }
     Ok(Cell::new(input.x as u32, input.y as u32))
 }

@@ -46,6 +46,24 @@ impl RequestError {
     }
 }
 
+impl RequestError {
+    /// The request's budget ran out (or it was cancelled) while `stage`
+    /// was under way: "decoding the grid", "burning the no-go zones".
+    pub fn stopped_in(stage: &str, s: Stopped) -> Self {
+        let (kind, detail) = match s {
+            Stopped::DeadlineExceeded { deadline_ms, .. } => (
+                ErrorKind::DeadlineExceeded,
+                format!("the request's deadline of {deadline_ms} ms passed while {stage}"),
+            ),
+            Stopped::Cancelled { .. } => (
+                ErrorKind::Cancelled,
+                format!("the request was cancelled while {stage}"),
+            ),
+        };
+        Self::new(kind, "", detail)
+    }
+}
+
 impl From<crate::sim::SimStopped> for RequestError {
     fn from(s: crate::sim::SimStopped) -> Self {
         // The planner's kind of stop, told as the simulation's.
@@ -106,7 +124,7 @@ where
     }
     result.map_err(|inner| {
         let pointer = path_to_pointer(&track.path());
-        let message = inner.to_string();
+        let message = in_contract_words(&inner.to_string());
         let kind = match inner.classify() {
             serde_json::error::Category::Data => ErrorKind::InvalidBody,
             // serde_json reports a number it cannot hold (1e999) as a syntax error;
@@ -116,6 +134,37 @@ where
         };
         RequestError::new(kind, pointer, message)
     })
+}
+
+/// A decoding error in the contract's words: serde names the Rust type it
+/// expected (`expected i64`, `integer ... as u128`); a client reads what
+/// kind of number the field takes instead.
+fn in_contract_words(message: &str) -> String {
+    const TYPES: [(&str, &str); 10] = [
+        ("i64", "a whole number"),
+        ("i32", "a whole number"),
+        ("u64", "a whole number of 0 or more"),
+        ("usize", "a whole number of 0 or more"),
+        ("u32", "a whole number from 0 to 4294967295"),
+        ("u16", "a whole number from 0 to 65535"),
+        ("u8", "a whole number from 0 to 255"),
+        ("f64", "a number"),
+        ("f32", "a number"),
+        ("u128", "a whole number"),
+    ];
+    let mut out = message.replace("` as u128", "`").replace("` as i128", "`");
+    for (rust, words) in TYPES {
+        for end in [" ", ","] {
+            out = out.replace(
+                &format!("expected {rust}{end}"),
+                &format!("expected {words}{end}"),
+            );
+        }
+        if let Some(head) = out.strip_suffix(&format!("expected {rust}")) {
+            out = format!("{head}expected {words}");
+        }
+    }
+    out
 }
 
 fn escape_pointer(token: &str) -> String {

@@ -77,6 +77,8 @@ pub fn geojson(response: &PlanResponse) -> Result<Value, RequestError> {
 /// that found one: one NAV_WAYPOINT (frame 3, altitude relative to home)
 /// per waypoint, at `altitude_m` (negative: a depth), home at the first.
 pub fn qgc_plan(response: &PlanResponse, altitude_m: f64) -> Result<Value, RequestError> {
+    // A depth of 0 comes in as −0: adding +0 makes it the altitude 0.
+    let altitude_m = altitude_m + 0.0;
     if response.grid.georef.is_none() {
         return Err(not_georeferenced("A QGroundControl plan"));
     }

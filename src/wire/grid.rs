@@ -16,6 +16,7 @@ use crate::grid::frame::MapFrame;
 use crate::grid::geo::{Georef, GeorefError, LatLon};
 use crate::grid::ros::{RosMap, RosMapError};
 use crate::grid::{Grid, GridError, OccupancyOptions};
+use crate::plan::Budget;
 
 /// Largest accepted `resolution_m`, metres.
 pub const MAX_RESOLUTION_M: f64 = 1.0e6;
@@ -190,12 +191,17 @@ impl GridSummary {
 impl GridInput {
     /// Builds the grid from whichever single form is present.
     pub fn build(&self, limits: &Limits) -> Result<Grid, RequestError> {
-        self.build_framed(limits).map(|g| g.grid)
+        self.build_framed(limits, &Budget::unlimited())
+            .map(|g| g.grid)
     }
 
     /// [`GridInput::build`], with the map frame when the form carries one
-    /// (a ROS map's YAML).
-    pub fn build_framed(&self, limits: &Limits) -> Result<FramedGrid, RequestError> {
+    /// (a ROS map's YAML), within the request's budget.
+    pub fn build_framed(
+        &self,
+        limits: &Limits,
+        budget: &Budget,
+    ) -> Result<FramedGrid, RequestError> {
         let grid_err = |e: GridError| {
             let kind = if matches!(e, GridError::TooLarge { .. }) {
                 ErrorKind::GridTooLarge
@@ -243,7 +249,7 @@ impl GridInput {
             (None, None, Some(text), None, None) => {
                 plain(Grid::from_movingai(text, limits.max_cells))
             }
-            (None, None, None, Some(m), None) => m.build(limits),
+            (None, None, None, Some(m), None) => m.build(limits, budget),
             (None, None, None, None, Some(b)) => {
                 if self.georef.is_some() {
                     return Err(RequestError::new(
@@ -252,7 +258,7 @@ impl GridInput {
                         "a bathymetry carries its own georeference: leave `georef` out",
                     ));
                 }
-                return b.build(limits);
+                return b.build(limits, budget);
             }
             _ => Err(RequestError::new(
                 ErrorKind::InvalidGrid,
@@ -260,6 +266,9 @@ impl GridInput {
                 "give exactly one of `rows`, `occupancy`, `movingai`, `ros_map` or `bathymetry`",
             )),
         }?;
+        budget
+            .check(0)
+            .map_err(|s| RequestError::stopped_in(DECODING, s))?;
         match &self.georef {
             None => Ok(built),
             Some(g) => g.apply(built),
@@ -272,8 +281,9 @@ impl GridInput {
         &self,
         limits: &Limits,
         resolution_m: Option<f64>,
+        budget: &Budget,
     ) -> Result<LocatedGrid, RequestError> {
-        let built = self.build_framed(limits)?;
+        let built = self.build_framed(limits, budget)?;
         let resolution_m = resolution(resolution_m, built.frame.as_ref())?;
         let frame = built
             .frame
@@ -344,8 +354,11 @@ impl GeorefInput {
     }
 }
 
+/// The stage the budget names when it runs out while a grid is read.
+const DECODING: &str = "decoding the grid";
+
 impl BathymetryInput {
-    fn build(&self, limits: &Limits) -> Result<FramedGrid, RequestError> {
+    fn build(&self, limits: &Limits, budget: &Budget) -> Result<FramedGrid, RequestError> {
         let at = |field: &str| format!("/grid/bathymetry/{field}");
         let min_depth_m =
             super::error::check_range(self.min_depth_m, &at("min_depth_m"), 0.0, 12_000.0, true)?;
@@ -363,9 +376,15 @@ impl BathymetryInput {
             };
             RequestError::new(kind, at("esri_ascii"), e.to_string())
         })?;
-        let b = bathymetry::resample(&raster, min_depth_m, resolution_m, limits.max_cells)
+        budget
+            .check(0)
+            .map_err(|s| RequestError::stopped_in(DECODING, s))?;
+        let b = bathymetry::resample(&raster, min_depth_m, resolution_m, limits.max_cells, budget)
             .map_err(|e| {
                 let (kind, field) = match e {
+                    BathymetryError::Stopped(s) => {
+                        return RequestError::stopped_in("resampling the bathymetry", s)
+                    }
                     BathymetryError::TooLarge { .. } => (ErrorKind::GridTooLarge, "resolution_m"),
                     _ => (ErrorKind::InvalidGrid, "esri_ascii"),
                 };
@@ -381,7 +400,7 @@ impl BathymetryInput {
 }
 
 impl RosMapInput {
-    fn build(&self, limits: &Limits) -> Result<FramedGrid, RequestError> {
+    fn build(&self, limits: &Limits, budget: &Budget) -> Result<FramedGrid, RequestError> {
         let at = |field: &str| format!("/grid/ros_map/{field}");
         let bytes = base64::engine::general_purpose::STANDARD
             .decode(self.image_base64.trim())
@@ -392,6 +411,9 @@ impl RosMapInput {
                     format!("image_base64 is not base64: {e}"),
                 )
             })?;
+        budget
+            .check(0)
+            .map_err(|s| RequestError::stopped_in(DECODING, s))?;
         let map = RosMap::load(&self.yaml, &bytes, limits.max_cells).map_err(|e| {
             let (kind, field) = match e {
                 RosMapError::Yaml(_) => (ErrorKind::InvalidGrid, "yaml"),

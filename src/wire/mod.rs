@@ -69,7 +69,8 @@ pub fn simulate(
     max_obstacles: usize,
     budget: &Budget,
 ) -> Result<SimResponse, RequestError> {
-    let (setup, location) = scenarios::resolve(request)?.validate_located(limits, max_obstacles)?;
+    let (setup, location) =
+        scenarios::resolve(request)?.validate_located(limits, max_obstacles, budget)?;
     let parameters = RunParameters::of(&setup);
     let grid = GridSummary::located(&setup.grid, &location);
     let (start, goal) = (setup.start, setup.goal);

@@ -69,6 +69,9 @@ pub struct OptionsInput {
 
 /// Fastest accepted cruise speed, m/s (an AUV cruises at 1–2.5 m/s).
 pub const MAX_CRUISE_SPEED_MPS: f64 = 10.0;
+/// Slowest `cruise_speed_mps`: 1 cm/s (slower, the times of a large map
+/// stop meaning anything: a 1200 km crossing already takes four years).
+pub const MIN_CRUISE_SPEED_MPS: f64 = 0.01;
 /// Largest accepted power of the power model, W.
 pub const MAX_POWER_W: f64 = 1.0e4;
 
@@ -152,9 +155,9 @@ impl OptionsInput {
                 check_range(
                     v,
                     "/options/cruise_speed_mps",
-                    0.0,
+                    MIN_CRUISE_SPEED_MPS,
                     MAX_CRUISE_SPEED_MPS,
-                    false,
+                    true,
                 )
             })
             .transpose()?

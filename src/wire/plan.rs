@@ -138,11 +138,21 @@ pub struct ValidatedPlan {
 impl PlanRequest {
     /// Validates every field, in document order.
     pub fn validate(&self, limits: &Limits) -> Result<ValidatedPlan, RequestError> {
-        let located = self.grid.locate(limits, self.resolution_m)?;
+        self.validate_within(limits, &Budget::unlimited())
+    }
+
+    /// [`PlanRequest::validate`] within the request's budget: decoding the
+    /// grid and burning its zones stop when it runs out.
+    pub fn validate_within(
+        &self,
+        limits: &Limits,
+        budget: &Budget,
+    ) -> Result<ValidatedPlan, RequestError> {
+        let located = self.grid.locate(limits, self.resolution_m, budget)?;
         let (mut grid, location, resolution_m) =
             (located.grid, located.location, located.resolution_m);
         if let Some(no_go) = &self.no_go {
-            crate::grid::zones::burn(&mut grid, &no_go.zones(&location)?);
+            super::zones::burn_into(&mut grid, no_go, &location, budget)?;
         }
         let tolerance_m = self.options.endpoint_tolerance_m(resolution_m)?;
         let start = self
@@ -276,7 +286,7 @@ pub fn plan_json(
     budget: &Budget,
 ) -> Result<PlanResponse, RequestError> {
     let request: PlanRequest = decode_json(body)?;
-    request.validate(limits)?.run(ws, budget)
+    request.validate_within(limits, budget)?.run(ws, budget)
 }
 
 #[cfg(test)]

@@ -13,7 +13,7 @@ use super::grid::{endpoint, EndpointInput, GeoPoint, GridInput, GridSummary, Loc
 use super::obstacles::{validate_obstacle, ObstacleInput, StaticEventInput};
 use super::plan::PlanResult;
 use super::plan::{OptionsInput, MAX_CLEARANCE_CELLS};
-use crate::plan::PlannerKind;
+use crate::plan::{Budget, PlannerKind};
 use crate::sim::dwa::DwaParams;
 use crate::sim::obstacles::MovingObstacle;
 use crate::sim::vehicle::VehicleParams;
@@ -162,15 +162,17 @@ impl SimRequest {
     /// Validates every field of a full request (a scenario's already
     /// resolved: see [`super::scenarios::resolve`]).
     pub fn validate(self, limits: &Limits, max_obstacles: usize) -> Result<SimSetup, RequestError> {
-        self.validate_located(limits, max_obstacles)
+        self.validate_located(limits, max_obstacles, &Budget::unlimited())
             .map(|(setup, _)| setup)
     }
 
-    /// [`SimRequest::validate`], with where the grid lies.
+    /// [`SimRequest::validate`] within the request's budget, with where the
+    /// grid lies.
     pub fn validate_located(
         self,
         limits: &Limits,
         max_obstacles: usize,
+        budget: &Budget,
     ) -> Result<(SimSetup, Location), RequestError> {
         let request = self;
         if let Some(name) = &request.scenario {
@@ -191,11 +193,11 @@ impl SimRequest {
             .grid
             .as_ref()
             .ok_or_else(|| missing("grid"))?
-            .locate(limits, request.resolution_m)?;
+            .locate(limits, request.resolution_m, budget)?;
         let (mut grid, location, resolution_m) =
             (located.grid, located.location, located.resolution_m);
         if let Some(no_go) = &request.no_go {
-            crate::grid::zones::burn(&mut grid, &no_go.zones(&location)?);
+            super::zones::burn_into(&mut grid, no_go, &location, budget)?;
         }
         let tolerance_m = request
             .options

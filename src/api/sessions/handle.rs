@@ -105,7 +105,7 @@ impl Session {
                     .with_deadline(std::time::Instant::now(), config.plan_deadline());
                 let submitted = self.state.compute.submit(move || {
                     let (setup, location) = crate::wire::scenarios::resolve(*request)?
-                        .validate_located(&limits, max_obstacles)?;
+                        .validate_located(&limits, max_obstacles, &budget)?;
                     let parameters = RunParameters::of(&setup);
                     let sim = Simulation::new_within(setup, &budget)?;
                     Ok::<_, crate::wire::RequestError>((parameters, sim, location))

@@ -1,5 +1,9 @@
-//! What a search may run under (a deadline, a cancel flag), and how it was
-//! stopped.
+//! What a request's work runs under (a deadline, a cancel flag), and how
+//! it was stopped. Every stage that can take long on a client's input
+//! checks it: decoding, resampling, burning zones, the configuration
+//! space, the search, smoothing and the answer; each stage checks often
+//! enough (every row, every few thousand expansions) that a stopped
+//! request frees its thread within milliseconds of its deadline.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -55,6 +59,26 @@ impl Budget {
     pub fn with_cancel_flag(mut self, flag: Arc<AtomicBool>) -> Self {
         self.cancel = Some(flag);
         self
+    }
+
+    /// The deadline, ms from the request's arrival (`None`: unlimited).
+    pub fn deadline_ms(&self) -> Option<u64> {
+        self.deadline.map(|(_, ms)| ms)
+    }
+
+    /// `Err` once the deadline is less than `ahead` away, or the flag is
+    /// set: for work that cannot stop midway, before a piece that takes
+    /// about `ahead` (a simulation's tick), so that it ends by the deadline.
+    pub fn check_ahead(&self, expanded: u64, ahead: Duration) -> Result<(), Stopped> {
+        match self.deadline {
+            Some((at, deadline_ms)) if Instant::now() + ahead >= at => {
+                Err(Stopped::DeadlineExceeded {
+                    deadline_ms,
+                    expanded,
+                })
+            }
+            _ => self.check(expanded),
+        }
     }
 
     /// `Err` once the deadline has passed or the flag is set.
