@@ -877,6 +877,13 @@ const INVALID_BODY: &str = "urn:auv-planner:problem:invalid-body";
 const DEADLINE: &str = "urn:auv-planner:problem:deadline-exceeded";
 const MIB: u64 = 1 << 20;
 
+/// What `copies` plans of `body` at once may add to the server's memory:
+/// each at most twice its body and its grid's documented bound (100 MiB
+/// for a 2048² map; README, limits).
+fn request_bound(body: &str, copies: u64) -> u64 {
+    copies * (2 * body.len() as u64 + 100 * MIB)
+}
+
 /// A ROS map of 8 × 8 free pixels with `extra` appended to its YAML.
 fn ros_plan(extra: &str) -> String {
     use base64::Engine as _;
@@ -964,14 +971,15 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
     // and 99 999 vertices 1800 cells across: burned in well under a second.
     for (n, r) in [(20_000, 150.0), (99_999, 900.0)] {
         let zone = json!({"type": "Polygon", "coordinates": [ring_round(1024.0, 1024.0, r, n)]});
+        let body = open_map_with(zone);
         let took = stage_attack(
             &server,
             &format!("a {n}-vertex ring"),
-            &open_map_with(zone),
+            &body,
             1,
             200,
             "",
-            160 * MIB,
+            request_bound(&body, 1),
         )
         .await;
         assert!(took < PLAN_DEADLINE, "{took:?}");
@@ -991,27 +999,29 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
             .collect();
         open_map_with(json!({"type": "MultiPolygon", "coordinates": polygons}))
     };
+    let short = slivers(200.0);
     let took = stage_attack(
         &server,
         "24 999 short slivers",
-        &slivers(200.0),
+        &short,
         1,
         200,
         "",
-        160 * MIB,
+        request_bound(&short, 1),
     )
     .await;
     assert!(took < PLAN_DEADLINE, "{took:?}");
     // The same across every row (before: about 45 minutes of a thread):
     // more than the deadline allows, stopped at it, two at once.
+    let tall = slivers(1900.0);
     stage_attack(
         &server,
         "24 999 slivers across every row",
-        &slivers(1900.0),
+        &tall,
         2,
         503,
         DEADLINE,
-        320 * MIB,
+        request_bound(&tall, 2),
     )
     .await;
     // A zigzag of 99 993 edges, each across every row: more work than the
@@ -1022,15 +1032,15 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
     // Closed round the outside, so that it crosses nothing.
     let last = zigzag[zigzag.len() - 1][0];
     zigzag.extend([[last, 2100.0], [-1.0, 2100.0], [-1.0, -1.0], zigzag[0]]);
-    let zone = json!({"type": "Polygon", "coordinates": [zigzag]});
+    let zigzag = open_map_with(json!({"type": "Polygon", "coordinates": [zigzag]}));
     stage_attack(
         &server,
         "a zigzag across every row",
-        &open_map_with(zone),
+        &zigzag,
         2,
         503,
         DEADLINE,
-        320 * MIB,
+        request_bound(&zigzag, 2),
     )
     .await;
     survived(server, "heavy zones on 2048²").await;
