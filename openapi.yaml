@@ -996,9 +996,15 @@ components:
         No-go zones: a GeoJSON (RFC 7946) Polygon or MultiPolygon, or a
         FeatureCollection of them, with holes. Positions are `[lon, lat]`
         (WGS-84 degrees) on a georeferenced grid, map-frame metres `[x, y]`
-        otherwise. Every cell a zone touches is blocked before
-        planning (the hull keeps its clearance from them as from any
-        blocked cell). At most 100 000 positions.
+        otherwise; a third number in a position (an altitude) is read
+        and dropped. Edges are straight in lon/lat on a georeferenced
+        grid (RFC 7946), straight in the map frame otherwise. Every cell
+        a zone touches is blocked before planning (the hull keeps its
+        clearance from them as from any blocked cell). At most 100 000
+        positions, counted as they are read; a ring must not cross
+        itself or another, holes lie inside their outer ring, and an
+        edge may not span more than 180° of longitude (split a zone
+        across the antimeridian, RFC 7946 §3.1.9): else 422 at the ring.
       oneOf:
         - $ref: "#/components/schemas/GeoPolygon"
         - $ref: "#/components/schemas/GeoMultiPolygon"
@@ -1030,7 +1036,7 @@ components:
           type: array
           minItems: 1
           description: The outer ring, then the holes; each ring four or more positions, its last the same as its first.
-          items: { type: array, minItems: 4, items: { type: array, minItems: 2, maxItems: 2, items: { type: number } } }
+          items: { type: array, minItems: 4, items: { type: array, minItems: 2, maxItems: 3, items: { type: number } } }
     GeoMultiPolygon:
       type: object
       additionalProperties: false
@@ -1042,7 +1048,7 @@ components:
           items:
             type: array
             minItems: 1
-            items: { type: array, minItems: 4, items: { type: array, minItems: 2, maxItems: 2, items: { type: number } } }
+            items: { type: array, minItems: 4, items: { type: array, minItems: 2, maxItems: 3, items: { type: number } } }
     PointM:
       type: object
       additionalProperties: false
