@@ -963,6 +963,18 @@ fn ring_round(cx: f64, cy: f64, r: f64, n: usize) -> Vec<[f64; 2]> {
     ring
 }
 
+/// A plan across the open 2048² map with a zigzag zone of 99 993 edges,
+/// each across every row: more burning than the deadline allows.
+fn zigzag_plan() -> String {
+    let mut zigzag: Vec<[f64; 2]> = (0..99_990)
+        .map(|i| [0.02 * f64::from(i), if i % 2 == 0 { -1.0 } else { 2049.0 }])
+        .collect();
+    // Closed round the outside, so that it crosses nothing.
+    let last = zigzag[zigzag.len() - 1][0];
+    zigzag.extend([[last, 2100.0], [-1.0, 2100.0], [-1.0, -1.0], zigzag[0]]);
+    open_map_with(json!({"type": "Polygon", "coordinates": [zigzag]}))
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
     let _serial = serial().await;
@@ -1026,13 +1038,7 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
     .await;
     // A zigzag of 99 993 edges, each across every row: more work than the
     // deadline allows, stopped at it, two at once.
-    let mut zigzag: Vec<[f64; 2]> = (0..99_990)
-        .map(|i| [0.02 * f64::from(i), if i % 2 == 0 { -1.0 } else { 2049.0 }])
-        .collect();
-    // Closed round the outside, so that it crosses nothing.
-    let last = zigzag[zigzag.len() - 1][0];
-    zigzag.extend([[last, 2100.0], [-1.0, 2100.0], [-1.0, -1.0], zigzag[0]]);
-    let zigzag = open_map_with(json!({"type": "Polygon", "coordinates": [zigzag]}));
+    let zigzag = zigzag_plan();
     stage_attack(
         &server,
         "a zigzag across every row",
@@ -1081,13 +1087,7 @@ async fn a_flood_behind_busy_threads_is_bounded_in_bytes_and_expires() {
     let server = Binary::start(&[]);
     let addr = server.addr.clone();
     // Both threads busy to the deadline.
-    let mut zigzag: Vec<[f64; 2]> = (0..99_990)
-        .map(|i| [0.02 * f64::from(i), if i % 2 == 0 { -1.0 } else { 2049.0 }])
-        .collect();
-    // Closed round the outside, so that it crosses nothing.
-    let last = zigzag[zigzag.len() - 1][0];
-    zigzag.extend([[last, 2100.0], [-1.0, 2100.0], [-1.0, -1.0], zigzag[0]]);
-    let heavy = open_map_with(json!({"type": "Polygon", "coordinates": [zigzag]}));
+    let heavy = zigzag_plan();
     let busy: Vec<_> = (0..2)
         .map(|_| tokio::spawn(post_plan_owned(addr.clone(), heavy.clone())))
         .collect();

@@ -40,19 +40,7 @@ pub enum RingError {
 /// Checks `rings` (closed: the last position equals the first), the outer
 /// ring first.
 pub fn check(rings: &[Vec<Point2<f64>>], budget: &Budget) -> Result<(), RingError> {
-    let mut edges = Vec::new();
-    for (r, ring) in rings.iter().enumerate() {
-        for (j, w) in ring.windows(2).enumerate() {
-            if w[0] != w[1] {
-                edges.push(Edge {
-                    ring: r,
-                    index: j,
-                    a: w[0],
-                    b: w[1],
-                });
-            }
-        }
-    }
+    let edges = edges_of(rings);
     crossings(&edges, rings, budget)?;
     // No ring crosses another: a hole is inside the outer ring exactly when
     // one of its positions off the outer ring's outline is.
@@ -67,6 +55,24 @@ pub fn check(rings: &[Vec<Point2<f64>>], budget: &Budget) -> Result<(), RingErro
         }
     }
     Ok(())
+}
+
+/// The rings' edges of non-zero length, numbered within their ring.
+fn edges_of(rings: &[Vec<Point2<f64>>]) -> Vec<Edge> {
+    let mut edges = Vec::new();
+    for (r, ring) in rings.iter().enumerate() {
+        for (j, w) in ring.windows(2).enumerate() {
+            if w[0] != w[1] {
+                edges.push(Edge {
+                    ring: r,
+                    index: j,
+                    a: w[0],
+                    b: w[1],
+                });
+            }
+        }
+    }
+    edges
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -391,19 +397,7 @@ mod tests {
 
     /// Whether any two edges cross, by testing every pair.
     fn any_pair_crosses(rings: &[Vec<Point2<f64>>]) -> bool {
-        let mut edges = Vec::new();
-        for (r, ring) in rings.iter().enumerate() {
-            for (j, w) in ring.windows(2).enumerate() {
-                if w[0] != w[1] {
-                    edges.push(Edge {
-                        ring: r,
-                        index: j,
-                        a: w[0],
-                        b: w[1],
-                    });
-                }
-            }
-        }
+        let edges = edges_of(rings);
         (0..edges.len()).any(|i| {
             (i + 1..edges.len()).any(|j| {
                 let (e, f) = (&edges[i], &edges[j]);
@@ -476,22 +470,7 @@ mod tests {
                     (cx + 8.0, cy),
                 ]));
             }
-            let edges: Vec<Edge> = rings
-                .iter()
-                .enumerate()
-                .flat_map(|(r, ring)| {
-                    ring.windows(2)
-                        .enumerate()
-                        .filter(|(_, w)| w[0] != w[1])
-                        .map(move |(j, w)| Edge {
-                            ring: r,
-                            index: j,
-                            a: w[0],
-                            b: w[1],
-                        })
-                        .collect::<Vec<_>>()
-                })
-                .collect();
+            let edges = edges_of(&rings);
             let swept = crossings(&edges, &rings, &Budget::unlimited()).is_err();
             let every_pair = any_pair_crosses(&rings);
             crossing += usize::from(every_pair);
