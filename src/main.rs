@@ -455,7 +455,9 @@ fn plan(args: PlanArgs) -> Result<(), String> {
         .map_err(|e| describe(&e))?;
     let value = match args.export {
         None => serde_json::to_value(&response).map_err(|e| e.to_string())?,
-        Some(ExportArg::Geojson) => wire::export::geojson(&response).map_err(|e| describe(&e))?,
+        Some(ExportArg::Geojson) => {
+            wire::export::geojson(&response, &Budget::unlimited()).map_err(|e| describe(&e))?
+        }
         Some(ExportArg::Qgc) => {
             wire::export::qgc_plan(&response, -args.depth_m).map_err(|e| describe(&e))?
         }

@@ -552,8 +552,50 @@ async fn the_largest_answers_to_clients_that_never_read_are_let_go() {
     survived(server, "four unread answers of the largest size").await;
 }
 
-/// Corridors of the largest serpentine whose answer fits the limit.
-const SERPENTINE_CORRIDORS: usize = 320;
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn placing_and_writing_a_large_answer_stop_at_the_deadline() {
+    let _serial = serial().await;
+    // A deadline that the decoding and the search meet (a tenth of a second
+    // here) and the answer does not: classic A*'s path along a
+    // georeferenced serpentine, 492 000 points, takes about a second to
+    // place on the Earth and as long to write.
+    let deadline = Duration::from_millis(600);
+    let server = Binary::start(&["--plan-deadline-ms", "600"]);
+    let mut body: Value = serde_json::from_str(&serpentine(SERPENTINE_CORRIDORS)).unwrap();
+    body["grid"]["georef"] = json!({"origin": {"lat": 36.6, "lon": -122.2}, "resolution_m": 10});
+    body["planners"] = json!(["astar"]);
+    let t = Instant::now();
+    let res = reqwest::Client::new()
+        .post(format!("http://{}/api/v1/plan", server.addr))
+        .header("content-type", "application/json")
+        .body(body.to_string())
+        .send()
+        .await
+        .unwrap();
+    let status = res.status().as_u16();
+    let problem: Value = res.json().await.unwrap();
+    let took = t.elapsed();
+    let freed = threads_free(&server.addr).await;
+    let detail = problem["detail"].as_str().unwrap_or_default();
+    eprintln!("a large answer: {status} after {took:?}, threads free {freed:?} later: {detail}");
+    assert_eq!((status, problem["type"].as_str()), (503, Some(DEADLINE)));
+    assert!(
+        detail.ends_with("while putting the paths in map and Earth coordinates")
+            || detail.ends_with("while writing the answer"),
+        "stopped after the search: {detail}"
+    );
+    assert!(took <= deadline + deadline / 10, "answered after {took:?}");
+    assert!(
+        freed <= FREED_WITHIN,
+        "threads busy {freed:?} after the answer"
+    );
+    survived(server, "a large answer past its deadline").await;
+}
+
+/// Corridors of the largest serpentine whose answer fits the limit: classic
+/// A*'s path of about 492 000 cells listed as cells, in metres and raw,
+/// and improved A*'s raw path, 1.97 M points of 2 M.
+const SERPENTINE_CORRIDORS: usize = 240;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn made_up_methods_share_one_metrics_label() {

@@ -606,7 +606,7 @@ async fn start_on_the_goal_is_a_path_of_length_zero() {
 async fn an_answer_over_the_response_bound_is_refused_with_the_reason() {
     // A serpentine of 1000 rows: walls on every other row, each with its gap
     // at the other end, so each planner's raw path visits about half a
-    // million cells (more than 2 000 000 in all with both planners' paths).
+    // million cells (more than 2 000 000 points in all with both planners' paths).
     let (w, h) = (2000usize, 1000usize);
     let rows: Vec<String> = (0..h)
         .map(|y| {

@@ -266,13 +266,29 @@ async fn the_session_limit_is_enforced_and_disconnects_free_slots() {
     server.stop().await;
 }
 
+/// A session socket whose receive buffer is a few kilobytes: the server's
+/// messages back up on it as soon as the client stops reading.
+async fn connect_narrow(server: &LoopbackServer) -> Ws {
+    let socket = tokio::net::TcpSocket::new_v4().unwrap();
+    socket.set_recv_buffer_size(4096).unwrap();
+    let stream = socket.connect(server.addr).await.unwrap();
+    let (ws, _) = tokio_tungstenite::client_async(
+        format!("ws://{}/api/v1/sessions", server.addr),
+        tokio_tungstenite::MaybeTlsStream::Plain(stream),
+    )
+    .await
+    .unwrap();
+    ws
+}
+
 #[tokio::test]
 async fn a_slow_client_loses_states_but_no_event_and_the_summary() {
     let server = common::start_server(Config::default()).await;
-    let mut ws = connect(&server).await;
+    let mut ws = connect_narrow(&server).await;
     // A slow vehicle that cannot arrive (and, with a long stall time, is
-    // not declared stalled): 3000 ticks, each state listing 32
-    // obstacles (several kB), far more than the queue and socket buffers hold.
+    // not declared stalled): 6000 ticks, each state listing 32 obstacles
+    // (about 4 kB, 24 MB in all), far more than the server's queue and
+    // its socket's send buffer hold while the client reads nothing.
     let obstacles: Vec<Value> = (0..32)
         .map(|i| json!({"id": format!("far-{i}"), "position_m": {"x": 1000.0 + f64::from(i), "y": 1000.0},
                         "velocity_mps": {"x": 0.0, "y": 0.0}, "radius_m": 0.5}))
@@ -280,14 +296,14 @@ async fn a_slow_client_loses_states_but_no_event_and_the_summary() {
     send(
         &mut ws,
         json!({"type": "start", "scenario": "paper-30x30", "vehicle": {"max_surge_mps": 0.001, "radius_m": 0.25},
-               "obstacles": obstacles, "max_time_s": 300, "stall_time_s": 1000, "time_scale": 0}),
+               "obstacles": obstacles, "max_time_s": 600, "stall_time_s": 1000, "time_scale": 0}),
     )
     .await;
     // Read nothing for a while: the server must neither stall forever nor buffer it all.
     tokio::time::sleep(Duration::from_secs(3)).await;
     let (summary, seen) = until(&mut ws, "summary").await;
     let states = seen.iter().filter(|v| v["type"] == "state").count();
-    assert!(states < 3000, "{states} states: none was dropped");
+    assert!(states < 6000, "{states} states: none was dropped");
     let kinds: Vec<&str> = seen
         .iter()
         .filter(|v| v["type"] == "event")

@@ -125,16 +125,19 @@ impl PlanFormat {
         }
     }
 
-    /// The answer in this format.
-    fn encode(self, response: &wire::PlanResponse) -> Result<Vec<u8>, wire::RequestError> {
-        let bytes = match self {
-            Self::Json => serde_json::to_vec(response),
-            Self::GeoJson => serde_json::to_vec(&wire::export::geojson(response)?),
+    /// The answer in this format, written within the budget.
+    fn encode(
+        self,
+        response: &wire::PlanResponse,
+        budget: &Budget,
+    ) -> Result<Vec<u8>, wire::RequestError> {
+        match self {
+            Self::Json => wire::encode_json(response, budget),
+            Self::GeoJson => wire::encode_json(&wire::export::geojson(response, budget)?, budget),
             Self::Qgc { altitude_m } => {
-                serde_json::to_vec(&wire::export::qgc_plan(response, altitude_m)?)
+                wire::encode_json(&wire::export::qgc_plan(response, altitude_m)?, budget)
             }
-        };
-        Ok(bytes.expect("plan answers serialise"))
+        }
     }
 }
 
@@ -162,7 +165,7 @@ pub(super) async fn plan(
                         observed
                             .metrics
                             .record_plans(response.results.iter().map(|r| &r.outcome));
-                        format.encode(&response)
+                        format.encode(&response, budget)
                     });
                 if ws.capacity_cells() > RETAINED_WORKSPACE_CELLS {
                     *ws = Workspace::new();
@@ -188,7 +191,7 @@ pub(super) async fn decode_grid(
     respond(
         compute(&state, &headers, body, deadline, move |bytes, budget| {
             wire::decode::decode_json_grid(bytes, &limits, budget)
-                .map(|g| serde_json::to_vec(&g).expect("decoded grids serialise"))
+                .and_then(|g| wire::encode_json(&g, budget))
         })
         .await,
         "application/json",
@@ -207,9 +210,8 @@ pub(super) async fn simulate(
     let deadline = state.config.simulate_deadline();
     respond(
         compute(&state, &headers, body, deadline, move |bytes, budget| {
-            crate::wire::simulate_json(bytes, &limits, max_obstacles, budget).map(|response| {
-                serde_json::to_vec(&response).expect("simulation responses serialise")
-            })
+            crate::wire::simulate_json(bytes, &limits, max_obstacles, budget)
+                .and_then(|response| wire::encode_json(&response, budget))
         })
         .await,
         "application/json",

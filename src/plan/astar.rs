@@ -69,7 +69,7 @@ impl GlobalPlanner for AStar {
             !options.astar.allow_corner_cutting,
             1.0,
             false,
-        );
+        )?;
         Ok(with_expanded(planned, problem, ws))
     }
 }

@@ -74,6 +74,8 @@ impl Setting {
 pub(crate) struct Opening {
     kind: PlannerKind,
     started: Instant,
+    /// The request's budget, which smoothing spends too.
+    budget: Budget,
     pub(crate) obstacle_rate: f64,
     pub(crate) setting: Setting,
 }
@@ -88,6 +90,7 @@ impl Opening {
         Ok(Self {
             kind,
             started: Instant::now(),
+            budget: budget.clone(),
             obstacle_rate: problem
                 .grid
                 .obstacle_rate_between(problem.start, problem.goal),
@@ -117,10 +120,10 @@ impl Opening {
         Some(with_expanded(none, problem, ws))
     }
 
-    /// The answer of a finished search: smoothed when asked, measured.
-    /// `grid_moves`: the search's path is made of the grid's own moves
-    /// without cutting a corner (so, unsmoothed, it keeps half a cell from
-    /// every blocked square).
+    /// The answer of a finished search: smoothed when asked (within the
+    /// budget), measured. `grid_moves`: the search's path is made of the
+    /// grid's own moves without cutting a corner (so, unsmoothed, it keeps
+    /// half a cell from every blocked square).
     pub(crate) fn finish(
         &self,
         problem: &PlanProblem<'_>,
@@ -129,7 +132,7 @@ impl Opening {
         grid_moves: bool,
         weight: f64,
         fallback_used: bool,
-    ) -> PlanOutcome {
+    ) -> Result<PlanOutcome, Stopped> {
         let path = Finished {
             outcome,
             smoothing,
@@ -137,7 +140,7 @@ impl Opening {
             weight,
             fallback_used,
         };
-        finish(problem, self.kind, path, self.obstacle_rate, self.started)
+        finish(problem, path, self)
     }
 }
 
@@ -189,11 +192,10 @@ struct Finished {
 /// Smooths (when asked) and measures a finished search.
 fn finish(
     problem: &PlanProblem<'_>,
-    planner: PlannerKind,
     finished: Finished,
-    obstacle_rate: f64,
-    started: Instant,
-) -> PlanOutcome {
+    opening: &Opening,
+) -> Result<PlanOutcome, Stopped> {
+    let (planner, obstacle_rate, started) = (opening.kind, opening.obstacle_rate, opening.started);
     let Finished {
         outcome,
         smoothing,
@@ -209,7 +211,7 @@ fn finish(
         }
         none.metrics.expanded_nodes = outcome.expanded;
         none.metrics.fallback_used = fallback_used;
-        return none;
+        return Ok(none);
     };
     let r = problem.resolution_m;
     let path = if smoothing {
@@ -220,7 +222,14 @@ fn finish(
             .max(problem.options.required_clearance_m()))
             / r;
         let timed = problem.options.timed(r);
-        smoothing::smooth_timed(problem.grid, &raw_path, clearance_cells, timed.as_ref())
+        smoothing::smooth_timed(
+            problem.grid,
+            &raw_path,
+            clearance_cells,
+            timed.as_ref(),
+            &opening.budget,
+        )
+        .map_err(|stopped| stopped.plus_expanded(outcome.expanded))?
     } else {
         raw_path.clone()
     };
@@ -239,7 +248,7 @@ fn finish(
     let options = problem.options;
     let travel_time_s = options.travel(r).path_time_s(&path);
     let energy_kj = travel_time_s.map(|t| options.power.energy_kj(options.cruise_speed_mps, t));
-    PlanOutcome {
+    Ok(PlanOutcome {
         planner,
         expanded: None,
         found: true,
@@ -261,7 +270,7 @@ fn finish(
         },
         path,
         raw_path,
-    }
+    })
 }
 
 /// Adds the expanded cells to an outcome when the options ask for them.

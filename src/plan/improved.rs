@@ -104,7 +104,7 @@ impl GlobalPlanner for ImprovedAStar {
             outcome.expanded += first_expanded;
         }
         let smoothing = options.smoothing.unwrap_or(true);
-        let planned = open.finish(problem, outcome, smoothing, true, weight, fallback);
+        let planned = open.finish(problem, outcome, smoothing, true, weight, fallback)?;
         Ok(with_expanded(planned, problem, ws))
     }
 }

@@ -111,7 +111,7 @@ impl GlobalPlanner for Jps {
             expanded: found.expanded,
         };
         let smoothing = problem.options.smoothing.unwrap_or(false);
-        let mut planned = open.finish(problem, outcome, smoothing, true, 1.0, false);
+        let mut planned = open.finish(problem, outcome, smoothing, true, 1.0, false)?;
         if let Some(cells) = cells {
             planned.raw_path = cells;
         }

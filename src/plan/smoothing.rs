@@ -19,6 +19,7 @@
 
 use super::tighten::{self, Segments};
 use super::travel::Travel;
+use crate::budget::{Budget, Stopped};
 use crate::grid::los::cells_visible;
 use crate::grid::{Cell, Grid};
 
@@ -28,24 +29,35 @@ use crate::grid::{Cell, Grid};
 /// of its cost (an unbounded scan is quadratic: 26 ms per maze query).
 pub const MAX_HIDDEN_RUN: usize = 8;
 
+/// How many line-of-sight checks a pass makes between two looks at the
+/// budget (each walks a segment of up to the map's diagonal).
+const CHECKS_PER_BUDGET_LOOK: u32 = 1024;
+
 /// Smooths a cell path; `clearance_cells` is the minimum distance a shortcut
 /// keeps from blocked cells (0 for none). The result keeps start and goal.
 pub fn smooth(grid: &Grid, path: &[Cell], clearance_cells: f64) -> Vec<Cell> {
-    smooth_timed(grid, path, clearance_cells, None)
+    smooth_timed(grid, path, clearance_cells, None, &Budget::unlimited())
+        .expect("an unlimited budget never stops")
 }
 
 /// [`smooth`], taking only shortcuts that do not increase the travel time
-/// when `travel` is given.
+/// when `travel` is given, and stopping when `budget` is spent.
 pub fn smooth_timed(
     grid: &Grid,
     path: &[Cell],
     clearance_cells: f64,
     travel: Option<&Travel<'_>>,
-) -> Vec<Cell> {
+    budget: &Budget,
+) -> Result<Vec<Cell>, Stopped> {
     let kept = drop_collinear(path);
-    let forward = shortcut(grid, &kept, clearance_cells, travel.map(|t| (t, false)));
+    let pass = Pass {
+        grid,
+        clearance_cells,
+        budget,
+    };
+    let forward = pass.shortcut(&kept, travel.map(|t| (t, false)))?;
     let mut reversed: Vec<Cell> = forward.into_iter().rev().collect();
-    reversed = shortcut(grid, &reversed, clearance_cells, travel.map(|t| (t, true)));
+    reversed = pass.shortcut(&reversed, travel.map(|t| (t, true)))?;
     reversed.reverse();
     match travel {
         // Shortcuts alone leave the grid's zigzags where the straight line
@@ -61,8 +73,9 @@ pub fn smooth_timed(
             },
             reversed,
             RELAX_SPACING_CELLS,
+            budget,
         ),
-        _ => reversed,
+        _ => Ok(reversed),
     }
 }
 
@@ -137,52 +150,68 @@ pub fn drop_collinear(path: &[Cell]) -> Vec<Cell> {
     out
 }
 
-/// Greedy pass: from each kept point, jump to the farthest later point in
-/// line of sight (within the bounded scan), and with `timed` no slower
-/// than the points it skips. Consecutive points are always joined (their
-/// straight run is part of the input path).
-fn shortcut(
-    grid: &Grid,
-    points: &[Cell],
+/// What both shortcut passes share: the map, the clearance kept, and the
+/// request's budget.
+struct Pass<'a> {
+    grid: &'a Grid,
     clearance_cells: f64,
-    timed: Option<(&Travel<'_>, bool)>,
-) -> Vec<Cell> {
-    if points.len() <= 2 {
-        return points.to_vec();
-    }
-    let arrivals = timed.map(|(t, reversed)| arrival_times_s(t, points, reversed));
-    let no_slower = |i: usize, j: usize| match (timed, &arrivals) {
-        (Some((t, reversed)), Some(at)) => {
-            // A relative tolerance for sums of the same legs' rounding.
-            let via = at[j] - at[i];
-            leg_time_s(t, points[i], points[j], reversed) <= via * (1.0 + 1e-12)
+    budget: &'a Budget,
+}
+
+impl Pass<'_> {
+    /// Greedy pass: from each kept point, jump to the farthest later point
+    /// in line of sight (within the bounded scan), and with `timed` no
+    /// slower than the points it skips. Consecutive points are always
+    /// joined (their straight run is part of the input path).
+    fn shortcut(
+        &self,
+        points: &[Cell],
+        timed: Option<(&Travel<'_>, bool)>,
+    ) -> Result<Vec<Cell>, Stopped> {
+        if points.len() <= 2 {
+            return Ok(points.to_vec());
         }
-        _ => true,
-    };
-    let mut out = vec![points[0]];
-    let mut i = 0;
-    while i + 1 < points.len() {
-        let mut next = i + 1;
-        let mut hidden = 0usize;
-        for j in i + 2..points.len() {
-            if leaves_freely(grid, points[i], points[j])
-                && leaves_freely(grid, points[j], points[i])
-                && cells_visible(grid, points[i], points[j], clearance_cells)
-                && no_slower(i, j)
-            {
-                next = j;
-                hidden = 0;
-            } else {
-                hidden += 1;
-                if hidden > MAX_HIDDEN_RUN {
-                    break;
+        let grid = self.grid;
+        let arrivals = timed.map(|(t, reversed)| arrival_times_s(t, points, reversed));
+        let no_slower = |i: usize, j: usize| match (timed, &arrivals) {
+            (Some((t, reversed)), Some(at)) => {
+                // A relative tolerance for sums of the same legs' rounding.
+                let via = at[j] - at[i];
+                leg_time_s(t, points[i], points[j], reversed) <= via * (1.0 + 1e-12)
+            }
+            _ => true,
+        };
+        let mut out = vec![points[0]];
+        let mut i = 0;
+        let mut until_look = CHECKS_PER_BUDGET_LOOK;
+        while i + 1 < points.len() {
+            let mut next = i + 1;
+            let mut hidden = 0usize;
+            for j in i + 2..points.len() {
+                until_look -= 1;
+                if until_look == 0 {
+                    until_look = CHECKS_PER_BUDGET_LOOK;
+                    self.budget.check(0)?;
+                }
+                if leaves_freely(grid, points[i], points[j])
+                    && leaves_freely(grid, points[j], points[i])
+                    && cells_visible(grid, points[i], points[j], self.clearance_cells)
+                    && no_slower(i, j)
+                {
+                    next = j;
+                    hidden = 0;
+                } else {
+                    hidden += 1;
+                    if hidden > MAX_HIDDEN_RUN {
+                        break;
+                    }
                 }
             }
+            out.push(points[next]);
+            i = next;
         }
-        out.push(points[next]);
-        i = next;
+        Ok(out)
     }
-    out
 }
 
 /// A cheap necessary condition for line of sight from `a` towards `b`: the
@@ -239,5 +268,23 @@ mod tests {
         for w in s.windows(2) {
             assert!(cells_visible(&g, w[0], w[1], 0.0), "{:?}", w);
         }
+    }
+
+    #[test]
+    fn a_spent_budget_stops_smoothing_and_a_free_one_does_not() {
+        use std::sync::atomic::AtomicBool;
+        use std::sync::Arc;
+        let g = Grid::open(600, 600);
+        // A staircase, every interior cell a turn: 1197 candidates seen
+        // from the start, past the first look at the budget.
+        let p: Vec<Cell> = (0..1199u32)
+            .map(|k| Cell::new(k.div_ceil(2), k / 2))
+            .collect();
+        let spent = Budget::unlimited().with_cancel_flag(Arc::new(AtomicBool::new(true)));
+        assert_eq!(
+            smooth_timed(&g, &p, 0.0, None, &spent),
+            Err(Stopped::Cancelled { expanded: 0 })
+        );
+        assert_eq!(smooth(&g, &p, 0.0), vec![p[0], Cell::new(599, 599)]);
     }
 }

@@ -89,10 +89,14 @@ impl GlobalPlanner for ThetaStar {
         let dense: &mut DenseSearch = ws.scratch();
         let mut outcome = lazy_theta_star(&space, problem.start, problem.goal, dense, budget)?;
         if let Some(path) = outcome.path.take() {
-            outcome.path = Some(tighten::refine(&space, path));
+            let expanded = outcome.expanded;
+            outcome.path = Some(
+                tighten::refine(&space, path, budget)
+                    .map_err(|stopped| stopped.plus_expanded(expanded))?,
+            );
         }
         let smoothing = options.smoothing.unwrap_or(true);
-        let mut planned = open.finish(problem, outcome, smoothing, false, 1.0, false);
+        let mut planned = open.finish(problem, outcome, smoothing, false, 1.0, false)?;
         if options.return_expanded {
             planned.expanded = Some(dense.expanded_cells());
         }

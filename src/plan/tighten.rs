@@ -4,6 +4,7 @@
 //! finishes its paths so; smoothing minimising time does too, where
 //! shortcuts alone leave the zigzags of the grid's moves.
 
+use crate::budget::{Budget, Stopped};
 use crate::grid::{Cell, Grid, DIRECTIONS};
 
 use super::travel::Travel;
@@ -45,9 +46,13 @@ pub(crate) fn distance(a: (i64, i64), b: (i64, i64)) -> f64 {
 /// visible and get cheaper, until nothing changes (a bounded number of
 /// passes). The search puts bends at the centres its parents allow;
 /// this finds the nearby centres that bend less.
-pub(crate) fn refine<S: Segments>(space: &S, path: Vec<Cell>) -> Vec<Cell> {
+pub(crate) fn refine<S: Segments>(
+    space: &S,
+    path: Vec<Cell>,
+    budget: &Budget,
+) -> Result<Vec<Cell>, Stopped> {
     let band = Band::new(space, path);
-    refine_with(space, band, 1e-9, 0.0).path
+    Ok(refine_with(space, band, 1e-9, 0.0, budget)?.path)
 }
 
 /// Relaxes a path as an elastic band: every segment longer than `spacing`
@@ -56,7 +61,12 @@ pub(crate) fn refine<S: Segments>(space: &S, path: Vec<Cell>) -> Vec<Cell> {
 /// cheaper, so a straight segment can bend where bending pays (minimising
 /// time, across a current band); then a last [`refine`] drops the ones
 /// that did not move off the line.
-pub(crate) fn relax<S: Segments>(space: &S, path: Vec<Cell>, spacing: i64) -> Vec<Cell> {
+pub(crate) fn relax<S: Segments>(
+    space: &S,
+    path: Vec<Cell>,
+    spacing: i64,
+    budget: &Budget,
+) -> Result<Vec<Cell>, Stopped> {
     let mut dense = Vec::with_capacity(path.len());
     for w in path.windows(2) {
         let (a, b) = (w[0], w[1]);
@@ -75,7 +85,13 @@ pub(crate) fn relax<S: Segments>(space: &S, path: Vec<Cell>, spacing: i64) -> Ve
         }
     }
     dense.extend(path.last());
-    let mut band = refine_with(space, Band::new(space, dense), -1e-9, RELAX_MIN_GAIN);
+    let mut band = refine_with(
+        space,
+        Band::new(space, dense),
+        -1e-9,
+        RELAX_MIN_GAIN,
+        budget,
+    )?;
     // The last refine drops where the relaxation kept: a waypoint that
     // stayed put since its neighbours last changed would stay put again,
     // but may now be dropped.
@@ -84,8 +100,12 @@ pub(crate) fn relax<S: Segments>(space: &S, path: Vec<Cell>, spacing: i64) -> Ve
             *look = Look::Drop;
         }
     }
-    refine_with(space, band, 1e-9, 0.0).path
+    Ok(refine_with(space, band, 1e-9, 0.0, budget)?.path)
 }
+
+/// How many waypoints a pass looks at between two looks at the budget
+/// (each look costs up to nine pairs of segments).
+const LOOKS_PER_BUDGET_CHECK: u32 = 256;
 
 /// [`refine`], dropping a waypoint when the direct segment costs at most
 /// `slack` more than the two it replaces, and stopping once a pass gains
@@ -95,10 +115,18 @@ pub(crate) fn relax<S: Segments>(space: &S, path: Vec<Cell>, spacing: i64) -> Ve
 /// again only when it or a neighbour changed since it last stayed put (the
 /// look depends on nothing else), so a pass costs what changed in the one
 /// before, not the whole path; the result is the same as looking at every
-/// waypoint every pass.
-fn refine_with<S: Segments>(space: &S, mut band: Band, slack: f64, min_gain: f64) -> Band {
+/// waypoint every pass. Stops when `budget` is spent.
+fn refine_with<S: Segments>(
+    space: &S,
+    mut band: Band,
+    slack: f64,
+    min_gain: f64,
+    budget: &Budget,
+) -> Result<Band, Stopped> {
     let mut before = if min_gain > 0.0 { band.total() } else { 0.0 };
+    let mut until_check = LOOKS_PER_BUDGET_CHECK;
     for _ in 0..REFINE_PASSES {
+        budget.check(0)?;
         if min_gain > 0.0 {
             let now = band.total();
             if before - now < min_gain * now && before != now {
@@ -113,6 +141,11 @@ fn refine_with<S: Segments>(space: &S, mut band: Band, slack: f64, min_gain: f64
             if look == Look::Settled {
                 i += 1;
                 continue;
+            }
+            until_check -= 1;
+            if until_check == 0 {
+                until_check = LOOKS_PER_BUDGET_CHECK;
+                budget.check(0)?;
             }
             let (a, b) = (band.path[i - 1], band.path[i + 1]);
             let here = band.cost[i - 1] + band.cost[i];
@@ -161,7 +194,7 @@ fn refine_with<S: Segments>(space: &S, mut band: Band, slack: f64, min_gain: f64
             .all(|(w, &c)| c.to_bits() == space.cost(xy(w[0]), xy(w[1])).to_bits()),
         "a kept segment cost went stale"
     );
-    band
+    Ok(band)
 }
 
 fn xy(c: Cell) -> (i64, i64) {

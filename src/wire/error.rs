@@ -1,7 +1,7 @@
 //! Errors of the wire layer and the decoding of JSON documents: every error
 //! has a kind and a JSON pointer (RFC 6901) to the offending field.
 
-use crate::plan::Stopped;
+use crate::plan::{Budget, Stopped};
 
 /// What went wrong with a request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -89,6 +89,57 @@ impl From<Stopped> for RequestError {
 pub struct Limits {
     /// Largest grid accepted, in cells.
     pub max_cells: u64,
+}
+
+/// Encodes an answer as JSON, stopping when `budget` is spent: a plan's
+/// answer may run to tens of megabytes.
+pub fn encode_json<T: serde::Serialize + ?Sized>(
+    value: &T,
+    budget: &Budget,
+) -> Result<Vec<u8>, RequestError> {
+    let mut out = Budgeted {
+        bytes: Vec::new(),
+        budget,
+        check_at: BYTES_PER_BUDGET_CHECK,
+        stopped: None,
+    };
+    match serde_json::to_writer(&mut out, value) {
+        Ok(()) => Ok(out.bytes),
+        Err(e) => match out.stopped {
+            Some(s) => Err(RequestError::stopped_in("writing the answer", s)),
+            // The answers are plain data: maps with string keys, finite numbers.
+            None => panic!("an answer failed to serialise: {e}"),
+        },
+    }
+}
+
+/// How many bytes of an answer are written between two looks at the budget.
+const BYTES_PER_BUDGET_CHECK: usize = 1 << 20;
+
+/// A byte buffer that refuses more once the budget is spent.
+struct Budgeted<'a> {
+    bytes: Vec<u8>,
+    budget: &'a Budget,
+    check_at: usize,
+    stopped: Option<Stopped>,
+}
+
+impl std::io::Write for Budgeted<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.bytes.extend_from_slice(buf);
+        if self.bytes.len() >= self.check_at {
+            self.check_at = self.bytes.len() + BYTES_PER_BUDGET_CHECK;
+            if let Err(s) = self.budget.check(0) {
+                self.stopped = Some(s);
+                return Err(std::io::Error::other(s));
+            }
+        }
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 /// Decodes a JSON body into a type, classifying the error (syntax → malformed,
@@ -213,4 +264,32 @@ pub(crate) fn check_range(
             &pointer[pointer.rfind('/').map_or(0, |i| i + 1)..]
         ),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::AtomicBool;
+    use std::sync::Arc;
+
+    #[test]
+    fn an_answer_is_written_whole_within_its_budget_and_stopped_past_it() {
+        // About 3 MB of JSON: three looks at the budget.
+        let answer: Vec<f64> = (0..300_000).map(|i| f64::from(i) * 0.5).collect();
+        let whole = encode_json(&answer, &Budget::unlimited()).unwrap();
+        assert_eq!(whole, serde_json::to_vec(&answer).unwrap());
+        let spent = Budget::unlimited().with_cancel_flag(Arc::new(AtomicBool::new(true)));
+        let e = encode_json(&answer, &spent).unwrap_err();
+        assert_eq!(
+            (e.kind, e.detail.as_str()),
+            (
+                ErrorKind::Cancelled,
+                "the request was cancelled while writing the answer"
+            )
+        );
+        // An answer under a megabyte is written without a look.
+        assert_eq!(encode_json(&answer[..1000], &spent).unwrap().len(), {
+            serde_json::to_vec(&answer[..1000]).unwrap().len()
+        });
+    }
 }

@@ -6,6 +6,7 @@ use serde_json::{json, Value};
 
 use super::error::{ErrorKind, RequestError};
 use super::plan::{PlanResponse, PlanResult};
+use crate::plan::Budget;
 
 /// MAVLink `MAV_CMD_NAV_WAYPOINT`.
 const NAV_WAYPOINT: u32 = 16;
@@ -47,7 +48,8 @@ fn properties(r: &PlanResult) -> Value {
 /// A FeatureCollection with one Feature per planner: a LineString of its
 /// path in `[lon, lat]` (a `null` geometry when it found none), its
 /// metrics in the properties.
-pub fn geojson(response: &PlanResponse) -> Result<Value, RequestError> {
+/// Stops when `budget` is spent (each feature may hold a million points).
+pub fn geojson(response: &PlanResponse, budget: &Budget) -> Result<Value, RequestError> {
     if response.grid.georef.is_none() {
         return Err(not_georeferenced("GeoJSON"));
     }
@@ -55,6 +57,9 @@ pub fn geojson(response: &PlanResponse) -> Result<Value, RequestError> {
         .results
         .iter()
         .map(|r| {
+            budget
+                .check(0)
+                .map_err(|s| RequestError::stopped_in("writing the answer", s))?;
             let path = r.geo.as_ref().map(|g| &g.path_geo[..]).unwrap_or_default();
             let geometry = if path.len() >= 2 {
                 json!({
@@ -67,9 +72,9 @@ pub fn geojson(response: &PlanResponse) -> Result<Value, RequestError> {
             } else {
                 Value::Null
             };
-            json!({"type": "Feature", "geometry": geometry, "properties": properties(r)})
+            Ok(json!({"type": "Feature", "geometry": geometry, "properties": properties(r)}))
         })
-        .collect();
+        .collect::<Result<_, RequestError>>()?;
     Ok(json!({"type": "FeatureCollection", "features": features}))
 }
 

@@ -41,7 +41,7 @@ pub mod session;
 pub mod simulate;
 pub mod zones;
 
-pub use error::{decode_json, decode_json_seed, ErrorKind, Limits, RequestError};
+pub use error::{decode_json, decode_json_seed, encode_json, ErrorKind, Limits, RequestError};
 pub use grid::{
     BathymetryInput, CellInput, EndpointInput, GeoPoint, GeorefInput, GridInput, GridSummary,
     Location, OccupancyInput, PointM, RosMapInput,
@@ -81,7 +81,7 @@ pub fn simulate(
         reached_goal: summary.reached_goal,
         collided: summary.collided,
         grid,
-        plan: plan::PlanResult::located(sim.plan().clone(), &location, start, goal),
+        plan: plan::PlanResult::located(sim.plan().clone(), &location, start, goal, budget)?,
         parameters,
         trajectory: sim
             .trajectory()

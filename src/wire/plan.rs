@@ -11,7 +11,7 @@ use super::grid::{
 use crate::grid::geo::{self, LatLon};
 use crate::grid::{Cell, Grid};
 use crate::plan::{
-    Budget, PlanError, PlanOptions, PlanOutcome, PlanProblem, PlannerKind, Workspace,
+    Budget, PlanError, PlanOptions, PlanOutcome, PlanProblem, PlannerKind, Stopped, Workspace,
 };
 
 pub use super::grid::MAX_RESOLUTION_M;
@@ -86,26 +86,66 @@ pub struct GeoPath {
 impl PlanResult {
     /// An outcome with its path in map-frame metres and, on georeferenced
     /// grids, on the Earth.
-    pub fn located(outcome: PlanOutcome, location: &Location, start: Cell, goal: Cell) -> Self {
-        let path_m: Vec<PointM> = outcome.path.iter().map(|&c| location.point_m(c)).collect();
-        let geo = location.georef.as_ref().map(|georef| {
-            let geo_of = |p: PointM| georef.to_geo(p.x_m, p.y_m);
-            let points: Vec<LatLon> = path_m.iter().map(|&p| geo_of(p)).collect();
-            GeoPath {
-                geodesic_length_m: geo::geodesic_length_m(&points),
-                great_circle_m: geo::geodesic_m(
-                    geo_of(location.point_m(start)),
-                    geo_of(location.point_m(goal)),
-                ),
-                path_geo: points.into_iter().map(GeoPoint::from).collect(),
+    pub fn located(
+        outcome: PlanOutcome,
+        location: &Location,
+        start: Cell,
+        goal: Cell,
+        budget: &Budget,
+    ) -> Result<Self, RequestError> {
+        let stopped = |s| RequestError::stopped_in(LOCATING, s);
+        let path_m =
+            map_within(&outcome.path, budget, |&c| location.point_m(c)).map_err(stopped)?;
+        let geo = match &location.georef {
+            None => None,
+            Some(georef) => {
+                let geo_of = |p: PointM| georef.to_geo(p.x_m, p.y_m);
+                let points = map_within(&path_m, budget, |&p| geo_of(p)).map_err(stopped)?;
+                Some(GeoPath {
+                    geodesic_length_m: geodesic_length_within(&points, budget).map_err(stopped)?,
+                    great_circle_m: geo::geodesic_m(
+                        geo_of(location.point_m(start)),
+                        geo_of(location.point_m(goal)),
+                    ),
+                    path_geo: points.into_iter().map(GeoPoint::from).collect(),
+                })
             }
-        });
-        Self {
+        };
+        Ok(Self {
             outcome,
             path_m,
             geo,
-        }
+        })
     }
+}
+
+/// The stage of an answer that puts its paths in map and Earth coordinates.
+const LOCATING: &str = "putting the paths in map and Earth coordinates";
+
+/// How many points are converted (or geodesic legs measured: about 2 µs
+/// each) between two looks at the budget.
+const POINTS_PER_BUDGET_CHECK: usize = 4096;
+
+/// `items` mapped by `f`, looking at the budget every few thousand.
+fn map_within<T, U>(items: &[T], budget: &Budget, f: impl Fn(&T) -> U) -> Result<Vec<U>, Stopped> {
+    let mut out = Vec::with_capacity(items.len());
+    for chunk in items.chunks(POINTS_PER_BUDGET_CHECK) {
+        budget.check(0)?;
+        out.extend(chunk.iter().map(&f));
+    }
+    Ok(out)
+}
+
+/// [`geo::geodesic_length_m`], looking at the budget every few thousand legs.
+fn geodesic_length_within(points: &[LatLon], budget: &Budget) -> Result<f64, Stopped> {
+    let mut sum_m = 0.0;
+    for from in (0..points.len()).step_by(POINTS_PER_BUDGET_CHECK) {
+        budget.check(0)?;
+        // Consecutive pieces share their end point: every leg once.
+        let to = (from + POINTS_PER_BUDGET_CHECK + 1).min(points.len());
+        sum_m += geo::geodesic_length_m(&points[from..to]);
+    }
+    Ok(sum_m)
 }
 
 impl std::ops::Deref for PlanResult {
@@ -116,9 +156,11 @@ impl std::ops::Deref for PlanResult {
     }
 }
 
-/// Most cells one plan answer lists (paths, raw paths and expanded cells
-/// of all its planners): about 45 MB of JSON.
-pub const MAX_RESPONSE_CELLS: usize = 2_000_000;
+/// Most points one plan answer lists, over all its planners: each path
+/// point once as a cell, once in metres and once in lat/lon on
+/// georeferenced grids, each raw-path and expanded cell once. At most
+/// about 60 MB of JSON (20 to 30 bytes a point).
+pub const MAX_RESPONSE_POINTS: usize = 2_000_000;
 
 /// A request checked and turned into core types, ready to plan.
 #[derive(Debug, Clone)]
@@ -220,15 +262,10 @@ impl ValidatedPlan {
             &self.options,
         )
         .map_err(|e| RequestError::new(ErrorKind::InvalidEndpoint, "", e.to_string()))?;
-        let mut results = Vec::with_capacity(self.planners.len());
+        let mut outcomes = Vec::with_capacity(self.planners.len());
         for kind in &self.planners {
             match kind.planner().plan(&problem, ws, budget) {
-                Ok(outcome) => results.push(PlanResult::located(
-                    outcome,
-                    &self.location,
-                    self.start,
-                    self.goal,
-                )),
+                Ok(outcome) => outcomes.push(outcome),
                 Err(PlanError::Stopped(s)) => return Err(s.into()),
                 Err(e) => {
                     return Err(RequestError::new(
@@ -239,11 +276,16 @@ impl ValidatedPlan {
                 }
             }
         }
-        let cells: usize = results
+        // Counted before the paths are placed, which is work too.
+        let georeferenced = self.location.georef.is_some();
+        let forms = 2 + usize::from(georeferenced);
+        let points: usize = outcomes
             .iter()
-            .map(|r| r.path.len() + r.raw_path.len() + r.expanded.as_ref().map_or(0, Vec::len))
+            .map(|r| {
+                r.path.len() * forms + r.raw_path.len() + r.expanded.as_ref().map_or(0, Vec::len)
+            })
             .sum();
-        if cells > MAX_RESPONSE_CELLS {
+        if points > MAX_RESPONSE_POINTS {
             return Err(RequestError::new(
                 ErrorKind::ResponseTooLarge,
                 if self.options.return_expanded {
@@ -252,8 +294,9 @@ impl ValidatedPlan {
                     ""
                 },
                 format!(
-                    "the answer would list {cells} cells (paths, raw paths{}), more than the \
-                     limit of {MAX_RESPONSE_CELLS}: {}",
+                    "the answer would list {points} points (paths in cells, metres{}, raw \
+                     paths{}), more than the limit of {MAX_RESPONSE_POINTS}: {}",
+                    if georeferenced { " and lat/lon" } else { "" },
                     if self.options.return_expanded {
                         " and expanded cells"
                     } else {
@@ -261,12 +304,20 @@ impl ValidatedPlan {
                     },
                     if self.options.return_expanded {
                         "plan without return_expanded, or with one planner"
-                    } else {
+                    } else if self.planners.len() > 1 {
                         "plan with one planner, or on a smaller map"
+                    } else {
+                        "plan with smoothing, or on a smaller map"
                     }
                 ),
             ));
         }
+        let results = outcomes
+            .into_iter()
+            .map(|outcome| {
+                PlanResult::located(outcome, &self.location, self.start, self.goal, budget)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let summary =
             |cell, moved_m| EndpointSummary::of(Resolved { cell, moved_m }, &self.location);
         Ok(PlanResponse {
@@ -303,6 +354,47 @@ mod tests {
             &Budget::unlimited(),
         )
         .unwrap_err()
+    }
+
+    #[test]
+    fn a_spent_budget_stops_placing_the_paths_on_the_earth() {
+        let body = serde_json::json!({
+            "grid": {"rows": [".".repeat(5000)],
+                     "georef": {"origin": {"lat": 36.6, "lon": -122.2}, "resolution_m": 10}},
+            "start": {"x": 0, "y": 0}, "goal": {"x": 4999, "y": 0}, "planners": ["astar"]});
+        let plan = decode_json::<PlanRequest>(body.to_string().as_bytes())
+            .unwrap()
+            .validate(&LIMITS)
+            .unwrap();
+        let answer = plan
+            .run(&mut Workspace::new(), &Budget::unlimited())
+            .unwrap();
+        let outcome = answer.results[0].outcome.clone();
+        // Unsmoothed: every cell of the row, more than one piece of points.
+        assert_eq!(outcome.path.len(), 5000);
+        let place = |budget: &Budget| {
+            PlanResult::located(
+                outcome.clone(),
+                &plan.location,
+                plan.start,
+                plan.goal,
+                budget,
+            )
+        };
+        assert_eq!(
+            place(&Budget::unlimited()).unwrap(),
+            answer.results[0],
+            "placed whole, as in the answer"
+        );
+        let spent = Budget::unlimited().with_cancel_flag(std::sync::Arc::new(true.into()));
+        let e = place(&spent).unwrap_err();
+        assert_eq!(
+            (e.kind, e.detail.as_str()),
+            (
+                ErrorKind::Cancelled,
+                "the request was cancelled while putting the paths in map and Earth coordinates"
+            )
+        );
     }
 
     #[test]
