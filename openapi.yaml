@@ -1429,7 +1429,7 @@ components:
         reason:
           type: string
           enum: [unreachable, too_narrow, current_too_strong]
-          description: "`unreachable`: not even a point gets from start to goal; `too_narrow`: a point does, but every route is narrower than the hull needs; `current_too_strong`: the hull fits, but minimising time no route makes headway against the current at the cruise speed (a simulation planned for distance is checked so too when its route has a leg without headway)."
+          description: "`unreachable`: not even a point gets from start to goal; `too_narrow`: a point does, but every route is narrower than the hull needs; `current_too_strong`: the hull fits, but minimising time no route makes headway against the current at the cruise speed (a simulation planned for distance is checked so too when its route has a leg without headway; when some route makes headway, that route is flown instead, announced by a `replanned` event at t = 0)."
         required_clearance_m: { type: number, minimum: 0, description: The hull's radius plus the safety margin. }
         best_clearance_m:
           type: [number, "null"]

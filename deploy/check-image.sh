@@ -23,9 +23,11 @@ cleanup() {
 trap cleanup EXIT
 
 rustup target add x86_64-unknown-linux-musl >/dev/null 2>&1 || true
-CARGO_PROFILE_RELEASE_DEBUG=false CARGO_PROFILE_RELEASE_STRIP=true \
-    cargo build --release --locked --target x86_64-unknown-linux-musl
-cp target/x86_64-unknown-linux-musl/release/auv-planner "$ctx/auv-planner"
+# The release profile as it is (so that the benchmarks' musl build in CI
+# shares every dependency), stripped on the way into the image as the
+# Dockerfile's build stage strips it.
+cargo build --release --locked --target x86_64-unknown-linux-musl
+strip -o "$ctx/auv-planner" target/x86_64-unknown-linux-musl/release/auv-planner
 file "$ctx/auv-planner" | grep -q "static" || { echo "the binary is not static" >&2; exit 1; }
 
 # The Dockerfile's runtime stage, with the binary taken from the context.

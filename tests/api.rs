@@ -483,7 +483,9 @@ async fn work_past_the_queue_is_shed_with_503_and_retry_after() {
     ));
     let client = reqwest::Client::new();
     let url = format!("http://{addr}/api/v1/plan");
-    let slow = comb_request(800);
+    // A plan that keeps the thread for a few hundred milliseconds, far
+    // longer than the burst takes to arrive.
+    let slow = comb_request(1200);
     // Twelve slow plans at once: one computes, one waits, the rest are shed.
     let replies = futures_util::future::join_all((0..12).map(|_| {
         client
@@ -512,13 +514,10 @@ async fn work_past_the_queue_is_shed_with_503_and_retry_after() {
             other => panic!("unexpected status {other}"),
         }
     }
-    assert!(
-        ok >= 1 && shed >= 1 && ok + shed == 12,
-        "{ok} answered, {shed} shed"
-    );
-    assert!(
-        ok <= 6,
-        "the queue holds one: most of a burst of 12 is shed ({ok} answered)"
+    assert_eq!(
+        (ok, shed),
+        (2, 10),
+        "one thread and a queue of one answer two of a burst of 12"
     );
     // After the burst the service answers at once.
     let res = client

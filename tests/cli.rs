@@ -5,6 +5,9 @@ use std::process::{Command, Stdio};
 
 use serde_json::Value;
 
+#[path = "common/oracle.rs"]
+mod oracle;
+
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_auv-planner"))
 }
@@ -174,17 +177,62 @@ fn paper_prints_both_tables() {
     let out = bin().arg("paper").output().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    for needle in [
-        "paper-20x20",
-        "paper-30x30",
-        "Traversed nodes",
-        "Path length (m)",
-        "Turning points",
-        "Turning angle (deg)",
+    // The tables are deterministic: every number, as the README shows them.
+    assert_eq!(text, PAPER_TABLES);
+    // And the numbers a reader can work out are worked out here: the
+    // obstacle rate of the start–goal rectangle, its weight, and classic
+    // A*'s optimal lengths with and without cutting corners.
+    for (name, (astar_m, cutting_m), (p, w)) in [
+        ("paper-20x20", (25.80, 24.63), (0.250, 2.386)),
+        ("paper-30x30", (42.87, 39.94), (0.255, 2.366)),
     ] {
-        assert!(text.contains(needle), "missing {needle}:\n{text}");
+        let preset = auv_planner::presets::find(name).unwrap();
+        let g = preset.grid();
+        let (s, t) = (preset.start, preset.goal);
+        let least = |cutting| {
+            oracle::least_cost(oracle::xy(s), oracle::xy(t), oracle::grid_step(&g, cutting))
+                .unwrap()
+                * preset.resolution_m
+        };
+        assert!(
+            (least(false) - astar_m).abs() < 0.005,
+            "{name}: {}",
+            least(false)
+        );
+        assert!(
+            (least(true) - cutting_m).abs() < 0.005,
+            "{name}: {}",
+            least(true)
+        );
+        let (xs, ys) = (s.x.min(t.x)..=s.x.max(t.x), s.y.min(t.y)..=s.y.max(t.y));
+        let cells = xs.clone().count() * ys.clone().count();
+        let blocked = ys
+            .flat_map(|y| xs.clone().map(move |x| (x, y)))
+            .filter(|&(x, y)| !g.is_free(auv_planner::grid::Cell::new(x, y)))
+            .count();
+        let rate = blocked as f64 / cells as f64;
+        assert!((rate - p).abs() < 0.0005, "{name}: P = {rate}");
+        assert!((1.0 - rate.ln() - w).abs() < 0.0005, "{name}: w");
     }
 }
+
+/// What `auv-planner paper` prints.
+const PAPER_TABLES: &str = "\
+paper-20x20  start (1, 1) goal (18, 18)  P = 0.250  w = 1 - ln P = 2.386
+|                      |        A* | A* (cuts corners) | Improved A* | improved vs A* |
+| Traversed nodes      |        85 |                36 |          21 |         -75.3% |
+| Path length (m)      |     25.80 |             24.63 |       25.02 |          -3.0% |
+| Turning points       |         5 |                 4 |           2 |         -60.0% |
+| Turning angle (deg)  |    225.00 |            180.00 |      101.53 |         -54.9% |
+
+paper-30x30  start (1, 1) goal (28, 28)  P = 0.255  w = 1 - ln P = 2.366
+|                      |        A* | A* (cuts corners) | Improved A* | improved vs A* |
+| Traversed nodes      |       229 |               128 |          36 |         -84.3% |
+| Path length (m)      |     42.87 |             39.94 |       40.99 |          -4.4% |
+| Turning points       |        15 |                 9 |           6 |         -60.0% |
+| Turning angle (deg)  |    765.00 |            405.00 |      311.77 |         -59.2% |
+
+";
 
 #[test]
 fn a_closed_output_pipe_ends_quietly() {

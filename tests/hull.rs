@@ -2,7 +2,8 @@
 //! and a Dijkstra written here: which cells and steps a hull may use, the
 //! optimal cost with the soft clearance cost, and "no path" explained.
 
-use std::collections::BinaryHeap;
+#[path = "common/oracle.rs"]
+mod oracle;
 
 use auv_planner::grid::{Cell, Grid};
 use auv_planner::plan::{AStar, GlobalPlanner, NoPathReason, PlanOptions, PlanProblem, Workspace};
@@ -75,7 +76,9 @@ impl Oracle {
     }
 }
 
-/// Dijkstra over the hull's moves, costs as documented for the soft cost.
+/// The least cost over the hull's moves, costs as documented for the soft
+/// cost, by the shared oracle: a step needs the hull's clearance at its
+/// cell, and a diagonal along its whole segment.
 fn dijkstra(
     g: &Grid,
     o: &Oracle,
@@ -85,71 +88,43 @@ fn dijkstra(
     weight: f64,
     decay: f64,
 ) -> Option<f64> {
-    let (w, h) = (g.width() as i64, g.height() as i64);
-    let centre = |i: i64| ((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
+    let (w, h) = (i64::from(g.width()), i64::from(g.height()));
+    let centre = |(x, y): oracle::Xy| (x as f64 + 0.5, y as f64 + 0.5);
     let clear: Vec<f64> = (0..w * h)
         .map(|i| {
-            let c = Cell::new((i % w) as u32, (i / w) as u32);
-            if g.is_free(c) {
-                let (x, y) = centre(i);
-                o.point(x, y)
+            let (x, y) = (i % w, i / w);
+            if g.is_free(Cell::new(x as u32, y as u32)) {
+                let (px, py) = centre((x, y));
+                o.point(px, py)
             } else {
                 -1.0
             }
         })
         .collect();
-    let pen = |i: i64| weight * (1.0 - (clear[i as usize] - req) / decay).clamp(0.0, 1.0);
-    let mut dist = vec![f64::INFINITY; (w * h) as usize];
-    let s = i64::from(start.y) * w + i64::from(start.x);
-    let t = i64::from(goal.y) * w + i64::from(goal.x);
-    if clear[s as usize] < req || clear[t as usize] < req {
+    let clear_at = |(x, y): oracle::Xy| {
+        if (0..w).contains(&x) && (0..h).contains(&y) {
+            clear[(y * w + x) as usize]
+        } else {
+            -1.0
+        }
+    };
+    let pen = |p| weight * (1.0 - (clear_at(p) - req) / decay).clamp(0.0, 1.0);
+    let (s, t) = (oracle::xy(start), oracle::xy(goal));
+    if clear_at(s) < req || clear_at(t) < req {
         return None;
     }
-    dist[s as usize] = 0.0;
-    let mut heap = BinaryHeap::from([(std::cmp::Reverse(0u64), s)]);
-    while let Some((std::cmp::Reverse(bits), i)) = heap.pop() {
-        let d = f64::from_bits(bits);
-        if d > dist[i as usize] {
-            continue;
+    oracle::least_cost(s, t, |a, b| {
+        let diagonal = a.0 != b.0 && a.1 != b.1;
+        if clear_at(b) < req || (diagonal && o.segment(centre(a), centre(b)) < req - 1e-9) {
+            return None;
         }
-        if i == t {
-            return Some(d);
-        }
-        let (x, y) = (i % w, i / w);
-        for (dx, dy) in [
-            (1, 0),
-            (1, 1),
-            (0, 1),
-            (-1, 1),
-            (-1, 0),
-            (-1, -1),
-            (0, -1),
-            (1, -1),
-        ] {
-            let (nx, ny) = (x + dx, y + dy);
-            if nx < 0 || ny < 0 || nx >= w || ny >= h {
-                continue;
-            }
-            let n = ny * w + nx;
-            if clear[n as usize] < req {
-                continue;
-            }
-            if dx != 0 && dy != 0 && o.segment(centre(i), centre(n)) < req - 1e-9 {
-                continue;
-            }
-            let len = if dx != 0 && dy != 0 {
-                std::f64::consts::SQRT_2
-            } else {
-                1.0
-            };
-            let nd = d + len * (1.0 + 0.5 * (pen(i) + pen(n)));
-            if nd < dist[n as usize] {
-                dist[n as usize] = nd;
-                heap.push((std::cmp::Reverse(nd.to_bits()), n));
-            }
-        }
-    }
-    None
+        let len = if diagonal {
+            std::f64::consts::SQRT_2
+        } else {
+            1.0
+        };
+        Some(len * (1.0 + 0.5 * (pen(a) + pen(b))))
+    })
 }
 
 #[test]

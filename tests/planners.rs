@@ -3,13 +3,14 @@
 //! clear of obstacles, never longer, never "no path" while one exists), and
 //! metrics that anyone can recompute from the returned path.
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+#[path = "common/oracle.rs"]
+mod oracle;
 
 use auv_planner::grid::{Cell, Grid};
 use auv_planner::plan::jps::Jps;
+use auv_planner::plan::search::{search, Moves, SearchParams};
 use auv_planner::plan::{
-    metrics, AStar, AStarOptions, Budget, GlobalPlanner, Heuristic, ImprovedAStar, ImprovedOptions,
+    AStar, AStarOptions, Budget, GlobalPlanner, Heuristic, ImprovedAStar, ImprovedOptions,
     PlanOptions, PlanOutcome, PlanProblem, Workspace,
 };
 use proptest::prelude::*;
@@ -35,64 +36,13 @@ fn free_cells(g: &Grid) -> Vec<Cell> {
         .collect()
 }
 
-#[derive(PartialEq)]
-struct Item(f64, Cell);
-impl Eq for Item {}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0)
-    }
-}
-
-/// Textbook Dijkstra over the grid's public API; `None` when unreachable.
+/// The optimal length by the shared oracle (Dijkstra written in the tests).
 fn dijkstra(g: &Grid, start: Cell, goal: Cell, corner_cutting: bool) -> Option<f64> {
-    let w = g.width() as usize;
-    let mut dist = vec![f64::INFINITY; g.cell_count()];
-    let idx = |c: Cell| c.y as usize * w + c.x as usize;
-    dist[idx(start)] = 0.0;
-    let mut heap = BinaryHeap::from([Item(0.0, start)]);
-    while let Some(Item(d, c)) = heap.pop() {
-        if c == goal {
-            return Some(d);
-        }
-        if d > dist[idx(c)] {
-            continue;
-        }
-        for dy in -1i64..=1 {
-            for dx in -1i64..=1 {
-                if dx == 0 && dy == 0 {
-                    continue;
-                }
-                let (nx, ny) = (i64::from(c.x) + dx, i64::from(c.y) + dy);
-                if g.is_blocked_xy(nx, ny) {
-                    continue;
-                }
-                if dx != 0 && dy != 0 {
-                    let a = g.is_blocked_xy(i64::from(c.x) + dx, i64::from(c.y));
-                    let b = g.is_blocked_xy(i64::from(c.x), i64::from(c.y) + dy);
-                    if (a && b) || (!corner_cutting && (a || b)) {
-                        continue;
-                    }
-                }
-                let n = Cell::new(nx as u32, ny as u32);
-                let nd = d + if dx != 0 && dy != 0 {
-                    std::f64::consts::SQRT_2
-                } else {
-                    1.0
-                };
-                if nd < dist[idx(n)] {
-                    dist[idx(n)] = nd;
-                    heap.push(Item(nd, n));
-                }
-            }
-        }
-    }
-    None
+    oracle::least_cost(
+        oracle::xy(start),
+        oracle::xy(goal),
+        oracle::grid_step(g, corner_cutting),
+    )
 }
 
 fn plan(
@@ -151,11 +101,11 @@ fn assert_valid(g: &Grid, start: Cell, goal: Cell, out: &PlanOutcome, corner_cut
             );
         }
     }
-    // Metrics recomputed from the returned paths.
+    // Metrics recomputed from the returned paths, by the paper's formulas.
     let m = &out.metrics;
-    assert!((m.raw_path_length_m - metrics::path_length_cells(&out.raw_path)).abs() < 1e-9);
-    assert!((m.path_length_m - metrics::path_length_cells(&out.path)).abs() < 1e-9);
-    let (turns, angle) = metrics::turning(&out.path);
+    assert!((m.raw_path_length_m - length_cells(&out.raw_path)).abs() < 1e-9);
+    assert!((m.path_length_m - length_cells(&out.path)).abs() < 1e-9);
+    let (turns, angle) = turning(&out.path);
     assert_eq!(m.turning_points, turns);
     assert!((m.turning_angle_rad - angle).abs() < 1e-9);
     assert!((m.turning_angle_deg - angle.to_degrees()).abs() < 1e-9);
@@ -165,9 +115,117 @@ fn assert_valid(g: &Grid, start: Cell, goal: Cell, out: &PlanOutcome, corner_cut
     );
     assert!(m.expanded_nodes >= 1);
     // The clearance, measured over every segment (no shortcut).
-    let full = metrics::path_clearance_cells(g, &out.path).unwrap();
+    let full = clearance_cells(g, &out.path);
     let got = m.min_clearance_m.unwrap();
     assert!((got - full).abs() < 1e-9, "min clearance {got} vs {full}");
+}
+
+/// A path's length between cell centres, cells.
+fn length_cells(path: &[Cell]) -> f64 {
+    path.windows(2)
+        .map(|w| {
+            (f64::from(w[1].x) - f64::from(w[0].x)).hypot(f64::from(w[1].y) - f64::from(w[0].y))
+        })
+        .sum()
+}
+
+/// Turning points and the total turning angle (rad): every change of
+/// heading between consecutive non-empty segments, each taken in [0, π].
+fn turning(path: &[Cell]) -> (u32, f64) {
+    let headings: Vec<f64> = path
+        .windows(2)
+        .filter(|w| w[0] != w[1])
+        .map(|w| {
+            (f64::from(w[1].y) - f64::from(w[0].y)).atan2(f64::from(w[1].x) - f64::from(w[0].x))
+        })
+        .collect();
+    let mut turns = 0;
+    let mut total_rad = 0.0;
+    for h in headings.windows(2) {
+        let mut change = (h[1] - h[0]).abs();
+        if change > std::f64::consts::PI {
+            change = std::f64::consts::TAU - change;
+        }
+        if change > 1e-9 {
+            turns += 1;
+            total_rad += change;
+        }
+    }
+    (turns, total_rad)
+}
+
+/// The smallest distance from the path (its segments between cell
+/// centres) to a blocked cell's square or the map's edge, cells. Exact:
+/// two disjoint convex sets are nearest at a vertex of one of them.
+fn clearance_cells(g: &Grid, path: &[Cell]) -> f64 {
+    let centre = |c: Cell| (f64::from(c.x) + 0.5, f64::from(c.y) + 0.5);
+    let (w, h) = (f64::from(g.width()), f64::from(g.height()));
+    let mut best = path
+        .iter()
+        .map(|&c| {
+            let (x, y) = centre(c);
+            x.min(y).min(w - x).min(h - y)
+        })
+        .fold(f64::INFINITY, f64::min);
+    let segments: Vec<(Cell, Cell)> = if path.len() == 1 {
+        vec![(path[0], path[0])]
+    } else {
+        path.windows(2).map(|s| (s[0], s[1])).collect()
+    };
+    for (a, b) in segments {
+        let (pa, pb) = (centre(a), centre(b));
+        for y in 0..g.height() {
+            for x in 0..g.width() {
+                if g.is_free(Cell::new(x, y)) {
+                    continue;
+                }
+                if segment_meets_square(a, b, x, y) {
+                    return 0.0;
+                }
+                let (x0, y0) = (f64::from(x), f64::from(y));
+                let to_square = |(px, py): (f64, f64)| {
+                    let dx = (x0 - px).max(px - (x0 + 1.0)).max(0.0);
+                    let dy = (y0 - py).max(py - (y0 + 1.0)).max(0.0);
+                    dx.hypot(dy)
+                };
+                let corners = [
+                    (x0, y0),
+                    (x0 + 1.0, y0),
+                    (x0, y0 + 1.0),
+                    (x0 + 1.0, y0 + 1.0),
+                ];
+                let d = corners
+                    .iter()
+                    .map(|&q| point_to_segment(q, pa, pb))
+                    .fold(to_square(pa).min(to_square(pb)), f64::min);
+                best = best.min(d);
+            }
+        }
+    }
+    best
+}
+
+fn point_to_segment(q: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (vx, vy) = (b.0 - a.0, b.1 - a.1);
+    let len2 = vx * vx + vy * vy;
+    let t = if len2 == 0.0 {
+        0.0
+    } else {
+        (((q.0 - a.0) * vx + (q.1 - a.1) * vy) / len2).clamp(0.0, 1.0)
+    };
+    (q.0 - (a.0 + t * vx)).hypot(q.1 - (a.1 + t * vy))
+}
+
+/// The paper's obstacle rate P of the rectangle spanned by two cells,
+/// counted cell by cell.
+fn obstacle_rate(g: &Grid, a: Cell, b: Cell) -> f64 {
+    let (xs, ys) = (a.x.min(b.x)..=a.x.max(b.x), a.y.min(b.y)..=a.y.max(b.y));
+    let cells = xs.clone().count() * ys.clone().count();
+    let blocked = ys
+        .flat_map(|y| xs.clone().map(move |x| Cell::new(x, y)))
+        .filter(|&c| !g.is_free(c))
+        .count();
+    blocked as f64 / cells as f64
 }
 
 fn assert_segments_clear(g: &Grid, path: &[Cell]) {
@@ -252,7 +310,7 @@ proptest! {
             assert_valid(&g, start, goal, &out, false);
             assert_segments_clear(&g, &out.path);
             prop_assert!(out.metrics.raw_path_length_m >= optimal - 1e-9);
-            let p = g.obstacle_rate_between(start, goal);
+            let p = obstacle_rate(&g, start, goal);
             prop_assert!((out.metrics.heuristic_weight - (1.0 - p.max(0.05).ln())).abs() < 1e-12);
         }
     }
@@ -308,7 +366,7 @@ fn is_run(raw: &[Cell], seg: &[Cell]) -> bool {
         return false;
     }
     let run = &raw[i..=j];
-    metrics::turning(run).0 == 0
+    turning(run).0 == 0
 }
 
 #[test]
@@ -329,10 +387,30 @@ fn five_directions_fall_back_to_eight_in_a_bay() {
     assert!(out.metrics.fallback_used);
     assert_valid(&g, start, goal, &out, false);
     assert_segments_clear(&g, &out.path);
-    // Both passes are counted: the first pass expanded at least the start.
-    let classic = plan(&AStar, &g, start, goal, &PlanOptions::default());
-    assert!(classic.found);
-    assert!(out.metrics.expanded_nodes > 1);
+    // Both passes are counted. The first expands the start alone (each of
+    // the five directions facing the goal is blocked) and finds nothing;
+    // the second, with all eight, is the same weighted search run alone.
+    let pass = |moves| {
+        let params = SearchParams {
+            heuristic: PlanOptions::default().heuristic,
+            weight: out.metrics.heuristic_weight,
+            corner_cutting: false,
+            moves,
+        };
+        search(
+            &g,
+            start,
+            goal,
+            &params,
+            &mut Workspace::new(),
+            &Budget::unlimited(),
+        )
+        .unwrap()
+    };
+    let (five, eight) = (pass(Moves::FiveTowardGoal), pass(Moves::Eight));
+    assert_eq!((five.expanded, five.path.is_none()), (1, true));
+    assert_eq!(out.metrics.expanded_nodes, 1 + eight.expanded);
+    assert_eq!(out.raw_path, eight.path.unwrap());
 }
 
 #[test]

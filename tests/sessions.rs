@@ -191,42 +191,52 @@ async fn pause_resume_time_scale_and_stop() {
     )
     .await;
     assert_eq!(next(&mut ws).await["type"], "session");
+    let (first, _) = until(&mut ws, "state").await;
+    assert_eq!(first["tick"], 0);
+    // The server handles a socket's messages in order: the error answering
+    // a bad message sent after `pause` comes once the pause holds, after
+    // every state sent before it.
+    let probe = json!({"type": "set_time_scale", "time_scale": -1});
     send(&mut ws, json!({"type": "pause"})).await;
-    // Drain what was queued before the pause, then nothing moves.
-    tokio::time::sleep(Duration::from_millis(300)).await;
-    let mut last_t = 0.0;
-    while let Ok(Some(Ok(Message::Text(t)))) =
-        tokio::time::timeout(Duration::from_millis(200), ws.next()).await
-    {
-        let v: Value = serde_json::from_str(&t).unwrap();
-        if v["type"] == "state" {
-            last_t = v["t_s"].as_f64().unwrap();
-        }
-    }
+    send(&mut ws, probe.clone()).await;
+    let (ack, before) = until(&mut ws, "error").await;
+    assert_eq!(ack["pointer"], "/time_scale");
+    let last_tick = before
+        .iter()
+        .filter(|v| v["type"] == "state")
+        .map(|v| v["tick"].as_u64().unwrap())
+        .max()
+        .unwrap_or(0);
     assert!(
-        tokio::time::timeout(Duration::from_millis(500), ws.next())
-            .await
-            .is_err(),
-        "paused sessions send nothing"
+        before.iter().all(|v| v["type"] == "state"),
+        "only states before the pause: {before:?}"
     );
-    send(&mut ws, json!({"type": "set_time_scale", "time_scale": 0})).await;
+    // Paused, for three tenths of a second (30 ticks at this time scale):
+    // the next frame is the second probe's answer, not a state.
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    send(&mut ws, probe).await;
+    let answer = next(&mut ws).await;
+    assert_eq!(
+        (answer["type"].as_str(), answer["pointer"].as_str()),
+        (Some("error"), Some("/time_scale")),
+        "a paused session sends nothing: {answer}"
+    );
+    // Resumed, the mission goes on from the tick after the last one.
     send(&mut ws, json!({"type": "resume"})).await;
-    let s = next(&mut ws).await;
-    assert_eq!(s["type"], "state");
-    assert!(s["t_s"].as_f64().unwrap() > last_t);
+    let resumed = next(&mut ws).await;
+    assert_eq!(resumed["type"], "state");
+    assert_eq!(resumed["tick"].as_u64(), Some(last_tick + 1));
+    // At this pace the mission takes about 4 s: a stop now ends it so.
     send(&mut ws, json!({"type": "stop"})).await;
     let (summary, seen) = until(&mut ws, "summary").await;
-    let stopped = seen
+    let events: Vec<&str> = seen
         .iter()
-        .any(|v| v["type"] == "event" && v["event"]["kind"] == "stopped");
-    let reached = seen
-        .iter()
-        .any(|v| v["type"] == "event" && v["event"]["kind"] == "goal_reached");
-    assert!(
-        stopped || reached,
-        "the run ends by stop (or had just reached the goal)"
-    );
-    assert!(summary["summary"]["end_reason"].is_string());
+        .filter(|v| v["type"] == "event")
+        .map(|v| v["event"]["kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(events, ["stopped"]);
+    assert_eq!(summary["summary"]["end_reason"], "stopped");
+    assert_eq!(summary["summary"]["reached_goal"], false);
     server.stop().await;
 }
 

@@ -4,8 +4,9 @@
 //! the simulation of the planned routes.
 
 mod common;
+#[path = "common/oracle.rs"]
+mod oracle;
 
-use std::collections::BinaryHeap;
 use std::sync::Arc;
 
 use auv_planner::grid::current::CurrentField;
@@ -13,7 +14,7 @@ use auv_planner::grid::{Cell, Grid};
 use auv_planner::plan::{
     AStar, Budget, GlobalPlanner, Objective, PlanOptions, PlanProblem, Workspace,
 };
-use auv_planner::sim::Simulation;
+use auv_planner::sim::{EventKind, SimEvent, Simulation};
 use auv_planner::wire::{Limits, SimRequest};
 use axum::http::StatusCode;
 use common::post_conforming;
@@ -327,15 +328,16 @@ async fn a_current_stronger_than_the_vehicle_against_the_goal_is_current_too_str
 }
 
 #[test]
-fn a_distance_route_without_headway_is_flown_when_some_route_has_it() {
-    // A jet of 1.3 m/s against the vehicle down rows 12..18, the straight
-    // route's rows; still water above and below it. The distance route
-    // runs down the jet, where the vehicle makes no headway, but a route
-    // round it does: the mission flies and reaches the goal.
+fn a_distance_route_without_headway_gives_way_to_one_with_it() {
+    // A block of 1.3 m/s current against the vehicle (whose largest surge
+    // is 1 m/s), x 20..35 and y 12..18 m, in still water; start and goal on
+    // either side of it, on its middle line. The distance route runs
+    // straight through the block, where the vehicle makes no headway: the
+    // mission flies the route planned for time instead, round the block.
     let (w, h) = (60usize, 30usize);
     let x: Vec<f64> = (0..w * h)
         .map(|i| {
-            if (12..18).contains(&(i / w)) {
+            if (12..18).contains(&(i / w)) && (20..35).contains(&(i % w)) {
                 -1.3
             } else {
                 0.0
@@ -346,19 +348,42 @@ fn a_distance_route_without_headway_is_flown_when_some_route_has_it() {
         "grid": {"rows": open_rows(w, h)},
         "start": {"x": 5, "y": 15},
         "goal": {"x": 50, "y": 15},
+        "start_heading_rad": 0.0,
         "current": {"grid": {"width": w, "height": h, "resolution_m": 1.0, "x": x, "y": vec![0.0; w * h]}},
         "max_time_s": 600.0,
     });
     let sim = simulate(&request);
-    assert!(sim.plan().found, "{:?}", sim.plan().no_path);
-    assert!(sim.plan().metrics.travel_time_s.is_none());
     let s = sim.summary();
-    assert_ne!(
-        serde_json::to_value(s.end_reason).unwrap(),
-        json!("no_path"),
-        "{s:?}"
+    assert!(s.reached_goal && !s.collided, "{s:?}");
+    let rerouted: Vec<&SimEvent> = sim
+        .events()
+        .iter()
+        .filter(|e| e.kind == EventKind::Replanned)
+        .collect();
+    assert_eq!(rerouted.len(), 1, "{:?}", sim.events());
+    assert_eq!(rerouted[0].t_s, 0.0);
+    assert!(
+        rerouted[0]
+            .detail
+            .as_deref()
+            .unwrap()
+            .contains("makes no headway"),
+        "{:?}",
+        rerouted[0]
     );
-    assert!(s.total_time_s > 0.0);
+    // Round the block in still water: the shortest way from the start's
+    // centre (5.5, 15.5) to the goal's (50.5, 15.5) touches the block's
+    // corners (20, 12) and (35, 12) (or their mirror images below), at 1 m/s;
+    // plus the documented lag of the default vehicle (about 4.2 s).
+    let round_m = (14.5f64).hypot(3.5) + 15.0 + (15.5f64).hypot(3.5);
+    let expected_s = round_m / 1.0 + 4.2;
+    let rel = (s.total_time_s - expected_s).abs() / expected_s;
+    eprintln!(
+        "round the block: {:.1} s against {expected_s:.1} s ({:.1} %)",
+        s.total_time_s,
+        rel * 100.0
+    );
+    assert!(rel < 0.05, "{} s against {expected_s} s", s.total_time_s);
 }
 
 #[tokio::test]
@@ -484,8 +509,8 @@ fn step_time_s(field: &CurrentField, r: f64, v: f64, a: (i64, i64), b: (i64, i64
     ground_speed(c, (dx / l, dy / l), v).map(|s| l * r / s)
 }
 
-/// Dijkstra over classic A*'s moves (8-connected, no corner cut) with the
-/// time costs.
+/// The least time over classic A*'s moves (8-connected, no corner cut)
+/// with the time costs, by the shared oracle.
 fn dijkstra_time_s(
     grid: &Grid,
     field: &CurrentField,
@@ -494,44 +519,10 @@ fn dijkstra_time_s(
     s: Cell,
     t: Cell,
 ) -> Option<f64> {
-    let (w, h) = (i64::from(grid.width()), i64::from(grid.height()));
-    let free = |x: i64, y: i64| {
-        (0..w).contains(&x) && (0..h).contains(&y) && grid.is_free(Cell::new(x as u32, y as u32))
-    };
-    let mut dist = vec![f64::INFINITY; (w * h) as usize];
-    let start = i64::from(s.y) * w + i64::from(s.x);
-    dist[start as usize] = 0.0;
-    let mut heap = BinaryHeap::from([(std::cmp::Reverse(0u64), start)]);
-    while let Some((std::cmp::Reverse(bits), i)) = heap.pop() {
-        let d = f64::from_bits(bits);
-        if d > dist[i as usize] {
-            continue;
-        }
-        let (x, y) = (i % w, i / w);
-        if (x, y) == (i64::from(t.x), i64::from(t.y)) {
-            return Some(d);
-        }
-        for dx in -1..=1i64 {
-            for dy in -1..=1i64 {
-                let (nx, ny) = (x + dx, y + dy);
-                if (dx, dy) == (0, 0) || !free(nx, ny) {
-                    continue;
-                }
-                if dx != 0 && dy != 0 && !(free(x + dx, y) && free(x, y + dy)) {
-                    continue;
-                }
-                let Some(step) = step_time_s(field, r, v, (x, y), (nx, ny)) else {
-                    continue;
-                };
-                let n = (ny * w + nx) as usize;
-                if d + step < dist[n] {
-                    dist[n] = d + step;
-                    heap.push((std::cmp::Reverse((d + step).to_bits()), n as i64));
-                }
-            }
-        }
-    }
-    None
+    let moves = oracle::grid_step(grid, false);
+    oracle::least_cost(oracle::xy(s), oracle::xy(t), |a, b| {
+        moves(a, b).and_then(|_| step_time_s(field, r, v, a, b))
+    })
 }
 
 #[test]

@@ -6,7 +6,7 @@ use nalgebra::Point2;
 use super::control::{ControlContext, ControlOutput, LocalController, Mode};
 use super::dwa::Dwa;
 use super::field::DistanceField;
-use super::record::{EndReason, EventKind, SimEvent, SimStopped, SimSummary};
+use super::record::{EndReason, EventKind, ReplanInfo, SimEvent, SimStopped, SimSummary};
 use super::setup::SimSetup;
 use super::simplify::simplify;
 use super::vehicle::{self, Command, VehicleState};
@@ -19,49 +19,61 @@ use crate::plan::{
 };
 
 /// A route planned for distance in a current may have a leg along which
-/// the vehicle, at its largest surge, makes no headway (no travel time).
-/// Then classic A* planning for time settles whether any route does: when
-/// none does, the mission has no path, `current_too_strong`, at once,
-/// instead of flying until it stalls; when one does, the distance route
-/// is flown as asked.
+/// the vehicle, at its largest surge, makes no headway (no travel time):
+/// flown, the current sweeps the vehicle back, into whatever lies behind
+/// it. Then planning for time (with the chosen planner, or classic A*
+/// when it cannot plan for time) settles whether any route makes headway:
+/// when none does, the mission has no path, `current_too_strong`, at once;
+/// when one does, that route is flown instead, and the returned reason
+/// says why (a `replanned` event at t = 0).
 fn headway_checked(
     mut plan: PlanOutcome,
+    planner: &dyn GlobalPlanner,
     problem: &PlanProblem<'_>,
     workspace: &mut Workspace,
     budget: &Budget,
-) -> Result<PlanOutcome, SimStopped> {
+) -> Result<(PlanOutcome, Option<String>), SimStopped> {
     let options = problem.options;
     if !plan.found
         || options.objective == Objective::Time
         || options.current.is_none()
         || plan.metrics.travel_time_s.is_some()
     {
-        return Ok(plan);
+        return Ok((plan, None));
     }
     let timed = PlanOptions {
         objective: Objective::Time,
         ..options.clone()
     };
-    let check = AStar
-        .plan(
-            &PlanProblem {
-                options: &timed,
-                ..*problem
-            },
-            workspace,
-            budget,
-        )
-        .map_err(stopped_at_start)?;
+    let timed_problem = PlanProblem {
+        options: &timed,
+        ..*problem
+    };
+    let check = if planner.check(&timed).is_ok() {
+        planner.plan(&timed_problem, workspace, budget)
+    } else {
+        AStar.plan(&timed_problem, workspace, budget)
+    }
+    .map_err(stopped_at_start)?;
+    if check.found {
+        let why = format!(
+            "the route planned for distance makes no headway against the current on some \
+             leg; flying the route planned for time instead ({:.2} m, {:.1} s)",
+            check.metrics.path_length_m,
+            check.metrics.travel_time_s.unwrap_or(f64::NAN)
+        );
+        return Ok((check, Some(why)));
+    }
     if let Some(none) = check
         .no_path
-        .filter(|n| !check.found && n.reason == NoPathReason::CurrentTooStrong)
+        .filter(|n| n.reason == NoPathReason::CurrentTooStrong)
     {
         plan.found = false;
         plan.path.clear();
         plan.raw_path.clear();
         plan.no_path = Some(none);
     }
-    Ok(plan)
+    Ok((plan, None))
 }
 
 /// A first plan that did not finish: stopped by its budget at t = 0 (a
@@ -117,7 +129,7 @@ impl Simulation {
         static_events.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
         let field = DistanceField::new(&grid, resolution_m);
         let mut workspace = Workspace::new();
-        let plan = {
+        let (plan, rerouted) = {
             let problem = PlanProblem {
                 grid: &grid,
                 start,
@@ -128,7 +140,7 @@ impl Simulation {
             let plan = planner
                 .plan(&problem, &mut workspace, budget)
                 .map_err(stopped_at_start)?;
-            headway_checked(plan, &problem, &mut workspace, budget)?
+            headway_checked(plan, planner.as_ref(), &problem, &mut workspace, budget)?
         };
         let to_world = |c: Cell| centre(c) * resolution_m;
         let points: Vec<Point2<f64>> = plan.path.iter().map(|&c| to_world(c)).collect();
@@ -186,6 +198,17 @@ impl Simulation {
             recovering: false,
         };
         sim.record_sample();
+        if let Some(why) = rerouted {
+            let info = ReplanInfo {
+                path: sim.plan.path.clone(),
+                path_length_m: sim.plan.metrics.path_length_m,
+                expanded_nodes: sim.plan.metrics.expanded_nodes,
+                planning_time_ms: sim.plan.metrics.planning_time_ms,
+            };
+            let ev = sim.event(EventKind::Replanned);
+            ev.detail = Some(why);
+            ev.replan = Some(info);
+        }
         if !sim.plan.found {
             let no_path = sim.plan.no_path.clone();
             let detail = no_path.as_ref().map_or_else(

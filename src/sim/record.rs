@@ -19,7 +19,9 @@ pub enum EventKind {
     AvoidanceCleared,
     /// Static cells were added.
     StaticAdded,
-    /// A new static obstacle blocked the remaining path: a new global plan.
+    /// A new global plan: a new static obstacle blocked the remaining path,
+    /// the current changed, or (at t = 0) the route planned for distance
+    /// made no headway against the current.
     Replanned,
     /// A replan found no path; the vehicle keeps its old path.
     ReplanFailed,

@@ -235,30 +235,53 @@ mod tests {
     #[test]
     fn commands_are_clamped() {
         let p = VehicleParams::default();
+        let flat_out = Command {
+            surge_mps: 5.0,
+            yaw_rate_radps: -3.0,
+        };
         let mut s = VehicleState::at_rest(Point2::new(0.0, 0.0), 0.0);
-        for _ in 0..400 {
-            s = step(
-                &p,
-                &s,
-                Command {
-                    surge_mps: 5.0,
-                    yaw_rate_radps: -3.0,
-                },
-                0.1,
-            );
+        // The first second from rest, in closed form. Surge: the lag asks
+        // for (1 − u)/1 s, more than the 0.2 m/s² allowed all along, so
+        // u = 0.2. Yaw rate: the lag asks for (−0.5 − r)/0.5 s, capped at
+        // 0.5 rad/s² until r = −0.25 (0.5 s), then the lag alone closes
+        // the gap by a factor 1 − 0.1/0.5 a step: r = −0.5 + 0.25·0.8⁵.
+        for _ in 0..10 {
+            s = step(&p, &s, flat_out, 0.1);
         }
-        assert!(s.surge_mps <= p.max_surge_mps + 1e-12);
-        assert!(s.yaw_rate_radps >= -p.max_yaw_rate_radps - 1e-12);
-        s = step(
-            &p,
-            &s,
-            Command {
-                surge_mps: -1.0,
-                yaw_rate_radps: 0.0,
-            },
-            0.1,
+        assert!((s.surge_mps - 0.2).abs() < 1e-12, "{}", s.surge_mps);
+        let yaw_radps = -0.5 + 0.25 * 0.8f64.powi(5);
+        assert!(
+            (s.yaw_rate_radps - yaw_radps).abs() < 1e-12,
+            "{}",
+            s.yaw_rate_radps
         );
-        assert!(s.surge_mps >= 0.0);
+        // Then the lags settle on the limits, not on the commands.
+        for _ in 10..400 {
+            s = step(&p, &s, flat_out, 0.1);
+        }
+        assert!(
+            (s.surge_mps - p.max_surge_mps).abs() < 1e-12,
+            "{}",
+            s.surge_mps
+        );
+        assert!(
+            (s.yaw_rate_radps + p.max_yaw_rate_radps).abs() < 1e-12,
+            "{}",
+            s.yaw_rate_radps
+        );
+        // Astern is stopping: one step slows by the deceleration limit,
+        // and no number of them goes below zero.
+        let astern = Command {
+            surge_mps: -1.0,
+            yaw_rate_radps: 0.0,
+        };
+        s = step(&p, &s, astern, 0.1);
+        assert!((s.surge_mps - 0.98).abs() < 1e-12, "{}", s.surge_mps);
+        for _ in 0..400 {
+            s = step(&p, &s, astern, 0.1);
+            assert!(s.surge_mps >= 0.0);
+        }
+        assert!(s.surge_mps < 1e-12, "{}", s.surge_mps);
     }
 
     #[test]
