@@ -50,7 +50,7 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Ready" }
-              example: { status: ready, compute_threads: 2, compute_running: 0, compute_queued: 0, compute_queue_max: 256, sessions_active: 0, sessions_max: 256, session_memory_reserved_bytes: 0, session_memory_bytes: 402653184, connections_open: 1, connections_max: 1024, queued_body_bytes: 0, queued_body_bytes_max: 33554432 }
+              example: { status: ready, compute_threads: 2, compute_running: 0, compute_queued: 0, compute_queue_max: 256, sessions_active: 0, sessions_max: 256, session_memory_reserved_bytes: 0, session_memory_bytes: 402653184, connections_open: 1, connections_max: 1024, queued_body_bytes: 0, queued_body_bytes_max: 33554432, compute_workspace_bytes: 0, compute_workspace_bytes_max: 50331648 }
         "503":
           description: Every compute thread is busy and requests are missing their deadlines; send work elsewhere until it clears.
           content:
@@ -854,7 +854,7 @@ components:
     Ready:
       type: object
       additionalProperties: false
-      required: [status, compute_threads, compute_running, compute_queued, compute_queue_max, sessions_active, sessions_max, session_memory_reserved_bytes, session_memory_bytes, connections_open, connections_max, queued_body_bytes, queued_body_bytes_max]
+      required: [status, compute_threads, compute_running, compute_queued, compute_queue_max, sessions_active, sessions_max, session_memory_reserved_bytes, session_memory_bytes, connections_open, connections_max, queued_body_bytes, queued_body_bytes_max, compute_workspace_bytes, compute_workspace_bytes_max]
       properties:
         status:
           type: string
@@ -881,6 +881,8 @@ components:
         connections_max: { type: integer, minimum: 0, description: "`--max-connections`" }
         queued_body_bytes: { type: integer, minimum: 0, description: Request body bytes waiting for a compute thread. }
         queued_body_bytes_max: { type: integer, minimum: 0, description: "`--max-queued-body-bytes`; past it, 503." }
+        compute_workspace_bytes: { type: integer, minimum: 0, description: "Bytes the compute threads' planning workspaces keep between requests (every planner's buffers: 12 bytes a cell for A*, 16 for jps and theta_star)." }
+        compute_workspace_bytes_max: { type: integer, minimum: 0, description: "What they may keep: 24 MiB a thread; a larger workspace is freed after its request." }
     CellInput:
       type: object
       additionalProperties: false

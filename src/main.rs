@@ -322,61 +322,22 @@ fn progress_line(what: &str, done: usize, total: usize) {
 
 /// A map file as a grid form: a ROS `map_server` YAML (with the image it
 /// names, from beside it), or a MovingAI `.map`.
-fn read_map(path: &Path, min_depth_m: f64, resolution_m: Option<f64>) -> Result<GridInput, String> {
-    if path.extension().is_some_and(|e| e == "asc") {
-        return Ok(GridInput {
-            bathymetry: Some(wire::BathymetryInput {
-                esri_ascii: read_file(path)?,
-                min_depth_m,
-                resolution_m,
-            }),
-            ..GridInput::default()
-        });
-    }
-    let is_yaml = path.extension().is_some_and(|e| e == "yaml" || e == "yml");
-    if !is_yaml {
-        return Ok(GridInput {
-            movingai: Some(read_file(path)?),
-            ..GridInput::default()
-        });
-    }
-    use base64::Engine as _;
-    let yaml = read_file(path)?;
-    let info = auv_planner::grid::ros::RosMapInfo::parse(&yaml)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    let image = path.parent().unwrap_or(Path::new(".")).join(&info.image);
-    let bytes =
-        std::fs::read(&image).map_err(|e| format!("cannot read {}: {e}", image.display()))?;
-    Ok(GridInput {
-        ros_map: Some(wire::grid::RosMapInput {
-            yaml,
-            image_base64: base64::engine::general_purpose::STANDARD.encode(bytes),
-            occupied_threshold: None,
-            unknown_is_free: None,
-        }),
-        ..GridInput::default()
-    })
-}
-
 /// A MovingAI `.map` file as a grid.
 fn read_movingai(path: &Path) -> Result<Grid, String> {
-    Grid::from_movingai(&read_file(path)?, u64::MAX).map_err(|e| format!("{}: {e}", path.display()))
+    Grid::from_movingai(&wire::files::read_text(path)?, u64::MAX)
+        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// A file's text, or standard input for `-`.
 fn read_input(path: &Path) -> Result<String, String> {
     if path.as_os_str() != "-" {
-        return read_file(path);
+        return wire::files::read_text(path);
     }
     let mut s = String::new();
     std::io::stdin()
         .read_to_string(&mut s)
         .map_err(|e| format!("cannot read standard input: {e}"))?;
     Ok(s)
-}
-
-fn read_file(path: &Path) -> Result<String, String> {
-    std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
 }
 
 fn plan(args: PlanArgs) -> Result<(), String> {
@@ -418,7 +379,7 @@ fn plan(args: PlanArgs) -> Result<(), String> {
             wire::decode_json(read_input(path)?.as_bytes()).map_err(|e| describe(&e))?
         }
         (None, Some(map), _) => {
-            let grid = read_map(map, args.min_depth_m, args.resolution_m)?;
+            let grid = wire::files::read_map(map, args.min_depth_m, args.resolution_m)?;
             // A bathymetry takes the cell size itself; other maps are given it.
             let resolution_m = args.resolution_m.filter(|_| grid.bathymetry.is_none());
             grid_request(
@@ -430,16 +391,12 @@ fn plan(args: PlanArgs) -> Result<(), String> {
         }
         (None, None, Some(name)) => {
             let p = presets::find(name).ok_or_else(|| format!("no preset named {name:?}"))?;
-            let default = |c: auv_planner::grid::Cell| EndpointInput::from(c);
+            let preset = PlanRequest::of_preset(p);
             grid_request(
-                GridInput {
-                    rows: Some(p.rows.iter().map(|r| r.to_string()).collect()),
-                    ..GridInput::default()
-                },
-                endpoint(args.start, args.start_m, args.start_geo, "start")
-                    .unwrap_or(default(p.start)),
-                endpoint(args.goal, args.goal_m, args.goal_geo, "goal").unwrap_or(default(p.goal)),
-                Some(p.resolution_m),
+                preset.grid,
+                endpoint(args.start, args.start_m, args.start_geo, "start").unwrap_or(preset.start),
+                endpoint(args.goal, args.goal_m, args.goal_geo, "goal").unwrap_or(preset.goal),
+                preset.resolution_m,
             )
         }
         (None, None, None) => {
@@ -474,7 +431,7 @@ fn plan(args: PlanArgs) -> Result<(), String> {
 
 fn run_scen(args: ScenArgs) -> Result<(), String> {
     let grid = read_movingai(&args.map)?;
-    let all = scen::parse(&read_file(&args.scen)?)
+    let all = scen::parse(&wire::files::read_text(&args.scen)?)
         .map_err(|e| format!("{}: {e}", args.scen.display()))?;
     scen::check_against(&grid, &all).map_err(|e| format!("{}: {e}", args.scen.display()))?;
     let every = args.every.max(1);

@@ -911,3 +911,53 @@ async fn the_planner_list_names_every_planner_and_the_defaults() {
         [(true, true), (true, false), (false, true), (false, false)]
     );
 }
+
+#[tokio::test]
+async fn compute_threads_keep_every_planners_buffers_under_their_bound() {
+    let server = common::start_server(Config {
+        max_concurrent_plans: 1,
+        ..test_config()
+    })
+    .await;
+    let client = reqwest::Client::new();
+    let open_jps = |n: usize| {
+        json!({"grid": {"rows": vec![".".repeat(n); n]}, "start": {"x": 0, "y": 0},
+               "goal": {"x": n - 1, "y": n - 1}, "planners": ["jps"]})
+        .to_string()
+    };
+    let kept = || async {
+        let ready: Value = client
+            .get(format!("http://{}/readyz", server.addr))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        assert_schema("Ready", &ready);
+        ready["compute_workspace_bytes"].as_u64().unwrap()
+    };
+    let plan = |body: String| async {
+        let res = client
+            .post(format!("http://{}/api/v1/plan", server.addr))
+            .header("content-type", "application/json")
+            .body(body)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(res.status().as_u16(), 200);
+    };
+    assert_eq!(kept().await, 0);
+    // Jump Point Search on 512²: its own 16 bytes a cell are counted, and
+    // kept (the workspace is under the 24 MiB a thread may keep).
+    plan(open_jps(512)).await;
+    let after_512 = kept().await;
+    assert!(
+        (16 * 512 * 512..=24 << 20).contains(&after_512),
+        "{after_512} bytes kept after a 512² jps plan"
+    );
+    // On 2048², 64 MiB of them: freed after the request.
+    plan(open_jps(2048)).await;
+    assert_eq!(kept().await, 0, "a 2048² jps workspace is not kept");
+    server.stop().await;
+}

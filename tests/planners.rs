@@ -553,3 +553,28 @@ fn corner_cutting_option_changes_classic_paths() {
     let improved = plan(&ImprovedAStar, &g, s, t, &cutting);
     assert_eq!(improved.metrics.raw_path_length_m, 2.0);
 }
+
+#[test]
+fn a_planner_asked_for_an_option_it_refuses_answers_so() {
+    use auv_planner::plan::theta::ThetaStar;
+    use auv_planner::plan::{PlanError, Unsupported};
+    let g = Grid::open(8, 8);
+    let refused = |planner: &dyn GlobalPlanner, options: PlanOptions| {
+        let problem =
+            PlanProblem::new(&g, Cell::new(0, 0), Cell::new(7, 7), 1.0, &options).unwrap();
+        match planner.plan(&problem, &mut Workspace::new(), &Budget::unlimited()) {
+            Err(PlanError::Unsupported(Unsupported { option, .. })) => option,
+            other => panic!("{other:?}"),
+        }
+    };
+    let hull = PlanOptions {
+        vehicle_radius_m: 0.5,
+        ..PlanOptions::default()
+    };
+    assert_eq!(refused(&Jps, hull), "vehicle_radius_m");
+    let soft = PlanOptions {
+        clearance_weight: 1.0,
+        ..PlanOptions::default()
+    };
+    assert_eq!(refused(&ThetaStar, soft), "clearance_weight");
+}

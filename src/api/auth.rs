@@ -24,14 +24,11 @@ pub const SUBPROTOCOL: &str = "auv-planner";
 /// Prefix of the subprotocol that carries the token.
 pub const TOKEN_SUBPROTOCOL_PREFIX: &str = "auv-planner.bearer.";
 
-/// Equal in time independent of where the inputs differ.
+/// Equal in time independent of where the inputs differ (`subtle`'s
+/// comparison; unequal lengths are told apart at once, as a token's length
+/// is no secret).
 fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
-    // Length is not secret (a token's length is in its configuration
-    // anyway); the content comparison touches every byte.
-    if a.len() != b.len() {
-        return false;
-    }
-    a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+    bool::from(subtle::ConstantTimeEq::ct_eq(a, b))
 }
 
 /// Whether the request is a WebSocket handshake (the only place a token

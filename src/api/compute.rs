@@ -19,12 +19,30 @@ use super::{AppState, Problem};
 use crate::plan::{Budget, Workspace};
 use crate::wire::{self, Limits};
 
-/// Workspaces up to this many cells stay with their thread between requests
-/// (12 bytes per cell: 12 MiB); larger ones are freed after use.
-const RETAINED_WORKSPACE_CELLS: usize = 1 << 20;
+/// Workspaces holding up to this many bytes (every buffer counted: A*'s
+/// 12 bytes a cell, Jump Point Search's and Theta*'s 16) stay with their
+/// thread between requests, enough for a 1024² map; larger ones are freed
+/// after use.
+pub const RETAINED_WORKSPACE_BYTES: usize = 24 << 20;
 
 thread_local! {
     static WORKSPACE: RefCell<Workspace> = RefCell::new(Workspace::new());
+    /// What this thread's workspace held after its last request, as
+    /// counted in [`AppState::retained_workspace_bytes`].
+    static RETAINED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// Frees a workspace past [`RETAINED_WORKSPACE_BYTES`], and counts what the
+/// thread keeps in the server's total.
+fn keep_or_free(ws: &mut Workspace, state: &AppState) {
+    if ws.retained_bytes() > RETAINED_WORKSPACE_BYTES {
+        *ws = Workspace::new();
+    }
+    let now = ws.retained_bytes();
+    let before = RETAINED.with(|r| r.replace(now));
+    let total = &state.retained_workspace_bytes;
+    total.fetch_add(now, std::sync::atomic::Ordering::Relaxed);
+    total.fetch_sub(before, std::sync::atomic::Ordering::Relaxed);
 }
 
 /// A body waiting for a compute thread, with its share of the queue's byte budget.
@@ -167,9 +185,7 @@ pub(super) async fn plan(
                             .record_plans(response.results.iter().map(|r| &r.outcome));
                         format.encode(&response, budget)
                     });
-                if ws.capacity_cells() > RETAINED_WORKSPACE_CELLS {
-                    *ws = Workspace::new();
-                }
+                keep_or_free(&mut ws, &observed);
                 result
             })
         })

@@ -28,7 +28,7 @@ pub use problem::Problem;
 
 use crate::pool::ComputePool;
 use crate::presets::{self, Preset};
-use crate::wire::{CellInput, GridInput, PlanRequest};
+use crate::wire::{CellInput, PlanRequest};
 
 /// State shared by all handlers.
 #[derive(Debug)]
@@ -57,6 +57,8 @@ pub struct AppState {
     pub session_memory: Arc<Semaphore>,
     /// Open connections (WebSocket sessions included).
     pub connections_open: Arc<std::sync::atomic::AtomicUsize>,
+    /// Bytes the compute threads' planning workspaces keep between requests.
+    pub retained_workspace_bytes: std::sync::atomic::AtomicUsize,
 }
 
 impl AppState {
@@ -82,6 +84,7 @@ impl AppState {
             started: std::time::Instant::now(),
             session_memory: Arc::new(Semaphore::new(session_memory_kib)),
             connections_open: Arc::default(),
+            retained_workspace_bytes: Default::default(),
         })
     }
 
@@ -247,6 +250,10 @@ async fn readyz(State(state): State<Arc<AppState>>) -> Response {
         "queued_body_bytes": state.config.max_queued_body_bytes.clamp(1, Semaphore::MAX_PERMITS)
             - state.queued_body_bytes.available_permits(),
         "queued_body_bytes_max": state.config.max_queued_body_bytes,
+        "compute_workspace_bytes": state
+            .retained_workspace_bytes
+            .load(std::sync::atomic::Ordering::Relaxed),
+        "compute_workspace_bytes_max": state.compute.workers() * compute::RETAINED_WORKSPACE_BYTES,
     }));
     (status, body).into_response()
 }
@@ -281,19 +288,7 @@ async fn get_preset(Path(name): Path<String>) -> Result<Json<PlanRequest>, Probl
             names.join(", ")
         ))
     })?;
-    Ok(Json(PlanRequest {
-        grid: GridInput {
-            rows: Some(p.rows.iter().map(|r| r.to_string()).collect()),
-            ..GridInput::default()
-        },
-        start: p.start.into(),
-        goal: p.goal.into(),
-        resolution_m: Some(p.resolution_m),
-        no_go: None,
-        planners: None,
-        options: Default::default(),
-        current: None,
-    }))
+    Ok(Json(PlanRequest::of_preset(p)))
 }
 
 async fn list_scenarios() -> Json<serde_json::Value> {

@@ -97,6 +97,19 @@ impl RadixHeap {
     }
 }
 
+impl super::search::Scratch for DenseSearch {
+    fn retained_bytes(&self) -> usize {
+        self.g.capacity() * std::mem::size_of::<f64>()
+            + (self.parent.capacity() + self.stamp.capacity()) * std::mem::size_of::<u32>()
+            + self
+                .open
+                .buckets
+                .iter()
+                .map(|b| b.capacity() * std::mem::size_of::<(u64, u32)>())
+                .sum::<usize>()
+    }
+}
+
 impl DenseSearch {
     /// Starts a search on a `width`-wide map of `cells` cells.
     pub fn reset(&mut self, width: usize, cells: usize) {

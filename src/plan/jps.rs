@@ -78,15 +78,18 @@ impl GlobalPlanner for Jps {
         }
     }
 
+    fn workspace_bound_bytes(&self, cells: usize, _options: &PlanOptions) -> usize {
+        // Its own dense search state; it plans for distance only.
+        cells * WORKSPACE_BYTES_PER_CELL
+    }
+
     fn plan(
         &self,
         problem: &PlanProblem<'_>,
         ws: &mut Workspace,
         budget: &Budget,
     ) -> Result<PlanOutcome, PlanError> {
-        if let Err(e) = self.check(problem.options) {
-            panic!("jps was asked for an option it refuses: {}", e.detail);
-        }
+        self.check(problem.options)?;
         let open = Opening::of(problem, self.kind(), budget)?;
         if let Some(none) = open.unreachable(problem, ws, 1.0) {
             return Ok(none);

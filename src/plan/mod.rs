@@ -54,7 +54,8 @@ use crate::grid::{Cell, Grid};
 static PLANNERS: &[&dyn GlobalPlanner] = &[&AStar, &ImprovedAStar, &jps::Jps, &theta::ThetaStar];
 
 /// An option a planner cannot honour: where it is and why.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{detail}")]
 pub struct Unsupported {
     /// The option's name, e.g. `vehicle_radius_m`.
     pub option: &'static str,
@@ -86,6 +87,14 @@ pub trait GlobalPlanner: Send + Sync {
         Ok(())
     }
 
+    /// An upper bound on the bytes its workspace holds for a query on a
+    /// map of `cells` cells with `options` (what a simulation reserves for
+    /// it). By default A*'s: 12 bytes a cell, and 8 more for the current at
+    /// each cell when planning for time.
+    fn workspace_bound_bytes(&self, cells: usize, options: &PlanOptions) -> usize {
+        cells * (search::BYTES_PER_CELL + timed_bytes_per_cell(options))
+    }
+
     /// Plans the query. `ws` holds reusable buffers; `budget` can stop the search.
     fn plan(
         &self,
@@ -93,6 +102,18 @@ pub trait GlobalPlanner: Send + Sync {
         ws: &mut Workspace,
         budget: &Budget,
     ) -> Result<PlanOutcome, PlanError>;
+}
+
+/// Bytes a cell the workspace adds planning for time, where the current
+/// at each cell is read once into it (or may be: a session can change the
+/// current, and a route for distance in a current may be checked by one
+/// for time).
+pub fn timed_bytes_per_cell(options: &PlanOptions) -> usize {
+    if options.objective == Objective::Time || options.current.is_some() {
+        search::CURRENT_BYTES_PER_CELL
+    } else {
+        0
+    }
 }
 
 /// A reference to a planner plans as the planner does (so that registered
@@ -116,6 +137,10 @@ impl<P: GlobalPlanner + ?Sized> GlobalPlanner for &P {
 
     fn check(&self, options: &PlanOptions) -> Result<(), Unsupported> {
         (**self).check(options)
+    }
+
+    fn workspace_bound_bytes(&self, cells: usize, options: &PlanOptions) -> usize {
+        (**self).workspace_bound_bytes(cells, options)
     }
 
     fn plan(
@@ -201,4 +226,7 @@ pub enum PlanError {
     Blocked { which: Endpoint, cell: Cell },
     #[error("{0}")]
     Stopped(#[from] Stopped),
+    /// The planner cannot honour an option (see [`GlobalPlanner::check`]).
+    #[error("{0}")]
+    Unsupported(#[from] Unsupported),
 }

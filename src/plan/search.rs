@@ -71,8 +71,14 @@ const TAG_DIRECTION: u32 = (1 << TAG_STAMP_SHIFT) - 1;
 /// Generations before the tags are cleared (the stamp must fit the tag).
 const MAX_GENERATION: u32 = (u32::MAX >> (TAG_STAMP_SHIFT + 1)) - 1;
 
-/// Reusable search buffers: 12 bytes per padded cell (`g` as `f64`, a `u32`
-/// tag) plus the open list.
+/// Bytes a padded cell of the workspace holds: `g` as `f64` and a `u32` tag.
+pub const BYTES_PER_CELL: usize = std::mem::size_of::<f64>() + std::mem::size_of::<u32>();
+/// Bytes a padded cell adds for the current read at it (minimising time in
+/// a non-uniform current).
+pub const CURRENT_BYTES_PER_CELL: usize = std::mem::size_of::<[f32; 2]>();
+
+/// Reusable search buffers: [`BYTES_PER_CELL`] a padded cell (`g` as `f64`,
+/// a `u32` tag) plus the open list.
 #[derive(Debug, Default)]
 pub struct Workspace {
     g: Vec<f64>,
@@ -83,7 +89,14 @@ pub struct Workspace {
     /// a non-uniform current (made on first use).
     currents: Vec<[f32; 2]>,
     /// Other planners' own buffers, one of each type, made on first use.
-    scratch: Vec<Box<dyn std::any::Any + Send + Sync>>,
+    scratch: Vec<Box<dyn Scratch>>,
+}
+
+/// A planner's own reusable buffers, kept in the [`Workspace`] between
+/// queries (Jump Point Search's and Theta*'s dense search state).
+pub trait Scratch: std::any::Any + Send + Sync + std::fmt::Debug {
+    /// Bytes its buffers hold, counted in [`Workspace::retained_bytes`].
+    fn retained_bytes(&self) -> usize;
 }
 
 impl Workspace {
@@ -93,23 +106,32 @@ impl Workspace {
 
     /// A planner's own reusable buffers of type `T`, made on first use and
     /// kept with the rest of the workspace.
-    pub fn scratch<T: std::any::Any + Send + Sync + Default>(&mut self) -> &mut T {
-        let i = match self.scratch.iter().position(|b| b.is::<T>()) {
+    pub fn scratch<T: Scratch + Default>(&mut self) -> &mut T {
+        let is_t = |b: &dyn Scratch| (b as &dyn std::any::Any).is::<T>();
+        let i = match self.scratch.iter().position(|b| is_t(&**b)) {
             Some(i) => i,
             None => {
                 self.scratch.push(Box::new(T::default()));
                 self.scratch.len() - 1
             }
         };
-        self.scratch[i].downcast_mut().expect("found by its type")
+        (&mut *self.scratch[i] as &mut dyn std::any::Any)
+            .downcast_mut()
+            .expect("found by its type")
     }
 
-    /// Bytes held by the per-cell buffers and the open list.
+    /// Bytes held by every buffer: the per-cell ones, the open list, and
+    /// every planner's own scratch.
     pub fn retained_bytes(&self) -> usize {
-        self.g.capacity() * 8
-            + self.tags.capacity() * 4
-            + self.currents.capacity() * 8
+        self.g.capacity() * std::mem::size_of::<f64>()
+            + self.tags.capacity() * std::mem::size_of::<u32>()
+            + self.currents.capacity() * CURRENT_BYTES_PER_CELL
             + self.open.retained_bytes()
+            + self
+                .scratch
+                .iter()
+                .map(|s| s.retained_bytes())
+                .sum::<usize>()
     }
 
     /// The cells the last search expanded (closed), in index order.

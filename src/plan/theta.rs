@@ -58,18 +58,20 @@ impl GlobalPlanner for ThetaStar {
         Ok(())
     }
 
+    fn workspace_bound_bytes(&self, cells: usize, options: &PlanOptions) -> usize {
+        // Its own dense search state, and planning for time the current at
+        // each cell and the costs of the lines it tried.
+        let timed = super::timed_bytes_per_cell(options);
+        cells * (super::dense::BYTES_PER_CELL + timed) + if timed > 0 { LINE_MEMO_BYTES } else { 0 }
+    }
+
     fn plan(
         &self,
         problem: &PlanProblem<'_>,
         ws: &mut Workspace,
         budget: &Budget,
     ) -> Result<PlanOutcome, PlanError> {
-        if let Err(e) = self.check(problem.options) {
-            panic!(
-                "theta_star was asked for an option it refuses: {}",
-                e.detail
-            );
-        }
+        self.check(problem.options)?;
         let open = Opening::of(problem, self.kind(), budget)?;
         if let Some(none) = open.unreachable(problem, ws, 1.0) {
             return Ok(none);

@@ -77,7 +77,8 @@ fn headway_checked(
 }
 
 /// A first plan that did not finish: stopped by its budget at t = 0 (a
-/// validated setup has valid endpoints, so nothing else can fail).
+/// validated setup has valid endpoints and options its planner honours,
+/// so nothing else can fail).
 fn stopped_at_start(e: PlanError) -> SimStopped {
     match e {
         PlanError::Stopped(stopped) => SimStopped {
@@ -85,7 +86,7 @@ fn stopped_at_start(e: PlanError) -> SimStopped {
             t_s: 0.0,
             ticks: 0,
         },
-        endpoint => panic!("a validated setup has valid endpoints: {endpoint}"),
+        other => panic!("a validated setup has valid endpoints and options: {other}"),
     }
 }
 

@@ -54,15 +54,14 @@ pub use setup::{
 };
 pub use simplify::simplify;
 
-/// Bytes a simulation holds per grid cell, at most: the grid, its
-/// distance field, the hull's configuration space and the planner's
-/// workspace, as measured on open and maze-like maps up to 2048 × 2048
-/// (the abuse tests check the bound against the server's RSS).
-pub const BYTES_PER_CELL: usize = 40;
+/// Bytes a simulation holds per grid cell besides the planner's
+/// workspace, at most: the grid, its distance field and the hull's
+/// configuration space. With A*'s 12 bytes a cell of workspace, 40 in
+/// all, as measured on open and maze-like maps up to 2048 × 2048 (the
+/// abuse tests check the bound against the server's RSS).
+pub const MAP_BYTES_PER_CELL: usize = 28;
 /// Bytes a simulation holds whatever its map.
 const MEMORY_FIXED_BYTES: usize = 128 * 1024;
-/// Bytes the planner's workspace adds per cell when planning for time.
-pub const TIME_SEARCH_BYTES_PER_CELL: usize = 8;
 /// Bytes a sampled current holds per sample (its two components).
 pub const CURRENT_SAMPLE_BYTES: usize = 2 * std::mem::size_of::<f64>();
 /// Bytes one moving obstacle holds, with its track.
@@ -121,32 +120,40 @@ pub struct Simulation {
 }
 
 impl Simulation {
+    /// The planner's workspace bound, or classic A*'s when the planner
+    /// cannot plan for time and the first plan may be checked by one.
+    fn workspace_bound_bytes(&self, cells: usize) -> usize {
+        let own = self
+            .planner
+            .workspace_bound_bytes(cells, &self.plan_options);
+        if self.plan_options.current.is_some() {
+            let timed = crate::plan::PlanOptions {
+                objective: crate::plan::Objective::Time,
+                ..self.plan_options.clone()
+            };
+            own.max(crate::plan::AStar.workspace_bound_bytes(cells, &timed))
+        } else {
+            own
+        }
+    }
+
     /// An upper bound on the memory this simulation holds, and may grow to
-    /// by the end of its run, in bytes: its maps and the planner's workspace
-    /// ([`BYTES_PER_CELL`] a grid cell), the trajectory and the trail filled
-    /// to the run's limits, the obstacles and the static cells still to come.
+    /// by the end of its run, in bytes: its maps ([`MAP_BYTES_PER_CELL`] a
+    /// grid cell), the workspace its planner says it needs (or classic
+    /// A*'s, planning for time, when the first plan for distance in a
+    /// current is checked by it), the trajectory and the trail filled to
+    /// the run's limits, the obstacles and the static cells still to come.
     pub fn memory_bound_bytes(&self) -> usize {
         let cells = self.grid.width() as usize * self.grid.height() as usize;
         let ticks = (self.params.max_time_s / self.params.dt_s).ceil() as usize + 1;
         let samples = ticks / self.params.sample_every.max(1) as usize + 1;
         MEMORY_FIXED_BYTES
-            + cells * BYTES_PER_CELL
+            + cells * MAP_BYTES_PER_CELL
+            + self.workspace_bound_bytes(cells)
             + samples * std::mem::size_of::<TrajectorySample>()
             + ticks * std::mem::size_of::<Point2<f64>>()
             + self.obstacles.len() * OBSTACLE_BYTES
             + self.current.samples() * CURRENT_SAMPLE_BYTES
-            // Planning for time, the workspace reads the current per cell
-            // (whatever the current now: a session can change it), and
-            // Theta* keeps the costs of the lines it tried; planning for
-            // distance in a current, the first plan may be checked by one
-            // for time.
-            + if self.plan_options.objective == crate::plan::Objective::Time
-                || self.plan_options.current.is_some()
-            {
-                cells * TIME_SEARCH_BYTES_PER_CELL + crate::plan::theta::LINE_MEMO_BYTES
-            } else {
-                0
-            }
             + self
                 .pending_static
                 .iter()

@@ -64,6 +64,17 @@ impl RequestError {
     }
 }
 
+impl From<crate::plan::Unsupported> for RequestError {
+    /// An option the chosen planner refuses, pointed at.
+    fn from(u: crate::plan::Unsupported) -> Self {
+        Self::new(
+            ErrorKind::InvalidOption,
+            format!("/options/{}", u.option),
+            u.detail,
+        )
+    }
+}
+
 impl From<crate::sim::SimStopped> for RequestError {
     fn from(s: crate::sim::SimStopped) -> Self {
         // The planner's kind of stop, told as the simulation's.

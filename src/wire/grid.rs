@@ -98,6 +98,10 @@ pub struct RosMapInput {
     pub yaml: String,
     /// The PGM or PNG image, base64 (standard alphabet, padded).
     pub image_base64: String,
+    /// The image's bytes themselves, for a map read from files (then
+    /// `image_base64` is not read); never on the wire.
+    #[serde(skip)]
+    pub image: Option<Vec<u8>>,
     /// Occupancy values `>=` this are blocked (default 65).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub occupied_threshold: Option<i64>,
@@ -402,19 +406,26 @@ impl BathymetryInput {
 impl RosMapInput {
     fn build(&self, limits: &Limits, budget: &Budget) -> Result<FramedGrid, RequestError> {
         let at = |field: &str| format!("/grid/ros_map/{field}");
-        let bytes = base64::engine::general_purpose::STANDARD
-            .decode(self.image_base64.trim())
-            .map_err(|e| {
-                RequestError::new(
-                    ErrorKind::InvalidGrid,
-                    at("image_base64"),
-                    format!("image_base64 is not base64: {e}"),
-                )
-            })?;
+        let decoded;
+        let bytes = match &self.image {
+            Some(bytes) => bytes,
+            None => {
+                decoded = base64::engine::general_purpose::STANDARD
+                    .decode(self.image_base64.trim())
+                    .map_err(|e| {
+                        RequestError::new(
+                            ErrorKind::InvalidGrid,
+                            at("image_base64"),
+                            format!("image_base64 is not base64: {e}"),
+                        )
+                    })?;
+                &decoded
+            }
+        };
         budget
             .check(0)
             .map_err(|s| RequestError::stopped_in(DECODING, s))?;
-        let map = RosMap::load(&self.yaml, &bytes, limits.max_cells).map_err(|e| {
+        let map = RosMap::load(&self.yaml, bytes, limits.max_cells).map_err(|e| {
             let (kind, field) = match e {
                 RosMapError::Yaml(_) => (ErrorKind::InvalidGrid, "yaml"),
                 RosMapError::Image(_) => (ErrorKind::InvalidGrid, "image_base64"),

@@ -29,6 +29,7 @@ pub mod decode;
 pub mod endpoint;
 pub mod error;
 pub mod export;
+pub mod files;
 pub mod grid;
 pub mod location;
 pub(crate) mod objects;

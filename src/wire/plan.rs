@@ -230,13 +230,7 @@ impl PlanRequest {
         }
         self.options.check_owners(&planners)?;
         for kind in &planners {
-            kind.planner().check(&options).map_err(|u| {
-                RequestError::new(
-                    ErrorKind::InvalidOption,
-                    format!("/options/{}", u.option),
-                    u.detail,
-                )
-            })?;
+            kind.planner().check(&options)?;
         }
         Ok(ValidatedPlan {
             grid,
@@ -267,6 +261,7 @@ impl ValidatedPlan {
             match kind.planner().plan(&problem, ws, budget) {
                 Ok(outcome) => outcomes.push(outcome),
                 Err(PlanError::Stopped(s)) => return Err(s.into()),
+                Err(PlanError::Unsupported(u)) => return Err(u.into()),
                 Err(e) => {
                     return Err(RequestError::new(
                         ErrorKind::InvalidEndpoint,
@@ -326,6 +321,26 @@ impl ValidatedPlan {
             goal: summary(self.goal, self.moved_m.1),
             results,
         })
+    }
+}
+
+impl PlanRequest {
+    /// A built-in preset as a ready-to-send request: its rows, start, goal
+    /// and cell size, every planner and option at its default.
+    pub fn of_preset(p: &crate::presets::Preset) -> Self {
+        Self {
+            grid: GridInput {
+                rows: Some(p.rows.iter().map(|r| r.to_string()).collect()),
+                ..GridInput::default()
+            },
+            start: p.start.into(),
+            goal: p.goal.into(),
+            resolution_m: Some(p.resolution_m),
+            no_go: None,
+            planners: None,
+            options: OptionsInput::default(),
+            current: None,
+        }
     }
 }
 
