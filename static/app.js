@@ -3,23 +3,22 @@
 // The page's input, loading, and start-up; each section of the viewer is a
 // module of its own.
 
-import { $, S, canvas, status, problemText, unreachableText } from "./state.js";
+import { $, S, canvas, escapeHtml, status, problemText, unreachableText } from "./state.js";
 import { firstFree, parseMovingAi, rebuildImage, setCell } from "./grid.js";
 import { renderPlannerChoice, setPlanners } from "./planners.js";
 import { courseDeg, draw, fitView, resize, toCell, toScreen } from "./draw.js";
 import { drawPlots, headingSeries } from "./plots.js";
 import { api } from "./api.js";
-import { plan, renderMetrics } from "./planning.js";
+import { plan, planRequest, renderMetrics } from "./planning.js";
 import { endSession, lastEncounters, missionRequest, running, send, simulate, togglePause } from "./session.js";
 import { eventsCsv, exportCsv, exportEvents, exportJson, missionRecord, trajectoryCsv } from "./export.js";
 import { fieldOf } from "./currents.js";
 import { addZonePoint, cellAtGeo, chartForm, clearChart, clearZones, closeZone, decode, describePoint, exportRoute, geoAt, setChart, setLoadedZones } from "./chart.js";
-import { planRequest } from "./planning.js";
 
 /** Fastest moving obstacle the viewer sends, m/s (the server refuses faster ones). */
 const MAX_OBSTACLE_SPEED_MPS = 10;
-/** m/s of obstacle velocity per cell of drag. */
-const DRAG_MPS_PER_CELL = 0.25;
+/** m/s of obstacle velocity per metre of drag. */
+const DRAG_MPS_PER_M = 0.25;
 
 /** Shows a new grid, and clears everything that belonged to the old one;
  * `chart` is what the server decoded of a ROS map or a bathymetry. */
@@ -74,10 +73,10 @@ canvas.addEventListener("mousedown", (ev) => {
   }
 });
 
-/** The velocity a drag gives (0.25 m/s a cell of drag), capped at the bound. */
+/** The velocity a drag gives (0.25 m/s a metre of drag), capped at the bound. */
 function dragVelocity(from, to) {
-  const r = S.resolution;
-  let v = { x: (to.x - from.x) * DRAG_MPS_PER_CELL * r, y: (to.y - from.y) * DRAG_MPS_PER_CELL * r };
+  const r = S.resolution; // metres a cell
+  let v = { x: (to.x - from.x) * r * DRAG_MPS_PER_M, y: (to.y - from.y) * r * DRAG_MPS_PER_M };
   const speed = Math.hypot(v.x, v.y), capped = speed > MAX_OBSTACLE_SPEED_MPS;
   if (capped) v = { x: (v.x / speed) * MAX_OBSTACLE_SPEED_MPS, y: (v.y / speed) * MAX_OBSTACLE_SPEED_MPS };
   return { v, capped };
@@ -242,7 +241,7 @@ function loadRequest(body) {
   let r = body.grid && body.grid.rows;
   if (!r && body.grid && body.grid.movingai) r = parseMovingAi(body.grid.movingai);
   if (!r && body.grid && body.grid.occupancy) {
-    const o = body.grid.occupancy, th = o.occupied_threshold || 65;
+    const o = body.grid.occupancy, th = o.occupied_threshold ?? 65;
     r = [];
     for (let y = 0; y < o.height; y++) {
       let row = "";
@@ -361,7 +360,8 @@ async function init() {
     const res = await api("/api/v1/scenarios");
     if (!res.ok) throw new Error(await problemText(res));
     const { scenarios } = await res.json();
-    $("scenario").innerHTML = scenarios.map((s) => `<option value="${s.id}" title="${s.description}">${s.id}</option>`).join("");
+    $("scenario").innerHTML = scenarios.map((s) =>
+      `<option value="${escapeHtml(s.id)}" title="${escapeHtml(s.description)}">${escapeHtml(s.id)}</option>`).join("");
     await loadScenario(scenarios[1] ? scenarios[1].id : scenarios[0].id);
   } catch (e) {
     status(e instanceof TypeError ? unreachableText("load the scenarios") : `Cannot load the scenarios: ${e.message}`, true, init);

@@ -88,8 +88,10 @@ export function draw() {
     const k = 1 / S.resolution; // metres to cells
     // The active route is the latest plan, drawn prominent; earlier ones stay faint.
     const routes = [...(s.plan && s.plan.found ? [s.plan.path] : []), ...s.replans];
-    if (showPlan && !S.plan) routes.slice(0, -1).forEach((p) => polyline(p.map(centre), hexToRgba(COLORS.improved_astar, 0.45), 1.5, [3, 3]));
-    if (showPlan && routes.length && (!S.plan || s.replans.length)) polyline(routes[routes.length - 1].map(centre), COLORS.improved_astar, 3.5);
+    // In the colour of the planner the session plans with.
+    const colour = plannerColour(s.plan ? s.plan.planner : "improved_astar");
+    if (showPlan && !S.plan) routes.slice(0, -1).forEach((p) => polyline(p.map(centre), hexToRgba(colour, 0.45), 1.5, [3, 3]));
+    if (showPlan && routes.length && (!S.plan || s.replans.length)) polyline(routes[routes.length - 1].map(centre), colour, 3.5);
     if ($("show-trail").checked) polyline(s.trail.map((p) => ({ x: p.x * k, y: p.y * k })), COLORS.trail, 2.5);
     for (const o of s.obstacles) {
       const p = { x: o.position_m.x * k, y: o.position_m.y * k };

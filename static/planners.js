@@ -1,7 +1,7 @@
 // The planners the server offers: their names, colours and legend entries,
 // and the checkboxes that choose them.
 
-import { $, S } from "./state.js";
+import { $, S, escapeHtml } from "./state.js";
 
 export const COLORS = { astar: "#f5b700", improved_astar: "#c04cfd", raw: "#5bc0eb", trail: "#3ddc97", obstacle: "#ff5964" };
 // Planners beyond the paper's two take these colours in registry order.
@@ -24,8 +24,8 @@ export const hexToRgba = (hex, a) => `rgba(${[1, 3, 5].map((i) => parseInt(hex.s
 /** Checkboxes for the planners, the paper's two ticked. */
 export function renderPlannerChoice() {
   $("planners").innerHTML = PLANNERS.map((p) =>
-    `<label title="${p.description.replace(/"/g, "&quot;")}"><input type="checkbox" data-planner="${p.name}"${p.default ? " checked" : ""}>` +
-    `<i class="sw" style="background:${plannerColour(p.name)}"></i>${plannerLabel(p.name)}</label>`).join("");
+    `<label title="${escapeHtml(p.description)}"><input type="checkbox" data-planner="${escapeHtml(p.name)}"${p.default ? " checked" : ""}>` +
+    `<i class="sw" style="background:${plannerColour(p.name)}"></i>${escapeHtml(plannerLabel(p.name))}</label>`).join("");
 }
 
 export function chosenPlanners() {

@@ -3,11 +3,25 @@
 // request it started with and every change the client made (obstacles
 // injected, static cells dropped), so that its export replays.
 
-import { $, S, status, say } from "./state.js";
+import { $, S, status, say, pushBounded } from "./state.js";
 import { rows, setCell } from "./grid.js";
 import { scheduleDraw } from "./plots.js";
 import { api, sessionProtocols } from "./api.js";
 import { gridBody, noGoBody } from "./chart.js";
+
+/**
+ * Most entries a session keeps of its trail, samples and obstacle tracks
+ * (an hour at 10 Hz is 36 000 states): past them the older half thins out.
+ */
+export const MAX_TRAIL_POINTS = 20000;
+export const MAX_SAMPLES = 20000;
+export const MAX_OBSTACLE_TRACK_POINTS = 50000;
+
+/**
+ * Whether the page told the user to press Start again once the token was
+ * set: said once, so that a second refusal is explained by what else it is.
+ */
+let askedToRetryWithToken = false;
 
 /** Fields of a scenario body the live mission takes over. */
 const CARRIED = ["vehicle", "dwa", "options", "obstacles", "static_events", "start_heading_rad", "max_time_s",
@@ -61,6 +75,7 @@ export function simulate() {
   const s = {
     ws, request, plan: null, parameters: null, trail: [], samples: [], events: [], obstacles: [], replans: [],
     injected: [], dropped: [], obstacleTrack: [], vehicle: null, radius: 0.4, paused: false, summary: null, closing: false, userStopped: false, t_s: 0,
+    states: 0, // state messages received
   };
   S.session = s;
   ws.onopen = () => {
@@ -81,7 +96,8 @@ export function simulate() {
     if (!s.id) {
       // Refused before it began: say why when the token is wrong or the server is full.
       try {
-        if ((await api("/api/v1/presets")).ok && sessionProtocols().length && !s.retried) {
+        if ((await api("/api/v1/presets")).ok && sessionProtocols().length && !askedToRetryWithToken) {
+          askedToRetryWithToken = true;
           status("The server needs the token for sessions too; it is set now. Press Start again.", true);
           return;
         }
@@ -145,6 +161,7 @@ export function onServerMessage(s, m) {
   if (S.session !== s) return;
   switch (m.type) {
     case "session": {
+      askedToRetryWithToken = false;
       s.radius = m.parameters.vehicle.radius_m;
       s.plan = m.plan;
       s.parameters = m.parameters;
@@ -159,10 +176,12 @@ export function onServerMessage(s, m) {
       break;
     }
     case "state":
-      s.vehicle = m.vehicle; s.obstacles = m.obstacles; s.t_s = m.t_s;
-      s.trail.push({ x: m.vehicle.x_m, y: m.vehicle.y_m });
-      s.samples.push(m.vehicle);
-      for (const o of m.obstacles) s.obstacleTrack.push({ id: o.id, t_s: m.t_s, x_m: o.position_m.x, y_m: o.position_m.y });
+      s.vehicle = m.vehicle; s.obstacles = m.obstacles; s.t_s = m.t_s; s.states++;
+      pushBounded(s.trail, { x: m.vehicle.x_m, y: m.vehicle.y_m }, MAX_TRAIL_POINTS);
+      pushBounded(s.samples, m.vehicle, MAX_SAMPLES);
+      for (const o of m.obstacles) {
+        pushBounded(s.obstacleTrack, { id: o.id, t_s: m.t_s, x_m: o.position_m.x, y_m: o.position_m.y }, MAX_OBSTACLE_TRACK_POINTS);
+      }
       $("mode-badge").textContent = `t = ${m.t_s.toFixed(1)} s · ${say(m.mode)} · ${m.vehicle.surge_mps.toFixed(2)} m/s${s.paused ? " · paused" : ""}`;
       scheduleDraw();
       break;
@@ -239,8 +258,9 @@ export function send(msg) {
 export function togglePause() {
   const s = S.session;
   if (!s || s.summary) return;
+  // The page shows paused only once the server has been told.
+  if (!send({ type: s.paused ? "resume" : "pause" })) return;
   s.paused = !s.paused;
-  send({ type: s.paused ? "pause" : "resume" });
   $("pause").firstChild.textContent = s.paused ? "Resume " : "Pause ";
   $("paused-banner").hidden = !s.paused;
   $("map-pane").classList.toggle("paused", s.paused);

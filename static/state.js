@@ -21,7 +21,35 @@ export const S = {
   zoneDraft: null,        // the zone being drawn
   painted: new Set(),     // cells painted blocked by hand (drawn dark on a chart)
   current: null,          // the loaded current: {at(x_m, y_m) → [x, y] m/s, max}
+  loadedNoGo: null,       // the no_go of a loaded request, sent on as it came
+  loadedZoneRings: [],    // its rings in cell units, drawn
+  painting: undefined,    // while the mouse paints: true to block, false to erase
+  panning: null,          // while the mouse pans: where it started {x, y, ox, oy}
+  drag: null,             // while an obstacle is dragged in: {from, to, velocity, capped}
+  drawnObstacles: [],     // the moving obstacles as last drawn, for the tooltip
+  drawnArrows: 0,         // current arrows in the last drawing
+  scaleBar: null,         // the scale bar as last drawn
 };
+
+/** Escapes text for an HTML attribute or element (server text, names). */
+export const escapeHtml = (text) => String(text).replace(/[&<>"']/g, (c) =>
+  ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
+
+/**
+ * Appends `item` to `list`, keeping it under `max` entries: past it, every
+ * other entry of the older half goes, so old history thins out while the
+ * recent stays whole (amortised O(1) a push). Each entry keeps its own
+ * time, so a thinned list still plots and exports truthfully.
+ */
+export function pushBounded(list, item, max) {
+  list.push(item);
+  if (list.length <= max) return;
+  const half = list.length >> 1;
+  let w = 0;
+  for (let i = 0; i < half; i += 2) list[w++] = list[i];
+  for (let i = half; i < list.length; i++) list[w++] = list[i];
+  list.length = w;
+}
 
 // ---------- status and errors ----------
 /** Shows a status line; with `retry`, a Retry button that runs it. */

@@ -499,7 +499,10 @@ fn serpentine(corridors: usize) -> String {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_largest_answers_to_clients_that_never_read_are_let_go() {
     let _serial = serial().await;
-    let server = Binary::start(&["--write-timeout-ms", "2000"]);
+    // A deadline no load can reach: every answer is the largest one (a 503
+    // past a 5 s deadline on a busy machine would be a small answer, sent
+    // whole, and its connection kept alive for the next request).
+    let server = Binary::start(&["--write-timeout-ms", "2000", "--plan-deadline-ms", "60000"]);
     let addr = server.addr.clone();
     // Past the answer limit: refused with the reason, before any is built.
     let too_big = reqwest::Client::new()
