@@ -23,8 +23,7 @@ cleanup() {
 trap cleanup EXIT
 
 rustup target add x86_64-unknown-linux-musl >/dev/null 2>&1 || true
-# The release profile as it is (so that the benchmarks' musl build in CI
-# shares every dependency), stripped on the way into the image as the
+# The release profile as it is, stripped on the way into the image as the
 # Dockerfile's build stage strips it.
 cargo build --release --locked --target x86_64-unknown-linux-musl
 strip -o "$ctx/auv-planner" target/x86_64-unknown-linux-musl/release/auv-planner
