@@ -204,13 +204,7 @@ fn paper_prints_both_tables() {
             "{name}: {}",
             least(true)
         );
-        let (xs, ys) = (s.x.min(t.x)..=s.x.max(t.x), s.y.min(t.y)..=s.y.max(t.y));
-        let cells = xs.clone().count() * ys.clone().count();
-        let blocked = ys
-            .flat_map(|y| xs.clone().map(move |x| (x, y)))
-            .filter(|&(x, y)| !g.is_free(auv_planner::grid::Cell::new(x, y)))
-            .count();
-        let rate = blocked as f64 / cells as f64;
+        let rate = oracle::obstacle_rate(&g, s, t);
         assert!((rate - p).abs() < 0.0005, "{name}: P = {rate}");
         assert!((1.0 - rate.ln() - w).abs() < 0.0005, "{name}: w");
     }

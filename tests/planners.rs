@@ -216,18 +216,6 @@ fn point_to_segment(q: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
     (q.0 - (a.0 + t * vx)).hypot(q.1 - (a.1 + t * vy))
 }
 
-/// The paper's obstacle rate P of the rectangle spanned by two cells,
-/// counted cell by cell.
-fn obstacle_rate(g: &Grid, a: Cell, b: Cell) -> f64 {
-    let (xs, ys) = (a.x.min(b.x)..=a.x.max(b.x), a.y.min(b.y)..=a.y.max(b.y));
-    let cells = xs.clone().count() * ys.clone().count();
-    let blocked = ys
-        .flat_map(|y| xs.clone().map(move |x| Cell::new(x, y)))
-        .filter(|&c| !g.is_free(c))
-        .count();
-    blocked as f64 / cells as f64
-}
-
 fn assert_segments_clear(g: &Grid, path: &[Cell]) {
     for w in path.windows(2) {
         for y in 0..g.height() {
@@ -310,7 +298,7 @@ proptest! {
             assert_valid(&g, start, goal, &out, false);
             assert_segments_clear(&g, &out.path);
             prop_assert!(out.metrics.raw_path_length_m >= optimal - 1e-9);
-            let p = obstacle_rate(&g, start, goal);
+            let p = oracle::obstacle_rate(&g, start, goal);
             prop_assert!((out.metrics.heuristic_weight - (1.0 - p.max(0.05).ln())).abs() < 1e-12);
         }
     }

@@ -59,6 +59,18 @@ pub fn grid_step(g: &Grid, corner_cutting: bool) -> impl Fn(Xy, Xy) -> Option<f6
     }
 }
 
+/// The paper's obstacle rate P of the rectangle spanned by two cells,
+/// counted cell by cell.
+pub fn obstacle_rate(g: &Grid, a: auv_planner::grid::Cell, b: auv_planner::grid::Cell) -> f64 {
+    let (xs, ys) = (a.x.min(b.x)..=a.x.max(b.x), a.y.min(b.y)..=a.y.max(b.y));
+    let cells = xs.clone().count() * ys.clone().count();
+    let blocked = ys
+        .flat_map(|y| xs.clone().map(move |x| auv_planner::grid::Cell::new(x, y)))
+        .filter(|&c| !g.is_free(c))
+        .count();
+    blocked as f64 / cells as f64
+}
+
 /// A cell as a position.
 pub fn xy(c: auv_planner::grid::Cell) -> Xy {
     (i64::from(c.x), i64::from(c.y))
