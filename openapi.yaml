@@ -40,6 +40,20 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/Health" }
               example: { status: ok }
+  /openapi.json:
+    get:
+      summary: This document, completed from the planner registry
+      description: |
+        `openapi.yaml` with every registered planner's name in
+        `PlannerKind` and its own options in `Options`. Open even when a
+        token is set.
+      operationId: openapi
+      responses:
+        "200":
+          description: The OpenAPI 3.1 document.
+          content:
+            application/json:
+              schema: { type: object }
   /readyz:
     get:
       summary: Readiness probe
@@ -185,7 +199,10 @@ paths:
         `step_cells` cells) to interpolate any point's position; a
         bathymetry also gives the depth at every cell's centre. A decoded
         bathymetry plans on the same cells as `rows` with a `georef` of its
-        `origin`, `resolution_m` and `central_meridian_deg`.
+        `origin`, `resolution_m` and `central_meridian_deg`. With
+        `clearance_m` (a hull's radius plus its margin) `hull_band` samples
+        where the hull's centre may not go, as the planners' configuration
+        space has it.
       requestBody:
         required: true
         content:
@@ -197,6 +214,10 @@ paths:
               properties:
                 grid: { $ref: "#/components/schemas/GridInput" }
                 resolution_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000000 }
+                clearance_m:
+                  type: [number, "null"]
+                  minimum: 0
+                  description: The hull's radius plus its margin, metres; at most 32 cells (`32 × resolution_m`).
       responses:
         "200":
           description: The decoded grid.
@@ -1175,8 +1196,9 @@ components:
               optimal: { type: boolean, description: Its raw paths are shortest on the grid's 8-connected moves (for the point robot). }
     PlannerKind:
       type: string
-      enum: [astar, improved_astar, jps, theta_star]
       description: |
+        One of the registered planners (the served document, `/openapi.json`,
+        lists them in `enum`; `GET /api/v1/planners` describes them).
         `astar`: classic 8-connected A*. `improved_astar`: the paper's
         improved A*. `jps`: Jump Point Search without corner cutting, the
         same optimal lengths as `astar` (a point robot only: with a hull, a
@@ -1191,35 +1213,22 @@ components:
     Options:
       type: object
       additionalProperties: false
-      description: Every field optional; `null` means the default.
+      description: |
+        Every field optional; `null` means the default. Besides the options
+        below, which every planner reads, each planner declares options of
+        its own (for example `allow_corner_cutting` of `astar`): the served document,
+        `/openapi.json`, adds them here from the planner registry, with
+        their types, bounds and defaults. Setting one to other than its
+        default without its planner among the planners is refused.
       properties:
         heuristic:
           description: Distance estimate for both planners (default euclidean, as in the paper).
           oneOf:
             - $ref: "#/components/schemas/Heuristic"
             - type: "null"
-        allow_corner_cutting:
-          type: [boolean, "null"]
-          default: false
-          description: |
-            Classic A*'s own option: allow a diagonal step past one blocked
-            orthogonal cell (the paper's "traditional A*"). The other planners
-            never cut corners; `true` without `astar` among the planners is
-            refused.
         smoothing:
           type: [boolean, "null"]
           description: Smooth the path; `null` follows the paper (classic raw, improved smoothed).
-        heuristic_weight:
-          type: [number, "null"]
-          minimum: 0
-          maximum: 1000
-          description: Improved A*'s own option (refused without `improved_astar` among the planners); `w` in `f = g + w·h` instead of `1 − ln P`.
-        min_obstacle_rate:
-          type: [number, "null"]
-          exclusiveMinimum: 0
-          maximum: 1
-          default: 0.05
-          description: Improved A*'s own option (refused without `improved_astar` among the planners); lower clamp of `P` (so `w ≤ 1 − ln 0.05 ≈ 4.0`).
         clearance_m:
           type: [number, "null"]
           minimum: 0
@@ -1548,6 +1557,24 @@ components:
           type: array
           description: A bathymetry's depth at each cell's centre, row-major, metres (negative on land, null without data).
           items: { type: [number, "null"] }
+        hull_band:
+          type: object
+          additionalProperties: false
+          required: [clearance_m, samples_per_cell, rows]
+          description: |
+            With `clearance_m`: where the hull's centre may not go, the points
+            of free cells nearer than the clearance to a blocked cell or the
+            map's edge, sampled exactly at the centres of
+            `samples_per_cell`² points a cell (up to 8 a side, about a
+            million samples in all). The planners' cells are those whose
+            centre lies outside it.
+          properties:
+            clearance_m: { type: number, minimum: 0 }
+            samples_per_cell: { type: integer, minimum: 1, maximum: 8 }
+            rows:
+              type: array
+              description: "`height × samples_per_cell` rows of `width × samples_per_cell` samples, row 0 at the northern edge: `o` in the band, `@` in a blocked cell, `.` clear."
+              items: { type: string }
     QgcPlan:
       type: object
       required: [fileType, version, groundStation, mission, geoFence, rallyPoints]

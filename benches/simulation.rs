@@ -1,6 +1,6 @@
 //! The simulation's speed: one DWA step (default sampling, 10 moving
 //! obstacles), a whole offline `paper-30x30-lateral` mission, and the
-//! generated mission suite of `tests/missions.rs` (its reach rate and mean
+//! generated mission suite of `tests/integration/missions.rs` (its reach rate and mean
 //! mission time are printed, without and with two moving obstacles).
 //!
 //! Targets: a DWA step at or under 100 µs on one core, in still water and
@@ -23,7 +23,7 @@ use auv_planner::sim::vehicle::{VehicleParams, VehicleState};
 use auv_planner::sim::Simulation;
 use auv_planner::suite::{self, SuiteReport};
 
-#[path = "../tests/common/reference_suite.rs"]
+#[path = "../tests/integration/common/reference_suite.rs"]
 mod reference;
 use auv_planner::wire::scenarios;
 use auv_planner::wire::Limits;

@@ -6,7 +6,8 @@
 use std::fmt;
 
 use crate::plan::{
-    AStarOptions, Budget, Metrics, PlanOptions, PlanProblem, PlannerKind, Workspace,
+    Budget, Metrics, OwnValue, OwnValues, PlanOptions, PlanProblem, PlannerKind, Workspace,
+    ALLOW_CORNER_CUTTING,
 };
 use crate::presets;
 use crate::sim::EndReason;
@@ -50,9 +51,7 @@ impl PaperTable {
                         .metrics
                 };
                 let cutting = PlanOptions {
-                    astar: AStarOptions {
-                        allow_corner_cutting: true,
-                    },
+                    own: OwnValues::default().with(&ALLOW_CORNER_CUTTING, OwnValue::Flag(true)),
                     ..PlanOptions::default()
                 };
                 PresetRows {

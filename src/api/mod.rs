@@ -146,6 +146,7 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/static/{name}", get(assets::static_file))
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
+        .route("/openapi.json", get(openapi))
         .route("/metrics", get(observe::metrics))
         .merge(api)
         .fallback(not_found)
@@ -215,6 +216,14 @@ pub async fn serve(
 pub(crate) async fn until_shutdown(shutdown: &mut tokio::sync::watch::Receiver<bool>) {
     // An error means the sender is gone, i.e. the server too.
     let _ = shutdown.wait_for(|stopping| *stopping).await;
+}
+
+/// `GET /openapi.json`: the API's document, completed from the registry.
+async fn openapi() -> impl axum::response::IntoResponse {
+    (
+        [(axum::http::header::CONTENT_TYPE, "application/json")],
+        crate::wire::openapi::document_json(),
+    )
 }
 
 async fn healthz() -> Json<serde_json::Value> {

@@ -62,8 +62,12 @@ impl HullMap {
         let clearance_cells = centre_clearances(grid, cap_cells, budget)?;
         let mut blocked = vec![true; len];
         let mut traversable = 0;
+        // Compared as stored, in f32: rounding keeps order, so a clearance
+        // of at least the radius (the cap among them, whatever its f32
+        // rounding) is never taken for less.
+        let radius_f32 = radius_cells as f32;
         for (i, &c) in clearance_cells.iter().enumerate() {
-            if !grid.blocked_padded()[i] && f64::from(c) >= radius_cells {
+            if !grid.blocked_padded()[i] && c >= radius_f32 {
                 blocked[i] = false;
                 traversable += 1;
             }
@@ -344,6 +348,19 @@ fn diagonal_clearance(grid: &Grid, x: i64, y: i64, dx: i64, dy: i64, cap: f64) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_cap_at_the_radius_keeps_every_clear_cell() {
+        // 0.65 has no exact f32: capped clearances stored as f32 round below
+        // it, yet the cells past the cap are clear.
+        let g = Grid::from_rows_str(&["........", "..@.....", "......@@", "........"]).unwrap();
+        for cap in [0.65, 0.65 + 1e-12, 2.0] {
+            let hull = HullMap::new(&g, 0.65, cap);
+            assert!(hull.traversable(&g, Cell::new(4, 1)), "cap {cap}");
+            assert!(!hull.traversable(&g, Cell::new(0, 0)), "cap {cap}");
+            assert_eq!(hull.traversable_count(), 5, "cap {cap}");
+        }
+    }
 
     #[test]
     fn capped_clearances_are_the_exact_ones_up_to_the_cap() {

@@ -1,6 +1,7 @@
 //! Classic A*: 8-connected, weight 1, optimal. The baseline of the paper's
 //! comparison; with `allow_corner_cutting` it is the paper's "traditional A*".
 
+use super::own::OwnOption;
 use super::search::{search_on, Moves, SearchParams, Workspace};
 use super::{
     with_expanded, Budget, GlobalPlanner, Opening, PlanError, PlanOutcome, PlanProblem, PlannerKind,
@@ -10,13 +11,13 @@ use super::{
 #[derive(Debug, Clone, Copy, Default)]
 pub struct AStar;
 
-/// Classic A*'s own options.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct AStarOptions {
-    /// Allow a diagonal past one blocked orthogonal cell (the paper's
-    /// "traditional A*"). The other planners never cut corners.
-    pub allow_corner_cutting: bool,
-}
+/// Classic A*'s own option: a diagonal may pass one blocked orthogonal cell.
+pub const ALLOW_CORNER_CUTTING: OwnOption = OwnOption::flag(
+    "allow_corner_cutting",
+    false,
+    "Allow a diagonal step past one blocked orthogonal cell (the paper's \"traditional A*\"). \
+     The other planners never cut corners.",
+);
 
 impl GlobalPlanner for AStar {
     fn kind(&self) -> PlannerKind {
@@ -31,8 +32,8 @@ impl GlobalPlanner for AStar {
         true
     }
 
-    fn own_options(&self) -> &'static [&'static str] {
-        &["allow_corner_cutting"]
+    fn own_options(&self) -> &'static [OwnOption] {
+        &[ALLOW_CORNER_CUTTING]
     }
 
     fn plan(
@@ -42,6 +43,7 @@ impl GlobalPlanner for AStar {
         budget: &Budget,
     ) -> Result<PlanOutcome, PlanError> {
         let options = problem.options;
+        let corner_cutting = options.own.flag(&ALLOW_CORNER_CUTTING);
         let open = Opening::of(problem, self.kind(), budget)?;
         if let Some(none) = open.unreachable(problem, ws, 1.0) {
             return Ok(none);
@@ -49,7 +51,7 @@ impl GlobalPlanner for AStar {
         let params = SearchParams {
             heuristic: options.heuristic,
             weight: 1.0,
-            corner_cutting: options.astar.allow_corner_cutting,
+            corner_cutting,
             moves: Moves::Eight,
         };
         let outcome = search_on(
@@ -62,14 +64,7 @@ impl GlobalPlanner for AStar {
             budget,
         )?;
         let smoothing = options.smoothing.unwrap_or(false);
-        let planned = open.finish(
-            problem,
-            outcome,
-            smoothing,
-            !options.astar.allow_corner_cutting,
-            1.0,
-            false,
-        )?;
+        let planned = open.finish(problem, outcome, smoothing, !corner_cutting, 1.0, false)?;
         Ok(with_expanded(planned, problem, ws))
     }
 }

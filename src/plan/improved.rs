@@ -5,6 +5,7 @@
 //!    reported fallback to eight directions when five cannot reach the goal;
 //! 3. Floyd smoothing (on by default).
 
+use super::own::OwnOption;
 use super::search::{search_on, Moves, SearchParams, Workspace};
 use super::{
     with_expanded, Budget, GlobalPlanner, Opening, PlanError, PlanOutcome, PlanProblem, PlannerKind,
@@ -23,23 +24,21 @@ pub fn improved_weight(obstacle_rate: f64, min_obstacle_rate: f64) -> f64 {
 /// (`w ≤ 1 + ln 20 ≈ 4.0`).
 pub const DEFAULT_MIN_OBSTACLE_RATE: f64 = 0.05;
 
-/// Improved A*'s own options.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ImprovedOptions {
-    /// Use this `w` instead of `1 − ln P`.
-    pub heuristic_weight: Option<f64>,
-    /// Lower clamp of `P`, in `(0, 1]`.
-    pub min_obstacle_rate: f64,
-}
+/// Improved A*'s own option: `w` given instead of worked out from `P`.
+pub const HEURISTIC_WEIGHT: OwnOption = OwnOption::number(
+    "heuristic_weight",
+    (0.0, true, 1000.0),
+    None,
+    "`w` in `f = g + w·h` instead of `1 − ln P`.",
+);
 
-impl Default for ImprovedOptions {
-    fn default() -> Self {
-        Self {
-            heuristic_weight: None,
-            min_obstacle_rate: DEFAULT_MIN_OBSTACLE_RATE,
-        }
-    }
-}
+/// Improved A*'s own option: the lower clamp of `P` in `w = 1 − ln P`.
+pub const MIN_OBSTACLE_RATE: OwnOption = OwnOption::number(
+    "min_obstacle_rate",
+    (0.0, false, 1.0),
+    Some(DEFAULT_MIN_OBSTACLE_RATE),
+    "Lower clamp of `P` (so `w ≤ 1 − ln 0.05 ≈ 4.0` by default).",
+);
 
 impl GlobalPlanner for ImprovedAStar {
     fn kind(&self) -> PlannerKind {
@@ -50,8 +49,8 @@ impl GlobalPlanner for ImprovedAStar {
         "The paper's improved A*: weighted evaluation 1 − ln P, five search directions, Floyd smoothing."
     }
 
-    fn own_options(&self) -> &'static [&'static str] {
-        &["heuristic_weight", "min_obstacle_rate"]
+    fn own_options(&self) -> &'static [OwnOption] {
+        &[HEURISTIC_WEIGHT, MIN_OBSTACLE_RATE]
     }
 
     fn plan(
@@ -62,10 +61,14 @@ impl GlobalPlanner for ImprovedAStar {
     ) -> Result<PlanOutcome, PlanError> {
         let options = problem.options;
         let open = Opening::of(problem, self.kind(), budget)?;
-        let own = options.improved;
-        let weight = own
-            .heuristic_weight
-            .unwrap_or_else(|| improved_weight(open.obstacle_rate, own.min_obstacle_rate));
+        let min_obstacle_rate = options
+            .own
+            .number(&MIN_OBSTACLE_RATE)
+            .unwrap_or(DEFAULT_MIN_OBSTACLE_RATE);
+        let weight = options
+            .own
+            .number(&HEURISTIC_WEIGHT)
+            .unwrap_or_else(|| improved_weight(open.obstacle_rate, min_obstacle_rate));
         if let Some(none) = open.unreachable(problem, ws, weight) {
             return Ok(none);
         }

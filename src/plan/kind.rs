@@ -74,3 +74,11 @@ impl<'de> Deserialize<'de> for PlannerKind {
         Self::named(&name).map_err(serde::de::Error::custom)
     }
 }
+
+/// The option a registered planner owns under `name`, if one does.
+pub fn own_option(name: &str) -> Option<&'static super::OwnOption> {
+    PLANNERS
+        .iter()
+        .flat_map(|p| p.own_options())
+        .find(|o| o.name == name)
+}

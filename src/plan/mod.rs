@@ -9,7 +9,8 @@
 //! error; errors are reserved for queries that cannot be answered.
 //!
 //! - [`kind`]: planner names and the registry's lookups.
-//! - [`options`]: the options of a query.
+//! - [`options`]: the options of a query; [`own`]: the options a planner
+//!   declares as its own.
 //! - [`Budget`] and [`Stopped`] (from [`crate::budget`]): deadlines and
 //!   cancel flags, and how a search was stopped.
 //! - [`outcome`]: what a planner returns, and why no path was found.
@@ -30,6 +31,7 @@ pub mod metrics;
 mod open;
 pub mod options;
 pub mod outcome;
+pub mod own;
 pub mod search;
 pub mod smoothing;
 pub mod theta;
@@ -37,13 +39,16 @@ mod tighten;
 pub mod travel;
 
 pub use crate::budget::{Budget, Stopped};
-pub use astar::{AStar, AStarOptions};
+pub use astar::{AStar, ALLOW_CORNER_CUTTING};
 pub(crate) use common::{with_expanded, Opening};
-pub use improved::{improved_weight, ImprovedAStar, ImprovedOptions, DEFAULT_MIN_OBSTACLE_RATE};
+pub use improved::{
+    improved_weight, ImprovedAStar, DEFAULT_MIN_OBSTACLE_RATE, HEURISTIC_WEIGHT, MIN_OBSTACLE_RATE,
+};
 pub use kind::{PlannerKind, UnknownPlanner};
 pub use metrics::Metrics;
 pub use options::{Heuristic, PlanOptions, DEFAULT_CLEARANCE_DECAY_M};
 pub use outcome::{NoPath, NoPathReason, PlanOutcome};
+pub use own::{OwnKind, OwnOption, OwnValue, OwnValueError, OwnValues};
 pub use search::{SoftCost, Terrain, Workspace};
 pub use travel::{Objective, PowerModel, Travel};
 
@@ -75,9 +80,11 @@ pub trait GlobalPlanner: Send + Sync {
         false
     }
 
-    /// The names of the options that are this planner's own (as the wire
-    /// names them), which the others do not read.
-    fn own_options(&self) -> &'static [&'static str] {
+    /// The options that are this planner's own, which the others do not
+    /// read: the wire decodes, checks and documents them from these
+    /// declarations, and the planner reads them from
+    /// [`PlanOptions::own`].
+    fn own_options(&self) -> &'static [OwnOption] {
         &[]
     }
 
@@ -131,7 +138,7 @@ impl<P: GlobalPlanner + ?Sized> GlobalPlanner for &P {
         (**self).optimal()
     }
 
-    fn own_options(&self) -> &'static [&'static str] {
+    fn own_options(&self) -> &'static [OwnOption] {
         (**self).own_options()
     }
 

@@ -4,8 +4,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use super::astar::AStarOptions;
-use super::improved::ImprovedOptions;
+use super::own::OwnValues;
 use super::travel::{Objective, PowerModel, Travel, DEFAULT_CRUISE_SPEED_MPS};
 use crate::budget::{Budget, Stopped};
 use crate::grid::current::CurrentField;
@@ -53,10 +52,9 @@ pub struct PlanOptions {
     /// Distance beyond the required clearance over which the soft cost
     /// falls to zero, m.
     pub clearance_decay_m: f64,
-    /// Classic A*'s own options.
-    pub astar: AStarOptions,
-    /// Improved A*'s own options.
-    pub improved: ImprovedOptions,
+    /// The values of the options planners own (declared in each
+    /// planner's file, see [`super::own`]).
+    pub own: OwnValues,
     /// What the planners minimise.
     pub objective: Objective,
     /// The water's motion (`None`: still water).
@@ -132,8 +130,7 @@ impl Default for PlanOptions {
             safety_margin_m: 0.0,
             clearance_weight: 0.0,
             clearance_decay_m: DEFAULT_CLEARANCE_DECAY_M,
-            astar: AStarOptions::default(),
-            improved: ImprovedOptions::default(),
+            own: OwnValues::default(),
             objective: Objective::Distance,
             current: None,
             cruise_speed_mps: DEFAULT_CRUISE_SPEED_MPS,

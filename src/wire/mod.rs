@@ -34,6 +34,7 @@ pub mod grid;
 pub mod location;
 pub(crate) mod objects;
 pub mod obstacles;
+pub mod openapi;
 pub mod options;
 pub mod plan;
 pub mod planners;

@@ -1,35 +1,35 @@
 //! Planner options as clients give them, and their validation into the
 //! core's [`PlanOptions`].
 
-use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt;
+
+use serde::de::value::MapAccessDeserializer;
+use serde::de::{DeserializeSeed, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use serde_json::Value;
 
 use super::error::{check_range, ErrorKind, RequestError};
 use super::grid::MAX_TOLERANCE_CELLS;
+use crate::plan::kind::own_option;
 use crate::plan::travel::{Objective, PowerModel, DEFAULT_CRUISE_SPEED_MPS};
-use crate::plan::{
-    AStarOptions, Heuristic, ImprovedOptions, PlanOptions, PlannerKind, DEFAULT_MIN_OBSTACLE_RATE,
-};
+use crate::plan::{Heuristic, OwnValue, OwnValueError, OwnValues, PlanOptions, PlannerKind};
 
 /// Largest accepted smoothing clearance, in cells (`clearance_m / resolution_m`);
 /// it bounds the cost of each line-of-sight check.
 pub const MAX_CLEARANCE_CELLS: f64 = 32.0;
-/// Largest accepted `heuristic_weight`.
-pub const MAX_HEURISTIC_WEIGHT: f64 = 1000.0;
 
 /// Planner options; every field optional, `null` meaning the default.
+/// Besides the options every planner reads, `own` holds the options a
+/// registered planner declares as its own ([`crate::plan::own`]), by name,
+/// as the client gave them.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, remote = "Self")]
 pub struct OptionsInput {
     #[serde(default)]
     pub heuristic: Option<Heuristic>,
     #[serde(default)]
-    pub allow_corner_cutting: Option<bool>,
-    #[serde(default)]
     pub smoothing: Option<bool>,
-    #[serde(default)]
-    pub heuristic_weight: Option<f64>,
-    #[serde(default)]
-    pub min_obstacle_rate: Option<f64>,
     #[serde(default)]
     pub clearance_m: Option<f64>,
     /// Also return the expanded cells of each planner.
@@ -65,6 +65,147 @@ pub struct OptionsInput {
     /// vehicle's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drag_power_w_at_1mps: Option<f64>,
+    /// The planners' own options, by name (decoded through the registry).
+    #[serde(skip)]
+    pub own: BTreeMap<String, Value>,
+}
+
+/// Reads the options object: a key some registered planner owns goes to
+/// `own`, every other key to the fields above (an unknown one is an error
+/// at its key, as for any other object).
+impl<'de> Deserialize<'de> for OptionsInput {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Options;
+        impl<'de> Visitor<'de> for Options {
+            type Value = OptionsInput;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("an object of options")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<OptionsInput, A::Error> {
+                let mut own = BTreeMap::new();
+                let mut input = OptionsInput::deserialize(MapAccessDeserializer::new(Diverting {
+                    map,
+                    own: &mut own,
+                }))?;
+                input.own = own;
+                Ok(input)
+            }
+        }
+        d.deserialize_map(Options)
+    }
+}
+
+/// A map whose planner-owned entries are set aside as they are read.
+struct Diverting<'o, A> {
+    map: A,
+    own: &'o mut BTreeMap<String, Value>,
+}
+
+impl<'de, A: MapAccess<'de>> MapAccess<'de> for Diverting<'_, A> {
+    type Error = A::Error;
+
+    fn next_key_seed<K: DeserializeSeed<'de>>(
+        &mut self,
+        mut seed: K,
+    ) -> Result<Option<K::Value>, A::Error> {
+        loop {
+            // The key is read inside the map's own key, so an error in it
+            // (an unknown or repeated field) points at that key.
+            let key = Key {
+                seed,
+                seen: self.own,
+            };
+            match self.map.next_key_seed(key)? {
+                None => return Ok(None),
+                Some(Keyed::Common(key)) => return Ok(Some(key)),
+                Some(Keyed::Own(name, unused)) => {
+                    let value = self.map.next_value::<Value>()?;
+                    self.own.insert(name, value);
+                    seed = unused;
+                }
+            }
+        }
+    }
+
+    fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value, A::Error> {
+        self.map.next_value_seed(seed)
+    }
+}
+
+/// A key: a planner's own option (with the common fields' key seed handed
+/// back), or a common field's.
+enum Keyed<K, V> {
+    Own(String, K),
+    Common(V),
+}
+
+/// Reads a key, and hands it to the common fields' seed unless a planner
+/// owns it.
+struct Key<'o, K> {
+    seed: K,
+    seen: &'o BTreeMap<String, Value>,
+}
+
+impl<'de, K: DeserializeSeed<'de>> DeserializeSeed<'de> for Key<'_, K> {
+    type Value = Keyed<K, K::Value>;
+    fn deserialize<D: Deserializer<'de>>(self, de: D) -> Result<Self::Value, D::Error> {
+        de.deserialize_str(self)
+    }
+}
+
+impl<'de, K: DeserializeSeed<'de>> Visitor<'de> for Key<'_, K> {
+    type Value = Keyed<K, K::Value>;
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("an option's name")
+    }
+    fn visit_str<E: serde::de::Error>(self, key: &str) -> Result<Self::Value, E> {
+        use serde::de::IntoDeserializer;
+        if own_option(key).is_none() {
+            // Reading a key can only fail on a name no field has.
+            return self
+                .seed
+                .deserialize(key.into_deserializer())
+                .map(Keyed::Common)
+                .map_err(|e: E| {
+                    let owned: Vec<String> = PlannerKind::all()
+                        .flat_map(|k| k.planner().own_options())
+                        .map(|o| format!("`{}`", o.name))
+                        .collect();
+                    E::custom(format_args!(
+                        "{e}, or a planner's own: {}",
+                        owned.join(", ")
+                    ))
+                });
+        }
+        if self.seen.contains_key(key) {
+            return Err(E::custom(format_args!("duplicate field `{key}`")));
+        }
+        Ok(Keyed::Own(key.to_string(), self.seed))
+    }
+}
+
+/// Writes the options as one object, the planners' own among the rest.
+impl Serialize for OptionsInput {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        struct Common<'a>(&'a OptionsInput);
+        impl Serialize for Common<'_> {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                OptionsInput::serialize(self.0, s)
+            }
+        }
+        #[derive(Serialize)]
+        struct Both<'a> {
+            #[serde(flatten)]
+            common: Common<'a>,
+            #[serde(flatten)]
+            own: &'a BTreeMap<String, Value>,
+        }
+        Both {
+            common: Common(self),
+            own: &self.own,
+        }
+        .serialize(s)
+    }
 }
 
 /// Fastest accepted cruise speed, m/s (an AUV cruises at 1–2.5 m/s).
@@ -91,23 +232,6 @@ impl OptionsInput {
 
     /// Validated core options; `resolution_m` is needed to bound the clearance.
     pub fn to_options(&self, resolution_m: f64) -> Result<PlanOptions, RequestError> {
-        let heuristic_weight = self
-            .heuristic_weight
-            .map(|w| {
-                check_range(
-                    w,
-                    "/options/heuristic_weight",
-                    0.0,
-                    MAX_HEURISTIC_WEIGHT,
-                    true,
-                )
-            })
-            .transpose()?;
-        let min_obstacle_rate = self
-            .min_obstacle_rate
-            .map(|p| check_range(p, "/options/min_obstacle_rate", 0.0, 1.0, false))
-            .transpose()?
-            .unwrap_or(DEFAULT_MIN_OBSTACLE_RATE);
         // Distances in metres, bounded by 32 cells at this resolution.
         let max_m = MAX_CLEARANCE_CELLS * resolution_m;
         let metres = |value: Option<f64>, name: &str, default: f64, lo_inclusive: bool| {
@@ -190,30 +314,55 @@ impl OptionsInput {
             smoothing: self.smoothing,
             clearance_m,
             return_expanded: self.return_expanded.unwrap_or(false),
-            astar: AStarOptions {
-                allow_corner_cutting: self.allow_corner_cutting.unwrap_or(false),
-            },
-            improved: ImprovedOptions {
-                heuristic_weight,
-                min_obstacle_rate,
-            },
+            own: self.own_values()?,
         })
     }
 
-    /// Checks that every planner's own option this request sets (to other
-    /// than its default) belongs to one of the `planners` it runs: an option
-    /// no planner reads is a mistake, not a no-op.
-    pub fn check_owners(&self, planners: &[PlannerKind]) -> Result<(), RequestError> {
-        let given = [
-            (
-                "allow_corner_cutting",
-                self.allow_corner_cutting == Some(true),
-            ),
-            ("heuristic_weight", self.heuristic_weight.is_some()),
-            ("min_obstacle_rate", self.min_obstacle_rate.is_some()),
-        ];
-        for (name, _) in given.iter().filter(|(_, set)| *set) {
-            let owned = |k: &PlannerKind| k.planner().own_options().contains(name);
+    /// The planners' own options, each decoded and checked against its
+    /// declaration; `null` leaves an option at its default.
+    fn own_values(&self) -> Result<OwnValues, RequestError> {
+        let mut values = OwnValues::default();
+        for (name, value) in &self.own {
+            let pointer = format!("/options/{name}");
+            let Some(option) = own_option(name) else {
+                return Err(RequestError::new(
+                    ErrorKind::InvalidBody,
+                    pointer,
+                    format!("unknown option `{name}`"),
+                ));
+            };
+            let value = match value {
+                Value::Null => continue,
+                Value::Bool(b) => OwnValue::Flag(*b),
+                Value::Number(n) => OwnValue::Number(n.as_f64().unwrap_or(f64::NAN)),
+                other => {
+                    return Err(RequestError::new(
+                        ErrorKind::InvalidBody,
+                        pointer,
+                        format!("{name} must be {} or null, got {other}", option.expects()),
+                    ))
+                }
+            };
+            values.set(option, value).map_err(|e| {
+                let kind = match e {
+                    OwnValueError::WrongType { .. } => ErrorKind::InvalidBody,
+                    OwnValueError::OutOfRange { .. } => ErrorKind::InvalidOption,
+                };
+                RequestError::new(kind, pointer.clone(), e.to_string())
+            })?;
+        }
+        Ok(values)
+    }
+
+    /// Checks that every planner's own option these options set (to other
+    /// than its default) belongs to one of the `planners` they run: an
+    /// option no planner reads is a mistake, not a no-op.
+    pub fn check_owners(
+        options: &PlanOptions,
+        planners: &[PlannerKind],
+    ) -> Result<(), RequestError> {
+        for name in options.own.changed(own_option) {
+            let owned = |k: &PlannerKind| k.planner().own_options().iter().any(|o| o.name == name);
             if planners.iter().any(owned) {
                 continue;
             }

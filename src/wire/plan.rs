@@ -15,9 +15,7 @@ use crate::plan::{
 };
 
 pub use super::grid::MAX_RESOLUTION_M;
-pub use super::options::{
-    OptionsInput, MAX_CLEARANCE_CELLS, MAX_CLEARANCE_WEIGHT, MAX_HEURISTIC_WEIGHT,
-};
+pub use super::options::{OptionsInput, MAX_CLEARANCE_CELLS, MAX_CLEARANCE_WEIGHT};
 /// A plan request.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -228,7 +226,7 @@ impl PlanRequest {
             let field = super::current::field_of(&self.current, &grid, resolution_m, &location)?;
             options.current = Some(std::sync::Arc::new(field));
         }
-        self.options.check_owners(&planners)?;
+        OptionsInput::check_owners(&options, &planners)?;
         for kind in &planners {
             kind.planner().check(&options)?;
         }

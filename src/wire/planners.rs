@@ -15,7 +15,7 @@ pub struct PlannerInfo {
     pub optimal: bool,
     /// The options that are its own (`options.<name>`), which the others
     /// do not read.
-    pub options: &'static [&'static str],
+    pub options: Vec<&'static str>,
 }
 
 /// `GET /api/v1/planners`: every registered planner, in registry order.
@@ -34,7 +34,7 @@ impl PlannerList {
                     description: p.description(),
                     default: PlannerKind::PAPER.contains(&kind),
                     optimal: p.optimal(),
-                    options: p.own_options(),
+                    options: p.own_options().iter().map(|o| o.name).collect(),
                 }
             })
             .collect();

@@ -301,7 +301,7 @@ impl SimRequest {
             plan_options.clearance_m =
                 (vehicle.radius_m + dwa.static_margin_m).min(MAX_CLEARANCE_CELLS * resolution_m);
         }
-        options_input.check_owners(&[planner])?;
+        OptionsInput::check_owners(&plan_options, &[planner])?;
         planner.planner().check(&plan_options).map_err(|u| {
             let pointer = match u.option {
                 "vehicle_radius_m" => "/vehicle/radius_m".to_string(),

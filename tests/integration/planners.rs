@@ -3,15 +3,14 @@
 //! clear of obstacles, never longer, never "no path" while one exists), and
 //! metrics that anyone can recompute from the returned path.
 
-#[path = "common/oracle.rs"]
-mod oracle;
+use crate::common::oracle;
 
 use auv_planner::grid::{Cell, Grid};
 use auv_planner::plan::jps::Jps;
 use auv_planner::plan::search::{search, Moves, SearchParams};
 use auv_planner::plan::{
-    AStar, AStarOptions, Budget, GlobalPlanner, Heuristic, ImprovedAStar, ImprovedOptions,
-    PlanOptions, PlanOutcome, PlanProblem, Workspace,
+    AStar, Budget, GlobalPlanner, Heuristic, ImprovedAStar, OwnValue, OwnValues, PlanOptions,
+    PlanOutcome, PlanProblem, Workspace, ALLOW_CORNER_CUTTING, HEURISTIC_WEIGHT, MIN_OBSTACLE_RATE,
 };
 use proptest::prelude::*;
 
@@ -244,7 +243,7 @@ proptest! {
         prop_assume!(!free.is_empty());
         let (start, goal) = (free[pick.0 % free.len()], free[pick.1 % free.len()]);
         let options = PlanOptions {
-            astar: AStarOptions { allow_corner_cutting: corner_cutting },
+            own: OwnValues::default().with(&ALLOW_CORNER_CUTTING, OwnValue::Flag(corner_cutting)),
             heuristic: if octile { Heuristic::Octile } else { Heuristic::Euclidean },
             ..PlanOptions::default()
         };
@@ -453,10 +452,7 @@ fn heuristic_weight_override_and_clamp() {
     assert!((out.metrics.heuristic_weight - (1.0 + 20f64.ln())).abs() < 1e-12);
     assert_eq!(out.metrics.obstacle_rate, 0.0);
     let options = PlanOptions {
-        improved: ImprovedOptions {
-            heuristic_weight: Some(1.0),
-            ..ImprovedOptions::default()
-        },
+        own: OwnValues::default().with(&HEURISTIC_WEIGHT, OwnValue::Number(1.0)),
         ..PlanOptions::default()
     };
     assert_eq!(
@@ -466,10 +462,7 @@ fn heuristic_weight_override_and_clamp() {
         1.0
     );
     let options = PlanOptions {
-        improved: ImprovedOptions {
-            min_obstacle_rate: 0.5,
-            ..ImprovedOptions::default()
-        },
+        own: OwnValues::default().with(&MIN_OBSTACLE_RATE, OwnValue::Number(0.5)),
         ..PlanOptions::default()
     };
     let w = plan(&ImprovedAStar, &g, s, t, &options)
@@ -487,10 +480,7 @@ fn unreachable_goal_is_answered_without_searching() {
     let g = Grid::from_rows(&rows, u64::MAX).unwrap();
     for planner in [&AStar as &dyn GlobalPlanner, &ImprovedAStar] {
         let options = PlanOptions {
-            improved: ImprovedOptions {
-                heuristic_weight: Some(2.6),
-                ..ImprovedOptions::default()
-            },
+            own: OwnValues::default().with(&HEURISTIC_WEIGHT, OwnValue::Number(2.6)),
             ..PlanOptions::default()
         };
         let out = plan(planner, &g, Cell::new(0, 0), Cell::new(999, 999), &options);
@@ -530,9 +520,7 @@ fn corner_cutting_option_changes_classic_paths() {
     let strict = plan(&AStar, &g, s, t, &PlanOptions::default());
     assert_eq!(strict.metrics.raw_path_length_m, 2.0);
     let cutting = PlanOptions {
-        astar: AStarOptions {
-            allow_corner_cutting: true,
-        },
+        own: OwnValues::default().with(&ALLOW_CORNER_CUTTING, OwnValue::Flag(true)),
         ..PlanOptions::default()
     };
     let cut = plan(&AStar, &g, s, t, &cutting);

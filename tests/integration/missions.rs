@@ -20,8 +20,7 @@ use auv_planner::grid::{Cell, Grid};
 use auv_planner::sim::EndReason;
 use auv_planner::suite::{self, Mission};
 
-#[path = "common/reference_suite.rs"]
-mod reference;
+use crate::common::reference_suite as reference;
 use reference::reference_suite;
 
 const HULL_M: f64 = 0.4;

@@ -3,9 +3,8 @@
 //! entry and exit points, a Dijkstra on the documented step costs, and
 //! the simulation of the planned routes.
 
-mod common;
-#[path = "common/oracle.rs"]
-mod oracle;
+use crate::common;
+use crate::common::oracle;
 
 use std::sync::Arc;
 

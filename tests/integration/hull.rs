@@ -2,8 +2,7 @@
 //! and a Dijkstra written here: which cells and steps a hull may use, the
 //! optimal cost with the soft clearance cost, and "no path" explained.
 
-#[path = "common/oracle.rs"]
-mod oracle;
+use crate::common::oracle;
 
 use auv_planner::grid::{Cell, Grid};
 use auv_planner::plan::{AStar, GlobalPlanner, NoPathReason, PlanOptions, PlanProblem, Workspace};
@@ -270,4 +269,86 @@ fn smoothed_hull_paths_keep_their_clearance() {
             }
         }
     }
+}
+
+/// Distance in cells from point (x, y) to the nearest blocked square of
+/// `rows` or to the map's edge, by brute force.
+fn brute_clearance_cells(rows: &[&str], x: f64, y: f64) -> f64 {
+    let (w, h) = (rows[0].len() as f64, rows.len() as f64);
+    let mut d = x.min(y).min(w - x).min(h - y);
+    for (by, row) in rows.iter().enumerate() {
+        for (bx, c) in row.bytes().enumerate() {
+            if c != b'.' {
+                let dx = (bx as f64 - x).max(x - bx as f64 - 1.0).max(0.0);
+                let dy = (by as f64 - y).max(y - by as f64 - 1.0).max(0.0);
+                d = d.min(dx.hypot(dy));
+            }
+        }
+    }
+    d
+}
+
+#[tokio::test]
+async fn the_grid_route_samples_the_hull_band_as_the_configuration_space_has_it() {
+    use crate::common::post_conforming;
+    use axum::http::StatusCode;
+    use serde_json::json;
+    let rows = ["........", "..@.....", "......@@", "........"];
+    let r = post_conforming(
+        "/api/v1/grid",
+        &json!({"grid": {"rows": rows}, "resolution_m": 2.0, "clearance_m": 1.3}),
+    )
+    .await;
+    assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
+    let band = &r.body["hull_band"];
+    assert_eq!(band["clearance_m"], 1.3);
+    // 32 cells: the most samples a side, 8.
+    assert_eq!(band["samples_per_cell"], 8);
+    let sampled: Vec<&str> = band["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_str().unwrap())
+        .collect();
+    assert_eq!(sampled.len(), 4 * 8);
+    let mut in_band = 0;
+    for (py, row) in sampled.iter().enumerate() {
+        assert_eq!(row.len(), 8 * 8);
+        for (px, got) in row.chars().enumerate() {
+            let (x, y) = ((px as f64 + 0.5) / 8.0, (py as f64 + 0.5) / 8.0);
+            let blocked = rows[py / 8].as_bytes()[px / 8] != b'.';
+            // 1.3 m on 2 m cells: 0.65 cells.
+            let want = match (blocked, brute_clearance_cells(&rows, x, y) < 0.65) {
+                (true, _) => '@',
+                (false, true) => 'o',
+                (false, false) => '.',
+            };
+            assert_eq!(got, want, "sample ({px}, {py})");
+            in_band += usize::from(got == 'o');
+        }
+    }
+    assert!(in_band > 0);
+    // The planners use exactly the free cells whose centre lies outside
+    // the band.
+    let grid = Grid::from_rows_str(&rows).unwrap();
+    let hull = grid.hull(0.65, 0.65);
+    for y in 0..4 {
+        for x in 0..8 {
+            let cell = Cell::new(x as u32, y as u32);
+            if grid.is_free(cell) {
+                assert_eq!(
+                    hull.traversable(&grid, cell),
+                    brute_clearance_cells(&rows, x as f64 + 0.5, y as f64 + 0.5) >= 0.65,
+                    "{cell}"
+                );
+            }
+        }
+    }
+    let too_wide = post_conforming(
+        "/api/v1/grid",
+        &json!({"grid": {"rows": rows}, "clearance_m": 33.0}),
+    )
+    .await;
+    assert_eq!(too_wide.status, StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(too_wide.body["pointer"], "/clearance_m");
 }

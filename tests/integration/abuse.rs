@@ -6,7 +6,7 @@
 //! shipped manifest allows 1 GiB), and the server answers normally right
 //! after. The attacks run one at a time: each has the machine to itself.
 
-mod common;
+use crate::common;
 
 use std::time::{Duration, Instant};
 
@@ -25,7 +25,7 @@ const WAIT: Duration = Duration::from_secs(60);
 /// The `/healthz` p99 every attack must leave.
 const HEALTHZ_P99: Duration = Duration::from_millis(100);
 
-/// The peak resident memory every attack must leave (README, limits).
+/// The peak resident memory every attack must leave (docs/limits.md).
 const RSS_BOUND_BYTES: u64 = 512 * 1024 * 1024;
 
 /// One attack at a time.
@@ -924,7 +924,7 @@ const MIB: u64 = 1 << 20;
 
 /// What `copies` plans of `body` at once may add to the server's memory:
 /// each at most twice its body and its grid's documented bound (100 MiB
-/// for a 2048² map; README, limits).
+/// for a 2048² map; docs/limits.md).
 fn request_bound(body: &str, copies: u64) -> u64 {
     copies * (2 * body.len() as u64 + 100 * MIB)
 }

@@ -1,7 +1,7 @@
 //! `POST /api/v1/simulate` and the scenario routes through the real router,
 //! every reply checked against openapi.yaml.
 
-mod common;
+use crate::common;
 
 use auv_planner::api::Config;
 use axum::http::{Method, StatusCode};

@@ -2,7 +2,7 @@
 //! (the client's own when it is plain), every problem document its
 //! `request_id`, and the Prometheus text counts what happened.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

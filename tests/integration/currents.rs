@@ -2,7 +2,7 @@
 //! crabs to hold its track, arrives when the closed form says, and bad
 //! fields are refused with pointers.
 
-mod common;
+use crate::common;
 
 use auv_planner::sim::Simulation;
 use auv_planner::wire::{Limits, SimRequest};

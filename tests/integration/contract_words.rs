@@ -3,7 +3,7 @@
 //! names in a detail, no `-0.0` in a mission, no speed that makes times
 //! meaningless.
 
-mod common;
+use crate::common;
 
 use axum::http::{Method, StatusCode};
 use common::{call, post_conforming, test_config};

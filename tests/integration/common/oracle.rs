@@ -3,8 +3,6 @@
 //! which steps exist and what they cost (a length, a length with a
 //! clearance penalty, a travel time in a current).
 
-#![allow(dead_code)] // each test binary uses a different subset
-
 use auv_planner::grid::Grid;
 use ordered_float::OrderedFloat;
 

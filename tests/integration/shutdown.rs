@@ -3,7 +3,7 @@
 //! summary and a close frame with code 1001, new connections are refused,
 //! and the process exits with status 0.
 
-mod common;
+use crate::common;
 
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};

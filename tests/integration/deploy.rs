@@ -1,6 +1,6 @@
 //! The deployment files agree with the binary and with each other: every
 //! environment variable they set is one the server reads (per `serve
-//! --help`, and documented in the README), the probes are the real probe
+//! --help`, and documented in docs/limits.md or docs/deploying.md), the probes are the real probe
 //! routes, the ports match, and the grace period outlasts the drain.
 
 use std::process::Command;
@@ -32,11 +32,12 @@ fn server_env() -> Vec<String> {
 fn every_variable_is_read_by_the_server_and_documented() {
     let known = server_env();
     assert!(known.len() >= 15, "{known:?}");
-    let readme = root("README.md");
+    // The reference for operators: the limits and the deployment chapters.
+    let reference = root("docs/limits.md") + &root("docs/deploying.md");
     for name in &known {
         assert!(
-            readme.contains(name.as_str()),
-            "README does not document {name}"
+            reference.contains(name.as_str()),
+            "docs/limits.md and docs/deploying.md do not document {name}"
         );
     }
     let docs: Vec<Value> = serde_norway::Deserializer::from_str(&root("deploy/kubernetes.yaml"))
@@ -68,7 +69,7 @@ fn every_variable_is_read_by_the_server_and_documented() {
         .1;
     assert_eq!(addr["value"], "0.0.0.0:8080");
     // What the sessions may hold together leaves half the pod's memory to
-    // the plans, the answers and the bodies (README, Limits).
+    // the plans, the answers and the bodies (docs/limits.md).
     let limit = container["resources"]["limits"]["memory"].as_str().unwrap();
     let limit_bytes: u64 = limit.strip_suffix("Gi").unwrap().parse::<u64>().unwrap() << 30;
     let sessions_bytes: u64 = env

@@ -3,7 +3,7 @@
 //! map-frame points over REST and the command line, and points that fall
 //! on occupied cells.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 use std::process::Command;

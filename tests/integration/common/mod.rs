@@ -1,9 +1,8 @@
 //! Helpers shared by the integration tests: the router in-process, and the
 //! OpenAPI contract as a JSON Schema validator.
 
-#![allow(dead_code)] // each test binary uses a different subset
-
-use std::sync::OnceLock;
+pub mod oracle;
+pub mod reference_suite;
 
 use auv_planner::api::{router, AppState, Config};
 use axum::body::Body;
@@ -58,14 +57,10 @@ pub async fn post_conforming(route: &str, body: &Value) -> Reply {
     reply
 }
 
-/// `openapi.yaml` as JSON.
+/// The API's document as the server serves it: `openapi.yaml` completed
+/// from the planner registry.
 pub fn openapi() -> &'static Value {
-    static DOC: OnceLock<Value> = OnceLock::new();
-    DOC.get_or_init(|| {
-        let text =
-            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi.yaml")).unwrap();
-        serde_norway::from_str(&text).expect("openapi.yaml parses")
-    })
+    auv_planner::wire::openapi::document()
 }
 
 /// Resolves a local `$ref` in the document.

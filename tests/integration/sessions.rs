@@ -2,7 +2,7 @@
 //! server on a loopback port): the protocol, injected obstacles, errors that
 //! leave the session running, disconnects and the session limit.
 
-mod common;
+use crate::common;
 
 use std::time::Duration;
 

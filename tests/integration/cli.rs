@@ -5,8 +5,7 @@ use std::process::{Command, Stdio};
 
 use serde_json::Value;
 
-#[path = "common/oracle.rs"]
-mod oracle;
+use crate::common::oracle;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_auv-planner"))
@@ -177,7 +176,7 @@ fn paper_prints_both_tables() {
     let out = bin().arg("paper").output().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    // The tables are deterministic: every number, as the README shows them.
+    // The tables are deterministic: every number, as docs/simulation.md shows them.
     assert_eq!(text, PAPER_TABLES);
     // And the numbers a reader can work out are worked out here: the
     // obstacle rate of the start–goal rectangle, its weight, and classic

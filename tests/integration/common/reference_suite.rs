@@ -1,4 +1,4 @@
-//! The reference mission suite shared by `tests/missions.rs` (its rates)
+//! The reference mission suite shared by `tests/integration/missions.rs` (its rates)
 //! and `benches/simulation.rs` (its speed): 200 missions, seed 2026, the
 //! four map kinds (the MovingAI crops from Berlin_0_256 and den520d) at 1 m
 //! and 0.5 m cells, the default vehicle.

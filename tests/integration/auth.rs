@@ -2,7 +2,7 @@
 //! socket: `/api/` and the WebSocket need the token when one is set, the
 //! probes and the page never do; CORS is closed unless origins are listed.
 
-mod common;
+use crate::common;
 
 use auv_planner::api::config::Secret;
 use auv_planner::api::Config;

@@ -8,9 +8,9 @@
 //! missions restarting every few seconds make it saw by a few MiB).
 //!
 //! Ignored by `cargo test` (it takes a minute); `.ci/run` runs it:
-//!   AUV_PLANNER_BIN=target/release/auv-planner cargo test --release --test soak -- --ignored --nocapture
+//!   AUV_PLANNER_BIN=target/release/auv-planner cargo test --release --test integration soak:: -- --ignored --nocapture
 
-mod common;
+use crate::common;
 
 use common::Binary;
 

@@ -1,7 +1,7 @@
 //! No-go zones in plan requests: a polygon across the direct route, a
 //! MultiPolygon in a FeatureCollection, holes, and bad rings.
 
-mod common;
+use crate::common;
 
 use axum::http::StatusCode;
 use common::{post_conforming, Reply};

@@ -3,7 +3,7 @@
 //! read here, the projection against WGS-84 geodesics (geographiclib), and
 //! georeferences on plain grids.
 
-mod common;
+use crate::common;
 
 use auv_planner::grid::bathymetry;
 use auv_planner::grid::esri::EsriGrid;

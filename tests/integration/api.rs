@@ -1,7 +1,7 @@
 //! The REST API through the real router: answers, problem documents for
 //! every kind of bad input, and conformance of every reply to openapi.yaml.
 
-mod common;
+use crate::common;
 
 use auv_planner::api::Config;
 use axum::http::{Method, StatusCode};
@@ -828,9 +828,13 @@ async fn a_planner_s_own_option_needs_its_planner() {
     assert_eq!(owners, expected);
 }
 
-#[test]
-fn the_contract_lists_every_registered_planner() {
-    let documented: Vec<&str> = common::openapi()["components"]["schemas"]["PlannerKind"]["enum"]
+#[tokio::test]
+async fn the_served_contract_lists_every_registered_planner_and_its_options() {
+    let r = call(test_config(), Method::GET, "/openapi.json", None).await;
+    assert_eq!(r.status, StatusCode::OK);
+    assert_eq!(&r.body, common::openapi());
+    let schemas = &r.body["components"]["schemas"];
+    let documented: Vec<&str> = schemas["PlannerKind"]["enum"]
         .as_array()
         .unwrap()
         .iter()
@@ -840,6 +844,18 @@ fn the_contract_lists_every_registered_planner() {
         .map(|k| k.as_str())
         .collect();
     assert_eq!(documented, registered);
+    // Every option a planner owns is in the schema with its bounds, so a
+    // conforming client can send it.
+    for kind in auv_planner::plan::PlannerKind::all() {
+        for option in kind.planner().own_options() {
+            let schema = &schemas["Options"]["properties"][option.name];
+            assert!(schema.is_object(), "{} is not documented", option.name);
+        }
+    }
+    assert_eq!(
+        schemas["Options"]["properties"]["heuristic_weight"]["maximum"],
+        1000.0
+    );
 }
 
 #[tokio::test]
