@@ -8,7 +8,7 @@
 //!
 //! ## Layout
 //!
-//! Three layers, each using only the ones below it (`tests/layout.rs`
+//! Three layers, each using only the ones below it (`tests/integration/layout.rs`
 //! checks that no module imports another that imports it back):
 //!
 //! **The core** (synchronous, deterministic, no HTTP, no JSON documents):

@@ -1,6 +1,6 @@
 //! The session protocol: JSON text frames tagged by `"type"`, decoded and
 //! encoded here (no socket in sight) so the WebSocket handler only moves
-//! frames. See the README for the message list and an example session.
+//! frames. See docs/sessions.md for the message list and an example session.
 //!
 //! Long because every message type's decoding sits in one match, beside
 //! the frames' tests.

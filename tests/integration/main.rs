@@ -13,6 +13,7 @@ mod cli;
 mod contract_words;
 mod currents;
 mod deploy;
+mod docs;
 mod hull;
 mod layout;
 mod missions;

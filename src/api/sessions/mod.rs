@@ -147,7 +147,7 @@ fn not_a_websocket(rejection: &WebSocketUpgradeRejection) -> Response {
         slug,
         title,
         format!(
-            "{}: this route is a WebSocket; open it with a WebSocket client (see the README)",
+            "{}: this route is a WebSocket; open it with a WebSocket client (see docs/sessions.md)",
             rejection.body_text()
         ),
     )
