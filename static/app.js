@@ -4,7 +4,7 @@
 // module of its own.
 
 import { $, S, canvas, escapeHtml, status, problemText, unreachableText } from "./state.js";
-import { firstFree, parseMovingAi, rebuildImage, setCell } from "./grid.js";
+import { firstFree, rebuildImage, setCell } from "./grid.js";
 import { renderPlannerChoice, setPlanners } from "./planners.js";
 import { courseDeg, draw, fitView, resize, toCell, toScreen } from "./draw.js";
 import { drawPlots, headingSeries } from "./plots.js";
@@ -34,7 +34,7 @@ function setGrid(rows, start, goal, resolution = 1, chart = null) {
     for (let x = 0; x < S.width; x++) S.blocked[y * S.width + x] = "@OTW#".includes(row[x]) ? 1 : 0;
   });
   S.start = start; S.goal = goal; S.plan = null;
-  S.band.clearance = 0; S.band.dirty = true;
+  S.band.clearance_m = 0; S.band.version++;
   endSession({ clear: true });
   drawPlots();
   rebuildImage();
@@ -235,19 +235,18 @@ function selectScenario(id, label) {
   } else sel.value = id;
 }
 
-/** Shows a plan or simulation request body, or an exported mission record. */
-function loadRequest(body) {
+/**
+ * Shows a plan or simulation request body, or an exported mission record.
+ * A grid given as rows is shown as it is; any other form (MovingAI text, an
+ * occupancy grid) is decoded by the server, as it plans on it.
+ */
+async function loadRequest(body) {
   if (body && body.request && body.format) body = body.request; // an exported mission
   let r = body.grid && body.grid.rows;
-  if (!r && body.grid && body.grid.movingai) r = parseMovingAi(body.grid.movingai);
-  if (!r && body.grid && body.grid.occupancy) {
-    const o = body.grid.occupancy, th = o.occupied_threshold ?? 65;
-    r = [];
-    for (let y = 0; y < o.height; y++) {
-      let row = "";
-      for (let x = 0; x < o.width; x++) { const v = o.data[y * o.width + x]; row += (v === -1 ? !o.unknown_is_free : v >= th) ? "@" : "."; }
-      r.push(row);
-    }
+  if (!r && body.grid && (body.grid.movingai || body.grid.occupancy)) {
+    const decoded = await decode(body.grid, "the request's grid");
+    if (!decoded) return false;
+    r = decoded.rows;
   }
   if (!r) throw new Error("the JSON has no grid (rows, occupancy or movingai)");
   S.scenario = body;
@@ -256,6 +255,7 @@ function loadRequest(body) {
   setLoadedZones(body.no_go);
   draw();
   $("max-time").value = body.max_time_s || 600;
+  return true;
 }
 
 /** Opens a chart (a bathymetry, or a ROS map's YAML and image) through the server. */
@@ -289,9 +289,10 @@ async function loadFile(fileOrFiles) {
     if (chart) { await loadChart(chart.form, chart.name, chart.kind); return; }
     const text = await file.text();
     if (file.name.endsWith(".map") || text.startsWith("type ")) {
-      const r = parseMovingAi(text);
+      const decoded = await decode({ movingai: text }, file.name);
+      if (!decoded) return;
       S.scenario = null;
-      setGrid(r, null, null);
+      setGrid(decoded.rows, null, null);
       S.start = firstFree(false); S.goal = firstFree(true);
       draw();
       selectScenario("", file.name);
@@ -314,7 +315,7 @@ async function loadFile(fileOrFiles) {
       }
       return;
     }
-    loadRequest(body);
+    if (!(await loadRequest(body))) return;
     selectScenario("", file.name);
     status(`Loaded ${file.name}.`);
   } catch (e) {

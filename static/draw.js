@@ -57,7 +57,7 @@ export function draw() {
   ctx.setTransform(v.scale, 0, 0, v.scale, v.ox, v.oy);
   ctx.imageSmoothingEnabled = false;
   ctx.drawImage(S.image, 0, 0);
-  const band = $("show-band").checked ? bandImage() : null;
+  const band = $("show-band").checked ? bandImage(draw) : null;
   if (band) ctx.drawImage(band, 0, 0, S.width, S.height);
   drawCurrents();
   drawZones();

@@ -1,8 +1,9 @@
-// The grid as the viewer holds it: its cells, their image, the hull's
-// no-go band, and MovingAI text.
+// The grid as the viewer holds it: its cells, their image, and the hull's
+// no-go band as the server's configuration space has it.
 
 import { S } from "./state.js";
 import { depthColour } from "./chart.js";
+import { api } from "./api.js";
 
 export function rows() {
   const out = [];
@@ -37,7 +38,7 @@ function cellColour(i) {
 export function setCell(x, y, blocked) {
   if (x < 0 || y < 0 || x >= S.width || y >= S.height) return;
   const i = y * S.width + x;
-  if (S.blocked[i] !== (blocked ? 1 : 0)) S.band.dirty = true;
+  if (S.blocked[i] !== (blocked ? 1 : 0)) S.band.version++;
   S.blocked[i] = blocked ? 1 : 0;
   if (blocked) S.painted.add(i); else S.painted.delete(i);
   const g = S.image.getContext("2d");
@@ -46,83 +47,47 @@ export function setCell(x, y, blocked) {
 }
 
 /**
- * Where the hull's centre may not go: the points closer than `r` cells to a
- * blocked square or to the map's edge (the configuration-space obstacles),
- * sampled at `ppc` pixels a cell side. The planner's traversable cells are
- * those whose centre lies outside it. Each blocked cell next to a free one
- * marks the pixels around it; the edge is a strip of its own.
+ * The hull's no-go band for the grid as it is now: where its centre may not
+ * go, as the planners' configuration space has it, sampled by the server
+ * (POST /api/v1/grid with `clearance_m`). Nothing is
+ * drawn for a grid or clearance the server has not answered for yet; when
+ * its answer comes, `redraw` shows it.
  */
-export function hullBand(r, ppc) {
-  const W = S.width, H = S.height, PW = W * ppc, band = new Uint8Array(PW * H * ppc);
-  if (!(r > 0)) return band;
-  const freeCell = (x, y) => x >= 0 && y >= 0 && x < W && y < H && !S.blocked[y * W + x];
-  const mark = (px, py) => {
-    if (freeCell(Math.floor(px / ppc), Math.floor(py / ppc))) band[py * PW + px] = 1;
-  };
-  // The edge: pixels whose centre is within r of it.
-  const e = Math.min(Math.ceil(r * ppc), Math.max(PW, H * ppc));
-  for (let py = 0; py < H * ppc; py++) {
-    for (let px = 0; px < PW; px++) {
-      const inStrip = px < e || py < e || px >= PW - e || py >= H * ppc - e;
-      if (!inStrip) { px = PW - e - 1; continue; }
-      const cx = (px + 0.5) / ppc, cy = (py + 0.5) / ppc;
-      if (Math.min(cx, cy, W - cx, H - cy) < r) mark(px, py);
-    }
-  }
-  const reach = Math.ceil(r * ppc);
-  for (let y = 0; y < H; y++) {
-    for (let x = 0; x < W; x++) {
-      if (!S.blocked[y * W + x]) continue;
-      let exposed = false;
-      for (let dy = -1; dy <= 1 && !exposed; dy++) for (let dx = -1; dx <= 1; dx++) if (freeCell(x + dx, y + dy)) { exposed = true; break; }
-      if (!exposed) continue;
-      const x0 = Math.max(0, x * ppc - reach), x1 = Math.min(PW - 1, (x + 1) * ppc + reach);
-      const y0 = Math.max(0, y * ppc - reach), y1 = Math.min(H * ppc - 1, (y + 1) * ppc + reach);
-      for (let py = y0; py <= y1; py++) {
-        const cy = (py + 0.5) / ppc, dy = Math.max(y - cy, cy - y - 1, 0);
-        for (let px = x0; px <= x1; px++) {
-          const cx = (px + 0.5) / ppc, dx = Math.max(x - cx, cx - x - 1, 0);
-          if (dx * dx + dy * dy < r * r) mark(px, py);
-        }
-      }
-    }
-  }
-  return band;
-}
-
-/** The band for clearance `r` (cells) as an image, rebuilt when the grid or `r` changes. */
-export function bandImage() {
+export function bandImage(redraw) {
   const b = S.band;
-  if (!(b.clearance > 0)) return null;
-  if (b.dirty || b.builtFor !== b.clearance) {
-    // Up to 8 pixels a cell side, and no more than about 4 million pixels.
-    const ppc = Math.max(1, Math.min(8, Math.floor(Math.sqrt(4e6 / (S.width * S.height)))));
-    const band = hullBand(b.clearance, ppc);
-    const img = document.createElement("canvas");
-    img.width = S.width * ppc; img.height = S.height * ppc;
-    const g = img.getContext("2d"), data = g.createImageData(img.width, img.height);
-    let pixels = 0;
-    for (let i = 0; i < band.length; i++) {
-      if (!band[i]) continue;
-      pixels++;
-      data.data.set([255, 159, 28, 120], i * 4);
-    }
-    g.putImageData(data, 0, 0);
-    Object.assign(b, { image: img, pixels, ppc, dirty: false, builtFor: b.clearance });
-  }
+  if (!(b.clearance_m > 0)) return null;
+  if (b.builtFor !== bandKey()) { requestBand(redraw); return null; }
   return b.image;
 }
 
-/** MovingAI .map text to rows. */
-export function parseMovingAi(text) {
-  const lines = text.split("\n").map((l) => l.replace(/\r$/, ""));
-  const at = lines.findIndex((l) => l.trim() === "map");
-  if (!lines[0].startsWith("type") || at < 0) throw new Error("not a MovingAI map: the header needs `type`, `height`, `width` and `map` lines");
-  const h = Number((lines.find((l) => l.startsWith("height")) || "").split(/\s+/)[1]);
-  const w = Number((lines.find((l) => l.startsWith("width")) || "").split(/\s+/)[1]);
-  const r = lines.slice(at + 1, at + 1 + h);
-  if (r.length !== h || r.some((row) => row.length !== w)) throw new Error(`the map should have ${h} rows of ${w} cells`);
-  return r;
+const bandKey = () => `${S.band.version}:${S.band.clearance_m}`;
+
+async function requestBand(redraw) {
+  const b = S.band, key = bandKey();
+  if (b.asked === key) return;
+  b.asked = key;
+  const body = { grid: { rows: rows() }, resolution_m: S.resolution, clearance_m: b.clearance_m };
+  let decoded = null;
+  try {
+    const res = await api("/api/v1/grid", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
+    if (res.ok) decoded = await res.json();
+  } catch { /* the server is unreachable: no band is shown */ }
+  if (bandKey() !== key || !decoded || !decoded.hull_band) return;
+  const band = decoded.hull_band, ppc = band.samples_per_cell;
+  const img = document.createElement("canvas");
+  img.width = S.width * ppc; img.height = S.height * ppc;
+  const g = img.getContext("2d"), data = g.createImageData(img.width, img.height);
+  let pixels = 0;
+  band.rows.forEach((row, y) => {
+    for (let x = 0; x < row.length; x++) {
+      if (row[x] !== "o") continue;
+      pixels++;
+      data.data.set([255, 159, 28, 120], (y * img.width + x) * 4);
+    }
+  });
+  g.putImageData(data, 0, 0);
+  Object.assign(b, { image: img, pixels, ppc, builtFor: key });
+  redraw();
 }
 
 export function firstFree(fromEnd = false) {

@@ -46,7 +46,7 @@ export async function plan() {
   const onEarth = !!(S.chart && S.chart.georef) && S.plan.results.some((r) => r.found);
   $("export-geojson").disabled = !onEarth;
   $("export-qgc").disabled = !onEarth;
-  S.band.clearance = (radius + margin) / S.resolution;
+  S.band.clearance_m = radius + margin;
   renderMetrics();
   draw();
   const missing = S.plan.results.find((r) => !r.found);

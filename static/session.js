@@ -167,7 +167,7 @@ export function onServerMessage(s, m) {
       s.parameters = m.parameters;
       s.id = m.id;
       // The session plans for its vehicle: show that hull's band.
-      S.band.clearance = m.parameters.plan_required_clearance_m / S.resolution;
+      S.band.clearance_m = m.parameters.plan_required_clearance_m;
       const warning = timeBudgetWarning(s);
       if (!m.plan.found) status(`Session ${m.id}: no path${m.plan.no_path ? ": " + m.plan.no_path.detail : ""}.`, true);
       else if (warning) status(warning, true);

@@ -15,7 +15,9 @@ export const S = {
   view: { scale: 10, ox: 0, oy: 0 },
   session: null,          // live session state
   image: null,            // offscreen canvas with one pixel per cell
-  band: { clearance: 0, image: null, pixels: 0, ppc: 1, dirty: true }, // the hull's no-go band
+  // The hull's no-go band: the clearance it is for (m), the grid's version
+  // (one more each edit), the key it was built and last asked for.
+  band: { clearance_m: 0, version: 0, builtFor: null, asked: null, image: null, pixels: 0, ppc: 1 },
   chart: null,            // a decoded ROS map or bathymetry: georef, lattice, depths
   zones: [],              // no-go zones: rings of points in cell units
   zoneDraft: null,        // the zone being drawn

@@ -231,9 +231,14 @@ test("the hull's no-go band is shaded, a hull that does not fit is explained, an
   await page.click("#plan");
   await page.waitForFunction(() => /Planned with both planners for a hull/.test(document.getElementById("status").textContent));
   const rows = await page.evaluate(() => window.viewer.S.scenario.grid.rows);
+  // The band is the server's configuration space, asked for once planned.
+  await page.waitForFunction(() => {
+    const b = window.viewer.S.band;
+    return b.builtFor === `${b.version}:${b.clearance_m}`;
+  });
   const { pixels, ppc, clearance } = await page.evaluate(() => {
-    const { pixels, ppc, clearance } = window.viewer.S.band;
-    return { pixels, ppc, clearance };
+    const { pixels, ppc, clearance_m } = window.viewer.S.band;
+    return { pixels, ppc, clearance: clearance_m };
   });
   assert.equal(clearance, 0.5);
   assert.equal(ppc, 8);
@@ -281,7 +286,7 @@ test("the hull's no-go band is shaded, a hull that does not fit is explained, an
   const run = await page.evaluate(() => {
     const s = window.viewer.S.session;
     return { end: s.summary.end_reason, stalls: s.events.filter((e) => e.kind === "stalled").map((e) => e.position_m),
-      recoveries: s.events.filter((e) => e.kind === "recovery_started").length, band: window.viewer.S.band.clearance };
+      recoveries: s.events.filter((e) => e.kind === "recovery_started").length, band: window.viewer.S.band.clearance_m };
   });
   assert.equal(run.end, "stalled");
   assert.equal(run.stalls.length, 2);
@@ -958,3 +963,59 @@ test("currents: a scenario's current is drawn as arrows thinned to the zoom with
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test("an hour-long mission at 50× keeps the page's buffers and heap bounded, and the page responsive", async () => {
+  const { page, errors } = await openViewer();
+  await page.evaluate(() => {
+    // A vehicle too slow to arrive, sixteen still obstacles far off: an
+    // hour at 10 Hz is 36 000 states in 72 s, each listing the sixteen (a
+    // page that cannot keep up is sent fewer: the server drops states for a
+    // slow reader, never events).
+    const rows = Array.from({ length: 30 }, () => ".".repeat(60));
+    const obstacles = Array.from({ length: 16 }, (_, i) => ({
+      id: `far-${i}`, position_m: { x: 57.5, y: 1.5 + 1.75 * i }, velocity_mps: { x: 0, y: 0 }, radius_m: 0.3 }));
+    return window.viewer.loadRequest({ grid: { rows }, start: { x: 1, y: 15 }, goal: { x: 50, y: 15 },
+      vehicle: { max_surge_mps: 0.001 }, obstacles, max_time_s: 3600, stall_time_s: 3600 });
+  });
+  await page.selectOption("#speed", "50");
+  await page.click("#simulate");
+  // The longest gap between animation frames while the states pour in.
+  await page.evaluate(() => {
+    window.frameGaps = [];
+    let last = performance.now();
+    const frame = (t) => {
+      window.frameGaps.push(t - last);
+      last = t;
+      if (!(window.viewer.S.session && window.viewer.S.session.summary)) requestAnimationFrame(frame);
+    };
+    requestAnimationFrame(frame);
+  });
+  await page.waitForFunction(() => window.viewer.S.session && window.viewer.S.session.summary, null, { timeout: 180000 });
+  const r = await page.evaluate(() => {
+    const s = window.viewer.S.session;
+    return {
+      end: s.summary.end_reason, total: s.summary.total_time_s, newest: s.vehicle.t_s, states: s.states, samples: s.samples.length, trail: s.trail.length,
+      track: s.obstacleTrack.length, firstT: s.samples[0].t_s, lastT: s.samples[s.samples.length - 1].t_s,
+      heap: performance.memory.usedJSHeapSize, gap: Math.max(...window.frameGaps),
+    };
+  });
+  console.log(`long mission: ${r.states} states; kept ${r.samples} samples, ${r.trail} trail points, ` +
+    `${r.track} obstacle points; heap ${(r.heap / 1048576).toFixed(1)} MiB; longest frame gap ${r.gap.toFixed(0)} ms`);
+  assert.equal(r.end, "timeout");
+  // More states arrived than any buffer keeps, and none grew past its bound.
+  assert.ok(r.states > 20000, `${r.states} states`);
+  assert.ok(r.samples <= 20000 && r.trail <= 20000 && r.track <= 50000, JSON.stringify(r));
+  // Thinned, not cut: the kept samples run from the first state to the
+  // newest, at the end of the hour.
+  assert.ok(r.total > 3599, `mission of ${r.total} s`);
+  assert.equal(r.firstT, 0);
+  assert.equal(r.lastT, r.newest);
+  assert.ok(r.lastT > 3500, `last sample at ${r.lastT} s`);
+  // Kept whole, the obstacle tracks alone (576 000 points) would
+  // take about 60 MB.
+  assert.ok(r.heap < 48 * 1048576, `heap ${r.heap} bytes`);
+  assert.ok(r.gap < 1500, `the page froze for ${r.gap} ms`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
