@@ -40,6 +40,15 @@ pub const MIN_OBSTACLE_RATE: OwnOption = OwnOption::number(
     "Lower clamp of `P` (so `w ≤ 1 − ln 0.05 ≈ 4.0` by default).",
 );
 
+/// Improved A*'s own option: `P` over the whole map instead of the
+/// rectangle spanned by start and goal.
+pub const WHOLE_MAP_OBSTACLE_RATE: OwnOption = OwnOption::flag(
+    "whole_map_obstacle_rate",
+    false,
+    "Take `P` in `w = 1 − ln P` over the whole map instead of the rectangle spanned by start \
+     and goal (the paper's), as implementations that weigh a map once do.",
+);
+
 impl GlobalPlanner for ImprovedAStar {
     fn kind(&self) -> PlannerKind {
         PlannerKind::IMPROVED_ASTAR
@@ -50,7 +59,7 @@ impl GlobalPlanner for ImprovedAStar {
     }
 
     fn own_options(&self) -> &'static [OwnOption] {
-        &[HEURISTIC_WEIGHT, MIN_OBSTACLE_RATE]
+        &[HEURISTIC_WEIGHT, MIN_OBSTACLE_RATE, WHOLE_MAP_OBSTACLE_RATE]
     }
 
     fn plan(
@@ -60,7 +69,10 @@ impl GlobalPlanner for ImprovedAStar {
         budget: &Budget,
     ) -> Result<PlanOutcome, PlanError> {
         let options = problem.options;
-        let open = Opening::of(problem, self.kind(), budget)?;
+        let mut open = Opening::of(problem, self.kind(), budget)?;
+        if options.own.flag(&WHOLE_MAP_OBSTACLE_RATE) {
+            open.obstacle_rate = problem.grid.obstacle_rate();
+        }
         let min_obstacle_rate = options
             .own
             .number(&MIN_OBSTACLE_RATE)

@@ -817,7 +817,11 @@ async fn a_planner_s_own_option_needs_its_planner() {
         ("astar", vec!["allow_corner_cutting"]),
         (
             "improved_astar",
-            vec!["heuristic_weight", "min_obstacle_rate"],
+            vec![
+                "heuristic_weight",
+                "min_obstacle_rate",
+                "whole_map_obstacle_rate",
+            ],
         ),
         ("jps", vec![]),
         ("theta_star", vec![]),

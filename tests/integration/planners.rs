@@ -444,6 +444,45 @@ fn improved_expands_fewer_nodes_than_classic_on_open_grids() {
 }
 
 #[test]
+fn the_obstacle_rate_may_be_taken_over_the_whole_map() {
+    // The start–goal rectangle (columns and rows 0..4) is open; 30 of the
+    // 100 cells, all outside it, are blocked.
+    let rows: Vec<String> = (0..10)
+        .map(|y| {
+            (0..10)
+                .map(|x| if y >= 5 && x < 6 { '@' } else { '.' })
+                .collect()
+        })
+        .collect();
+    let g = Grid::from_rows(&rows, u64::MAX).unwrap();
+    let (s, t) = (Cell::new(0, 0), Cell::new(3, 3));
+    let rectangle = plan(&ImprovedAStar, &g, s, t, &PlanOptions::default());
+    assert_eq!(rectangle.metrics.obstacle_rate, 0.0);
+    assert_eq!(rectangle.metrics.heuristic_weight, 1.0 - 0.05f64.ln());
+    let option = auv_planner::plan::kind::own_option("whole_map_obstacle_rate").unwrap();
+    let options = PlanOptions {
+        own: OwnValues::default().with(option, OwnValue::Flag(true)),
+        ..PlanOptions::default()
+    };
+    let whole = plan(&ImprovedAStar, &g, s, t, &options);
+    assert_eq!(whole.metrics.obstacle_rate, 0.3);
+    assert_eq!(whole.metrics.heuristic_weight, 1.0 - 0.3f64.ln());
+    // Classic A* does not own it: a request that runs only classic A* and
+    // sets it is refused at the option.
+    let body = serde_json::json!({"grid": {"rows": rows}, "start": {"x": 0, "y": 0},
+        "goal": {"x": 3, "y": 3}, "planners": ["astar"],
+        "options": {"whole_map_obstacle_rate": true}});
+    let err = auv_planner::wire::plan_json(
+        body.to_string().as_bytes(),
+        &auv_planner::wire::Limits { max_cells: 1 << 20 },
+        &mut Workspace::new(),
+        &Budget::unlimited(),
+    )
+    .unwrap_err();
+    assert_eq!(err.pointer, "/options/whole_map_obstacle_rate");
+}
+
+#[test]
 fn heuristic_weight_override_and_clamp() {
     let g = Grid::open(20, 20);
     let (s, t) = (Cell::new(0, 0), Cell::new(19, 19));
