@@ -12,6 +12,15 @@ info:
     (0 = the first row of the input). Paths are cell coordinates from start
     to goal inclusive; lengths are metres (cells × `resolution_m`).
 
+    Two frames of metres, each named where it is used:
+    - the **map frame** (`x_m`/`y_m` of endpoints, `path_m`, no-go zones
+      without a georeference): x east, y north (up), from the map's origin
+      (a ROS map's `origin`, else the grid's south-west corner);
+    - the **grid frame** (simulations and sessions: `TrajectorySample`,
+      vehicle states, obstacles' `position_m` and `velocity_mps`, event
+      positions): metres from the grid's top-left corner, x along columns,
+      y along rows (down), headings from +x towards +y.
+
     Errors are `application/problem+json` (RFC 9457) with a `pointer`
     (RFC 6901) to the offending request field. "No path" is not an error: it
     is a `200` with `found: false`.
@@ -753,9 +762,9 @@ components:
       required: [t_s, x_m, y_m, heading_rad, surge_mps, yaw_rate_radps, commanded_surge_mps, commanded_yaw_rate_radps, planned_heading_rad, cross_track_error_m, mode]
       properties:
         t_s: { type: number, minimum: 0 }
-        x_m: { type: number }
-        y_m: { type: number }
-        heading_rad: { type: number, description: "From +x towards +y (rows grow downwards)." }
+        x_m: { type: number, description: "Grid frame: metres from the grid's left edge." }
+        y_m: { type: number, description: "Grid frame: metres from the grid's top edge (down the rows)." }
+        heading_rad: { type: number, description: "Grid frame: from +x towards +y (rows grow downwards)." }
         surge_mps: { type: number, minimum: 0 }
         yaw_rate_radps: { type: number }
         commanded_surge_mps: { type: number }

@@ -26,6 +26,24 @@ use crate::plan::{
 /// when none does, the mission has no path, `current_too_strong`, at once;
 /// when one does, that route is flown instead, and the returned reason
 /// says why (a `replanned` event at t = 0).
+/// The planner and options a route planned for distance in a current is
+/// checked with: the same options for time, on the chosen planner, or on
+/// classic A* when it cannot plan for time.
+pub(super) fn time_check<'p>(
+    planner: &'p dyn GlobalPlanner,
+    options: &PlanOptions,
+) -> (&'p dyn GlobalPlanner, PlanOptions) {
+    let timed = PlanOptions {
+        objective: Objective::Time,
+        ..options.clone()
+    };
+    if planner.check(&timed).is_ok() {
+        (planner, timed)
+    } else {
+        (&AStar, timed)
+    }
+}
+
 fn headway_checked(
     mut plan: PlanOutcome,
     planner: &dyn GlobalPlanner,
@@ -41,20 +59,14 @@ fn headway_checked(
     {
         return Ok((plan, None));
     }
-    let timed = PlanOptions {
-        objective: Objective::Time,
-        ..options.clone()
-    };
+    let (timed_planner, timed) = time_check(planner, options);
     let timed_problem = PlanProblem {
         options: &timed,
         ..*problem
     };
-    let check = if planner.check(&timed).is_ok() {
-        planner.plan(&timed_problem, workspace, budget)
-    } else {
-        AStar.plan(&timed_problem, workspace, budget)
-    }
-    .map_err(stopped_at_start)?;
+    let check = timed_planner
+        .plan(&timed_problem, workspace, budget)
+        .map_err(stopped_at_start)?;
     if check.found {
         let why = format!(
             "the route planned for distance makes no headway against the current on some \
@@ -200,12 +212,7 @@ impl Simulation {
         };
         sim.record_sample();
         if let Some(why) = rerouted {
-            let info = ReplanInfo {
-                path: sim.plan.path.clone(),
-                path_length_m: sim.plan.metrics.path_length_m,
-                expanded_nodes: sim.plan.metrics.expanded_nodes,
-                planning_time_ms: sim.plan.metrics.planning_time_ms,
-            };
+            let info = ReplanInfo::of(sim.plan.path.clone(), &sim.plan.metrics);
             let ev = sim.event(EventKind::Replanned);
             ev.detail = Some(why);
             ev.replan = Some(info);

@@ -120,18 +120,15 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// The planner's workspace bound, or classic A*'s when the planner
-    /// cannot plan for time and the first plan may be checked by one.
+    /// The planner's workspace bound, and in a current that of the plan a
+    /// first route for distance may be checked with.
     fn workspace_bound_bytes(&self, cells: usize) -> usize {
         let own = self
             .planner
             .workspace_bound_bytes(cells, &self.plan_options);
         if self.plan_options.current.is_some() {
-            let timed = crate::plan::PlanOptions {
-                objective: crate::plan::Objective::Time,
-                ..self.plan_options.clone()
-            };
-            own.max(crate::plan::AStar.workspace_bound_bytes(cells, &timed))
+            let (planner, timed) = engine::time_check(&*self.planner, &self.plan_options);
+            own.max(planner.workspace_bound_bytes(cells, &timed))
         } else {
             own
         }

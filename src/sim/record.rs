@@ -76,11 +76,28 @@ pub struct ReplanInfo {
     pub planning_time_ms: f64,
 }
 
-/// One trajectory sample.
+impl ReplanInfo {
+    /// What an event tells of a new plan: its waypoints and what it cost.
+    pub fn of(path: Vec<Cell>, metrics: &crate::plan::Metrics) -> Self {
+        Self {
+            path,
+            path_length_m: metrics.path_length_m,
+            expanded_nodes: metrics.expanded_nodes,
+            planning_time_ms: metrics.planning_time_ms,
+        }
+    }
+}
+
+/// One trajectory sample, in the grid frame (as everything in a
+/// simulation): metres from the grid's top-left corner, x along the
+/// columns, y down the rows, headings from +x towards +y. The wire's
+/// endpoints and `path_m` use the map frame (y up) instead.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TrajectorySample {
     pub t_s: f64,
+    /// Grid frame: metres from the grid's left edge.
     pub x_m: f64,
+    /// Grid frame: metres from the grid's top edge, down the rows.
     pub y_m: f64,
     pub heading_rad: f64,
     pub surge_mps: f64,

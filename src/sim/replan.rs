@@ -151,12 +151,7 @@ impl Simulation {
                         format!(", avoiding {} cells where the vehicle stalled", avoid.len())
                     }
                 ));
-                ev.replan = Some(ReplanInfo {
-                    path: plan.path,
-                    path_length_m: plan.metrics.path_length_m,
-                    expanded_nodes: plan.metrics.expanded_nodes,
-                    planning_time_ms: plan.metrics.planning_time_ms,
-                });
+                ev.replan = Some(ReplanInfo::of(plan.path, &plan.metrics));
                 true
             }
             other => {

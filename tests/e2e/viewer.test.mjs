@@ -44,7 +44,7 @@ before(async () => {
     executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
     args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
       "--disable-background-networking", "--disable-component-update", "--disable-sync",
-      "--enable-precise-memory-info"],
+      "--enable-precise-memory-info", "--js-flags=--expose-gc"],
   });
 });
 
@@ -993,6 +993,8 @@ test("an hour-long mission at 50× keeps the page's buffers and heap bounded, an
   await page.waitForFunction(() => window.viewer.S.session && window.viewer.S.session.summary, null, { timeout: 180000 });
   const r = await page.evaluate(() => {
     const s = window.viewer.S.session;
+    // What the page holds, not what the collector has yet to free.
+    window.gc();
     return {
       end: s.summary.end_reason, total: s.summary.total_time_s, newest: s.vehicle.t_s, states: s.states, samples: s.samples.length, trail: s.trail.length,
       track: s.obstacleTrack.length, firstT: s.samples[0].t_s, lastT: s.samples[s.samples.length - 1].t_s,
@@ -1013,7 +1015,7 @@ test("an hour-long mission at 50× keeps the page's buffers and heap bounded, an
   assert.ok(r.lastT > 3500, `last sample at ${r.lastT} s`);
   // Kept whole, the obstacle tracks alone (576 000 points) would
   // take about 60 MB.
-  assert.ok(r.heap < 48 * 1048576, `heap ${r.heap} bytes`);
+  assert.ok(r.heap < 24 * 1048576, `heap ${r.heap} bytes`);
   assert.ok(r.gap < 1500, `the page froze for ${r.gap} ms`);
   assert.deepEqual(errors, []);
   await page.close();
