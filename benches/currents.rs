@@ -10,6 +10,8 @@
 
 mod common;
 
+use common::figures::{num, ratio, text, Figures};
+
 use std::hint::black_box;
 use std::sync::Arc;
 use std::time::Instant;
@@ -111,9 +113,23 @@ fn settings(grid: &Grid) -> Vec<(&'static str, PlanOptions)> {
 
 /// Best of three rounds, ms per query, and the ratio to distance.
 fn report() {
-    println!("\nms per query (best of 3 rounds, 60 queries), and time / distance:");
-    println!("| map | planner | distance | time, uniform 0.3 m/s | time, eddies ≤ 0.5 m/s | expansions, eddies / distance | predicted time saved (eddies) |");
-    println!("|---|---|---:|---:|---:|---:|---:|");
+    let mut figures = Figures::new("currents");
+    let table = figures.table(
+        "objective",
+        "ms per query planning for distance and for time (best of 3 rounds, 60 queries), the \
+         time's cost against the distance's, and the travel time the time objective saves",
+        &[
+            "map",
+            "planner",
+            "distance",
+            "time, uniform 0.3 m/s",
+            "uniform / distance",
+            "time, eddies ≤ 0.5 m/s",
+            "eddies / distance",
+            "expansions, eddies / distance",
+            "time saved (eddies)",
+        ],
+    );
     for file in MAPS {
         let (grid, qs) = queries(file);
         let settings = settings(&grid);
@@ -136,18 +152,24 @@ fn report() {
             let mut in_eddies = settings[0].1.clone();
             in_eddies.current = settings[2].1.current.clone();
             let (distance_in_eddies_s, _) = run(&grid, &qs, kind, &in_eddies, &mut ws);
-            println!(
-                "| {file} | {kind} | {:.3} | {:.3} ({:.2}×) | {:.3} ({:.2}×) | {:.2}× | {:.1} % |",
-                best[0],
-                best[1],
-                best[1] / best[0],
-                best[2],
-                best[2] / best[0],
-                expanded[2] as f64 / expanded[0] as f64,
-                (distance_in_eddies_s - travel[2]) / distance_in_eddies_s * 100.0
-            );
+            table.row(vec![
+                text(file.trim_end_matches(".map")),
+                text(kind.as_str()),
+                num(best[0], 3, ""),
+                num(best[1], 3, ""),
+                ratio(best[1] / best[0], 2),
+                num(best[2], 3, ""),
+                ratio(best[2] / best[0], 2),
+                ratio(expanded[2] as f64 / expanded[0] as f64, 2),
+                num(
+                    (distance_in_eddies_s - travel[2]) / distance_in_eddies_s * 100.0,
+                    1,
+                    "%",
+                ),
+            ]);
         }
     }
+    figures.write();
 }
 
 fn currents(c: &mut Criterion) {

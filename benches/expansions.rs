@@ -13,6 +13,8 @@
 
 mod common;
 
+use common::figures::{count, num, percent_change, text, Cell, Figures};
+
 use std::path::PathBuf;
 
 use auv_planner::plan::PlanOptions;
@@ -30,7 +32,7 @@ fn main() {
     let maps: Vec<(String, String)> = match &dir {
         None => common::MAPS
             .iter()
-            .map(|&(label, file)| (label.to_string(), file.to_string()))
+            .map(|&(_, file)| (kind_of(file).to_string(), file.to_string()))
             .collect(),
         Some(dir) => {
             let mut files: Vec<String> = std::fs::read_dir(dir)
@@ -46,11 +48,27 @@ fn main() {
         }
     };
     let data = dir.unwrap_or_else(common::data_dir);
-    println!("improved A* vs classic A*, whole scenario files (default options: Euclidean, no corner cutting; classic raw, improved smoothed)");
-    println!();
-    println!("| map | kind | queries | A* optimal | mean expanded A* | mean expanded improved | change | smoothed / optimal | raw / optimal | turning points A* | turning points improved | fallbacks | target |");
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|");
-    let mut open_met = true;
+    let mut figures = Figures::new("expansions");
+    let table = figures.table(
+        "whole_files",
+        "improved A* against classic A*, whole scenario files (default options: Euclidean, no \
+         corner cutting; classic raw, improved smoothed)",
+        &[
+            "map",
+            "kind",
+            "queries",
+            "classic = optimal",
+            "mean expanded, classic",
+            "mean expanded, improved",
+            "change",
+            "smoothed / optimal",
+            "raw / optimal",
+            "turning points, classic",
+            "turning points, improved",
+            "fallbacks",
+            "target",
+        ],
+    );
     for (label, file) in &maps {
         let (grid, scenarios) = common::load_from(&data, file);
         eprint!("{file}: {} queries ...", scenarios.len());
@@ -59,40 +77,35 @@ fn main() {
         let open = is_open(label);
         let met =
             s.expansion_ratio <= EXPANSION_TARGET && s.mean_length_ratio_improved <= LENGTH_TARGET;
-        open_met &= !open || met;
-        row(label, &s, open, met);
+        table.row(row(label, &s, open, met));
         assert_eq!(
             s.astar_optimal, s.scenarios,
             "{file}: classic A* must be optimal on every query"
         );
     }
-    println!();
-    println!(
-        "open maps: at least 35 % fewer expansions with the smoothed path within 5 % of optimal: {}",
-        if open_met { "met" } else { "NOT met" }
-    );
+    figures.write();
 }
 
-fn row(label: &str, s: &ScenSummary, open: bool, met: bool) {
-    println!(
-        "| {} | {label} | {} | {} | {:.1} | {:.1} | {:+.1} % | {:.4} | {:.4} | {:.2} | {:.2} | {} | {} |",
-        s.map,
-        s.scenarios,
-        s.astar_optimal,
-        s.mean_expanded_astar,
-        s.mean_expanded_improved,
-        (s.expansion_ratio - 1.0) * 100.0,
-        s.mean_length_ratio_improved,
-        s.mean_raw_length_ratio_improved,
-        s.mean_turning_points_astar,
-        s.mean_turning_points_improved,
-        s.improved_fallbacks,
-        match (open, met) {
+fn row(label: &str, s: &ScenSummary, open: bool, met: bool) -> Vec<Cell> {
+    vec![
+        text(s.map.trim_end_matches(".map")),
+        text(label),
+        count(s.scenarios as u64),
+        count(s.astar_optimal as u64),
+        num(s.mean_expanded_astar, 1, ""),
+        num(s.mean_expanded_improved, 1, ""),
+        percent_change(s.expansion_ratio - 1.0, 1),
+        num(s.mean_length_ratio_improved, 4, ""),
+        num(s.mean_raw_length_ratio_improved, 4, ""),
+        num(s.mean_turning_points_astar, 2, ""),
+        num(s.mean_turning_points_improved, 2, ""),
+        count(s.improved_fallbacks as u64),
+        text(match (open, met) {
             (false, _) => "reported",
             (true, true) => "met",
-            (true, false) => "NOT met",
-        }
-    );
+            (true, false) => "not met",
+        }),
+    ]
 }
 
 /// The open maps the target applies to.

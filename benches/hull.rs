@@ -12,6 +12,8 @@
 
 mod common;
 
+use common::figures::{count, criterion_median_s, num, ratio, text, Figures};
+
 use std::hint::black_box;
 
 use auv_planner::grid::Grid;
@@ -48,6 +50,7 @@ fn run(
 }
 
 fn hull_vs_point(c: &mut Criterion) {
+    started();
     let mut group = c.benchmark_group("hull_vs_point");
     group.sample_size(10);
     let point = PlanOptions::default();
@@ -89,5 +92,85 @@ fn hull_vs_point(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, hull_vs_point);
+/// The figures of this run's measurements: per query, warm and through a
+/// request on a map the server has not seen.
+fn figures(_: &mut Criterion) {
+    let since = started();
+    let mut figures = Figures::new("hull");
+    let median = |function: String| criterion_median_s("hull_vs_point", &function, since);
+    let ms = |s: Option<f64>, per: usize| match s {
+        Some(s) => num(s * 1e3 / per as f64, 3, "ms"),
+        None => text("not measured"),
+    };
+    let over = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) => ratio(a / b, 2),
+        _ => text("—"),
+    };
+    let mut rows = Vec::new();
+    for file in MAPS {
+        let (grid, _) = common::load(file);
+        let n = queries(&grid, file).len();
+        let point = median(format!("{file}/point"));
+        let hull = median(format!("{file}/hull_warm"));
+        let build = median(format!("{file}/hull_build"));
+        let request = (
+            median(format!("{file}/request_point")),
+            median(format!("{file}/request_hull")),
+        );
+        rows.push((
+            file.trim_end_matches(".map"),
+            n,
+            point,
+            hull,
+            build,
+            request,
+        ));
+    }
+    let table = figures.table(
+        "warm",
+        "classic A* per query for a point and for the default hull (0.4 m + 0.1 m on 1 m \
+         cells), its configuration space reused; building that space once",
+        &[
+            "map",
+            "queries",
+            "point",
+            "hull, space reused",
+            "hull / point",
+            "building the space",
+        ],
+    );
+    for &(map, n, point, hull, build, _) in &rows {
+        table.row(vec![
+            text(map),
+            count(n as u64),
+            ms(point, n),
+            ms(hull, n),
+            over(hull, point),
+            ms(build, 1),
+        ]);
+    }
+    let table = figures.table(
+        "request",
+        "one request on a map not seen before: the map parsed, then one query planned",
+        &["map", "point", "hull", "hull / point"],
+    );
+    for &(map, _, _, _, _, (point, hull)) in &rows {
+        table.row(vec![
+            text(map),
+            ms(point, 1),
+            ms(hull, 1),
+            over(hull, point),
+        ]);
+    }
+    figures.write();
+}
+
+/// When this process started (criterion's files older than it are another
+/// run's).
+fn started() -> std::time::SystemTime {
+    static STARTED: std::sync::OnceLock<std::time::SystemTime> = std::sync::OnceLock::new();
+    *STARTED.get_or_init(std::time::SystemTime::now)
+}
+
+criterion_group!(benches, hull_vs_point, figures);
 criterion_main!(benches);

@@ -14,6 +14,8 @@
 
 mod common;
 
+use common::figures::{count, criterion_median_s, num, text, Figures};
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -162,9 +164,25 @@ fn plan(case: &Case, kind: PlannerKind, ws: &mut Workspace) -> auv_planner::plan
 }
 
 fn report(cases: &[Case]) {
-    println!();
-    println!("| map | cells | start → goal | planner | expanded | path m | time ms (best of 5) | peak bytes, cold query | per cell | peak bytes, warm query | per cell |");
-    println!("|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|");
+    let mut figures = Figures::new("large_maps");
+    let table = figures.table(
+        "corner_to_corner",
+        "corner to corner on large maps: time best of 5, peak heap of a cold query (a new \
+         workspace) and of a warm one (the workspace reused)",
+        &[
+            "map",
+            "cells",
+            "start → goal",
+            "planner",
+            "expanded",
+            "path (m)",
+            "time",
+            "peak, cold query",
+            "per cell",
+            "peak, warm query",
+            "per cell",
+        ],
+    );
     for case in cases {
         let cells = case.grid.cell_count();
         // The grid's own lazily built tables, once, outside the queries.
@@ -181,28 +199,30 @@ fn report(cases: &[Case]) {
                 })
                 .min()
                 .unwrap_or(Duration::ZERO);
-            println!(
-                "| {} | {cells} | {} → {} | {} | {} | {:.1} | {:.1} | {cold} | {:.1} | {warm_peak} | {:.2} |",
-                case.name,
-                case.start,
-                case.goal,
-                kind.as_str(),
-                outcome.metrics.expanded_nodes,
-                outcome.metrics.path_length_m,
-                best.as_secs_f64() * 1e3,
-                cold as f64 / cells as f64,
-                warm_peak as f64 / cells as f64,
-            );
+            table.row(vec![
+                text(case.name.as_str()),
+                count(cells as u64),
+                text(format!("{} → {}", case.start, case.goal)),
+                text(kind.as_str()),
+                count(outcome.metrics.expanded_nodes),
+                num(outcome.metrics.path_length_m, 1, ""),
+                num(best.as_secs_f64() * 1e3, 1, "ms"),
+                num(cold as f64 / 1e6, 1, "MB"),
+                num(cold as f64 / cells as f64, 1, "B"),
+                num(warm_peak as f64 / 1e6, 2, "MB"),
+                num(warm_peak as f64 / cells as f64, 2, "B"),
+            ]);
         }
         eprintln!(
             "{}: first query (workspace and grid tables built) {grid_tables} bytes",
             case.name
         );
     }
-    println!();
+    figures.write();
 }
 
 fn large_maps(c: &mut Criterion) {
+    started();
     let cases = cases();
     report(&cases);
     let mut ws = Workspace::new();
@@ -284,5 +304,49 @@ fn zones(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, large_maps, zones);
+/// When this process started (criterion's files older than it are another
+/// run's).
+fn started() -> std::time::SystemTime {
+    static STARTED: std::sync::OnceLock<std::time::SystemTime> = std::sync::OnceLock::new();
+    *STARTED.get_or_init(std::time::SystemTime::now)
+}
+
+/// This run's no-go zone figures: burning each set on a 2048² map.
+fn zone_figures(_: &mut Criterion) {
+    let since = started();
+    let mut figures = Figures::new("large_maps_zones");
+    let table = figures.table(
+        "zones",
+        "no-go zones burned into an open 2048² map (rings checked, then scanlines), median of \
+         criterion's samples",
+        &["zones", "vertices", "rows each edge spans", "time"],
+    );
+    for (name, what, vertices, rows) in [
+        (
+            "ring 100k smooth",
+            "one round ring, radius 900 cells",
+            100_000u64,
+            "at most 1",
+        ),
+        (
+            "ring 100k spiked",
+            "one jagged ring, radius 900 to 1029 cells in cycles of 7 vertices",
+            100_000,
+            "up to 128",
+        ),
+        (
+            "slivers 24999 x 200 rows",
+            "24 999 slivers, 200 rows tall",
+            99_996,
+            "200",
+        ),
+    ] {
+        let time = criterion_median_s("zones/2048", name, since)
+            .map_or_else(|| text("not measured"), |s| num(s * 1e3, 0, "ms"));
+        table.row(vec![text(what), count(vertices), text(rows), time]);
+    }
+    figures.write();
+}
+
+criterion_group!(benches, large_maps, zones, zone_figures);
 criterion_main!(benches);

@@ -22,6 +22,8 @@
 
 mod common;
 
+use common::figures::{count, num, text, Figures};
+
 use std::net::SocketAddr;
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -352,15 +354,24 @@ fn percentile_ms(sorted_us: &[u32], p: f64) -> f64 {
     f64::from(sorted_us[i]) / 1e3
 }
 
-async fn plans(addr: SocketAddr, args: &Args) -> bool {
+async fn plans(addr: SocketAddr, args: &Args, figures: &mut Figures) -> bool {
     let mut met = true;
     let mut verdicts = Vec::new();
-    println!("POST /api/v1/plan, both planners, keep-alive connections on loopback");
-    println!();
-    println!(
-        "| body | connections | requests | errors | seconds | plans/s | p50 ms | p99 ms | max ms |"
+    let table = figures.table(
+        "plans",
+        "POST /api/v1/plan, both planners, keep-alive connections on loopback",
+        &[
+            "body",
+            "connections",
+            "requests",
+            "errors",
+            "seconds",
+            "plans/s",
+            "p50 ms",
+            "p99 ms",
+            "max ms",
+        ],
     );
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for body in [grid_64(), blocks_64(), map_512()] {
         let request = Arc::new(body.request);
         // Warm-up: connections, workspaces, caches.
@@ -376,15 +387,17 @@ async fn plans(addr: SocketAddr, args: &Args) -> bool {
             .await;
             let rate = run.latencies_us.len() as f64 / run.elapsed.as_secs_f64();
             let p99 = percentile_ms(&run.latencies_us, 0.99);
-            println!(
-                "| {} | {c} | {} | {} | {:.2} | {rate:.0} | {:.2} | {p99:.2} | {:.2} |",
-                body.name,
-                run.requests,
-                run.errors,
-                run.elapsed.as_secs_f64(),
-                percentile_ms(&run.latencies_us, 0.5),
-                *run.latencies_us.last().unwrap_or(&0) as f64 / 1e3,
-            );
+            table.row(vec![
+                text(body.name),
+                count(c as u64),
+                count(run.requests as u64),
+                count(run.errors as u64),
+                num(run.elapsed.as_secs_f64(), 2, ""),
+                num(rate, 0, ""),
+                num(percentile_ms(&run.latencies_us, 0.5), 2, ""),
+                num(p99, 2, ""),
+                num(*run.latencies_us.last().unwrap_or(&0) as f64 / 1e3, 2, ""),
+            ]);
             if body.name.contains("64×64") && c == 64 {
                 let ok = rate >= 5000.0 && p99 < 10.0 && run.errors == 0;
                 verdicts.push(format!(
@@ -499,15 +512,35 @@ async fn session(addr: SocketAddr, delay: Duration, window: Duration) -> Session
     run
 }
 
-async fn sessions(addr: SocketAddr, server: Option<&Server>, args: &Args) -> bool {
+async fn sessions(
+    addr: SocketAddr,
+    server: Option<&Server>,
+    args: &Args,
+    figures: &mut Figures,
+) -> bool {
     let window = Duration::from_secs_f64(args.session_window_s);
-    println!(
-        "live sessions, `{SCENARIO}` at time scale 1 (a state every 100 ms), {:.0} s each; lag = a state's arrival after its due time",
-        window.as_secs_f64()
+    let table = figures.table(
+        "sessions",
+        &format!(
+            "live sessions, `{SCENARIO}` at time scale 1 (a state every 100 ms), {:.0} s each; \
+             lag = a state's arrival after its due time",
+            window.as_secs_f64()
+        ),
+        &[
+            "sessions",
+            "opened",
+            "summaries",
+            "errors",
+            "states",
+            "missing states",
+            "lag p50 ms",
+            "lag p99 ms",
+            "lag max ms",
+            "server RSS",
+            "per session",
+            "target",
+        ],
     );
-    println!();
-    println!("| sessions | opened | summaries | errors | states | missing states | lag p50 ms | lag p99 ms | lag max ms | server RSS MiB | per session KiB | target |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|");
     let mut best_met = 0;
     // Resident memory before any session; levels run in ascending order, so
     // memory freed by one level is reused by the next.
@@ -548,17 +581,25 @@ async fn sessions(addr: SocketAddr, server: Option<&Server>, args: &Args) -> boo
         }
         let (rss, per) = match (idle, busy) {
             (Some(i), Some(b)) => (
-                format!("{:.1}", b as f64 / (1 << 20) as f64),
-                format!("{:.0}", b.saturating_sub(i) as f64 / 1024.0 / n as f64),
+                num(b as f64 / (1 << 20) as f64, 0, "MiB"),
+                num(b.saturating_sub(i) as f64 / 1024.0 / n as f64, 0, "KiB"),
             ),
-            _ => ("-".into(), "-".into()),
+            _ => (text("—"), text("—")),
         };
-        println!(
-            "| {n} | {opened} | {summaries} | {errors} | {states} | {missing} | {:.2} | {p99:.2} | {:.2} | {rss} | {per} | {} |",
-            percentile_ms(&lags_us, 0.5),
-            *lags_us.last().unwrap_or(&0) as f64 / 1e3,
-            if met { "met" } else { "NOT met" }
-        );
+        table.row(vec![
+            count(n as u64),
+            count(opened as u64),
+            count(summaries as u64),
+            count(errors as u64),
+            count(states as u64),
+            count(missing),
+            num(percentile_ms(&lags_us, 0.5), 2, ""),
+            num(p99, 2, ""),
+            num(*lags_us.last().unwrap_or(&0) as f64 / 1e3, 2, ""),
+            rss,
+            per,
+            text(if met { "met" } else { "not met" }),
+        ]);
         // Let the server close the sockets before the next level.
         tokio::time::sleep(Duration::from_secs(2)).await;
     }
@@ -582,12 +623,17 @@ fn main() {
         .enable_all()
         .build()
         .expect("a runtime");
+    // Each load writes its own file, so that a run of one keeps the other's.
     rt.block_on(async {
         if matches!(args.load, Load::All | Load::Plans) {
-            plans(addr, &args).await;
+            let mut figures = Figures::new("load_plans");
+            plans(addr, &args, &mut figures).await;
+            figures.write();
         }
         if matches!(args.load, Load::All | Load::Sessions) {
-            sessions(addr, server.as_ref(), &args).await;
+            let mut figures = Figures::new("load_sessions");
+            sessions(addr, server.as_ref(), &args, &mut figures).await;
+            figures.write();
         }
     });
     if let Some((rss, peak)) = server.as_ref().and_then(Server::memory) {

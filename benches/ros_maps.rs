@@ -12,6 +12,10 @@ use std::time::{Duration, Instant};
 use auv_planner::plan::{Budget, Workspace};
 use auv_planner::wire::{plan_json, Limits};
 use base64::Engine as _;
+mod common;
+
+use common::figures::{num, text, Figures};
+
 use criterion::{criterion_group, criterion_main, Criterion};
 
 const WIDTH: usize = 1006;
@@ -83,22 +87,32 @@ fn ros_maps(c: &mut Criterion) {
         let m = auv_planner::grid::ros::RosMap::load(yaml, &pgm, u64::MAX).unwrap();
         m.occupancy.len() as f64
     });
-    println!();
-    println!("ROS map {WIDTH}×{HEIGHT} at 0.03 m, best of 5 (target: load and plan under 300 ms):");
-    println!(
-        "  load (PGM decode and Nav2's rules): {:.1} ms",
-        load_only.as_secs_f64() * 1e3
+    let mut figures = Figures::new("ros_maps");
+    let table = figures.table(
+        "warehouse",
+        &format!(
+            "a ROS map of {WIDTH}×{HEIGHT} pixels at 0.03 m, best of 5 (target: load and plan \
+             under 300 ms)"
+        ),
+        &["stage", "time", "path (m)"],
     );
+    table.row(vec![
+        text("load alone (PGM decode and Nav2's rules)"),
+        num(load_only.as_secs_f64() * 1e3, 1, "ms"),
+        text("—"),
+    ]);
     for planner in ["jps", "improved_astar", "astar"] {
         let b = body(planner);
         let d = best(|| run(&b));
-        println!(
-            "  {planner:<15} request to answer (JSON, base64, load, plan): {:.1} ms, {:.1} m",
-            d.as_secs_f64() * 1e3,
-            run(&b)
-        );
+        table.row(vec![
+            text(format!(
+                "request to answer, `{planner}` (JSON, base64, load, plan)"
+            )),
+            num(d.as_secs_f64() * 1e3, 1, "ms"),
+            num(run(&b), 1, ""),
+        ]);
     }
-    println!();
+    figures.write();
     let b = body("jps");
     let mut group = c.benchmark_group("ros_map/warehouse");
     group

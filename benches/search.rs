@@ -13,13 +13,15 @@
 
 mod common;
 
+use common::figures::{count, num, ratio, text, Figures};
+
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use auv_planner::grid::{Cell, Grid};
 use auv_planner::plan::jps::{jump_point_search, Jps, JpsWorkspace, WORKSPACE_BYTES_PER_CELL};
 use auv_planner::plan::{
-    AStar, Budget, GlobalPlanner, ImprovedAStar, PlanOptions, PlanProblem, Workspace,
+    AStar, Budget, GlobalPlanner, ImprovedAStar, PlanOptions, PlanProblem, PlannerKind, Workspace,
 };
 use auv_planner::scen::{length_tolerance, Scenario};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -76,6 +78,8 @@ fn pathfinding_astar(grid: &Grid, start: Cell, goal: Cell) -> Option<(Vec<(i32, 
 
 struct Case {
     label: &'static str,
+    /// The map file's name without `.map`.
+    map: &'static str,
     grid: Grid,
     queries: Vec<Scenario>,
 }
@@ -88,6 +92,7 @@ fn cases() -> Vec<Case> {
             let queries = common::sample(&scenarios, QUERIES);
             Case {
                 label,
+                map: file.trim_end_matches(".map"),
                 grid,
                 queries,
             }
@@ -206,24 +211,26 @@ fn side_by_side(cases: &[Case]) {
     let options = PlanOptions::default();
     let mut ws = Workspace::new();
     let mut jws = JpsWorkspace::default();
-    println!();
-    println!(
-        "side by side, best of 6 interleaved rounds, ms per query ({QUERIES} queries per map):"
+    let mut figures = Figures::new("search");
+    let table = figures.table(
+        "side_by_side",
+        &format!(
+            "ms per query ({QUERIES} queries per map), best of 6 interleaved rounds; pf: \
+             `pathfinding::astar`"
+        ),
+        &[
+            "map",
+            "pathfinding",
+            "classic A*",
+            "pf / classic",
+            "improved A*",
+            "pf / improved",
+            "jps",
+            "pf / jps",
+            "jps search",
+            "pf / jps search",
+        ],
     );
-    println!(
-        "{:<10} {:>12} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9}",
-        "map",
-        "pathfinding",
-        "A*",
-        "pf / A*",
-        "improved",
-        "pf / impr.",
-        "jps",
-        "pf / jps",
-        "jps search",
-        "pf / jps s."
-    );
-    let mut worst = f64::INFINITY;
     for case in cases {
         let (mut pf, mut ours, mut improved, mut jps, mut jps_search) = (
             Duration::MAX,
@@ -248,32 +255,81 @@ fn side_by_side(cases: &[Case]) {
                 }
             }
         }
-        let per = |d: Duration| d.as_secs_f64() * 1e3 / case.queries.len() as f64;
-        let ratio = pf.as_secs_f64() / ours.as_secs_f64();
-        worst = worst.min(ratio);
-        println!(
-            "{:<10} {:>12.3} {:>10.3} {:>8.2}x {:>9.3} {:>8.2}x {:>9.4} {:>8.1}x {:>10.4} {:>8.1}x",
-            case.label,
+        let per = |d: Duration| num(d.as_secs_f64() * 1e3 / case.queries.len() as f64, 3, "");
+        let over = |d: Duration, decimals| ratio(pf.as_secs_f64() / d.as_secs_f64(), decimals);
+        table.row(vec![
+            text(format!("{} ({})", case.label, case.map)),
             per(pf),
             per(ours),
-            ratio,
+            over(ours, 2),
             per(improved),
-            pf.as_secs_f64() / improved.as_secs_f64(),
+            over(improved, 2),
             per(jps),
-            pf.as_secs_f64() / jps.as_secs_f64(),
+            over(jps, 1),
             per(jps_search),
-            pf.as_secs_f64() / jps_search.as_secs_f64()
-        );
+            over(jps_search, 1),
+        ]);
     }
-    println!(
-        "classic A* vs pathfinding::astar, worst map: {worst:.2}x (target >= 3x: {})",
-        if worst >= 3.0 { "met" } else { "NOT met" }
-    );
     println!(
         "jps search memory: {WORKSPACE_BYTES_PER_CELL} bytes a cell (g, parent, stamp), \
          plus 2 bits a cell for the bit rows and columns"
     );
-    println!();
+    any_angle(&mut figures);
+    figures.write();
+}
+
+/// Every 20th query of every map kept in the repository, with improved A*,
+/// Theta* and JPS: returned length over the published 8-connected optimum,
+/// and ms per query.
+fn any_angle(figures: &mut Figures) {
+    let dir = common::data_dir();
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .expect("the MovingAI data")
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|f| f.ends_with(".map") && dir.join(format!("{f}.scen")).exists())
+        .collect();
+    files.sort();
+    let table = figures.table(
+        "any_angle",
+        "every 20th query of each map: returned length over the 8-connected optimum, and ms \
+         per query",
+        &[
+            "map",
+            "queries",
+            "improved A* length",
+            "theta_star length",
+            "improved A* ms",
+            "theta_star ms",
+            "jps ms",
+            "jps optimal",
+        ],
+    );
+    let planners = [
+        PlannerKind::IMPROVED_ASTAR,
+        PlannerKind::named("theta_star").expect("registered"),
+        PlannerKind::named("jps").expect("registered"),
+    ];
+    for file in files {
+        let (grid, scenarios) = common::load(&file);
+        let every: Vec<Scenario> = scenarios.iter().step_by(20).cloned().collect();
+        let rows = auv_planner::scen::run_planners(
+            &grid,
+            &every,
+            &PlanOptions::default(),
+            &planners,
+            |_, _| {},
+        );
+        table.row(vec![
+            text(file.trim_end_matches(".map")),
+            count(every.len() as u64),
+            num(rows[0].mean_length_ratio, 4, ""),
+            num(rows[1].mean_length_ratio, 4, ""),
+            num(rows[0].time_per_query_ms, 3, ""),
+            num(rows[1].time_per_query_ms, 3, ""),
+            num(rows[2].time_per_query_ms, 3, ""),
+            count(rows[2].optimal.unwrap_or(0) as u64),
+        ]);
+    }
 }
 
 fn search(c: &mut Criterion) {

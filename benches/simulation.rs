@@ -23,6 +23,10 @@ use auv_planner::sim::vehicle::{VehicleParams, VehicleState};
 use auv_planner::sim::Simulation;
 use auv_planner::suite::{self, SuiteReport};
 
+mod common;
+
+use common::figures::{count, criterion_median_s, num, ratio, text, Figures};
+
 #[path = "../tests/integration/common/reference_suite.rs"]
 mod reference;
 use auv_planner::wire::scenarios;
@@ -36,6 +40,7 @@ const LIMITS: Limits = Limits {
 };
 
 fn dwa_step(c: &mut Criterion) {
+    started();
     let rows: Vec<&str> = scenarios::OPEN_40X20.to_vec();
     let grid = auv_planner::grid::Grid::from_rows_str(&rows).unwrap();
     let field = DistanceField::new(&grid, 1.0);
@@ -114,19 +119,9 @@ fn dwa_step(c: &mut Criterion) {
 
 fn offline_mission(c: &mut Criterion) {
     let request = scenarios::request("paper-30x30-lateral").unwrap();
-    // One run outside the timing loop, to report the real-time factor.
-    let started = Instant::now();
     let mut sim = Simulation::new(request.clone().validate(&LIMITS, 64).unwrap());
     sim.run();
-    let wall_s = started.elapsed().as_secs_f64();
-    let s = sim.summary();
-    eprintln!(
-        "paper-30x30-lateral: {:.1} s simulated in {:.1} ms ({:.0}x real time), reached goal: {}",
-        s.total_time_s,
-        wall_s * 1e3,
-        s.total_time_s / wall_s,
-        s.reached_goal
-    );
+    SIMULATED_S.get_or_init(|| sim.summary().total_time_s);
     let mut group = c.benchmark_group("offline");
     group.sample_size(20);
     group.bench_function("paper_30x30_lateral", |b| {
@@ -150,6 +145,10 @@ fn mission_suite(c: &mut Criterion) {
         let wall_s = started.elapsed().as_secs_f64();
         let report = SuiteReport::of(config.seed, results);
         eprintln!("mission suite, {obstacles} moving obstacles per mission, {wall_s:.1} s on {threads} threads:\n{report}");
+        SUITES
+            .lock()
+            .unwrap()
+            .push((obstacles, report, wall_s, threads));
     }
     // The time of one mission of each kind, one after the other.
     let config = reference_suite(0);
@@ -168,5 +167,104 @@ fn mission_suite(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, dwa_step, offline_mission, mission_suite);
+/// The simulated time of the offline mission.
+static SIMULATED_S: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+/// The suites' reports: moving obstacles per mission, report, wall time, threads.
+static SUITES: std::sync::Mutex<Vec<(u32, SuiteReport, f64, usize)>> =
+    std::sync::Mutex::new(Vec::new());
+
+/// When this process started (criterion's files older than it are another
+/// run's).
+fn started() -> std::time::SystemTime {
+    static STARTED: std::sync::OnceLock<std::time::SystemTime> = std::sync::OnceLock::new();
+    *STARTED.get_or_init(std::time::SystemTime::now)
+}
+
+/// This run's figures: the controller's step, the offline mission, the suite.
+fn figures(_: &mut Criterion) {
+    let since = started();
+    let mut figures = Figures::new("simulation");
+    let micros = |s: Option<f64>| s.map_or_else(|| text("not measured"), |s| num(s * 1e6, 0, "µs"));
+    let table = figures.table(
+        "dwa_step",
+        "one DWA step with the default sampling (7 × 15), median of criterion's samples",
+        &[
+            "moving obstacles",
+            "still water",
+            "faint uniform current",
+            "sampled current",
+        ],
+    );
+    for n in [0u64, 10] {
+        let step =
+            |water: &str| criterion_median_s(&format!("dwa_step_{n}_obstacles{water}"), "", since);
+        table.row(vec![
+            count(n),
+            micros(step("")),
+            micros(step("_faint_current")),
+            micros(step("_grid_current")),
+        ]);
+    }
+    let table = figures.table(
+        "offline_mission",
+        "the whole offline `paper-30x30-lateral` mission (the default vehicle, its plan and a \
+         replan), median of criterion's samples",
+        &["simulated", "wall time", "faster than real time"],
+    );
+    let simulated_s = SIMULATED_S.get().copied();
+    let wall_s = criterion_median_s("offline", "paper_30x30_lateral", since);
+    table.row(vec![
+        simulated_s.map_or_else(|| text("—"), |s| num(s, 1, "s")),
+        wall_s.map_or_else(|| text("not measured"), |s| num(s * 1e3, 0, "ms")),
+        match (simulated_s, wall_s) {
+            (Some(sim), Some(wall)) => ratio(sim / wall, 0),
+            _ => text("—"),
+        },
+    ]);
+    let eight = criterion_median_s("suite", "eight_generated_missions", since);
+    let table =
+        figures.table(
+            "suite",
+            &format!(
+            "the mission suite of `tests/integration/missions.rs` (200 generated missions, seed \
+             2026, four map kinds, 1 m and 0.5 m cells, the default vehicle); eight of its \
+             missions one after the other take {}",
+            eight.map_or_else(|| "(not measured)".to_string(), |s| format!("{:.0} ms", s * 1e3))
+        ),
+            &[
+                "moving obstacles per mission",
+                "missions",
+                "reached",
+                "no path at t = 0",
+                "collisions",
+                "stalled",
+                "reach rate",
+                "reach rate with a route",
+                "mean mission time",
+                "wall time",
+            ],
+        );
+    for (obstacles, report, wall_s, threads) in SUITES.lock().unwrap().iter() {
+        let all = &report.all;
+        table.row(vec![
+            count(u64::from(*obstacles)),
+            count(all.missions as u64),
+            count(all.reached as u64),
+            count(all.no_path as u64),
+            count(all.collisions as u64),
+            count(all.ended_stalled as u64),
+            num(report.reach_rate * 100.0, 1, "%"),
+            report
+                .routed_reach_rate
+                .map_or_else(|| text("—"), |r| num(r * 100.0, 1, "%")),
+            report
+                .mean_time_s
+                .map_or_else(|| text("—"), |t| num(t, 1, "s")),
+            num(*wall_s, 1, &format!("s on {threads} threads")),
+        ]);
+    }
+    figures.write();
+}
+
+criterion_group!(benches, dwa_step, offline_mission, mission_suite, figures);
 criterion_main!(benches);

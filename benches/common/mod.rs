@@ -3,6 +3,8 @@
 
 #![allow(dead_code)] // each bench uses its own part
 
+pub mod figures;
+
 use std::path::PathBuf;
 
 use auv_planner::grid::Grid;

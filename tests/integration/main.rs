@@ -8,6 +8,7 @@ mod abuse;
 mod any_angle;
 mod api;
 mod auth;
+mod benchmarks;
 mod charts;
 mod cli;
 mod contract_words;
