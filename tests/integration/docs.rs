@@ -219,6 +219,13 @@ fn run_example(block: &str, addr: &str, dir: &Path) -> Result<String, String> {
 
 #[test]
 fn every_request_in_the_docs_runs_as_written() {
+    for tool in ["curl", "jq", "bash", "timeout"] {
+        let found = std::process::Command::new("sh")
+            .args(["-c", &format!("command -v {tool}")])
+            .output()
+            .is_ok_and(|o| o.status.success());
+        assert!(found, "the docs' examples need `{tool}` on the PATH");
+    }
     let server = Binary::start(&[]);
     let dir = std::env::temp_dir().join(format!("auv-planner-docs-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
