@@ -12,7 +12,9 @@
 
 mod common;
 
-use common::figures::{count, criterion_median_s, num, ratio, text, Figures};
+use common::figures::{
+    count, criterion_median_s, measured, num, ratio, run_started, text, Figures,
+};
 
 use std::hint::black_box;
 
@@ -50,7 +52,7 @@ fn run(
 }
 
 fn hull_vs_point(c: &mut Criterion) {
-    started();
+    run_started();
     let mut group = c.benchmark_group("hull_vs_point");
     group.sample_size(10);
     let point = PlanOptions::default();
@@ -95,13 +97,9 @@ fn hull_vs_point(c: &mut Criterion) {
 /// The figures of this run's measurements: per query, warm and through a
 /// request on a map the server has not seen.
 fn figures(_: &mut Criterion) {
-    let since = started();
     let mut figures = Figures::new("hull");
-    let median = |function: String| criterion_median_s("hull_vs_point", &function, since);
-    let ms = |s: Option<f64>, per: usize| match s {
-        Some(s) => num(s * 1e3 / per as f64, 3, "ms"),
-        None => text("not measured"),
-    };
+    let median = |function: String| criterion_median_s("hull_vs_point", &function);
+    let ms = |s: Option<f64>, per: usize| measured(s, |s| num(s * 1e3 / per as f64, 3, "ms"));
     let over = |a: Option<f64>, b: Option<f64>| match (a, b) {
         (Some(a), Some(b)) => ratio(a / b, 2),
         _ => text("—"),
@@ -163,13 +161,6 @@ fn figures(_: &mut Criterion) {
         ]);
     }
     figures.write();
-}
-
-/// When this process started (criterion's files older than it are another
-/// run's).
-fn started() -> std::time::SystemTime {
-    static STARTED: std::sync::OnceLock<std::time::SystemTime> = std::sync::OnceLock::new();
-    *STARTED.get_or_init(std::time::SystemTime::now)
 }
 
 criterion_group!(benches, hull_vs_point, figures);

@@ -14,7 +14,7 @@
 
 mod common;
 
-use common::figures::{count, criterion_median_s, num, text, Figures};
+use common::figures::{count, criterion_median_s, measured, num, run_started, text, Figures};
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
@@ -222,7 +222,7 @@ fn report(cases: &[Case]) {
 }
 
 fn large_maps(c: &mut Criterion) {
-    started();
+    run_started();
     let cases = cases();
     report(&cases);
     let mut ws = Workspace::new();
@@ -304,16 +304,8 @@ fn zones(c: &mut Criterion) {
     group.finish();
 }
 
-/// When this process started (criterion's files older than it are another
-/// run's).
-fn started() -> std::time::SystemTime {
-    static STARTED: std::sync::OnceLock<std::time::SystemTime> = std::sync::OnceLock::new();
-    *STARTED.get_or_init(std::time::SystemTime::now)
-}
-
 /// This run's no-go zone figures: burning each set on a 2048² map.
 fn zone_figures(_: &mut Criterion) {
-    let since = started();
     let mut figures = Figures::new("large_maps_zones");
     let table = figures.table(
         "zones",
@@ -341,8 +333,9 @@ fn zone_figures(_: &mut Criterion) {
             "200",
         ),
     ] {
-        let time = criterion_median_s("zones/2048", name, since)
-            .map_or_else(|| text("not measured"), |s| num(s * 1e3, 0, "ms"));
+        let time = measured(criterion_median_s("zones/2048", name), |s| {
+            num(s * 1e3, 0, "ms")
+        });
         table.row(vec![text(what), count(vertices), text(rows), time]);
     }
     figures.write();

@@ -25,7 +25,9 @@ use auv_planner::suite::{self, SuiteReport};
 
 mod common;
 
-use common::figures::{count, criterion_median_s, num, ratio, text, Figures};
+use common::figures::{
+    count, criterion_median_s, measured, num, ratio, run_started, text, Figures,
+};
 
 #[path = "../tests/integration/common/reference_suite.rs"]
 mod reference;
@@ -40,7 +42,7 @@ const LIMITS: Limits = Limits {
 };
 
 fn dwa_step(c: &mut Criterion) {
-    started();
+    run_started();
     let rows: Vec<&str> = scenarios::OPEN_40X20.to_vec();
     let grid = auv_planner::grid::Grid::from_rows_str(&rows).unwrap();
     let field = DistanceField::new(&grid, 1.0);
@@ -173,18 +175,10 @@ static SIMULATED_S: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
 static SUITES: std::sync::Mutex<Vec<(u32, SuiteReport, f64, usize)>> =
     std::sync::Mutex::new(Vec::new());
 
-/// When this process started (criterion's files older than it are another
-/// run's).
-fn started() -> std::time::SystemTime {
-    static STARTED: std::sync::OnceLock<std::time::SystemTime> = std::sync::OnceLock::new();
-    *STARTED.get_or_init(std::time::SystemTime::now)
-}
-
 /// This run's figures: the controller's step, the offline mission, the suite.
 fn figures(_: &mut Criterion) {
-    let since = started();
     let mut figures = Figures::new("simulation");
-    let micros = |s: Option<f64>| s.map_or_else(|| text("not measured"), |s| num(s * 1e6, 0, "µs"));
+    let micros = |s: Option<f64>| measured(s, |s| num(s * 1e6, 0, "µs"));
     let table = figures.table(
         "dwa_step",
         "one DWA step with the default sampling (7 × 15), median of criterion's samples",
@@ -196,8 +190,7 @@ fn figures(_: &mut Criterion) {
         ],
     );
     for n in [0u64, 10] {
-        let step =
-            |water: &str| criterion_median_s(&format!("dwa_step_{n}_obstacles{water}"), "", since);
+        let step = |water: &str| criterion_median_s(&format!("dwa_step_{n}_obstacles{water}"), "");
         table.row(vec![
             count(n),
             micros(step("")),
@@ -212,16 +205,16 @@ fn figures(_: &mut Criterion) {
         &["simulated", "wall time", "faster than real time"],
     );
     let simulated_s = SIMULATED_S.get().copied();
-    let wall_s = criterion_median_s("offline", "paper_30x30_lateral", since);
+    let wall_s = criterion_median_s("offline", "paper_30x30_lateral");
     table.row(vec![
         simulated_s.map_or_else(|| text("—"), |s| num(s, 1, "s")),
-        wall_s.map_or_else(|| text("not measured"), |s| num(s * 1e3, 0, "ms")),
+        measured(wall_s, |s| num(s * 1e3, 0, "ms")),
         match (simulated_s, wall_s) {
             (Some(sim), Some(wall)) => ratio(sim / wall, 0),
             _ => text("—"),
         },
     ]);
-    let eight = criterion_median_s("suite", "eight_generated_missions", since);
+    let eight = criterion_median_s("suite", "eight_generated_missions");
     let table =
         figures.table(
             "suite",

@@ -201,14 +201,25 @@ fn machine() -> String {
     format!("{model}, {threads} threads")
 }
 
-/// The median time criterion measured for `group`/`function` in this run,
-/// seconds, from its `target/criterion/…/new/estimates.json`; `None` when
-/// this run did not measure it (a filter left it out, say).
-pub fn criterion_median_s(
-    group: &str,
-    function: &str,
-    since: std::time::SystemTime,
-) -> Option<f64> {
+/// When this run started: the first call's time. A benchmark with
+/// criterion-only figures calls it before its first measurement, so that
+/// criterion's files older than it are known as another run's.
+pub fn run_started() -> std::time::SystemTime {
+    static STARTED: std::sync::OnceLock<std::time::SystemTime> = std::sync::OnceLock::new();
+    *STARTED.get_or_init(std::time::SystemTime::now)
+}
+
+/// A figure of this run as a cell, or "not measured" when there is none.
+pub fn measured(figure: Option<f64>, cell: impl Fn(f64) -> Cell) -> Cell {
+    figure.map_or_else(|| text("not measured"), cell)
+}
+
+/// The median time criterion measured for `group`/`function` in this run
+/// (since [`run_started`]), seconds, from its
+/// `target/criterion/…/new/estimates.json`; `None` when this run did not
+/// measure it (a filter left it out, say).
+pub fn criterion_median_s(group: &str, function: &str) -> Option<f64> {
+    let since = run_started();
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("target/criterion")
         .join(criterion_dir(group))
