@@ -1,6 +1,6 @@
 //! `POST /api/v1/grid`: a grid form decoded as the planners see it, for
 //! clients that draw maps (the viewer): its cells, where it lies, its
-//! depths, and, for a hull, the cells its centre may not stand on.
+//! depths, and, for a hull, where its centre may not go.
 
 use serde::{Deserialize, Serialize};
 
@@ -16,8 +16,8 @@ pub struct DecodeRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution_m: Option<f64>,
     /// The clearance a hull keeps (its radius plus margin), m: when given,
-    /// the answer says which cells the hull's centre may stand on, as the
-    /// planners see them (at most 32 cells).
+    /// the answer samples where the hull's centre may not go
+    /// ([`HullBand`]; at most 32 cells).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub clearance_m: Option<f64>,
 }
