@@ -114,7 +114,9 @@ paths:
             (`application/geo+json`; the grid must be georeferenced, else
             422). `qgc`: a QGroundControl `.plan` mission of the first
             planner that found a path, one `NAV_WAYPOINT` (command 16,
-            frame 3) per waypoint at altitude `-depth_m`. The query is
+            frame 3) per waypoint at altitude `-depth_m`, with the
+            request's no-go zones as geofence exclusion polygons (each
+            zone's outer ring: a fence has no holes). The query is
             percent-decoded; any other query parameter, a repeated one, or
             a bad value is refused with 400 `bad-query`.
           schema: { type: string, enum: [json, geojson, qgc], default: json }
@@ -259,6 +261,22 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/PlannerList" }
+  /api/v1/limits:
+    get:
+      summary: The bounds this server holds requests and sessions to
+      description: |
+        Some come from the server's flags (`--max-grid-cells`,
+        `--max-obstacles`...), the rest are the API's own. A client can
+        bound its inputs by them instead of learning each from a refusal.
+      operationId: getLimits
+      responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "200":
+          description: The limits.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Limits" }
   /api/v1/presets:
     get:
       summary: List the built-in preset scenarios
@@ -1183,6 +1201,22 @@ components:
           type: [boolean, "null"]
           default: false
           description: Treat unknown (-1) cells as free; by default they are blocked.
+    Limits:
+      type: object
+      additionalProperties: false
+      required: [max_grid_cells, max_body_bytes, max_obstacles, max_obstacle_speed_mps, max_clearance_cells, max_mission_s, max_ticks, max_sessions, max_messages_per_s, plan_deadline_ms, simulate_deadline_ms]
+      properties:
+        max_grid_cells: { type: integer, minimum: 1, description: "Largest grid, cells (`--max-grid-cells`)." }
+        max_body_bytes: { type: integer, minimum: 1, description: "Largest request body, bytes (`--max-body-bytes`)." }
+        max_obstacles: { type: integer, minimum: 0, description: "Most moving obstacles in one simulation or session (`--max-obstacles`)." }
+        max_obstacle_speed_mps: { type: number, exclusiveMinimum: 0, description: Fastest moving obstacle, m/s. }
+        max_clearance_cells: { type: number, exclusiveMinimum: 0, description: "Largest hull radius plus safety margin, in cells: `max_clearance_cells · resolution_m` metres on a grid." }
+        max_mission_s: { type: number, exclusiveMinimum: 0, description: "Longest simulated mission (`max_time_s`), s." }
+        max_ticks: { type: number, exclusiveMinimum: 0, description: "Most ticks of one run (`max_time_s / dt_s`)." }
+        max_sessions: { type: integer, minimum: 0, description: "Live sessions at once (`--max-sessions`)." }
+        max_messages_per_s: { type: integer, minimum: 1, description: "Client messages a session accepts a second (`--max-messages-per-s`)." }
+        plan_deadline_ms: { type: integer, minimum: 1, description: "Deadline of a plan request, ms (`--plan-deadline-ms`)." }
+        simulate_deadline_ms: { type: integer, minimum: 1, description: "Deadline of an offline simulation, ms (`--simulate-deadline-ms`)." }
     PlannerList:
       type: object
       additionalProperties: false
@@ -1193,10 +1227,21 @@ components:
           items:
             type: object
             additionalProperties: false
-            required: [name, description, default, optimal, options]
+            required: [name, description, default, optimal, options, refuses]
             properties:
               name: { $ref: "#/components/schemas/PlannerKind" }
               description: { type: string }
+              refuses:
+                type: array
+                description: The common options this planner cannot serve, found by asking it about each one set on its own; a request that sets one for it is refused with 422 and this `detail`.
+                items:
+                  type: object
+                  additionalProperties: false
+                  required: [option, when, detail]
+                  properties:
+                    option: { type: string, description: "The option under `options`, e.g. `vehicle_radius_m` or `objective`." }
+                    when: { type: string, description: "When it is refused, in words: `above 0`, `time, in a current`." }
+                    detail: { type: string, description: The planner's explanation. }
               options:
                 type: array
                 items: { type: string }

@@ -7,6 +7,17 @@ use axum::response::{IntoResponse, Response};
 
 use super::Problem;
 
+/// A script of the viewer: (name, media type, contents).
+macro_rules! script {
+    ($name:literal) => {
+        (
+            $name,
+            "text/javascript; charset=utf-8",
+            include_str!(concat!("../../static/", $name)),
+        )
+    };
+}
+
 /// (name, media type, contents) of every file under `static/`.
 const FILES: &[(&str, &str, &str)] = &[
     (
@@ -14,66 +25,28 @@ const FILES: &[(&str, &str, &str)] = &[
         "text/html; charset=utf-8",
         include_str!("../../static/index.html"),
     ),
-    (
-        "app.js",
-        "text/javascript; charset=utf-8",
-        include_str!("../../static/app.js"),
-    ),
-    (
-        "state.js",
-        "text/javascript; charset=utf-8",
-        include_str!("../../static/state.js"),
-    ),
-    (
-        "grid.js",
-        "text/javascript; charset=utf-8",
-        include_str!("../../static/grid.js"),
-    ),
-    (
-        "planners.js",
-        "text/javascript; charset=utf-8",
-        include_str!("../../static/planners.js"),
-    ),
-    (
-        "draw.js",
-        "text/javascript; charset=utf-8",
-        include_str!("../../static/draw.js"),
-    ),
-    (
-        "plots.js",
-        "text/javascript; charset=utf-8",
-        include_str!("../../static/plots.js"),
-    ),
-    (
-        "api.js",
-        "text/javascript; charset=utf-8",
-        include_str!("../../static/api.js"),
-    ),
-    (
-        "planning.js",
-        "text/javascript; charset=utf-8",
-        include_str!("../../static/planning.js"),
-    ),
-    (
-        "session.js",
-        "text/javascript; charset=utf-8",
-        include_str!("../../static/session.js"),
-    ),
-    (
-        "export.js",
-        "text/javascript; charset=utf-8",
-        include_str!("../../static/export.js"),
-    ),
-    (
-        "chart.js",
-        "text/javascript; charset=utf-8",
-        include_str!("../../static/chart.js"),
-    ),
-    (
-        "currents.js",
-        "text/javascript; charset=utf-8",
-        include_str!("../../static/currents.js"),
-    ),
+    script!("app.js"),
+    script!("state.js"),
+    script!("grid.js"),
+    script!("planners.js"),
+    script!("draw.js"),
+    script!("plots.js"),
+    script!("api.js"),
+    script!("planning.js"),
+    script!("session.js"),
+    script!("export.js"),
+    script!("chart.js"),
+    script!("currents.js"),
+    script!("frame.js"),
+    script!("units.js"),
+    script!("samples.js"),
+    script!("link.js"),
+    script!("alerts.js"),
+    script!("edit.js"),
+    script!("input.js"),
+    script!("progress.js"),
+    script!("socket.js"),
+    script!("session-worker.js"),
     (
         "style.css",
         "text/css; charset=utf-8",
@@ -110,13 +83,17 @@ mod tests {
     #[test]
     fn the_page_references_only_embedded_local_files() {
         let html = FILES[0].2;
-        // Every file is loaded by the page or imported by a module.
+        // Every file is loaded by the page, imported by a module, or
+        // started by one as a worker.
         for (name, _, _) in &FILES[1..] {
             let imported = FILES
                 .iter()
                 .any(|(_, _, body)| body.contains(&format!("from \"./{name}\"")));
+            let started = FILES[1..]
+                .iter()
+                .any(|(_, _, body)| body.contains(&format!("new Worker(\"/static/{name}\")")));
             assert!(
-                html.contains(&format!("/static/{name}")) || imported,
+                html.contains(&format!("/static/{name}")) || imported || started,
                 "neither index.html nor a module loads {name}"
             );
         }

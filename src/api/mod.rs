@@ -131,6 +131,7 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/api/v1/scenarios", get(list_scenarios))
         .route("/api/v1/scenarios/{id}", get(get_scenario))
         .route("/api/v1/planners", get(list_planners))
+        .route("/api/v1/limits", get(limits))
         .route("/api/v1/presets", get(list_presets))
         .route("/api/v1/presets/{name}", get(get_preset))
         .route_layer(axum::middleware::from_fn_with_state(
@@ -282,6 +283,22 @@ fn preset_summary(p: &Preset) -> serde_json::Value {
 /// The registered planners, in registry order: what `planners` may name.
 async fn list_planners() -> Json<crate::wire::planners::PlannerList> {
     Json(crate::wire::planners::PlannerList::registered())
+}
+
+/// The bounds this server holds requests and sessions to.
+async fn limits(State(state): State<Arc<AppState>>) -> Json<crate::wire::limits::Limits> {
+    let c = &state.config;
+    Json(crate::wire::limits::Limits::of(
+        crate::wire::limits::Configured {
+            max_grid_cells: c.max_grid_cells,
+            max_body_bytes: c.max_body_bytes,
+            max_obstacles: c.max_obstacles,
+            max_sessions: c.max_sessions,
+            max_messages_per_s: c.max_messages_per_s,
+            plan_deadline_ms: c.plan_deadline_ms,
+            simulate_deadline_ms: c.simulate_deadline_ms,
+        },
+    ))
 }
 
 async fn list_presets() -> Json<serde_json::Value> {

@@ -17,6 +17,25 @@ const AUTOPILOT_ARDUPILOT: u32 = 3;
 /// MAVLink `MAV_TYPE_SUBMARINE`.
 const VEHICLE_SUBMARINE: u32 = 12;
 
+/// Rings `[lon, lat]` as QGroundControl exclusion polygons: `[lat, lon]`
+/// vertices, the closing one left out.
+fn fence(rings: &[Vec<[f64; 2]>]) -> Vec<Value> {
+    rings
+        .iter()
+        .map(|ring| {
+            let open = match ring.split_last() {
+                Some((last, rest)) if rest.first() == Some(last) => rest,
+                _ => &ring[..],
+            };
+            json!({
+                "inclusion": false,
+                "polygon": open.iter().map(|[lon, lat]| [*lat, *lon]).collect::<Vec<_>>(),
+                "version": 1,
+            })
+        })
+        .collect()
+}
+
 fn not_georeferenced(what: &str) -> RequestError {
     RequestError::new(
         ErrorKind::InvalidOption,
@@ -81,6 +100,9 @@ pub fn geojson(response: &PlanResponse, budget: &Budget) -> Result<Value, Reques
 /// A QGroundControl `.plan` mission flying the path of the first planner
 /// that found one: one NAV_WAYPOINT (frame 3, altitude relative to home)
 /// per waypoint, at `altitude_m` (negative: a depth), home at the first.
+/// The no-go zones are its geofence's exclusion polygons, `[lat, lon]`
+/// (a fence has no holes: a zone's holes are fenced off with it, so the
+/// fence keeps the vehicle out of more than the zones, never less).
 pub fn qgc_plan(response: &PlanResponse, altitude_m: f64) -> Result<Value, RequestError> {
     // A depth of 0 comes in as −0: adding +0 makes it the altitude 0.
     let altitude_m = altitude_m + 0.0;
@@ -120,7 +142,7 @@ pub fn qgc_plan(response: &PlanResponse, altitude_m: f64) -> Result<Value, Reque
         "fileType": "Plan",
         "version": 1,
         "groundStation": "QGroundControl",
-        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "geoFence": {"circles": [], "polygons": fence(&response.fence), "version": 2},
         "rallyPoints": {"points": [], "version": 2},
         "mission": {
             "version": 2,

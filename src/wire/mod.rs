@@ -31,6 +31,7 @@ pub mod error;
 pub mod export;
 pub mod files;
 pub mod grid;
+pub mod limits;
 pub mod location;
 pub(crate) mod objects;
 pub mod obstacles;

@@ -26,8 +26,7 @@ pub struct PlanRequest {
     pub start: EndpointInput,
     #[serde(deserialize_with = "super::objects::one")]
     pub goal: EndpointInput,
-    /// Cell side in metres (default 1; a ROS map, a bathymetry or a
-    /// `georef` gives its own).
+    /// Cell side in metres (default 1; a ROS map, a bathymetry or a `georef` gives its own).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution_m: Option<f64>,
     /// No-go zones (GeoJSON: `[lon, lat]` on georeferenced grids, map-frame
@@ -39,8 +38,7 @@ pub struct PlanRequest {
     pub planners: Option<Vec<PlannerKind>>,
     #[serde(default, deserialize_with = "super::objects::one")]
     pub options: OptionsInput,
-    /// The water's motion (default: still), for travel times and the time
-    /// objective.
+    /// The water's motion (default: still), for travel times and the time objective.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub current: Option<super::current::CurrentInput>,
 }
@@ -53,6 +51,9 @@ pub struct PlanResponse {
     pub start: EndpointSummary,
     pub goal: EndpointSummary,
     pub results: Vec<PlanResult>,
+    /// The zones' outer rings `[lon, lat]` on the Earth: the exports' geofence (not in the JSON).
+    #[serde(skip)]
+    pub fence: Vec<Vec<[f64; 2]>>,
 }
 
 /// One planner's result: its outcome, and its path in map-frame metres.
@@ -82,8 +83,7 @@ pub struct GeoPath {
 }
 
 impl PlanResult {
-    /// An outcome with its path in map-frame metres and, on georeferenced
-    /// grids, on the Earth.
+    /// An outcome with its path in map-frame metres and, on georeferenced grids, on the Earth.
     pub fn located(
         outcome: PlanOutcome,
         location: &Location,
@@ -318,6 +318,7 @@ impl ValidatedPlan {
             start: summary(self.start, self.moved_m.0),
             goal: summary(self.goal, self.moved_m.1),
             results,
+            fence: Vec::new(),
         })
     }
 }
@@ -350,7 +351,11 @@ pub fn plan_json(
     budget: &Budget,
 ) -> Result<PlanResponse, RequestError> {
     let request: PlanRequest = decode_json(body)?;
-    request.validate_within(limits, budget)?.run(ws, budget)
+    let mut response = request.validate_within(limits, budget)?.run(ws, budget)?;
+    if let (Some(no_go), Some(_)) = (&request.no_go, &response.grid.georef) {
+        response.fence = no_go.outer_rings()?;
+    }
+    Ok(response)
 }
 
 #[cfg(test)]

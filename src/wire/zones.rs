@@ -310,6 +310,16 @@ fn polygons_of(
 
 impl NoGoInput {
     /// Every polygon with the JSON pointer of its `coordinates`.
+    /// Each polygon's outer ring, as given (`[lon, lat]` on georeferenced
+    /// grids, map-frame metres otherwise).
+    pub fn outer_rings(&self) -> Result<Vec<Vec<[f64; 2]>>, RequestError> {
+        Ok(self
+            .polygons()?
+            .into_iter()
+            .filter_map(|(_, rings)| rings.into_iter().next())
+            .collect())
+    }
+
     fn polygons(&self) -> Result<Vec<Polygon>, RequestError> {
         match (self.kind, &self.coordinates, &self.features) {
             (GeoKind::FeatureCollection, None, Some(features)) => {

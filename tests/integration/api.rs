@@ -932,6 +932,159 @@ async fn the_planner_list_names_every_planner_and_the_defaults() {
     );
 }
 
+/// Each refusal the planner list states is the one a plan request that
+/// sets that option for that planner gets, word for word; and a planner
+/// that states none plans with each option.
+#[tokio::test]
+async fn the_planner_list_says_what_each_planner_refuses_as_a_request_would_be_refused() {
+    let r = call(test_config(), Method::GET, "/api/v1/planners", None).await;
+    assert_conforms("/api/v1/planners", "get", &r);
+    let stated: Vec<(String, String, String)> = r.body["planners"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|p| {
+            let name = p["name"].as_str().unwrap().to_string();
+            p["refuses"].as_array().unwrap().iter().map(move |x| {
+                (
+                    name.clone(),
+                    x["option"].as_str().unwrap().to_string(),
+                    x["when"].as_str().unwrap().to_string(),
+                )
+            })
+        })
+        .collect();
+    let want = |n: &str, o: &str, w: &str| (n.to_string(), o.to_string(), w.to_string());
+    assert_eq!(
+        stated,
+        [
+            want("jps", "vehicle_radius_m", "above 0"),
+            want("jps", "safety_margin_m", "above 0"),
+            want("jps", "clearance_weight", "above 0"),
+            want("jps", "objective", "time, in a current"),
+            want("theta_star", "clearance_weight", "above 0"),
+        ]
+    );
+    let probes = [
+        ("vehicle_radius_m", json!({"vehicle_radius_m": 1.0})),
+        ("safety_margin_m", json!({"safety_margin_m": 1.0})),
+        ("clearance_weight", json!({"clearance_weight": 1.0})),
+        ("objective", json!({"objective": "time"})),
+    ];
+    for p in r.body["planners"].as_array().unwrap() {
+        let name = p["name"].as_str().unwrap();
+        for (option, options) in &probes {
+            let body = json!({
+                "grid": {"rows": vec!["......"; 6]}, "start": {"x": 0, "y": 0}, "goal": {"x": 5, "y": 5},
+                "planners": [name], "options": options,
+                "current": {"uniform": {"x": 0.2, "y": 0.0}},
+            });
+            let reply = call(
+                test_config(),
+                Method::POST,
+                "/api/v1/plan",
+                Some(&body.to_string()),
+            )
+            .await;
+            let refusal = p["refuses"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|x| x["option"] == *option);
+            match refusal {
+                Some(x) => {
+                    assert_eq!(
+                        reply.status,
+                        StatusCode::UNPROCESSABLE_ENTITY,
+                        "{name} {option}"
+                    );
+                    let detail = reply.body["detail"].as_str().unwrap();
+                    assert!(
+                        detail.contains(x["detail"].as_str().unwrap()),
+                        "{name} {option}: {detail}"
+                    );
+                }
+                None => assert_eq!(
+                    reply.status,
+                    StatusCode::OK,
+                    "{name} {option}: {:#}",
+                    reply.body
+                ),
+            }
+        }
+    }
+}
+
+/// The limits are the configuration's and the API's own, and each is the
+/// one a request just past it is refused by.
+#[tokio::test]
+async fn the_limits_are_the_ones_requests_are_held_to() {
+    let config = Config {
+        max_grid_cells: 400,
+        max_obstacles: 3,
+        max_sessions: 7,
+        ..test_config()
+    };
+    let r = call(config.clone(), Method::GET, "/api/v1/limits", None).await;
+    assert_conforms("/api/v1/limits", "get", &r);
+    assert_eq!(r.status, StatusCode::OK);
+    let l = &r.body;
+    assert_eq!(l["max_grid_cells"], 400);
+    assert_eq!(l["max_obstacles"], 3);
+    assert_eq!(l["max_sessions"], 7);
+    assert_eq!(l["max_body_bytes"], config.max_body_bytes);
+    assert_eq!(l["max_clearance_cells"], 32.0);
+    assert_eq!(l["max_mission_s"], 3600.0);
+    assert_eq!(l["max_obstacle_speed_mps"], 10.0);
+    // Just inside and just past the hull's bound, on 0.5 m cells.
+    let hull = |radius_m: f64| {
+        json!({"grid": {"rows": vec![".".repeat(80); 80]}, "resolution_m": 0.5,
+               "start": {"x": 40, "y": 40}, "goal": {"x": 41, "y": 40}, "planners": ["astar"],
+               "options": {"vehicle_radius_m": radius_m}})
+    };
+    let max_m = 32.0 * 0.5;
+    let inside = call(
+        test_config(),
+        Method::POST,
+        "/api/v1/plan",
+        Some(&hull(max_m).to_string()),
+    )
+    .await;
+    assert_eq!(inside.status, StatusCode::OK, "{:#}", inside.body);
+    let past = call(
+        test_config(),
+        Method::POST,
+        "/api/v1/plan",
+        Some(&hull(max_m + 0.01).to_string()),
+    )
+    .await;
+    assert_eq!(past.status, StatusCode::UNPROCESSABLE_ENTITY);
+    // A grid of 401 cells is refused, one of 400 is not.
+    let grid = |w: usize| json!({"grid": {"rows": vec![".".repeat(w); 20]}, "start": {"x": 0, "y": 0}, "goal": {"x": 1, "y": 0}});
+    assert_eq!(
+        call(
+            config.clone(),
+            Method::POST,
+            "/api/v1/plan",
+            Some(&grid(20).to_string())
+        )
+        .await
+        .status,
+        StatusCode::OK
+    );
+    assert_eq!(
+        call(
+            config.clone(),
+            Method::POST,
+            "/api/v1/plan",
+            Some(&grid(21).to_string())
+        )
+        .await
+        .status,
+        StatusCode::UNPROCESSABLE_ENTITY
+    );
+}
+
 #[tokio::test]
 async fn compute_threads_keep_every_planners_buffers_under_their_bound() {
     let server = common::start_server(Config {

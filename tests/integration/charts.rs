@@ -502,6 +502,47 @@ async fn geojson_answers_parse_as_line_strings_in_lon_lat_order() {
             (p["lat"].clone(), p["lon"].clone(), json!(-25.0))
         );
     }
+    // Without zones the fence is empty; with them, each zone's outer ring
+    // is an exclusion polygon in [lat, lon], its holes fenced off with it.
+    assert_eq!(r.body["geoFence"]["polygons"], json!([]));
+    let mut fenced = body.clone();
+    let outer = [
+        [24.0, 36.8],
+        [24.4, 36.8],
+        [24.4, 37.1],
+        [24.0, 37.1],
+        [24.0, 36.8],
+    ];
+    let hole = [
+        [24.1, 36.9],
+        [24.2, 36.9],
+        [24.2, 37.0],
+        [24.1, 37.0],
+        [24.1, 36.9],
+    ];
+    let islet = [[25.6, 36.2], [25.8, 36.2], [25.7, 36.4], [25.6, 36.2]];
+    fenced["no_go"] = json!({"type": "MultiPolygon", "coordinates": [[outer, hole], [islet]]});
+    let r = call(
+        test_config(),
+        Method::POST,
+        "/api/v1/plan?format=qgc",
+        Some(&fenced.to_string()),
+    )
+    .await;
+    assert_eq!(r.status, StatusCode::OK, "{:#}", r.body);
+    let lat_lon = |ring: &[[f64; 2]]| -> Vec<[f64; 2]> {
+        ring[..ring.len() - 1]
+            .iter()
+            .map(|[lon, lat]| [*lat, *lon])
+            .collect()
+    };
+    assert_eq!(
+        r.body["geoFence"]["polygons"],
+        json!([
+            {"inclusion": false, "polygon": lat_lon(&outer), "version": 1},
+            {"inclusion": false, "polygon": lat_lon(&islet), "version": 1},
+        ])
+    );
     for (bad, status) in [
         ("format=geojson&depth_m=3", StatusCode::BAD_REQUEST),
         ("depth_m=0", StatusCode::BAD_REQUEST),
