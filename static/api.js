@@ -1,6 +1,7 @@
 // The API, with the token when the server wants one.
 
 import { $ } from "./state.js";
+import { alive, lost } from "./link.js";
 
 // A server started with a token answers /api/ requests without it with 401;
 // the viewer then asks for the token once, keeps it for this tab only
@@ -28,7 +29,14 @@ export async function api(url, options = {}) {
     const token = sessionStorage.getItem(TOKEN_KEY);
     const headers = { ...(options.headers || {}) };
     if (token) headers.authorization = `Bearer ${token}`;
-    const res = await fetch(url, { ...options, headers });
+    let res;
+    try {
+      res = await fetch(url, { ...options, headers });
+    } catch (e) {
+      lost();
+      throw e;
+    }
+    alive();
     if (res.status !== 401 || attempt >= 3) return res;
     sessionStorage.removeItem(TOKEN_KEY);
     const why = token ? "The server refused that token. Enter it again." : "Enter the access token you were given for this planning service.";

@@ -4,6 +4,7 @@
 
 import { $, S, status, problemText, unreachableText } from "./state.js";
 import { api } from "./api.js";
+import { cellOfMap, mapOfCell } from "./frame.js";
 
 /** Reads a file as base64 (standard alphabet, padded). */
 async function base64Of(file) {
@@ -108,10 +109,7 @@ function renderDepthBar() {
 
 // ---------- positions ----------
 /** Map-frame metres of a point in cell units (x along the columns, y down the rows). */
-export function metresAt(p) {
-  const o = S.chart ? S.chart.origin_m : { x_m: 0, y_m: 0 };
-  return { x_m: o.x_m + p.x * S.resolution, y_m: o.y_m + (S.height - p.y) * S.resolution };
-}
+export const metresAt = mapOfCell;
 
 /** The position of a point in cell units, interpolated on the server's lattice; null off a georeferenced grid. */
 export function geoAt(p) {
@@ -160,9 +158,7 @@ export function zoneRings(geojson) {
     else if (g.type === "FeatureCollection") (g.features || []).forEach((f) => take(f.geometry));
   };
   take(geojson);
-  const o = S.chart ? S.chart.origin_m : { x_m: 0, y_m: 0 };
-  const toCell = ([a, b]) => (S.chart && S.chart.lattice ? cellAtGeo(b, a)
-    : { x: (a - o.x_m) / S.resolution, y: S.height - (b - o.y_m) / S.resolution });
+  const toCell = ([a, b]) => (S.chart && S.chart.lattice ? cellAtGeo(b, a) : cellOfMap({ x_m: a, y_m: b }));
   return polygons.flatMap((rings) => rings.map((ring) => ring.map(toCell)));
 }
 
@@ -170,7 +166,7 @@ export function zoneRings(geojson) {
 export function describePoint(p) {
   const cell = { x: Math.floor(p.x), y: Math.floor(p.y) };
   const m = metresAt(p);
-  let text = `cell (${cell.x}, ${cell.y}) · ${m.x_m.toFixed(2)}, ${m.y_m.toFixed(2)} m`;
+  let text = `cell (${cell.x}, ${cell.y}) · x ${m.x_m.toFixed(2)} m, y ${m.y_m.toFixed(2)} m`;
   const g = geoAt(p);
   if (g) text += ` · ${Math.abs(g.lat).toFixed(5)}° ${g.lat >= 0 ? "N" : "S"}, ${Math.abs(g.lon).toFixed(5)}° ${g.lon >= 0 ? "E" : "W"}`;
   const c = S.chart;

@@ -27,6 +27,7 @@ export function rebuildImage() {
   }
   g.putImageData(data, 0, 0);
   S.image = img;
+  S.imageVersion = (S.imageVersion || 0) + 1;
 }
 
 /** A cell's colour: painted cells dark; on a bathymetry, its depth. */
@@ -44,6 +45,7 @@ export function setCell(x, y, blocked) {
   const g = S.image.getContext("2d");
   g.fillStyle = `rgb(${cellColour(i).join(",")})`;
   g.fillRect(x, y, 1, 1);
+  S.imageVersion = (S.imageVersion || 0) + 1;
 }
 
 /**

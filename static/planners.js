@@ -29,7 +29,33 @@ export function renderPlannerChoice() {
 }
 
 export function chosenPlanners() {
-  return [...$("planners").querySelectorAll("input[data-planner]")].filter((i) => i.checked).map((i) => i.dataset.planner);
+  return [...$("planners").querySelectorAll("input[data-planner]")].filter((i) => i.checked && !i.disabled).map((i) => i.dataset.planner);
+}
+
+/** What the inputs ask of the planners, as the options the server's planners may refuse. */
+function asked() {
+  const out = [];
+  if ($("objective").value === "time" && S.current && S.current.max > 0) out.push("objective");
+  if (Number($("hull-radius").value) > 0) out.push("vehicle_radius_m");
+  if (Number($("hull-margin").value) > 0) out.push("safety_margin_m");
+  return out;
+}
+
+/**
+ * Turns off the planners that refuse what the inputs ask (the server says
+ * which in `refuses`), with the server's words as their tooltip; the
+ * others plan. A planner comes back ticked as it was once allowed again.
+ */
+export function refreshPlannerChoice() {
+  const want = asked();
+  for (const input of $("planners").querySelectorAll("input[data-planner]")) {
+    const p = PLANNERS.find((x) => x.name === input.dataset.planner);
+    const refusal = ((p && p.refuses) || []).find((r) => want.includes(r.option));
+    const label = input.closest("label");
+    input.disabled = !!refusal;
+    label.classList.toggle("refused", !!refusal);
+    label.title = refusal ? `Off for these options: ${refusal.detail}` : (p && p.description) || "";
+  }
 }
 
 /** Legend entries for the planners on screen. */

@@ -1,7 +1,10 @@
 // The tracking curves of a session against time: heading (planned and
 // actual, unwrapped so that ±π is one line), cross-track error, and surge
-// and yaw rate on scales of their own. Axes carry ticks, units and a zero
-// line; series labels sit in a strip above the curves.
+// and yaw rate on scales of their own, in the map frame (angles
+// counter-clockwise from east). Axes carry ticks, units and a zero line;
+// series labels sit in a strip above the curves; gaps in the record are
+// shaded. Long missions are drawn from decimated series, a few times a
+// second.
 
 import { $, S } from "./state.js";
 import { draw } from "./draw.js";
@@ -55,11 +58,10 @@ const fmt = (v, step) => v.toFixed(Math.max(0, -Math.floor(Math.log10(step))));
  * label, axis } with axis 0 (left) or 1 (right); `axes` gives each axis's
  * unit. An empty plot says so.
  */
-function plot(id, times, series, axes) {
+function plot(id, times, series, axes, gaps = null) {
   const c = $(id), g = c.getContext("2d");
-  const r = c.getBoundingClientRect();
+  fit(c);
   const k = devicePixelRatio;
-  c.width = Math.max(1, Math.round(r.width * k)); c.height = Math.max(1, Math.round(r.height * k));
   g.fillStyle = "#071018"; g.fillRect(0, 0, c.width, c.height);
   g.font = `${FONT_PX * k}px sans-serif`; g.textBaseline = "middle";
   if (times.length < 2) {
@@ -103,14 +105,29 @@ function plot(id, times, series, axes) {
     g.fillStyle = INK; g.textAlign = a === 0 ? "left" : "right";
     g.fillText(sc.unit, a === 0 ? 2 * k : c.width - 2 * k, top / 2);
   });
-  // The curves, clipped to the plot area.
+  // The curves, clipped to the plot area; where states are missing, a
+  // hatched band and no line across it.
   g.save(); g.beginPath(); g.rect(left, top, w, h); g.clip();
+  for (const gap of gaps || []) {
+    g.fillStyle = "rgba(255,89,100,0.25)";
+    g.fillRect(X(gap.after_t_s), top, Math.max(1, X(gap.before_t_s) - X(gap.after_t_s)), h);
+  }
+  const G = gaps || [];
   for (const s of series) {
     g.strokeStyle = s.color; g.lineWidth = 1.5 * k; g.beginPath();
-    s.values.forEach((v, i) => (i ? g.lineTo(X(times[i]), Y(s.axis, v)) : g.moveTo(X(times[i]), Y(s.axis, v))));
+    let gi = 0; // gaps are in time order: walk them with the samples
+    s.values.forEach((v, i) => {
+      let broken = false;
+      if (i) {
+        while (gi < G.length && G[gi].before_t_s < times[i - 1]) gi++;
+        broken = gi < G.length && times[i - 1] <= G[gi].after_t_s && times[i] >= G[gi].before_t_s;
+      }
+      if (i && !broken) g.lineTo(X(times[i]), Y(s.axis, v)); else g.moveTo(X(times[i]), Y(s.axis, v));
+    });
     g.stroke();
   }
   g.restore();
+  c.dataset.gaps = String((gaps || []).length);
   // Labels in the strip above the curves.
   let lx = left + 40 * k;
   g.textAlign = "left";
@@ -121,27 +138,61 @@ function plot(id, times, series, axes) {
   }
 }
 
-export function drawPlots() {
-  const s = S.session;
-  const samples = s ? s.samples : [];
-  const times = samples.map((p) => p.t_s);
-  const { actual, planned } = headingSeries(samples);
-  plot("heading-plot", times, [
-    { values: planned, color: COLORS.improved_astar, label: "planned heading", axis: 0 },
-    { values: actual, color: COLORS.trail, label: "actual heading", axis: 0 },
-  ], ["rad"]);
-  plot("cte-plot", times, [
-    { values: samples.map((p) => p.cross_track_error_m), color: COLORS.obstacle, label: "cross-track error", axis: 0 },
-  ], ["m"]);
-  plot("speed-plot", times, [
-    { values: samples.map((p) => p.surge_mps), color: COLORS.raw, label: "surge", axis: 0 },
-    { values: samples.map((p) => p.yaw_rate_radps), color: COLORS.astar, label: "yaw rate", axis: 1 },
-  ], ["m/s", "rad/s"]);
+/** Canvas pixels of a plot's curve area: the buckets a series is decimated to. */
+const BUCKETS = 400;
+
+/** Sizes a canvas to its box (only when that changed: a resize clears and reallocates it). */
+function fit(c) {
+  const r = c.getBoundingClientRect(), k = devicePixelRatio;
+  const w = Math.max(1, Math.round(r.width * k)), h = Math.max(1, Math.round(r.height * k));
+  if (c.width !== w || c.height !== h) { c.width = w; c.height = h; }
 }
 
-let drawPending = false;
+export function drawPlots() {
+  const s = S.session;
+  const st = s ? s.samples : null;
+  const n = st ? st.length : 0;
+  // Decimated: in each of BUCKETS columns the first, the lowest and the
+  // highest sample of the series that matters most, so a spike still shows.
+  const pick = (name) => (n ? st.decimated(name, BUCKETS) : []);
+  const values = (idx, name, sign = 1) => idx.map((i) => sign * st.col(name, i));
+  const times = (idx) => idx.map((i) => st.col("t_s", i));
+  // Headings and the yaw rate in the map frame: counter-clockwise from east.
+  let idx = pick("heading_unwrapped_rad");
+  plot("heading-plot", times(idx), [
+    { values: values(idx, "planned_unwrapped_rad", -1), color: COLORS.improved_astar, label: "planned heading", axis: 0 },
+    { values: values(idx, "heading_unwrapped_rad", -1), color: COLORS.trail, label: "actual heading", axis: 0 },
+  ], ["rad"], st && st.gaps);
+  idx = pick("cross_track_error_m");
+  plot("cte-plot", times(idx), [
+    { values: values(idx, "cross_track_error_m"), color: COLORS.obstacle, label: "cross-track error", axis: 0 },
+  ], ["m"], st && st.gaps);
+  idx = pick("yaw_rate_radps");
+  plot("speed-plot", times(idx), [
+    { values: values(idx, "surge_mps"), color: COLORS.raw, label: "surge", axis: 0 },
+    { values: values(idx, "yaw_rate_radps", -1), color: COLORS.astar, label: "yaw rate", axis: 1 },
+  ], ["m/s", "rad/s"], st && st.gaps);
+}
+
+/** Plots are redrawn at most this often while states pour in, ms. */
+const PLOT_EVERY_MS = 250;
+let drawPending = false, lastPlots = -Infinity;
+const frameHooks = [];
+
+/** Runs `f` once a frame, after the map is drawn (the badge, the progress line). */
+export function onFrame(f) { frameHooks.push(f); }
+
 export function scheduleDraw() {
   if (drawPending) return;
   drawPending = true;
-  requestAnimationFrame(() => { drawPending = false; draw(); drawPlots(); });
+  requestAnimationFrame((now) => {
+    drawPending = false;
+    draw();
+    for (const f of frameHooks) f();
+    const s = S.session;
+    // Plots at most 4 times a second, and once more at the end.
+    if (now - lastPlots >= PLOT_EVERY_MS || !s || s.summary) { lastPlots = now; drawPlots(); }
+    else if (!plotTimer) plotTimer = setTimeout(() => { plotTimer = null; scheduleDraw(); }, PLOT_EVERY_MS);
+  });
 }
+let plotTimer = null;

@@ -2,19 +2,25 @@
 // the summary, and the controls the client sends. The session keeps the
 // request it started with and every change the client made (obstacles
 // injected, static cells dropped), so that its export replays.
+//
+// The page follows the server: a mission is "starting" until the server's
+// `session` frame says it runs (the controls wake up then), "running"
+// until its summary, and "ended" after. A start the server refuses ends it
+// on the spot: nothing of it stays on screen.
 
-import { $, S, status, say, pushBounded } from "./state.js";
+import { $, S, outOfBounds, status, say } from "./state.js";
+import { renderMetrics } from "./planning.js";
 import { rows, setCell } from "./grid.js";
 import { scheduleDraw } from "./plots.js";
 import { api, sessionProtocols } from "./api.js";
 import { gridBody, noGoBody } from "./chart.js";
+import { COLUMNS, SampleStore, trailPush } from "./samples.js";
+import { SessionSocket } from "./socket.js";
+import { lost } from "./link.js";
+import { alert } from "./alerts.js";
+import { durationText, lengthText } from "./units.js";
 
-/**
- * Most entries a session keeps of its trail, samples and obstacle tracks
- * (an hour at 10 Hz is 36 000 states): past them the older half thins out.
- */
-export const MAX_TRAIL_POINTS = 20000;
-export const MAX_SAMPLES = 20000;
+/** Most obstacle track points kept (past it the older half thins out). */
 export const MAX_OBSTACLE_TRACK_POINTS = 50000;
 
 /**
@@ -27,12 +33,15 @@ let askedToRetryWithToken = false;
 const CARRIED = ["vehicle", "dwa", "options", "obstacles", "static_events", "start_heading_rad", "max_time_s",
   "goal_tolerance_m", "encounter_horizon_s", "stall_time_s", "stall_progress_m", "max_recoveries", "planner", "current"];
 
-/** Puts the controls and the badge back to "no mission running". */
-function controlsIdle() {
-  for (const id of ["pause", "stop"]) $(id).disabled = true;
-  $("pause").firstChild.textContent = "Pause ";
-  $("paused-banner").hidden = true;
-  $("map-pane").classList.remove("paused");
+/** Sets the controls for the mission's phase: Pause and Stop only while the server runs it. */
+function controls(phase) {
+  const on = phase === "running";
+  $("pause").disabled = !on; $("stop").disabled = !on;
+  if (!on) {
+    $("pause").firstChild.textContent = "Pause ";
+    $("paused-banner").hidden = true;
+    $("map-pane").classList.remove("paused");
+  }
 }
 
 /** Ends the mission on screen (and its socket), and clears what showed it. */
@@ -40,11 +49,12 @@ export function endSession({ clear = false } = {}) {
   const s = S.session;
   if (s && s.ws && s.ws.readyState <= 1) { s.closing = true; s.ws.close(); }
   S.session = null;
-  controlsIdle();
+  controls("idle");
   if (clear) {
     $("log").innerHTML = "";
     $("summary").querySelector("tbody").innerHTML = "";
     $("mode-badge").textContent = "";
+    $("progress").textContent = "";
     for (const id of ["export-json", "export-csv", "export-events"]) $(id).disabled = true;
   }
 }
@@ -68,32 +78,38 @@ export function missionRequest() {
 
 export function simulate() {
   if (!S.width) return;
+  const bad = outOfBounds(["max-time", "vehicle-radius"]);
+  if (bad) { status(bad, true); alert("refused", bad); return; }
   endSession({ clear: true });
+  if (S.plan) { S.plan.stale = true; renderMetrics(); } // the mission plans its own route: the last plan is not what it flies
   const proto = location.protocol === "https:" ? "wss" : "ws";
-  const ws = new WebSocket(`${proto}://${location.host}/api/v1/sessions`, sessionProtocols());
+  const ws = new SessionSocket(`${proto}://${location.host}/api/v1/sessions`, sessionProtocols());
   const request = missionRequest();
   const s = {
-    ws, request, plan: null, parameters: null, trail: [], samples: [], events: [], obstacles: [], replans: [],
+    ws, request, phase: "starting", plan: null, parameters: null, trail: [], samples: new SampleStore(), events: [], obstacles: [], replans: [],
     injected: [], dropped: [], obstacleTrack: [], vehicle: null, radius: 0.4, paused: false, summary: null, closing: false, userStopped: false, t_s: 0,
     states: 0, // state messages received
+    stateEvery: 1, mode: null,
   };
   S.session = s;
   ws.onopen = () => {
     ws.send(JSON.stringify({ type: "start", ...request, time_scale: Number($("speed").value) }));
-    status("Session started.");
+    status("Starting the mission…");
   };
-  ws.onmessage = (m) => onServerMessage(s, JSON.parse(m.data));
-  ws.onerror = () => {};
+  ws.onmessage = (m) => onServerMessage(s, m);
   ws.onclose = async (ev) => {
     if (S.session !== s || s.closing) return;
-    controlsIdle();
+    const phase = s.phase;
+    s.phase = "ended";
+    controls("ended");
     if (ev.code === 1001) {
       // The server is going away: it said so, and sent the summary first.
-      status(`The server is shutting down: it stopped the mission at t = ${s.t_s.toFixed(1)} s. Retry when it is back.`, true, simulate);
+      status(`The server is shutting down: it stopped the mission at t = ${durationText(s.t_s)}. Start again when it is back.`, true, simulate);
       return;
     }
     if (s.summary) return;
-    if (!s.id) {
+    if (phase === "starting") {
+      S.session = null;
       // Refused before it began: say why when the token is wrong or the server is full.
       try {
         if ((await api("/api/v1/presets")).ok && sessionProtocols().length && !askedToRetryWithToken) {
@@ -110,10 +126,18 @@ export function simulate() {
       status("Cannot reach the server to start a mission: it may be stopped or the network is down.", true, simulate);
       return;
     }
+    // The link died mid-mission: what the page last saw is no longer so.
+    lost();
+    $("mode-badge").textContent = `link lost at t = ${durationText(s.t_s)}: the mission's state is unknown`;
+    $("mode-badge").dataset.state = "lost";
+    s.vehicleLost = true;
     const why = ev.reason ? ` (${ev.reason})` : "";
-    status(`The connection to the server was lost at t = ${s.t_s.toFixed(1)} s${why}: the server stopped or the network failed. The mission did not finish.`, true, simulate);
+    const text = `The connection to the server was lost at t = ${durationText(s.t_s)}${why}: the server stopped or the network failed. The mission did not finish.`;
+    status(text, true, simulate);
+    alert("link", text);
+    scheduleDraw();
   };
-  $("pause").disabled = false; $("stop").disabled = false;
+  controls("starting");
   $("hint").hidden = true;
 }
 
@@ -126,7 +150,7 @@ export function logLine(kind, text) {
 }
 
 export function describeEvent(e) {
-  const t = `${e.t_s.toFixed(1)} s`;
+  const t = durationText(e.t_s);
   switch (e.kind) {
     case "encounter": {
       const x = e.encounter;
@@ -153,38 +177,57 @@ function timeBudgetWarning(s) {
   if (!p || !plan || !plan.found) return null;
   const need_s = plan.metrics.path_length_m / p.vehicle.max_surge_mps;
   if (need_s <= p.sim.max_time_s) return null;
-  return `The route is ${plan.metrics.path_length_m.toFixed(0)} m: at ${p.vehicle.max_surge_mps} m/s it needs at least ${need_s.toFixed(0)} s, ` +
-    `more than the mission's ${p.sim.max_time_s} s, so it will time out. Raise Max time.`;
+  return `The route is ${lengthText(plan.metrics.path_length_m)}: at ${p.vehicle.max_surge_mps} m/s it needs at least ${durationText(need_s)}, ` +
+    `more than the mission's ${durationText(p.sim.max_time_s)}, so it will time out.`;
 }
+
+/** Events an operator is alerted to, beyond the log. */
+const ALERTED = { collision: "collision", stalled: "stall", encounter: "encounter", replan_failed: "refused", no_path: "refused" };
 
 export function onServerMessage(s, m) {
   if (S.session !== s) return;
   switch (m.type) {
     case "session": {
       askedToRetryWithToken = false;
+      s.phase = "running";
       s.radius = m.parameters.vehicle.radius_m;
       s.plan = m.plan;
       s.parameters = m.parameters;
+      s.stateEvery = m.state_every || 1;
       s.id = m.id;
+      controls("running");
       // The session plans for its vehicle: show that hull's band.
       S.band.clearance_m = m.parameters.plan_required_clearance_m;
       const warning = timeBudgetWarning(s);
       if (!m.plan.found) status(`Session ${m.id}: no path${m.plan.no_path ? ": " + m.plan.no_path.detail : ""}.`, true);
       else if (warning) status(warning, true);
-      else status(`Session ${m.id}: planned ${m.plan.metrics.path_length_m.toFixed(2)} m for a hull of ${s.radius} m.`);
+      else status(`Session ${m.id}: planned ${lengthText(m.plan.metrics.path_length_m)} for a hull of ${s.radius} m.`);
       scheduleDraw();
       break;
     }
-    case "state":
-      s.vehicle = m.vehicle; s.obstacles = m.obstacles; s.t_s = m.t_s; s.states++;
-      pushBounded(s.trail, { x: m.vehicle.x_m, y: m.vehicle.y_m }, MAX_TRAIL_POINTS);
-      pushBounded(s.samples, m.vehicle, MAX_SAMPLES);
-      for (const o of m.obstacles) {
-        pushBounded(s.obstacleTrack, { id: o.id, t_s: m.t_s, x_m: o.position_m.x, y_m: o.position_m.y }, MAX_OBSTACLE_TRACK_POINTS);
+    case "states": {
+      // Consecutive states, in columns (the worker gathered them).
+      const v = {};
+      for (let i = 0; i < m.n; i++) {
+        COLUMNS.forEach((c, j) => { v[c] = m.cols[j][i]; });
+        v.mode = m.modes[i];
+        const tick = m.ticks[i];
+        const gap = s.samples.lastTick !== null && tick - s.samples.lastTick > s.stateEvery;
+        if (s.samples.length) {
+          const n = s.samples.length - 1;
+          s.travelled_m = (s.travelled_m || 0) + Math.hypot(v.x_m - s.samples.col("x_m", n), v.y_m - s.samples.col("y_m", n));
+        }
+        s.samples.push(v, tick, s.stateEvery);
+        trailPush(s.trail, { x: v.x_m / S.resolution, y: v.y_m / S.resolution }, gap);
       }
-      $("mode-badge").textContent = `t = ${m.t_s.toFixed(1)} s · ${say(m.mode)} · ${m.vehicle.surge_mps.toFixed(2)} m/s${s.paused ? " · paused" : ""}`;
+      for (let i = 0; i < m.tracks.length; i += 4) {
+        pushTrack(s.obstacleTrack, { id: m.tracks[i], t_s: m.tracks[i + 1], x_m: m.tracks[i + 2], y_m: m.tracks[i + 3] });
+      }
+      const last = m.last;
+      s.vehicle = last.vehicle; s.obstacles = last.obstacles; s.t_s = last.t_s; s.mode = last.mode; s.states += m.n;
       scheduleDraw();
       break;
+    }
     case "event": {
       const e = m.event;
       s.events.push(e);
@@ -202,43 +245,71 @@ export function onServerMessage(s, m) {
         const o = s.injected.find((x) => x.id === e.obstacle_id);
         if (o) o.appear_at_s = e.t_s;
       }
-      logLine(e.kind, describeEvent(e));
+      if (e.kind === "obstacle_removed") {
+        const o = s.injected.find((x) => x.id === e.obstacle_id && x.remove_at_s === undefined);
+        if (o) o.remove_at_s = e.t_s;
+      }
+      const text = describeEvent(e);
+      logLine(e.kind, text);
+      if (ALERTED[e.kind]) alert(ALERTED[e.kind], text);
       break;
     }
     case "summary": {
       s.summary = m.summary;
+      s.phase = "ended";
       renderSummary(m.summary);
-      controlsIdle();
+      controls("ended");
       // Why it ended, in the words of the event that ended it.
       const end = m.summary.end_reason;
       const ev = s.events.filter((e) => e.kind === end).pop();
-      $("mode-badge").textContent = `ended at t = ${m.summary.total_time_s.toFixed(1)} s · ${say(end)}`;
-      if (m.summary.reached_goal) status("Goal reached.");
-      else if (end === "stopped" && !s.userStopped) status(`The server stopped the mission at t = ${m.summary.total_time_s.toFixed(1)} s.`, true, simulate);
-      else if (end === "stopped") status(`Stopped at t = ${m.summary.total_time_s.toFixed(1)} s.`);
-      else status(`Mission ended: ${say(end)}${ev && ev.detail ? ": " + ev.detail : ""}.`, true);
+      const missing = s.samples.missing();
+      const gaps = missing ? ` The page fell behind and the server dropped ${missing} of its states: the trail and the trajectory exports have ${s.samples.gaps.length} gap${s.samples.gaps.length > 1 ? "s" : ""}, marked.` : "";
+      if (m.summary.reached_goal) status(`Goal reached.${gaps}`, !!missing);
+      else if (end === "stopped" && !s.userStopped) status(`The server stopped the mission at t = ${durationText(m.summary.total_time_s)}.${gaps}`, true, simulate);
+      else if (end === "stopped") status(`Stopped at t = ${durationText(m.summary.total_time_s)}.${gaps}`, !!missing);
+      else status(`Mission ended: ${say(end)}${ev && ev.detail ? ": " + ev.detail : ""}.${gaps}`, true);
       scheduleDraw();
       break;
     }
     case "error":
       logLine("error", `error: ${m.message}${m.pointer ? " (at " + m.pointer + ")" : ""}`);
       status(m.message, true);
+      alert("refused", m.message);
+      if (s.phase === "starting") {
+        // The server refused the start: there is no mission.
+        endSession();
+        $("mode-badge").textContent = "";
+      }
       break;
   }
-  for (const id of ["export-json", "export-csv", "export-events"]) $(id).disabled = s.samples.length === 0;
+  const empty = s.samples.length === 0;
+  if (s.exportsEmpty !== empty) {
+    s.exportsEmpty = empty;
+    for (const id of ["export-json", "export-csv", "export-events"]) $(id).disabled = empty;
+  }
+}
+
+function pushTrack(list, item) {
+  list.push(item);
+  if (list.length <= MAX_OBSTACLE_TRACK_POINTS) return;
+  const half = list.length >> 1;
+  let w = 0;
+  for (let i = 0; i < half; i += 2) list[w++] = list[i];
+  for (let i = half; i < list.length; i++) list[w++] = list[i];
+  list.length = w;
 }
 
 export function renderSummary(sum) {
   const rowsDef = [
-    ["Total time (s)", sum.total_time_s.toFixed(2)],
-    ["Distance travelled (m)", sum.distance_travelled_m.toFixed(2)],
+    ["Total time", durationText(sum.total_time_s, 2)],
+    ["Distance travelled", lengthText(sum.distance_travelled_m)],
     ["Energy used (kJ)", sum.energy_used_kj.toFixed(2)],
     ["Expanded nodes", sum.expanded_nodes],
     ["Turning points", sum.turning_points],
     ["Turning angle (°)", sum.turning_angle_deg.toFixed(2)],
     ["Planning time (ms)", sum.planning_time_ms.toFixed(3)],
-    ["Min clearance (m)", sum.min_clearance_m.toFixed(2)],
-    ["Max cross-track error (m)", sum.max_cross_track_error_m.toFixed(2)],
+    ["Min clearance", lengthText(sum.min_clearance_m)],
+    ["Max cross-track error", lengthText(sum.max_cross_track_error_m)],
     ["Encounters", sum.encounters], ["Replans", sum.replans],
     ["Outcome", say(sum.end_reason)],
   ];
@@ -247,7 +318,7 @@ export function renderSummary(sum) {
 
 export function send(msg) {
   const s = S.session;
-  if (!s || s.ws.readyState !== 1) return false;
+  if (!s || s.phase !== "running" || s.ws.readyState !== 1) return false;
   if (msg.type === "stop") s.userStopped = true;
   if (msg.type === "add_obstacle") s.injected.push({ ...msg, type: undefined, appear_at_s: null });
   if (msg.type === "add_static") s.dropped.push({ cells: msg.cells, at_s: null, applied: [] });
@@ -257,15 +328,14 @@ export function send(msg) {
 
 export function togglePause() {
   const s = S.session;
-  if (!s || s.summary) return;
+  if (!s || s.phase !== "running") return;
   // The page shows paused only once the server has been told.
   if (!send({ type: s.paused ? "resume" : "pause" })) return;
   s.paused = !s.paused;
   $("pause").firstChild.textContent = s.paused ? "Resume " : "Pause ";
   $("paused-banner").hidden = !s.paused;
   $("map-pane").classList.toggle("paused", s.paused);
-  if (s.paused) $("mode-badge").textContent = `t = ${s.t_s.toFixed(1)} s · paused`;
 }
 
-/** Whether a mission is running (started, not ended). */
-export const running = () => !!(S.session && !S.session.summary && S.session.ws.readyState <= 1);
+/** Whether a mission is running (the server said it started, and it has not ended). */
+export const running = () => !!(S.session && S.session.phase === "running" && S.session.ws.readyState === 1);

@@ -1,6 +1,8 @@
 // The viewer's shared state: the page's elements, everything it shows (S),
 // and the status line.
 
+import { lost } from "./link.js";
+
 export const $ = (id) => document.getElementById(id);
 export const canvas = $("map");
 export const ctx = canvas.getContext("2d");
@@ -81,6 +83,12 @@ export const say = (code) => (code == null ? "" : WORDS[code] || String(code).re
 export const unreachableText = (what) =>
   `Cannot reach the server to ${what}: it may be stopped or the network is down.`;
 
+/** Says the server could not be reached to do `what`, and retries `retry` once it is back. */
+export function unreachable(what, retry) {
+  status(`${unreachableText(what)} The page tries again by itself once it is back.`, true, retry);
+  lost(what, retry);
+}
+
 /** Rounds a number for exports and display (6 decimals; integers stay). */
 export const round6 = (v) => (typeof v === "number" && Number.isFinite(v) ? Math.round(v * 1e6) / 1e6 : v);
 
@@ -93,4 +101,18 @@ export async function problemText(res) {
   } catch {
     return `${res.status} ${res.statusText}`;
   }
+}
+
+/** The first input of `ids` whose value is out of its bounds, in words; null when all are in. */
+export function outOfBounds(ids) {
+  for (const id of ids) {
+    const el = $(id);
+    // Bounds only: a value between steps is fine.
+    if (el.value === "" || !(el.validity.rangeOverflow || el.validity.rangeUnderflow)) continue;
+    const name = el.closest("label").firstChild.textContent.trim();
+    const lo = el.min !== "" ? Number(el.min) : null, hi = el.max !== "" ? Number(el.max) : null;
+    const range = lo !== null && hi !== null ? `from ${lo} to ${+hi.toFixed(3)}` : hi !== null ? `at most ${+hi.toFixed(3)}` : `at least ${lo}`;
+    return `${name} must be ${range}${el.dataset.why ? ` (${el.dataset.why})` : ""}; it is ${el.value}.`;
+  }
+  return null;
 }

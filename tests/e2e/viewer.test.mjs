@@ -1,51 +1,25 @@
 // The mission viewer in a real headless Chromium against the real server on
 // a free loopback port. Screenshots go to test-output/ at the project root.
 //
-//   cargo build && (cd tests/e2e && npm ci && npm test)
+//   cargo test --no-run && (cd tests/e2e && npm ci && npm test)
 //
 // AUV_PLANNER_BIN selects the server binary (default target/debug/auv-planner);
 // CHROMIUM the browser (default /usr/bin/chromium).
 
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
-import { spawn } from "node:child_process";
 import { mkdirSync, readFileSync, writeFileSync } from "node:fs";
-import { dirname, join } from "node:path";
-import { fileURLToPath } from "node:url";
-import { chromium } from "playwright-core";
+import { join } from "node:path";
+import { launchBrowser, near, pixelAtCell, root, startServer, streamText, viewerPage } from "./helpers.mjs";
 
-const root = join(dirname(fileURLToPath(import.meta.url)), "..", "..");
 const out = join(root, "test-output");
 mkdirSync(out, { recursive: true });
 
 let server, base, browser;
 
-/** Starts the server on port 0 and reads the address it bound from its log. */
-function startServer(extra = []) {
-  const bin = process.env.AUV_PLANNER_BIN || join(root, "target", "debug", "auv-planner");
-  const child = spawn(bin, ["serve", "--addr", "127.0.0.1:0", ...extra], { env: { ...process.env, NO_COLOR: "1", RUST_LOG: "info" } });
-  return new Promise((resolve, reject) => {
-    let log = "";
-    const timer = setTimeout(() => reject(new Error(`the server did not start:\n${log}`)), 15000);
-    const onData = (chunk) => {
-      log += chunk.toString();
-      const m = log.replace(/\x1b\[[0-9;]*m/g, "").match(/listening addr=(127\.0\.0\.1:\d+)/);
-      if (m) { clearTimeout(timer); resolve({ child, base: `http://${m[1]}` }); }
-    };
-    child.stdout.on("data", onData);
-    child.stderr.on("data", onData);
-    child.on("exit", (code) => reject(new Error(`the server exited with ${code}:\n${log}`)));
-  });
-}
-
 before(async () => {
   ({ child: server, base } = await startServer());
-  browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
-    args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-      "--disable-background-networking", "--disable-component-update", "--disable-sync",
-      "--enable-precise-memory-info", "--js-flags=--expose-gc"],
-  });
+  browser = await launchBrowser();
 });
 
 after(async () => {
@@ -54,35 +28,8 @@ after(async () => {
 });
 
 async function openViewer(at = base) {
-  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-  const errors = [];
-  page.on("pageerror", (e) => errors.push(e.message));
-  await page.goto(at + "/");
-  await page.waitForFunction(() => window.viewer && window.viewer.S.width > 0, null, { timeout: 15000 });
-  return { page, errors };
+  return viewerPage(browser, at);
 }
-
-/** The RGB of the map canvas at a cell centre. */
-async function pixelAtCell(page, x, y) {
-  return page.evaluate(([cx, cy]) => {
-    const { S } = window.viewer;
-    const c = document.getElementById("map");
-    const px = Math.round(S.view.ox + (cx + 0.5) * S.view.scale), py = Math.round(S.view.oy + (cy + 0.5) * S.view.scale);
-    return Array.from(c.getContext("2d").getImageData(px, py, 1, 1).data.slice(0, 3));
-  }, [x, y]);
-}
-
-/** All the text of a readable stream (a download). */
-async function streamText(stream) {
-  const chunks = [];
-  for await (const c of stream) chunks.push(c);
-  return Buffer.concat(chunks).toString("utf8");
-}
-
-const near = (rgb, hex) => {
-  const want = [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16));
-  return rgb.every((v, i) => Math.abs(v - want[i]) <= 40);
-};
 
 test("a preset plans and the table shows the REST API's numbers; both paths are drawn", async () => {
   const { page, errors } = await openViewer();
@@ -103,8 +50,10 @@ test("a preset plans and the table shows the REST API's numbers; both paths are 
   const api = await res.json();
   for (const [key, digits] of [["expanded_nodes", 0], ["path_length_m", 2], ["turning_points", 0], ["turning_angle_deg", 2], ["travel_time_s", 1], ["energy_kj", 2]]) {
     for (const r of api.results) {
-      const shown = await page.locator(`#metrics tr[data-metric="${key}"] td[data-planner="${r.planner}"]`).innerText();
-      assert.equal(shown, r.metrics[key].toFixed(digits), `${key} of ${r.planner}`);
+      // The cell holds the API's number, and shows it rounded in its unit.
+      const cell = page.locator(`#metrics tr[data-metric="${key}"] td[data-planner="${r.planner}"]`);
+      assert.equal(Number(await cell.getAttribute("data-value")), r.metrics[key], `${key} of ${r.planner}`);
+      assert.ok((await cell.innerText()).startsWith(r.metrics[key].toFixed(digits)), `${key} of ${r.planner} reads ${await cell.innerText()}`);
     }
   }
   // Pixels on each path's interior cells carry the path's colour.
@@ -146,8 +95,8 @@ test("the planners offered are the server's; each one chosen gets a column, a le
   const legend = await page.locator("#legend-planners [data-planner]").evaluateAll((els) => els.map((e) => e.dataset.planner));
   assert.deepEqual(legend, results);
   // JPS's optimal length equals classic A*'s, in the table.
-  const lengths = await page.locator('#metrics tr[data-metric="path_length_m"] td[data-planner]').allInnerTexts();
-  assert.equal(lengths[0], lengths[1]);
+  const lengths = await page.locator('#metrics tr[data-metric="path_length_m"] td[data-planner]').evaluateAll((els) => els.map((e) => Number(e.dataset.value)));
+  assert.ok(Math.abs(lengths[0] - lengths[1]) < 1e-9, `${lengths}`);
   // Theta*'s any-angle path is drawn in its own colour at its waypoints.
   const theta = await page.evaluate(() => window.viewer.S.plan.results[2].path);
   const swatch = await page.locator('#legend-planners [data-planner="theta_star"] i').evaluate((e) => getComputedStyle(e).backgroundColor);
@@ -324,13 +273,21 @@ test("a MovingAI map file loads, and an invalid request shows the server's error
   await page.click("#plan");
   await page.waitForFunction(() => document.getElementById("status").classList.contains("error"));
   assert.match(await page.locator("#status").innerText(), /The goal \(1, 1\) is on a blocked cell: move it to a free one/);
-  // A hull larger than the server allows: its problem document, with the pointer.
+  // A hull larger than the server allows (its limits: 32 cells of 1 m) is
+  // bounded by the input and refused before anything is sent.
   await page.evaluate(() => { window.viewer.S.goal = { x: 5, y: 3 }; });
+  assert.equal(await page.getAttribute("#hull-radius", "max"), "32");
   await page.fill("#hull-radius", "50");
   await page.click("#plan");
-  await page.waitForFunction(() => /vehicle_radius_m/.test(document.getElementById("status").innerText));
-  const shown = await page.locator("#status").innerText();
-  assert.match(shown, /\/options\/vehicle_radius_m/);
+  await page.waitForFunction(() => /Hull radius must be/.test(document.getElementById("status").innerText));
+  assert.match(await page.locator("#status").innerText(), /Hull radius must be from 0 to 32 \(the server plans for a hull and margin of at most 32 cells together: 32 m on this map\); it is 50\./);
+  // A server refusal shows its problem document, with the pointer: a
+  // request whose current is faster than the server takes.
+  await page.fill("#hull-radius", "0");
+  await page.evaluate(() => window.viewer.loadRequest({ grid: { rows: ["......", "......"] }, start: { x: 0, y: 0 }, goal: { x: 5, y: 1 }, current: { uniform: { x: 9, y: 0 } } }));
+  await page.click("#plan");
+  await page.waitForFunction(() => /\/current/.test(document.getElementById("status").innerText));
+  assert.match(await page.locator("#status").innerText(), /at \/current/);
   assert.deepEqual(errors, []);
   await page.close();
 });
@@ -469,8 +426,9 @@ test("the heading plot stays continuous across ±π, and every plot has axes or 
   await page.waitForFunction(() => window.viewer.S.session && window.viewer.S.session.summary, null, { timeout: 60000 });
   const r = await page.evaluate(() => {
     const s = window.viewer.S.session;
-    const raw = s.samples.map((p) => p.heading_rad);
-    const { actual, planned } = window.viewer.headingSeries(s.samples);
+    const samples = s.samples.all();
+    const raw = samples.map((p) => p.heading_rad);
+    const { actual, planned } = window.viewer.headingSeries(samples);
     const jump = (xs) => Math.max(...xs.slice(1).map((v, i) => Math.abs(v - xs[i])));
     return { positive: raw.some((h) => h > 3), negative: raw.some((h) => h < -3), rawJump: jump(raw), actualJump: jump(actual),
       plannedJump: jump(planned), gap: Math.max(...actual.map((a, i) => Math.abs(a - planned[i]))) };
@@ -759,7 +717,7 @@ test("charts: a bathymetry shades depth with a colour bar, the cursor reads posi
   await page.mouse.move(box.x + screen.x / dpr, box.y + screen.y / dpr);
   const readout = await page.locator("#cursor").innerText();
   assert.match(readout, /3[78]\.\d{5}° N, 23\.\d{5}° E · land \d+ m high/);
-  assert.match(readout, /km|\d+\.\d{2}, \d+\.\d{2} m/);
+  assert.match(readout, /x \d+\.\d{2} m, y \d+\.\d{2} m/);
   // The scale bar is in kilometres on a 1000 km map.
   assert.ok((await page.evaluate(() => window.viewer.S.scaleBar.metres)) >= 1000);
   // Start in the Saronic Gulf's deep water, goal north of Heraklion, then plan.
@@ -863,7 +821,7 @@ test("charts: a ROS map opens from its YAML and image together, and the cursor r
   const p = await page.evaluate(() => window.viewer.toScreen({ x: 10.5, y: 383.5 }));
   await page.mouse.move(box.x + p.x / dpr, box.y + p.y / dpr);
   const readout = await page.locator("#cursor").innerText();
-  const m = readout.match(/cell \((\d+), (\d+)\) · (-?\d+\.\d+), (-?\d+\.\d+) m/);
+  const m = readout.match(/cell \((\d+), (\d+)\) · x (-?\d+\.\d+) m, y (-?\d+\.\d+) m/);
   assert.ok(m, readout);
   const [cx, cy] = [Number(m[1]), Number(m[2])];
   assert.ok(Math.abs(Number(m[3]) - (origin[0] + (cx + 0.5) * 0.05)) <= 0.05 && Math.abs(Number(m[4]) - (origin[1] + (383 - cy + 0.5) * 0.05)) <= 0.05, readout);
@@ -951,8 +909,8 @@ test("currents: a scenario's current is drawn as arrows thinned to the zoom with
   await page.waitForFunction(() => window.viewer.S.plan && /Planned/.test(document.getElementById("status").innerText));
   const timed = await page.evaluate(() => window.viewer.S.plan.results.map((r) => r.metrics.travel_time_s));
   for (const r of await page.evaluate(() => window.viewer.S.plan.results)) {
-    const shown = await page.locator(`#metrics tr[data-metric="travel_time_s"] td[data-planner="${r.planner}"]`).innerText();
-    assert.equal(shown, r.metrics.travel_time_s.toFixed(1));
+    const shown = await page.locator(`#metrics tr[data-metric="travel_time_s"] td[data-planner="${r.planner}"]`).getAttribute("data-value");
+    assert.equal(Number(shown), r.metrics.travel_time_s);
   }
   // The distance objective's routes take longer in this current.
   await page.selectOption("#objective", "distance");
@@ -990,23 +948,27 @@ test("an hour-long mission at 50× keeps the page's buffers and heap bounded, an
     };
     requestAnimationFrame(frame);
   });
-  await page.waitForFunction(() => window.viewer.S.session && window.viewer.S.session.summary, null, { timeout: 180000 });
+  await page.waitForFunction(() => window.viewer.S.session && window.viewer.S.session.summary, null, { timeout: 180000 }).catch(async (e) => {
+    throw new Error(`${e.message}: ${JSON.stringify(await page.evaluate(() => ({ t: window.viewer.S.session && window.viewer.S.session.t_s, status: document.getElementById("status").innerText })))} ${errors}`);
+  });
   const r = await page.evaluate(() => {
     const s = window.viewer.S.session;
     // What the page holds, not what the collector has yet to free.
     window.gc();
     return {
       end: s.summary.end_reason, total: s.summary.total_time_s, newest: s.vehicle.t_s, states: s.states, samples: s.samples.length, trail: s.trail.length,
-      track: s.obstacleTrack.length, firstT: s.samples[0].t_s, lastT: s.samples[s.samples.length - 1].t_s,
+      track: s.obstacleTrack.length, firstT: s.samples.col("t_s", 0), lastT: s.samples.col("t_s", s.samples.length - 1),
       heap: performance.memory.usedJSHeapSize, gap: Math.max(...window.frameGaps),
     };
   });
   console.log(`long mission: ${r.states} states; kept ${r.samples} samples, ${r.trail} trail points, ` +
     `${r.track} obstacle points; heap ${(r.heap / 1048576).toFixed(1)} MiB; longest frame gap ${r.gap.toFixed(0)} ms`);
   assert.equal(r.end, "timeout");
-  // More states arrived than any buffer keeps, and none grew past its bound.
+  // Every state is kept (in columns: an hour at 10 Hz is 36 000 samples),
+  // the trail and the obstacle tracks stay within their bounds.
   assert.ok(r.states > 20000, `${r.states} states`);
-  assert.ok(r.samples <= 20000 && r.trail <= 20000 && r.track <= 50000, JSON.stringify(r));
+  assert.equal(r.samples, r.states);
+  assert.ok(r.trail <= 20000 && r.track <= 50000, JSON.stringify(r));
   // Thinned, not cut: the kept samples run from the first state to the
   // newest, at the end of the hour.
   assert.ok(r.total > 3599, `mission of ${r.total} s`);
