@@ -664,7 +664,7 @@ components:
       additionalProperties: false
       required: [at_s, cells]
       properties:
-        at_s: { type: number, minimum: 0, maximum: 3600 }
+        at_s: { type: number, minimum: 0, maximum: 400000 }
         cells:
           type: array
           items: { $ref: "#/components/schemas/CellInput" }
@@ -722,14 +722,23 @@ components:
           type: [array, "null"]
           items: { $ref: "#/components/schemas/StaticEventInput" }
         dt_s: { type: [number, "null"], minimum: 0.01, maximum: 1, default: 0.1 }
-        max_time_s: { type: [number, "null"], exclusiveMinimum: 0, maximum: 3600, default: 600 }
+        max_time_s:
+          type: [number, "null"]
+          exclusiveMinimum: 0
+          maximum: 400000
+          default: 600
+          description: |
+            The run ends with `timeout` at this simulated time, s. Offline
+            runs go up to 400 000 s (a chart-scale transit; `max_time_s /
+            dt_s` at most 4 000 000 ticks, and the deadline bounds the work);
+            a live session up to 3600 s.
         goal_tolerance_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000, default: 0.5 }
         encounter_horizon_s: { type: [number, "null"], exclusiveMinimum: 0, maximum: 600, default: 20 }
         sample_every: { type: [integer, "null"], minimum: 1, maximum: 100000, default: 1 }
         stall_time_s:
           type: [number, "null"]
           exclusiveMinimum: 0
-          maximum: 3600
+          maximum: 400000
           default: 15
           description: The vehicle has stalled when its progress along the path stays under `stall_progress_m` for this long.
         stall_progress_m: { type: [number, "null"], exclusiveMinimum: 0, maximum: 1000, default: 0.5, description: Progress along the path that counts as moving on. }
@@ -739,10 +748,27 @@ components:
           maximum: 20
           default: 3
           description: Recoveries (replan around the stalled area, turn in place) before the run ends `stalled`.
+        hold_s:
+          type: [number, "null"]
+          minimum: 0
+          maximum: 60
+          default: 0
+          description: |
+            Offline runs only (a session refuses it). While nothing is near,
+            the controller's command is held for up to this long: the
+            vehicle model still steps every `dt_s` and every tick is still
+            checked for collisions, the goal and stalls, but the controller
+            is not asked again until the hold ends. A hold is taken only on
+            a straight stretch of the path, the vehicle steady on it, with
+            the goal, blocked cells and every moving obstacle beyond the
+            controller's reach for the hold and the encounter horizon after
+            it, the current the same along the way and no static event due.
+            0: the controller is asked every tick, as in the paper. Long
+            transits (hundreds of km) take 10 to 30 s of holds.
     SimParams:
       type: object
       additionalProperties: false
-      required: [dt_s, max_time_s, goal_tolerance_m, encounter_horizon_s, sample_every, stall_time_s, stall_progress_m, max_recoveries]
+      required: [dt_s, max_time_s, goal_tolerance_m, encounter_horizon_s, sample_every, stall_time_s, stall_progress_m, max_recoveries, hold_s]
       properties:
         dt_s: { type: number }
         max_time_s: { type: number }
@@ -752,6 +778,7 @@ components:
         stall_time_s: { type: number }
         stall_progress_m: { type: number }
         max_recoveries: { type: integer, minimum: 0 }
+        hold_s: { type: number, minimum: 0, description: "Longest hold of the controller's command, s (0: asked every tick)." }
     RunParameters:
       type: object
       additionalProperties: false
@@ -840,7 +867,7 @@ components:
     SimSummary:
       type: object
       additionalProperties: false
-      required: [total_time_s, distance_travelled_m, energy_used_kj, turning_points, turning_angle_deg, min_clearance_m, min_obstacle_clearance_m, max_cross_track_error_m, encounters, replans, stalls, planning_time_ms, expanded_nodes, reached_goal, collided, end_reason]
+      required: [total_time_s, distance_travelled_m, energy_used_kj, turning_points, turning_angle_deg, min_clearance_m, min_obstacle_clearance_m, max_cross_track_error_m, encounters, replans, stalls, planning_time_ms, expanded_nodes, held_ticks, reached_goal, collided, end_reason]
       properties:
         total_time_s: { type: number, minimum: 0 }
         distance_travelled_m: { type: number, minimum: 0 }
@@ -855,6 +882,7 @@ components:
         stalls: { type: integer, minimum: 0, description: Times the vehicle stalled (no progress for `stall_time_s`). }
         planning_time_ms: { type: number, minimum: 0 }
         expanded_nodes: { type: integer, minimum: 0 }
+        held_ticks: { type: integer, minimum: 0, description: "Ticks run on a held command, the controller not asked (`hold_s`)." }
         reached_goal: { type: boolean }
         collided: { type: boolean }
         end_reason:
@@ -1204,14 +1232,15 @@ components:
     Limits:
       type: object
       additionalProperties: false
-      required: [max_grid_cells, max_body_bytes, max_obstacles, max_obstacle_speed_mps, max_clearance_cells, max_mission_s, max_ticks, max_sessions, max_messages_per_s, plan_deadline_ms, simulate_deadline_ms]
+      required: [max_grid_cells, max_body_bytes, max_obstacles, max_obstacle_speed_mps, max_clearance_cells, max_mission_s, max_offline_mission_s, max_ticks, max_sessions, max_messages_per_s, plan_deadline_ms, simulate_deadline_ms]
       properties:
         max_grid_cells: { type: integer, minimum: 1, description: "Largest grid, cells (`--max-grid-cells`)." }
         max_body_bytes: { type: integer, minimum: 1, description: "Largest request body, bytes (`--max-body-bytes`)." }
         max_obstacles: { type: integer, minimum: 0, description: "Most moving obstacles in one simulation or session (`--max-obstacles`)." }
         max_obstacle_speed_mps: { type: number, exclusiveMinimum: 0, description: Fastest moving obstacle, m/s. }
         max_clearance_cells: { type: number, exclusiveMinimum: 0, description: "Largest hull radius plus safety margin, in cells: `max_clearance_cells · resolution_m` metres on a grid." }
-        max_mission_s: { type: number, exclusiveMinimum: 0, description: "Longest simulated mission (`max_time_s`), s." }
+        max_mission_s: { type: number, exclusiveMinimum: 0, description: "Longest live mission (a session's `max_time_s`), s." }
+        max_offline_mission_s: { type: number, exclusiveMinimum: 0, description: "Longest offline simulation (`POST /api/v1/simulate`, `max_time_s`), s." }
         max_ticks: { type: number, exclusiveMinimum: 0, description: "Most ticks of one run (`max_time_s / dt_s`)." }
         max_sessions: { type: integer, minimum: 0, description: "Live sessions at once (`--max-sessions`)." }
         max_messages_per_s: { type: integer, minimum: 1, description: "Client messages a session accepts a second (`--max-messages-per-s`)." }

@@ -17,6 +17,7 @@ import { cellAtGeo, chartForm, clearChart, clearZones, decode, exportRoute, geoA
 import { changeZones, forget, setTypedEndpoints, showEndpoints } from "./edit.js";
 import { centreOnVehicle, initInput } from "./input.js";
 import { progressText } from "./progress.js";
+import { runOffline } from "./offline.js";
 import { initAlerts } from "./alerts.js";
 import { durationText } from "./units.js";
 import { say } from "./state.js";
@@ -228,6 +229,7 @@ async function init() {
   onFrame(everyFrame);
   $("plan").onclick = () => { $("hint").hidden = true; plan(); };
   $("simulate").onclick = startOrConfirm;
+  $("run-offline").onclick = runOffline;
   $("pause").onclick = togglePause;
   $("stop").onclick = () => send({ type: "stop" });
   $("speed").onchange = () => send({ type: "set_time_scale", time_scale: Number($("speed").value) });

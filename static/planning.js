@@ -46,8 +46,9 @@ export function applyLimits() {
   }
   $("vehicle-radius").max = String(maxClear);
   $("vehicle-radius").dataset.why = `the server plans for a hull of at most ${L.max_clearance_cells} cells: ${+maxClear.toFixed(3)} m on this map`;
-  $("max-time").max = String(L.max_mission_s);
-  $("max-time").dataset.why = `the server's longest mission is ${durationText(L.max_mission_s)}`;
+  // Live missions are shorter than offline ones: Start says so past the live bound.
+  $("max-time").max = String(L.max_offline_mission_s);
+  $("max-time").dataset.why = `the server's longest offline simulation is ${durationText(L.max_offline_mission_s)}`;
 }
 
 export async function plan() {

@@ -78,7 +78,9 @@ export function missionRequest() {
 
 export function simulate() {
   if (!S.width) return;
-  const bad = outOfBounds(["max-time", "vehicle-radius"]);
+  const live = S.limits ? S.limits.max_mission_s : Infinity;
+  const bad = outOfBounds(["max-time", "vehicle-radius"]) || (Number($("max-time").value) > live
+    ? `A live mission lasts at most ${durationText(live)}; Max time is ${durationText(Number($("max-time").value))}: Run offline simulates it on the server at once.` : null);
   if (bad) { status(bad, true); alert("refused", bad); return; }
   endSession({ clear: true });
   if (S.plan) { S.plan.stale = true; renderMetrics(); } // the mission plans its own route: the last plan is not what it flies
@@ -177,8 +179,11 @@ function timeBudgetWarning(s) {
   if (!p || !plan || !plan.found) return null;
   const need_s = plan.metrics.path_length_m / p.vehicle.max_surge_mps;
   if (need_s <= p.sim.max_time_s) return null;
+  const live = S.limits ? S.limits.max_mission_s : 3600;
+  const then = need_s <= live ? "Raise Max time." : `A live mission lasts at most ${durationText(live)}: ` +
+    "raise Max time and Run offline.";
   return `The route is ${lengthText(plan.metrics.path_length_m)}: at ${p.vehicle.max_surge_mps} m/s it needs at least ${durationText(need_s)}, ` +
-    `more than the mission's ${durationText(p.sim.max_time_s)}, so it will time out.`;
+    `more than the mission's ${durationText(p.sim.max_time_s)}, so it will time out. ${then}`;
 }
 
 /** Events an operator is alerted to, beyond the log. */

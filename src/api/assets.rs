@@ -46,6 +46,7 @@ const FILES: &[(&str, &str, &str)] = &[
     script!("input.js"),
     script!("progress.js"),
     script!("socket.js"),
+    script!("offline.js"),
     script!("session-worker.js"),
     (
         "style.css",

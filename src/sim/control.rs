@@ -73,6 +73,16 @@ pub trait LocalController: Send + Sync {
     /// The work of one tick with `obstacles` moving obstacles, in the units
     /// of [`MAX_TICK_COST`]: what the server's cost bounds count.
     fn tick_cost(&self, obstacles: usize) -> u64;
+
+    /// How far from the vehicle (m) anything can change this controller's
+    /// choice: its roll-outs, its look-ahead and the clearances it scores.
+    /// Beyond it, on a straight path with nothing moving near, the command
+    /// stays the same from tick to tick, so a run may hold it
+    /// ([`super::SimParams::hold_s`]). Infinite (the default): never held.
+    fn reach_m(&self, vehicle: &VehicleParams) -> f64 {
+        let _ = vehicle;
+        f64::INFINITY
+    }
 }
 
 /// Largest [`LocalController::tick_cost`] a run may have (about 16 ms of CPU a tick).

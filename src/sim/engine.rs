@@ -209,6 +209,7 @@ impl Simulation {
             stalls: 0,
             stall_cells: Vec::new(),
             recovering: false,
+            held_ticks: 0,
         };
         sim.record_sample();
         if let Some(why) = rerouted {
@@ -317,6 +318,24 @@ impl Simulation {
         } else {
             Mode::Avoiding
         };
+        // The command holds for one tick, or for several while nothing is
+        // near (see `hold`); each tick is checked as ever.
+        let hold = self.hold_ticks(out.command);
+        let events = self.events.len();
+        for k in 1..=hold {
+            self.held_ticks += u64::from(k > 1);
+            self.advance(k == hold);
+            if self.end.is_some() || self.events.len() != events || self.recovering {
+                break;
+            }
+        }
+    }
+
+    /// One tick of the vehicle model under the held command, and its
+    /// checks: collision, goal, time limit, stall. `last`: the last tick
+    /// of a hold (the trail keeps the ends of holds, whose ticks run
+    /// straight, and every tick outside them).
+    fn advance(&mut self, last: bool) {
         let before = self.state.position();
         let drift = self.current.at(before);
         self.state = vehicle::step_in(
@@ -332,7 +351,9 @@ impl Simulation {
         self.distance_m += (pos - before).norm();
         // The power drawn at the speed through the water over the tick.
         self.energy_j += self.vehicle.power().power_w(self.state.surge_mps) * self.params.dt_s;
-        self.trail.push(pos);
+        if last {
+            self.trail.push(pos);
+        }
         self.tracker.update(pos);
         self.max_cte_m = self.max_cte_m.max(self.tracker.distance_to(pos));
 
@@ -430,6 +451,7 @@ impl Simulation {
             stalls: self.stalls,
             planning_time_ms: self.planning_time_ms,
             expanded_nodes: self.expanded_nodes,
+            held_ticks: self.held_ticks,
             reached_goal: self.end == Some(EndReason::GoalReached),
             collided: self.end == Some(EndReason::Collision),
             end_reason: self.end,

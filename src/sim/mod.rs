@@ -12,6 +12,8 @@
 //! - [`record`]: what a run produces: events, trajectory samples, the summary.
 //! - `engine`: construction, the tick, the run and the summary.
 //! - `replan`: static cells added mid-run, replanning, stalls and recoveries.
+//! - `hold`: the controller's command held over several ticks while nothing is
+//!   near, for chart-scale transits offline ([`SimParams::hold_s`]).
 //! - `encounters`: which moving obstacles are threats, and how to pass them.
 //! - [`simplify`](mod@simplify): the trail's simplification before its turns are counted.
 //! - [`vehicle`], [`dwa`], [`path`], [`obstacles`]: the vehicle model, the
@@ -21,6 +23,7 @@ pub mod control;
 pub mod dwa;
 mod encounters;
 mod engine;
+mod hold;
 /// The distance field lives with the grid (the planners use it too).
 pub use crate::grid::field;
 pub mod obstacles;
@@ -117,6 +120,8 @@ pub struct Simulation {
     stall_cells: Vec<Cell>,
     /// Turning in place towards the new path after a recovery replan.
     recovering: bool,
+    /// Ticks run on a held command (see `hold`).
+    held_ticks: u64,
 }
 
 impl Simulation {

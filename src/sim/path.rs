@@ -288,6 +288,24 @@ impl PathTracker {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// How far the path runs straight on from the projection, m: to the end
+    /// of its segment and on through any segments in the same direction.
+    pub fn straight_ahead_m(&self) -> f64 {
+        if self.points.len() < 2 {
+            return 0.0;
+        }
+        let i = self.segment.min(self.points.len() - 2);
+        let dir = |j: usize| (self.points[j + 1] - self.points[j]).try_normalize(0.0);
+        let mut end = i;
+        while end + 2 < self.points.len() {
+            match (dir(i), dir(end + 1)) {
+                (Some(a), Some(b)) if a.dot(&b) > 1.0 - 1e-12 => end += 1,
+                _ => break,
+            }
+        }
+        (self.cumulative_m[end + 1] - self.progress_m).max(0.0)
+    }
+
     /// Heading of the segment holding the projection, rad.
     pub fn heading_rad(&self) -> f64 {
         if self.points.len() < 2 {

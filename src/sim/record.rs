@@ -149,6 +149,10 @@ pub struct SimSummary {
     pub planning_time_ms: f64,
     /// Nodes expanded by the first plan and every replan.
     pub expanded_nodes: u64,
+    /// Ticks run on a held command, the controller not asked (see
+    /// `SimParams::hold_s`; 0 without holds).
+    #[serde(default)]
+    pub held_ticks: u64,
     pub reached_goal: bool,
     pub collided: bool,
     pub end_reason: Option<EndReason>,

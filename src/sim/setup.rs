@@ -31,6 +31,11 @@ pub struct SimParams {
     /// Recoveries (replan around the stalled area, turn in place) tried
     /// before the run ends `stalled`.
     pub max_recoveries: u32,
+    /// Longest the controller's command is held while nothing is near, s
+    /// (the vehicle model still steps every `dt_s`); 0: the controller is
+    /// asked every tick, as in the paper. See `hold`.
+    #[serde(default)]
+    pub hold_s: f64,
 }
 
 /// Default [`SimParams::stall_time_s`], s.
@@ -54,6 +59,7 @@ impl Default for SimParams {
             stall_time_s: DEFAULT_STALL_TIME_S,
             stall_progress_m: DEFAULT_STALL_PROGRESS_M,
             max_recoveries: DEFAULT_MAX_RECOVERIES,
+            hold_s: 0.0,
         }
     }
 }

@@ -18,8 +18,10 @@ pub struct Limits {
     /// Largest hull radius plus safety margin, in cells of the grid
     /// (`max_clearance_cells · resolution_m` metres).
     pub max_clearance_cells: f64,
-    /// Longest simulated mission, s.
+    /// Longest live mission (a session), s.
     pub max_mission_s: f64,
+    /// Longest offline simulation (`POST /api/v1/simulate`), s.
+    pub max_offline_mission_s: f64,
     /// Most simulation ticks of one run (`max_time_s / dt_s`).
     pub max_ticks: f64,
     /// Live sessions at once.
@@ -52,7 +54,8 @@ impl Limits {
             max_obstacles: c.max_obstacles,
             max_obstacle_speed_mps: super::obstacles::MAX_OBSTACLE_SPEED_MPS,
             max_clearance_cells: super::options::MAX_CLEARANCE_CELLS,
-            max_mission_s: super::simulate::MAX_MISSION_S,
+            max_mission_s: super::simulate::MAX_LIVE_MISSION_S,
+            max_offline_mission_s: super::simulate::MAX_MISSION_S,
             max_ticks: super::simulate::MAX_TICKS,
             max_sessions: c.max_sessions,
             max_messages_per_s: c.max_messages_per_s,

@@ -22,10 +22,15 @@ use crate::sim::{
     DEFAULT_CLEARANCE_WEIGHT, DEFAULT_SAFETY_MARGIN_M,
 };
 
-/// Longest simulated mission accepted, s.
-pub const MAX_MISSION_S: f64 = 3600.0;
+/// Longest simulated mission accepted offline, s (about 111 h: a chart-scale
+/// transit; its deadline bounds the work it may take).
+pub const MAX_MISSION_S: f64 = 400_000.0;
+/// Longest live mission (a session), s.
+pub const MAX_LIVE_MISSION_S: f64 = 3600.0;
 /// Most ticks one run may take (`max_time_s / dt_s`).
-pub const MAX_TICKS: f64 = 360_000.0;
+pub const MAX_TICKS: f64 = 4_000_000.0;
+/// Longest `hold_s`, s.
+pub const MAX_HOLD_S: f64 = 60.0;
 /// Most trajectory samples one simulation answer holds (about 30 MB of JSON).
 pub const MAX_SAMPLES: f64 = 100_000.0;
 /// Most recoveries one run may try (each replans once or twice).
@@ -124,6 +129,10 @@ pub struct SimRequest {
     /// Recoveries tried before the run ends `stalled`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_recoveries: Option<u32>,
+    /// Longest the controller's command is held while nothing is near, s
+    /// (offline runs only; default 0: asked every tick).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold_s: Option<f64>,
 }
 
 fn invalid(pointer: impl Into<String>, detail: impl Into<String>) -> RequestError {
@@ -156,7 +165,30 @@ impl SimRequest {
             stall_time_s: self.stall_time_s.or(base.stall_time_s),
             stall_progress_m: self.stall_progress_m.or(base.stall_progress_m),
             max_recoveries: self.max_recoveries.or(base.max_recoveries),
+            hold_s: self.hold_s.or(base.hold_s),
         }
+    }
+
+    /// What a live mission (a session) may not ask beyond an offline one:
+    /// longer than [`MAX_LIVE_MISSION_S`], or holds (a live mission takes
+    /// commands every tick).
+    pub fn check_live(&self) -> Result<(), RequestError> {
+        if self.max_time_s.is_some_and(|t| t > MAX_LIVE_MISSION_S) {
+            return Err(invalid(
+                "/max_time_s",
+                format!(
+                    "a live mission lasts at most {MAX_LIVE_MISSION_S} s; longer transits run \
+                     offline (POST /api/v1/simulate, up to {MAX_MISSION_S} s, with hold_s)"
+                ),
+            ));
+        }
+        if self.hold_s.is_some_and(|h| h != 0.0) {
+            return Err(invalid(
+                "/hold_s",
+                "hold_s is for offline simulations: a live mission asks its controller every tick",
+            ));
+        }
+        Ok(())
     }
 
     /// Validates every field of a full request (a scenario's already
@@ -425,6 +457,13 @@ impl SimRequest {
             1.0e3,
             false,
         )?;
+        let hold_s = check_range(
+            request.hold_s.unwrap_or(defaults.hold_s),
+            "/hold_s",
+            0.0,
+            MAX_HOLD_S,
+            true,
+        )?;
         let max_recoveries = request.max_recoveries.unwrap_or(defaults.max_recoveries);
         if max_recoveries > MAX_RECOVERIES {
             return Err(invalid(
@@ -454,6 +493,7 @@ impl SimRequest {
                 stall_time_s,
                 stall_progress_m,
                 max_recoveries,
+                hold_s,
             },
         };
         Ok((setup, location))

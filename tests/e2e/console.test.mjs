@@ -87,7 +87,13 @@ test("defect 2: a start the server refuses leaves no mission behind, and the inp
     await load(page, "paper-30x30-lateral");
     const limits = await (await fetch(strict.base + "/api/v1/limits")).json();
     assert.equal(await page.getAttribute("#vehicle-radius", "max"), String(limits.max_clearance_cells * 1));
-    assert.equal(await page.getAttribute("#max-time", "max"), String(limits.max_mission_s));
+    assert.equal(await page.getAttribute("#max-time", "max"), String(limits.max_offline_mission_s));
+    // Longer than a live mission: Start says so, and points to Run offline.
+    await page.fill("#max-time", String(limits.max_mission_s + 1));
+    await page.click("#simulate");
+    assert.match(await page.locator("#status").innerText(), /A live mission lasts at most 1:00:00 h; .* Run offline/);
+    assert.equal(await page.evaluate(() => window.viewer.S.session), null);
+    await page.fill("#max-time", "600");
     // Past the bound: said at once, nothing sent, no mission.
     await page.fill("#vehicle-radius", "100");
     await page.click("#simulate");
@@ -257,6 +263,35 @@ test("defect 4: states the server drops are marked as gaps on the trail, the plo
   } finally { narrow.child.kill("SIGTERM"); }
 });
 
+test("defect 5: the 296 km Aegean transit runs offline to the goal, and reads in km and hours", async () => {
+  // Its run takes longer than the default 30 s deadline on a test build.
+  const patient = await startServer(["--simulate-deadline-ms", "180000"]);
+  try {
+    const { page, errors } = await viewerPage(browser, patient.base);
+    await page.fill("#chart-resolution", "4000");
+    await aegean(page);
+    await page.fill("#max-time", "400000");
+    await page.click("#simulate");
+    assert.match(await page.locator("#status").innerText(), /A live mission lasts at most 1:00:00 h/);
+    await page.click("#run-offline");
+    await page.waitForFunction(() => /^Offline: /.test(document.getElementById("status").innerText), null, { timeout: 200000 });
+    const status = await page.locator("#status").innerText();
+    console.log(status);
+    assert.match(status, /^Offline: reached the goal after \d+:\d\d:\d\d h and (29\d|30\d)\.\d\d km \(\d+ % of the ticks on held commands\)\.$/);
+    const r = await page.evaluate(() => {
+      const s = window.viewer.S.session, st = s.samples;
+      return { last: st.col("t_s", st.length - 1), total: s.summary.total_time_s, n: st.length, trail: s.trail.length };
+    });
+    assert.equal(r.last, r.total);
+    assert.ok(r.n > 1000 && r.n <= 20001, `${r.n} samples`);
+    assert.match(await page.locator("#summary").innerText(), /Distance travelled\s+29\d\.\d\d km/);
+    assert.equal(await page.isDisabled("#export-csv"), false);
+    assert.equal(await page.getAttribute("#cte-plot", "data-state"), "drawn");
+    assert.deepEqual(errors, []);
+    await page.close();
+  } finally { patient.child.kill("SIGTERM"); }
+});
+
 test("defect 6: planners that cannot serve a currents scenario are turned off with the server's reason, and the rest plan", async () => {
   const { page, errors } = await viewerPage(browser, base);
   await page.check('#planners input[data-planner="jps"]');
@@ -314,6 +349,8 @@ test("defect 8: an obstacle dragged north has course 000°, as a compass reads i
   await page.keyboard.press(" ");
   await page.waitForFunction(() => window.viewer.S.session.obstacles.some((o) => o.id === "user-1"));
   await page.keyboard.press(" ");
+  // Drawn where it is now (the frame after the pause).
+  await page.waitForFunction(() => (window.viewer.S.drawnObstacles || []).some((o) => o.id === "user-1"));
   const o = await page.evaluate(() => window.viewer.S.drawnObstacles.find((x) => x.id === "user-1").screen);
   const box = await page.locator("#map").boundingBox(), dpr = await page.evaluate(() => devicePixelRatio);
   await page.mouse.move(box.x + o.x / dpr, box.y + o.y / dpr);
@@ -435,6 +472,8 @@ test("console: an encounter is alerted until acknowledged, and an injected obsta
   await page.keyboard.press(" ");
   await page.waitForFunction(() => window.viewer.S.session.obstacles.some((o) => o.id === "user-1"));
   await page.keyboard.press(" ");
+  // Drawn where it is now (the frame after the pause).
+  await page.waitForFunction(() => (window.viewer.S.drawnObstacles || []).some((o) => o.id === "user-1"));
   await page.check("input[name=mode][value=select]");
   const o = await page.evaluate(() => window.viewer.S.drawnObstacles.find((x) => x.id === "user-1").screen);
   const box = await page.locator("#map").boundingBox(), dpr = await page.evaluate(() => devicePixelRatio);

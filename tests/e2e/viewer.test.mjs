@@ -922,20 +922,20 @@ test("currents: a scenario's current is drawn as arrows thinned to the zoom with
   await page.close();
 });
 
-test("an hour-long mission at 50× keeps the page's buffers and heap bounded, and the page responsive", async () => {
+test("an hour-long mission at top speed keeps the page's buffers and heap bounded, and the page responsive", async () => {
   const { page, errors } = await openViewer();
   await page.evaluate(() => {
     // A vehicle too slow to arrive, sixteen still obstacles far off: an
-    // hour at 10 Hz is 36 000 states in 72 s, each listing the sixteen (a
-    // page that cannot keep up is sent fewer: the server drops states for a
-    // slow reader, never events).
+    // hour at 10 Hz is 36 000 states, as fast as the server makes them,
+    // each listing the sixteen (a page that cannot keep up is sent fewer:
+    // the server drops states for a slow reader, never events).
     const rows = Array.from({ length: 30 }, () => ".".repeat(60));
     const obstacles = Array.from({ length: 16 }, (_, i) => ({
       id: `far-${i}`, position_m: { x: 57.5, y: 1.5 + 1.75 * i }, velocity_mps: { x: 0, y: 0 }, radius_m: 0.3 }));
     return window.viewer.loadRequest({ grid: { rows }, start: { x: 1, y: 15 }, goal: { x: 50, y: 15 },
       vehicle: { max_surge_mps: 0.001 }, obstacles, max_time_s: 3600, stall_time_s: 3600 });
   });
-  await page.selectOption("#speed", "50");
+  await page.selectOption("#speed", "0");
   await page.click("#simulate");
   // The longest gap between animation frames while the states pour in.
   await page.evaluate(() => {

@@ -337,6 +337,19 @@ fn targets(f: &BTreeMap<String, Value>) -> Vec<Target> {
         measured: format!("{} in still water", text(at(&step, "10"))),
         met: ten <= 100.0,
     });
+    let outcome = column(f, "chart_transit/aegean", "outcome");
+    let wall = column(f, "chart_transit/aegean", "wall time");
+    let arrived = text(at(&outcome, "hold_s 60 s")) == "goal reached";
+    let wall_s = value(at(&wall, "hold_s 60 s"));
+    out.push(Target {
+        asks: "the 296 km Aegean transit simulated offline to the goal in under 20 s".into(),
+        measured: format!(
+            "{}, in {} with `hold_s` 60 s",
+            text(at(&outcome, "hold_s 60 s")),
+            text(at(&wall, "hold_s 60 s"))
+        ),
+        met: arrived && wall_s < 20.0,
+    });
     out
 }
 

@@ -15,6 +15,7 @@ mod contract_words;
 mod currents;
 mod deploy;
 mod docs;
+mod holds;
 mod hull;
 mod layout;
 mod missions;

@@ -104,8 +104,10 @@ impl Session {
                 let budget = crate::plan::Budget::unlimited()
                     .with_deadline(std::time::Instant::now(), config.plan_deadline());
                 let submitted = self.state.compute.submit(move || {
-                    let (setup, location) = crate::wire::scenarios::resolve(*request)?
-                        .validate_located(&limits, max_obstacles, &budget)?;
+                    let resolved = crate::wire::scenarios::resolve(*request)?;
+                    resolved.check_live()?;
+                    let (setup, location) =
+                        resolved.validate_located(&limits, max_obstacles, &budget)?;
                     let parameters = RunParameters::of(&setup);
                     let sim = Simulation::new_within(setup, &budget)?;
                     Ok::<_, crate::wire::RequestError>((parameters, sim, location))

@@ -19,7 +19,7 @@ mod params;
 pub use params::{tick_cost, DwaParams};
 
 use super::control::{ControlContext, ControlOutput, LocalController};
-use super::vehicle::{self, wrap_angle, Command, VehicleState};
+use super::vehicle::{self, wrap_angle, Command, VehicleParams, VehicleState};
 
 /// The DWA controller.
 #[derive(Debug, Clone)]
@@ -367,6 +367,17 @@ impl LocalController for Dwa {
 
     fn tick_cost(&self, obstacles: usize) -> u64 {
         tick_cost(&self.params, obstacles)
+    }
+
+    fn reach_m(&self, v: &VehicleParams) -> f64 {
+        // The roll-outs' reach over the window and the horizon, the
+        // look-ahead beyond it, and the clearance it scores beyond the hull.
+        let p = &self.params;
+        v.max_surge_mps * (p.window_s + p.horizon_s)
+            + p.lookahead_m
+            + v.radius_m
+            + p.static_margin_m
+            + p.static_clearance_cap_m.max(p.path_distance_cap_m)
     }
 
     fn compute(&mut self, ctx: &ControlContext<'_>) -> ControlOutput {
