@@ -534,14 +534,20 @@ test("console: zones are selected, reshaped and deleted, painting and zones undo
   const scale = await S(() => window.viewer.S.view.scale);
   await page.keyboard.press("-");
   assert.ok(Math.abs((await S(() => window.viewer.S.view.scale)) - scale / 1.25) < 1e-9);
-  // The keyboard cursor: the goal three cells right of the start, then a zone's corners.
-  await page.check("input[name=mode][value=goal]");
+  // The keyboard cursor: the start one cell right, the goal two further,
+  // then a zone's corners.
+  const before = await S(() => window.viewer.S.start);
+  await page.check("input[name=mode][value=start]");
   await page.focus("#map");
   await page.keyboard.press("k");
-  for (let i = 0; i < 3; i++) await page.keyboard.press("ArrowRight");
+  await page.keyboard.press("ArrowRight");
   await page.keyboard.press("Enter");
-  const start = await S(() => window.viewer.S.start);
-  assert.deepEqual(await S(() => window.viewer.S.goal), { x: start.x + 3, y: start.y });
+  assert.deepEqual(await S(() => window.viewer.S.start), { x: before.x + 1, y: before.y });
+  await page.check("input[name=mode][value=goal]");
+  await page.focus("#map");
+  for (let i = 0; i < 2; i++) await page.keyboard.press("ArrowRight");
+  await page.keyboard.press("Enter");
+  assert.deepEqual(await S(() => window.viewer.S.goal), { x: before.x + 3, y: before.y });
   await page.check("input[name=mode][value=zone]");
   await page.focus("#map");
   await page.keyboard.press("ArrowDown"); await page.keyboard.press("Shift+ArrowDown");
