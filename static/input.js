@@ -6,11 +6,10 @@
 import { $, S, canvas, status } from "./state.js";
 import { centreOn, draw, fitView, rulerText, toCell, zoomBy } from "./draw.js";
 import { plan, renderMetrics } from "./planning.js";
-import { running, send, simulate, togglePause } from "./session.js";
+import { lastEncounters, running, send, togglePause } from "./session.js";
 import { addZonePoint, closeZone, describePoint } from "./chart.js";
 import { beginCornerDrag, beginStroke, changeZones, cornerAt, deleteSelectedZone, dragCorner, endCornerDrag, endStroke, paint, redo, selectZone, showEndpoints, undo, zoneAt } from "./edit.js";
 import { bearingOfGrid, bearingText } from "./frame.js";
-import { lastEncounters } from "./session.js";
 
 /** m/s of obstacle velocity per metre of drag. */
 const DRAG_MPS_PER_M = 0.25;
@@ -268,4 +267,3 @@ export function centreOnVehicle() {
   if (v) centreOn({ x: v.x_m / S.resolution, y: v.y_m / S.resolution });
 }
 
-export { simulate };
