@@ -108,8 +108,6 @@ function renderDepthBar() {
 }
 
 // ---------- positions ----------
-/** Map-frame metres of a point in cell units (x along the columns, y down the rows). */
-export const metresAt = mapOfCell;
 
 /** The position of a point in cell units, interpolated on the server's lattice; null off a georeferenced grid. */
 export function geoAt(p) {
@@ -165,7 +163,7 @@ export function zoneRings(geojson) {
 /** What the cursor readout says of a point in cell units. */
 export function describePoint(p) {
   const cell = { x: Math.floor(p.x), y: Math.floor(p.y) };
-  const m = metresAt(p);
+  const m = mapOfCell(p);
   let text = `cell (${cell.x}, ${cell.y}) · x ${m.x_m.toFixed(2)} m, y ${m.y_m.toFixed(2)} m`;
   const g = geoAt(p);
   if (g) text += ` · ${Math.abs(g.lat).toFixed(5)}° ${g.lat >= 0 ? "N" : "S"}, ${Math.abs(g.lon).toFixed(5)}° ${g.lon >= 0 ? "E" : "W"}`;
@@ -201,7 +199,7 @@ function drawnNoGo() {
   const position = (p) => {
     const g = geoAt(p);
     if (g) return [g.lon, g.lat];
-    const m = metresAt(p);
+    const m = mapOfCell(p);
     return [m.x_m, m.y_m];
   };
   return {

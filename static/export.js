@@ -21,13 +21,7 @@
 
 import { S, round6 } from "./state.js";
 import { GRID_FRAME, MAP_FRAME, mapOfGrid, mapSample } from "./frame.js";
-
-function download(name, type, text) {
-  const a = document.createElement("a");
-  a.href = URL.createObjectURL(new Blob([text], { type }));
-  a.download = name; a.click();
-  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
-}
+import { download } from "./chart.js";
 
 /** Rounds every number of a JSON value to 6 decimals. */
 function rounded(value) {
@@ -115,15 +109,15 @@ export function eventsCsv(s) {
 
 export function exportJson() {
   const s = S.session; if (!s) return;
-  download("mission.json", "application/json", JSON.stringify(missionRecord(s), null, 2));
+  download("mission.json", JSON.stringify(missionRecord(s), null, 2), "application/json");
 }
 
 export function exportCsv() {
   const s = S.session; if (!s) return;
-  download("mission-trajectory.csv", "text/csv", trajectoryCsv(s));
+  download("mission-trajectory.csv", trajectoryCsv(s), "text/csv");
 }
 
 export function exportEvents() {
   const s = S.session; if (!s) return;
-  download("mission-events.csv", "text/csv", eventsCsv(s));
+  download("mission-events.csv", eventsCsv(s), "text/csv");
 }

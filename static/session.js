@@ -8,7 +8,7 @@
 // until its summary, and "ended" after. A start the server refuses ends it
 // on the spot: nothing of it stays on screen.
 
-import { $, S, outOfBounds, status, say } from "./state.js";
+import { $, S, outOfBounds, pushBounded, status, say } from "./state.js";
 import { renderMetrics } from "./planning.js";
 import { rows, setCell } from "./grid.js";
 import { scheduleDraw } from "./plots.js";
@@ -226,7 +226,7 @@ export function onServerMessage(s, m) {
         trailPush(s.trail, { x: v.x_m / S.resolution, y: v.y_m / S.resolution }, gap);
       }
       for (let i = 0; i < m.tracks.length; i += 4) {
-        pushTrack(s.obstacleTrack, { id: m.tracks[i], t_s: m.tracks[i + 1], x_m: m.tracks[i + 2], y_m: m.tracks[i + 3] });
+        pushBounded(s.obstacleTrack, { id: m.tracks[i], t_s: m.tracks[i + 1], x_m: m.tracks[i + 2], y_m: m.tracks[i + 3] }, MAX_OBSTACLE_TRACK_POINTS);
       }
       const last = m.last;
       s.vehicle = last.vehicle; s.obstacles = last.obstacles; s.t_s = last.t_s; s.mode = last.mode; s.states += m.n;
@@ -294,15 +294,6 @@ export function onServerMessage(s, m) {
   }
 }
 
-function pushTrack(list, item) {
-  list.push(item);
-  if (list.length <= MAX_OBSTACLE_TRACK_POINTS) return;
-  const half = list.length >> 1;
-  let w = 0;
-  for (let i = 0; i < half; i += 2) list[w++] = list[i];
-  for (let i = half; i < list.length; i++) list[w++] = list[i];
-  list.length = w;
-}
 
 export function renderSummary(sum) {
   const rowsDef = [
