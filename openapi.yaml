@@ -479,8 +479,11 @@ components:
             time_scale: { type: number, minimum: 0, maximum: 1000 }
             state_every: { type: integer, minimum: 1, maximum: 10000 }
         - type: object
-          description: A moving obstacle; without `appear_at_s` it is at `position_m` now.
-          required: [type, id, position_m, velocity_mps, radius_m]
+          description: |
+            A moving obstacle (a `MovingObstacle`, either form, plus
+            `type`); without `appear_at_s` a constant-velocity one is at
+            `position_m` now.
+          required: [type, id, radius_m]
           properties:
             type: { const: add_obstacle }
             id: { type: string, minLength: 1, maxLength: 64 }
@@ -488,6 +491,34 @@ components:
             velocity_mps: { $ref: "#/components/schemas/Xy" }
             radius_m: { type: number, exclusiveMinimum: 0 }
             appear_at_s: { type: number, minimum: 0 }
+            track:
+              type: array
+              items: { $ref: "#/components/schemas/TrackPoint" }
+            hold_at_end: { type: boolean }
+            sensing: { $ref: "#/components/schemas/Sensing" }
+        - type: object
+          additionalProperties: false
+          description: |
+            A track update of a contact: a fix. It takes effect at the next
+            tick; the obstacle keeps its id, its encounter and its history.
+            Give the position as `position_m` (grid frame) or `position`
+            (lat/lon, georeferenced grids), and optionally the velocity as
+            `velocity_mps` (grid frame) or `course_deg` (clockwise from
+            north, as AIS gives it) with `speed_mps`; without one (a sonar
+            fix) the estimator finds it. `at_s`: when the fix was taken (at
+            most 60 s before now, and not before the contact's last
+            update); default the next tick. From its first update on, the
+            simulation knows the contact only from its reports.
+          required: [type, id]
+          properties:
+            type: { const: update_obstacle }
+            id: { type: string, minLength: 1, maxLength: 64 }
+            position_m: { $ref: "#/components/schemas/Xy" }
+            position: { $ref: "#/components/schemas/GeoPoint" }
+            velocity_mps: { $ref: "#/components/schemas/Xy" }
+            course_deg: { type: number, minimum: 0, maximum: 360 }
+            speed_mps: { type: number, minimum: 0, maximum: 10 }
+            at_s: { type: number, minimum: 0, maximum: 1000000 }
         - type: object
           additionalProperties: false
           required: [type, id]
@@ -533,9 +564,12 @@ components:
       required: [id, position_m, velocity_mps, radius_m]
       properties:
         id: { type: string }
-        position_m: { $ref: "#/components/schemas/Xy" }
+        position_m: { $ref: "#/components/schemas/Xy", description: "Where it truly is (for a `reported` contact, its latest report moved on)." }
         velocity_mps: { $ref: "#/components/schemas/Xy" }
         radius_m: { type: number }
+        estimate: { $ref: "#/components/schemas/EstimateView", description: The controller's picture of it (absent when it is seen as it is, or not yet seen). }
+        role: { $ref: "#/components/schemas/ColregRole", description: Its role while an encounter with it is active. }
+        reported: { type: boolean, description: "The simulation knows it only from track updates." }
     ServerMessage:
       description: A frame from the server.
       oneOf:
@@ -649,16 +683,160 @@ components:
           default: 5.0
           description: A stop is safe only if no moving obstacle reaches the stopped vehicle within this long after it, s.
     MovingObstacle:
+      description: |
+        A moving obstacle: a circle moving at constant velocity from
+        `position_m` (its position at `appear_at_s`), or one that follows a
+        `track` of timed waypoints piecewise-linearly (it can turn, stop
+        and speed up; it appears at the first point and is gone after the
+        last unless `hold_at_end`). Either moves at most 10 m/s (faster is a
+        422). Grid frame (y down the rows), as everything in a simulation.
+        With `sensing` (its own, or the run's) the controller sees it only
+        through the contact estimator's picture of its noisy fixes;
+        without, as it is.
+      oneOf:
+        - type: object
+          additionalProperties: false
+          required: [id, position_m, velocity_mps, radius_m]
+          properties:
+            id: { type: string, minLength: 1, maxLength: 64 }
+            position_m: { $ref: "#/components/schemas/Xy" }
+            velocity_mps: { $ref: "#/components/schemas/Xy" }
+            radius_m: { type: number, exclusiveMinimum: 0, maximum: 1000 }
+            appear_at_s: { type: [number, "null"], minimum: 0, maximum: 1000000, default: 0 }
+            sensing:
+              oneOf: [{ $ref: "#/components/schemas/Sensing" }, { type: "null" }]
+        - type: object
+          additionalProperties: false
+          required: [id, track, radius_m]
+          properties:
+            id: { type: string, minLength: 1, maxLength: 64 }
+            track:
+              type: array
+              minItems: 1
+              maxItems: 1000
+              description: Waypoints in increasing time (a single one only with `hold_at_end`).
+              items: { $ref: "#/components/schemas/TrackPoint" }
+            hold_at_end: { type: [boolean, "null"], default: false, description: "Whether it stays at its last point (else it is gone after it)." }
+            radius_m: { type: number, exclusiveMinimum: 0, maximum: 1000 }
+            sensing:
+              oneOf: [{ $ref: "#/components/schemas/Sensing" }, { type: "null" }]
+    TrackPoint:
       type: object
       additionalProperties: false
-      required: [id, position_m, velocity_mps, radius_m]
-      description: A circle moving at constant velocity from `position_m` (its position at `appear_at_s`), at most 10 m/s (faster is a 422 at `velocity_mps`).
+      required: [t_s, position_m]
       properties:
-        id: { type: string, minLength: 1, maxLength: 64 }
+        t_s: { type: number, minimum: 0, maximum: 1000000 }
+        position_m: { $ref: "#/components/schemas/Xy" }
+    Sensing:
+      type: object
+      additionalProperties: false
+      description: |
+        A simulated sensor: fixes of the obstacle's true position (and
+        velocity, if `velocity_sigma_mps` is given) with Gaussian noise,
+        every `period_s`, each lost with probability `dropout`; the same
+        `seed` gives the same fixes (each obstacle draws from its own
+        stream).
+      properties:
+        position_sigma_m: { type: number, minimum: 0, maximum: 1000, default: 0.3 }
+        velocity_sigma_mps:
+          type: [number, "null"]
+          minimum: 0
+          maximum: 100
+          default: null
+          description: "Standard deviation of a velocity fix; null: fixes carry no velocity (a sonar's), the estimator finds it."
+        period_s: { type: number, minimum: 0.01, maximum: 3600, default: 1 }
+        dropout: { type: number, minimum: 0, maximum: 0.99, default: 0 }
+        seed: { type: integer, minimum: 0, maximum: 18446744073709551615, default: 1 }
+    EstimatorParams:
+      type: object
+      additionalProperties: false
+      description: |
+        The contact estimator: a constant-velocity Kalman filter per
+        contact over position and velocity. Between fixes its covariance
+        grows by a white-noise acceleration; a fix whose normalised
+        innovation squared passes `manoeuvre_gate` is a manoeuvre, and is
+        taken with `manoeuvre_accel_sigma_mps2` instead. The controller's
+        safety distance to a contact is widened by `sigmas` times the
+        standard deviation of its position along the worst axis, at most
+        `max_widening_m`.
+      properties:
+        accel_sigma_mps2: { type: number, minimum: 0, maximum: 10, default: 0.03, description: "Root of the spectral density of the white acceleration between fixes, m/s² per √(1/s)." }
+        manoeuvre_accel_sigma_mps2: { type: number, minimum: 0, maximum: 100, default: 1 }
+        manoeuvre_gate: { type: number, minimum: 0.1, maximum: 1000000, default: 13.8, description: "χ² (2 degrees of freedom; a fix with a velocity has 4, halved) past which a fix is a manoeuvre: 13.8 is 99.9 %." }
+        position_sigma_m: { type: number, minimum: 0.001, maximum: 1000, default: 0.5, description: Standard deviation of a position in a track update. }
+        velocity_sigma_mps: { type: number, minimum: 0.001, maximum: 100, default: 0.2, description: Standard deviation of a velocity in a track update. }
+        initial_speed_sigma_mps: { type: number, minimum: 0.001, maximum: 100, default: 2, description: Standard deviation of a new contact's velocity before a fix gives it. }
+        drop_after_s: { type: number, minimum: 0.1, maximum: 3600, default: 10, description: A contact with no fix for this long is dropped from the picture. }
+        sigmas: { type: number, minimum: 0, maximum: 10, default: 2 }
+        max_widening_m: { type: number, minimum: 0, maximum: 100, default: 2, description: "The widening's ceiling: a contact known from one fix (its velocity unknown) would otherwise fill the water around it." }
+    ColregParams:
+      type: object
+      additionalProperties: false
+      description: |
+        The COLREG behaviour (Rules 13–17; see docs/traffic.md).
+        `enabled: false` leaves every contact to the DWA alike (roles are
+        still reported and judged).
+      properties:
+        enabled: { type: boolean, default: true }
+        min_turn_deg: { type: number, minimum: 0, maximum: 90, default: 30, description: "Smallest course alteration that is readily apparent (Rule 8)." }
+        max_turn_deg: { type: number, minimum: 0, maximum: 180, default: 90, description: Largest course alteration tried; at least `min_turn_deg`. }
+        pass_margin_m: { type: number, minimum: 0, maximum: 100, default: 1, description: A manoeuvre's straight course passes this far beyond the safety distance. }
+        stand_on_tcpa_s: { type: number, minimum: 0, maximum: 600, default: 15, description: "A stand-on vessel acts once the closest approach on present courses is under the safety distance and this close in time (Rule 17(a)(ii))." }
+    ColregRole:
+      type: string
+      enum: [head_on, overtaking, being_overtaken, crossing_give_way, crossing_stand_on]
+      description: "`overtaking`: we overtake it; `crossing_give_way`: it is on our starboard side."
+    ColregAction:
+      type: string
+      enum: [turn_starboard, turn_port, slow, stand_on, pass_offset]
+    ColregTrigger:
+      type: object
+      additionalProperties: false
+      required: [cpa_m, tcpa_s, range_m, bearing_deg]
+      properties:
+        cpa_m: { type: number, description: "Closest approach on present courses, centre to centre." }
+        tcpa_s: { type: number }
+        range_m: { type: number }
+        bearing_deg: { type: number, description: The contact's bearing from our course, positive to starboard. }
+    ColregRecord:
+      type: object
+      additionalProperties: false
+      required: [obstacle_id, role, action, start_s, end_s, min_separation_m, cpa_s, max_starboard_turn_deg, min_speed_fraction, checks, complied]
+      properties:
+        obstacle_id: { type: string }
+        role: { $ref: "#/components/schemas/ColregRole" }
+        action: { $ref: "#/components/schemas/ColregAction" }
+        start_s: { type: number }
+        end_s: { type: number }
+        triggered_s: { type: number, description: When a stand-on vessel acted. }
+        min_separation_m: { type: number, description: "Closest true approach during the encounter, surface to surface." }
+        cpa_s: { type: number }
+        max_starboard_turn_deg: { type: number }
+        min_speed_fraction: { type: number }
+        checks:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [rule, passed, detail]
+            properties:
+              rule: { type: string, description: "The COLREG rule checked: 8, 14, 15, 16 or 17." }
+              passed: { type: boolean }
+              detail: { type: string }
+        complied: { type: boolean }
+    EstimateView:
+      type: object
+      additionalProperties: false
+      required: [position_m, velocity_mps, sigma_major_m, sigma_minor_m, sigma_angle_rad, uncertainty_m, fixes, last_fix_s]
+      properties:
         position_m: { $ref: "#/components/schemas/Xy" }
         velocity_mps: { $ref: "#/components/schemas/Xy" }
-        radius_m: { type: number, exclusiveMinimum: 0, maximum: 1000 }
-        appear_at_s: { type: number, minimum: 0, default: 0 }
+        sigma_major_m: { type: number, minimum: 0, description: "The position's 1σ ellipse: semi-major axis." }
+        sigma_minor_m: { type: number, minimum: 0 }
+        sigma_angle_rad: { type: number, description: "The major axis's angle from +x towards +y (grid frame)." }
+        uncertainty_m: { type: number, minimum: 0, description: "The safety distance's widening (`sigmas` × the semi-major axis)." }
+        fixes: { type: integer, minimum: 0 }
+        last_fix_s: { type: number }
     StaticEventInput:
       type: object
       additionalProperties: false
@@ -748,6 +926,13 @@ components:
           maximum: 20
           default: 3
           description: Recoveries (replan around the stalled area, turn in place) before the run ends `stalled`.
+        sensing:
+          description: How every obstacle without its own `sensing` is sensed (default they are seen as they are).
+          oneOf: [{ $ref: "#/components/schemas/Sensing" }, { type: "null" }]
+        estimator:
+          oneOf: [{ $ref: "#/components/schemas/EstimatorParams" }, { type: "null" }]
+        colreg:
+          oneOf: [{ $ref: "#/components/schemas/ColregParams" }, { type: "null" }]
         hold_s:
           type: [number, "null"]
           minimum: 0
@@ -768,7 +953,7 @@ components:
     SimParams:
       type: object
       additionalProperties: false
-      required: [dt_s, max_time_s, goal_tolerance_m, encounter_horizon_s, sample_every, stall_time_s, stall_progress_m, max_recoveries, hold_s]
+      required: [dt_s, max_time_s, goal_tolerance_m, encounter_horizon_s, sample_every, stall_time_s, stall_progress_m, max_recoveries, hold_s, estimator, colreg]
       properties:
         dt_s: { type: number }
         max_time_s: { type: number }
@@ -779,6 +964,9 @@ components:
         stall_progress_m: { type: number }
         max_recoveries: { type: integer, minimum: 0 }
         hold_s: { type: number, minimum: 0, description: "Longest hold of the controller's command, s (0: asked every tick)." }
+        sensing: { $ref: "#/components/schemas/Sensing" }
+        estimator: { $ref: "#/components/schemas/EstimatorParams" }
+        colreg: { $ref: "#/components/schemas/ColregParams" }
     RunParameters:
       type: object
       additionalProperties: false
@@ -854,9 +1042,12 @@ components:
         t_s: { type: number, minimum: 0 }
         kind:
           type: string
-          enum: [encounter, avoidance_started, avoidance_cleared, static_added, replanned, replan_failed, obstacle_added, obstacle_removed, current_changed, goal_reached, collision, timeout, no_path, stalled, recovery_started, stopped]
+          enum: [encounter, colreg_action, avoidance_started, avoidance_cleared, static_added, replanned, replan_failed, obstacle_added, obstacle_removed, current_changed, goal_reached, collision, timeout, no_path, stalled, recovery_started, stopped]
         obstacle_id: { type: string }
         encounter: { $ref: "#/components/schemas/Encounter" }
+        role: { $ref: "#/components/schemas/ColregRole" }
+        action: { $ref: "#/components/schemas/ColregAction" }
+        trigger: { $ref: "#/components/schemas/ColregTrigger", description: The values the role or the action was decided on. }
         cells:
           type: array
           items: { $ref: "#/components/schemas/Cell" }
@@ -867,7 +1058,7 @@ components:
     SimSummary:
       type: object
       additionalProperties: false
-      required: [total_time_s, distance_travelled_m, energy_used_kj, turning_points, turning_angle_deg, min_clearance_m, min_obstacle_clearance_m, max_cross_track_error_m, encounters, replans, stalls, planning_time_ms, expanded_nodes, held_ticks, reached_goal, collided, end_reason]
+      required: [total_time_s, distance_travelled_m, energy_used_kj, turning_points, turning_angle_deg, min_clearance_m, min_obstacle_clearance_m, max_cross_track_error_m, encounters, replans, stalls, planning_time_ms, expanded_nodes, held_ticks, reached_goal, collided, end_reason, colreg]
       properties:
         total_time_s: { type: number, minimum: 0 }
         distance_travelled_m: { type: number, minimum: 0 }
@@ -885,6 +1076,10 @@ components:
         held_ticks: { type: integer, minimum: 0, description: "Ticks run on a held command, the controller not asked (`hold_s`)." }
         reached_goal: { type: boolean }
         collided: { type: boolean }
+        colreg:
+          type: array
+          description: "The COLREG report: every encounter's role, action, closest approach and whether it complied, in the order they ended."
+          items: { $ref: "#/components/schemas/ColregRecord" }
         end_reason:
           oneOf:
             - type: string

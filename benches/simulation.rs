@@ -14,8 +14,9 @@ use std::time::Instant;
 use auv_planner::grid::current::CurrentField;
 use auv_planner::grid::los::centre;
 use auv_planner::grid::Cell;
-use auv_planner::sim::control::{ControlContext, LocalController};
+use auv_planner::sim::control::{Contact, ControlContext, LocalController};
 use auv_planner::sim::dwa::{Dwa, DwaParams};
+use auv_planner::sim::estimate::{EstimatorParams, Fix, Kalman};
 use auv_planner::sim::field::DistanceField;
 use auv_planner::sim::obstacles::{MovingObstacle, Xy};
 use auv_planner::sim::path::PathTracker;
@@ -59,19 +60,31 @@ fn dwa_step(c: &mut Criterion) {
     let obstacles: Vec<MovingObstacle> = (0..10)
         .map(|i| {
             let a = f64::from(i) * 0.628;
-            MovingObstacle {
-                id: format!("o{i}"),
-                position_m: Xy {
+            MovingObstacle::constant(
+                &format!("o{i}"),
+                Xy {
                     x: 12.0 + 6.0 * a.cos(),
                     y: 10.5 + 5.0 * a.sin(),
                 },
-                velocity_mps: Xy {
+                Xy {
                     x: -0.4 * a.sin(),
                     y: 0.3 * a.cos(),
                 },
-                radius_m: 0.5,
-                appear_at_s: 0.0,
-            }
+                0.5,
+            )
+        })
+        .collect();
+    let contacts: Vec<Contact> = obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, o)| Contact {
+            obstacle: i,
+            position_m: o.position_at(10.0),
+            velocity_mps: o.velocity(),
+            radius_m: o.radius_m,
+            uncertainty_m: 0.0,
+            appear_at_s: 0.0,
+            keep_course: false,
         })
         .collect();
     // A sampled current over the map: a 40 × 20 grid of 1 m cells, a
@@ -98,7 +111,7 @@ fn dwa_step(c: &mut Criterion) {
         .map(|w| (n, w))
     }) {
         let name = format!("dwa_step_{n}_obstacles{water}");
-        let obstacles = &obstacles[..n];
+        let contacts = &contacts[..n];
         let mut dwa = Dwa::new(DwaParams::default());
         c.bench_function(&name, |b| {
             b.iter(|| {
@@ -108,15 +121,89 @@ fn dwa_step(c: &mut Criterion) {
                     vehicle: &vehicle,
                     field: &field,
                     path: &path,
-                    obstacles,
+                    contacts,
                     current,
                     goal: Point2::new(37.5, 10.5),
                     lateral_offset_m: 0.0,
+                    manoeuvre: None,
                 };
                 black_box(dwa.compute(black_box(&ctx)))
             })
         });
     }
+    // Ten contacts known only from noisy position fixes: each tick every
+    // filter takes a fix (a sensor fixes at 1 Hz at most, so at 10 Hz this
+    // is ten times the real work) and is predicted to the tick, then the
+    // controller plans against the estimates, its reach widened by 2σ.
+    let params = EstimatorParams::default();
+    let mut rng = auv_planner::sim::rng::Rng::new(5);
+    let mut filters: Vec<Kalman> = obstacles
+        .iter()
+        .map(|o| {
+            let fix = Fix {
+                t_s: 0.0,
+                position_m: o.position_at(0.0),
+                position_sigma_m: 0.3,
+                velocity: None,
+            };
+            let mut k = Kalman::start(&fix, nalgebra::Vector2::zeros(), 2.0);
+            for t in 1..10 {
+                let t = f64::from(t);
+                k.update(
+                    &Fix {
+                        t_s: t,
+                        position_m: o.position_at(t),
+                        ..fix
+                    },
+                    &params,
+                );
+            }
+            k
+        })
+        .collect();
+    let mut dwa = Dwa::new(DwaParams::default());
+    let mut t_s = 10.0;
+    let mut tracked = Vec::with_capacity(10);
+    c.bench_function("dwa_step_10_tracked_contacts", |b| {
+        b.iter(|| {
+            t_s += 0.1;
+            tracked.clear();
+            for (i, (o, k)) in obstacles.iter().zip(&mut filters).enumerate() {
+                let noise = nalgebra::Vector2::new(rng.gaussian(), rng.gaussian()) * 0.3;
+                let fix = Fix {
+                    t_s,
+                    position_m: o.position_at(t_s) + noise,
+                    position_sigma_m: 0.3,
+                    velocity: None,
+                };
+                k.update(&fix, &params);
+                let e = k.estimate(t_s, &params);
+                tracked.push(Contact {
+                    obstacle: i,
+                    // The geometry of the untracked step: the same tick.
+                    position_m: e.position_m - o.velocity() * (t_s - 10.0),
+                    velocity_mps: e.velocity_mps,
+                    radius_m: o.radius_m,
+                    uncertainty_m: params.widening_m(&e),
+                    appear_at_s: 0.0,
+                    keep_course: false,
+                });
+            }
+            let ctx = ControlContext {
+                t_s: 10.0,
+                state: &state,
+                vehicle: &vehicle,
+                field: &field,
+                path: &path,
+                contacts: &tracked,
+                current: &still,
+                goal: Point2::new(37.5, 10.5),
+                lateral_offset_m: 0.0,
+                manoeuvre: None,
+            };
+            black_box(dwa.compute(black_box(&ctx)))
+        })
+    });
 }
 
 fn offline_mission(c: &mut Criterion) {

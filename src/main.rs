@@ -52,6 +52,15 @@ enum Command {
 
 #[derive(Debug, clap::Args)]
 struct EvaluateArgs {
+    /// The suite: `missions` (generated maps, optionally crossed by
+    /// obstacles) or `traffic` (generated encounters with vessels:
+    /// collisions, closest approaches, COLREG compliance by role).
+    #[arg(value_parser = ["missions", "traffic"], default_value = "missions")]
+    suite: String,
+    /// Traffic: write every case as a `/simulate` request body into this
+    /// directory (`case-0001.json`...), to replay or load in the viewer.
+    #[arg(long)]
+    dump: Option<PathBuf>,
     /// Seed of the suite: the same seed gives the same missions.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -313,7 +322,13 @@ fn describe(e: &wire::RequestError) -> String {
 
 /// `done/total what` over the same line of a terminal's standard error.
 fn progress_line(what: &str, done: usize, total: usize) {
-    eprint!("\r{done}/{total} {what}");
+    const WIDTH: usize = 30;
+    let filled = (done * WIDTH).checked_div(total).unwrap_or(WIDTH);
+    eprint!(
+        "\r[{}{}] {done}/{total} {what}",
+        "#".repeat(filled),
+        ".".repeat(WIDTH - filled)
+    );
     if done == total {
         eprintln!();
     }
@@ -532,6 +547,17 @@ fn evaluate(args: EvaluateArgs) -> Result<(), String> {
             "the settings file may not give grid, start or goal: the suite makes them".into(),
         );
     }
+    let threads = if args.threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        args.threads
+    };
+    if args.suite == "traffic" {
+        return evaluate_traffic(&args, settings, threads);
+    }
+    if args.dump.is_some() {
+        return Err("--dump is for the traffic suite".into());
+    }
     let config = suite::SuiteConfig {
         seed: args.seed,
         count: args.count,
@@ -543,11 +569,6 @@ fn evaluate(args: EvaluateArgs) -> Result<(), String> {
         settings,
     };
     let missions = suite::generate(&config)?;
-    let threads = if args.threads == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        args.threads
-    };
     let total = missions.len();
     let interactive = std::io::stderr().is_terminal();
     let progress = move |done: usize| {
@@ -558,6 +579,51 @@ fn evaluate(args: EvaluateArgs) -> Result<(), String> {
     let results =
         suite::run(&missions, &config.settings, threads, &progress).map_err(|e| describe(&e))?;
     let report = suite::SuiteReport::of(config.seed, results);
+    if args.json {
+        outln!(
+            "{}",
+            serde_json::to_string(&report).map_err(|e| e.to_string())?
+        );
+    } else {
+        out!("{report}");
+    }
+    Ok(())
+}
+
+fn evaluate_traffic(
+    args: &EvaluateArgs,
+    settings: auv_planner::wire::simulate::SimRequest,
+    threads: usize,
+) -> Result<(), String> {
+    use auv_planner::suite::traffic;
+    if settings.obstacles.is_some() {
+        return Err("the settings file may not give obstacles: the suite makes them".into());
+    }
+    let config = traffic::TrafficConfig {
+        seed: args.seed,
+        count: args.count,
+        settings,
+    };
+    let cases = traffic::generate(&config);
+    if let Some(dir) = &args.dump {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        for case in &cases {
+            let path = dir.join(format!("case-{:04}.json", case.index + 1));
+            let body = serde_json::to_string_pretty(&case.request(&config.settings))
+                .map_err(|e| e.to_string())?;
+            std::fs::write(&path, body).map_err(|e| format!("{}: {e}", path.display()))?;
+        }
+    }
+    let total = cases.len();
+    let interactive = std::io::stderr().is_terminal();
+    let progress = move |done: usize| {
+        if interactive {
+            progress_line("cases", done, total);
+        }
+    };
+    let results =
+        traffic::run(&cases, &config.settings, threads, &progress).map_err(|e| describe(&e))?;
+    let report = traffic::TrafficReport::of(config.seed, results);
     if args.json {
         outln!(
             "{}",

@@ -164,6 +164,23 @@ function drawStatic() {
   drawAxes();
 }
 
+/**
+ * The controller's estimate of a contact: its centre, its velocity, and
+ * the 2σ ellipse of its position (dashed), all in the grid frame the
+ * server sends (y down the rows, as the canvas).
+ */
+function drawEstimate(e, k) {
+  const c = { x: e.position_m.x * k, y: e.position_m.y * k };
+  ctx.save();
+  ctx.strokeStyle = "#ffd166"; ctx.lineWidth = 2 / S.view.scale; ctx.setLineDash([5 / S.view.scale, 3 / S.view.scale]);
+  ctx.beginPath();
+  ctx.ellipse(c.x, c.y, Math.max(2 * e.sigma_major_m * k, 0.05), Math.max(2 * e.sigma_minor_m * k, 0.05), e.sigma_angle_rad, 0, 2 * Math.PI);
+  ctx.stroke(); ctx.setLineDash([]);
+  ctx.fillStyle = "#ffd166"; ctx.beginPath(); ctx.arc(c.x, c.y, 2.5 / S.view.scale, 0, 2 * Math.PI); ctx.fill();
+  ctx.restore();
+  polyline([c, { x: c.x + e.velocity_mps.x * k * 3, y: c.y + e.velocity_mps.y * k * 3 }], "#ffd166", 1.5);
+}
+
 /** What moves: the trail, the obstacles, stalls, the vehicle, the markers, and the mouse's and keyboard's marks. */
 function drawDynamic() {
   const s = S.session;
@@ -176,7 +193,8 @@ function drawDynamic() {
       ctx.fillStyle = "rgba(255,89,100,0.75)";
       ctx.beginPath(); ctx.arc(p.x, p.y, o.radius_m * k, 0, 2 * Math.PI); ctx.fill();
       polyline([p, { x: p.x + o.velocity_mps.x * k * 3, y: p.y + o.velocity_mps.y * k * 3 }], COLORS.obstacle, 2);
-      S.drawnObstacles.push({ id: o.id, cell: p, radius: o.radius_m * k, screen: toScreen(p), velocity_mps: o.velocity_mps });
+      if (o.estimate) drawEstimate(o.estimate, k);
+      S.drawnObstacles.push({ id: o.id, role: o.role, cell: p, radius: o.radius_m * k, screen: toScreen(p), velocity_mps: o.velocity_mps });
       if (S.selectedObstacle === o.id) {
         ctx.strokeStyle = "#ffffff"; ctx.lineWidth = 2 / S.view.scale; ctx.setLineDash([3 / S.view.scale, 2 / S.view.scale]);
         ctx.beginPath(); ctx.arc(p.x, p.y, o.radius_m * k + 4 / S.view.scale, 0, 2 * Math.PI); ctx.stroke(); ctx.setLineDash([]);
@@ -333,7 +351,8 @@ function drawObstacleLabels() {
     o.onScreen = inside;
     if (inside) {
       ctx.textAlign = "left"; ctx.fillStyle = "#000b";
-      const label = o.id, tw = ctx.measureText(label).width, r = o.radius * S.view.scale;
+      const label = o.role ? `${o.id} · ${o.role.replace(/_/g, " ")}` : o.id;
+      const tw = ctx.measureText(label).width, r = o.radius * S.view.scale;
       ctx.fillRect(x + r + 3 * k, y - 8 * k, tw + 6 * k, 16 * k);
       ctx.fillStyle = "#ff8a93"; ctx.fillText(label, x + r + 6 * k, y);
       continue;

@@ -31,7 +31,8 @@ let askedToRetryWithToken = false;
 
 /** Fields of a scenario body the live mission takes over. */
 const CARRIED = ["vehicle", "dwa", "options", "obstacles", "static_events", "start_heading_rad", "max_time_s",
-  "goal_tolerance_m", "encounter_horizon_s", "stall_time_s", "stall_progress_m", "max_recoveries", "planner", "current"];
+  "goal_tolerance_m", "encounter_horizon_s", "stall_time_s", "stall_progress_m", "max_recoveries", "planner", "current",
+  "sensing", "estimator", "colreg"];
 
 /** Sets the controls for the mission's phase: Pause and Stop only while the server runs it. */
 function controls(phase) {
@@ -310,6 +311,20 @@ export function renderSummary(sum) {
     ["Outcome", say(sum.end_reason)],
   ];
   $("summary").querySelector("tbody").innerHTML = rowsDef.map(([k, v]) => `<tr><td>${k}</td><td>${v}</td></tr>`).join("");
+  renderColreg(sum.colreg || []);
+}
+
+/** The COLREG report: one row an encounter, its role, action, closest approach and the rules it failed. */
+export function renderColreg(records) {
+  const table = $("colreg");
+  table.hidden = records.length === 0;
+  const esc = (t) => String(t).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" })[c]);
+  table.querySelector("tbody").innerHTML = records.map((r) => {
+    const failed = r.checks.filter((c) => !c.passed).map((c) => `rule ${c.rule}: ${c.detail}`);
+    return `<tr class="${r.complied ? "ok" : "failed"}"><td>${esc(r.obstacle_id)}</td><td>${say(r.role)}</td>` +
+      `<td>${say(r.action)}</td><td>${lengthText(r.min_separation_m)}</td>` +
+      `<td>${r.complied ? "yes" : "no"}</td><td>${esc(failed.join("; "))}</td></tr>`;
+  }).join("");
 }
 
 export function send(msg) {

@@ -273,6 +273,14 @@ pub fn geodesic_m(a: LatLon, b: LatLon) -> f64 {
         .0
 }
 
+/// Where the geodesic from `from` on initial bearing `bearing_deg`
+/// (clockwise from north) is after `distance_m` (WGS-84).
+pub fn destination(from: LatLon, bearing_deg: f64, distance_m: f64) -> LatLon {
+    let (lat, lon, _) =
+        Geodesic::wgs84().direct(from.lat_deg, from.lon_deg, bearing_deg, distance_m);
+    LatLon::new(lat, lon)
+}
+
 /// The geodesic length of a polyline, m: the sum of its legs' geodesics.
 pub fn geodesic_length_m(points: &[LatLon]) -> f64 {
     let g = Geodesic::wgs84();

@@ -6,8 +6,8 @@ use crate::grid::current::CurrentField;
 use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
 
+use super::colreg::Manoeuvre;
 use super::field::DistanceField;
-use super::obstacles::MovingObstacle;
 use super::path::PathTracker;
 use super::vehicle::{Command, VehicleParams, VehicleState};
 
@@ -25,6 +25,35 @@ pub enum Mode {
     Recovering,
 }
 
+/// A moving obstacle as the controller sees it at one tick: as it is, or
+/// as the contact estimator has it (see [`super::estimate`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Index of the obstacle in the run.
+    pub obstacle: usize,
+    /// Centre at the tick's time (for an obstacle still to appear at a
+    /// known time, extrapolated back), m.
+    pub position_m: Point2<f64>,
+    pub velocity_mps: nalgebra::Vector2<f64>,
+    pub radius_m: f64,
+    /// Widening of the safety distance for the estimate's uncertainty
+    /// (0 for an obstacle seen as it is), m.
+    pub uncertainty_m: f64,
+    /// When it appears (the tick's time or before, but for a known
+    /// obstacle scheduled to appear later), s.
+    pub appear_at_s: f64,
+    /// The vehicle stands on for it (COLREG Rule 17): its clearance does
+    /// not score, but a command that meets it is still not admitted.
+    pub keep_course: bool,
+}
+
+impl Contact {
+    /// Centre at `t_s`, at constant velocity.
+    pub fn position_at(&self, now_s: f64, t_s: f64) -> Point2<f64> {
+        self.position_m + self.velocity_mps * (t_s - now_s)
+    }
+}
+
 /// Everything the controller sees at one tick.
 pub struct ControlContext<'a> {
     pub t_s: f64,
@@ -32,13 +61,17 @@ pub struct ControlContext<'a> {
     pub vehicle: &'a VehicleParams,
     pub field: &'a DistanceField,
     pub path: &'a PathTracker,
-    pub obstacles: &'a [MovingObstacle],
+    /// The moving obstacles as the controller knows them.
+    pub contacts: &'a [Contact],
     /// The current the vehicle drifts in.
     pub current: &'a CurrentField,
     pub goal: Point2<f64>,
     /// Follow the path shifted sideways by this much (positive to
     /// starboard), m: how a head-on or overtaking encounter is avoided.
     pub lateral_offset_m: f64,
+    /// A COLREG manoeuvre to fly instead of the route: a course to hold,
+    /// a speed not to exceed.
+    pub manoeuvre: Option<Manoeuvre>,
 }
 
 /// The controller's decision.
@@ -50,6 +83,9 @@ pub struct ControlOutput {
     /// The smallest moving-obstacle gap along the chosen roll-out, m (infinite without obstacles).
     pub chosen_dynamic_gap_m: f64,
     pub lookahead: Point2<f64>,
+    /// The speed the route alone asks for now (slowing for corners and
+    /// the goal), m/s.
+    pub cruise_mps: f64,
 }
 
 /// A local controller: one command per tick, and what the engine needs to

@@ -169,6 +169,11 @@ impl Simulation {
         );
         let heading = start_heading_rad.unwrap_or_else(|| tracker.heading_rad());
         let state = VehicleState::at_rest(start_point, heading);
+        let tracked = obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| super::picture::Tracked::new(o, i, params.sensing))
+            .collect();
         let mut sim = Self {
             field,
             goal_cell: goal,
@@ -187,6 +192,11 @@ impl Simulation {
             t_s: 0.0,
             tick: 0,
             obstacles,
+            tracked,
+            contacts: Vec::new(),
+            pending_updates: Vec::new(),
+            cruise_mps: vehicle.max_surge_mps,
+            colreg_records: Vec::new(),
             current,
             pending_static: static_events,
             active_encounters: Vec::new(),
@@ -242,6 +252,9 @@ impl Simulation {
             kind,
             obstacle_id: None,
             encounter: None,
+            role: None,
+            action: None,
+            trigger: None,
             cells: None,
             replan: None,
             no_path: None,
@@ -255,6 +268,7 @@ impl Simulation {
         if self.end.is_none() {
             self.event(kind).detail = detail;
             self.end = Some(reason);
+            self.close_encounters();
             if self.trajectory.last().is_none_or(|s| s.t_s != self.t_s) {
                 self.record_sample();
             }
@@ -274,7 +288,10 @@ impl Simulation {
             let e = self.pending_static.remove(0);
             self.apply_static(e.cells);
         }
+        self.apply_updates();
+        self.refresh_contacts();
         self.update_encounters();
+        self.mark_stand_on();
         self.tracker.update(self.state.position());
         let ctx = ControlContext {
             t_s: self.t_s,
@@ -282,7 +299,7 @@ impl Simulation {
             vehicle: &self.vehicle,
             field: &self.field,
             path: &self.tracker,
-            obstacles: &self.obstacles,
+            contacts: &self.contacts,
             current: &self.current,
             goal: self.goal,
             lateral_offset_m: self
@@ -291,6 +308,11 @@ impl Simulation {
                 .map(|a| a.offset_m)
                 .max_by(|a, b| a.abs().total_cmp(&b.abs()))
                 .unwrap_or(0.0),
+            manoeuvre: if self.params.colreg.enabled {
+                self.manoeuvre()
+            } else {
+                None
+            },
         };
         let recovery = if self.recovering {
             super::replan::recovery_turn(&ctx, self.controller.as_mut())
@@ -303,12 +325,14 @@ impl Simulation {
                 admissible: 1,
                 chosen_dynamic_gap_m: f64::INFINITY,
                 lookahead: ctx.path.lookahead(0.0),
+                cruise_mps: 0.0,
             },
             None => self.controller.compute(&ctx),
         };
         // A recovery's turn ends once the vehicle faces the new path.
         self.recovering &= recovery.is_some();
         self.command = out.command;
+        self.cruise_mps = out.cruise_mps;
         self.mode = if recovery.is_some() {
             Mode::Recovering
         } else if out.admissible == 0 {
@@ -369,6 +393,9 @@ impl Simulation {
             }
         }
         self.min_clearance_m = self.min_clearance_m.min(gap);
+        if !self.active_encounters.is_empty() {
+            self.observe_encounters();
+        }
 
         if self.tick % u64::from(self.params.sample_every.max(1)) == 0 {
             self.record_sample();
@@ -389,7 +416,9 @@ impl Simulation {
             );
         } else {
             let progress = self.tracker.progress_m();
-            if progress >= self.progress_mark.0 + self.params.stall_progress_m {
+            // Off the route on a COLREG manoeuvre (a turn, a stop to let a
+            // vessel by) is not a stall.
+            if progress >= self.progress_mark.0 + self.params.stall_progress_m || self.acting() {
                 self.progress_mark = (progress, self.t_s);
             } else if self.t_s - self.progress_mark.1 >= self.params.stall_time_s - 1e-9 {
                 self.on_stall();
@@ -452,6 +481,7 @@ impl Simulation {
             planning_time_ms: self.planning_time_ms,
             expanded_nodes: self.expanded_nodes,
             held_ticks: self.held_ticks,
+            colreg: self.colreg_report(),
             reached_goal: self.end == Some(EndReason::GoalReached),
             collided: self.end == Some(EndReason::Collision),
             end_reason: self.end,

@@ -19,17 +19,22 @@
 //! - [`vehicle`], [`dwa`], [`path`], [`obstacles`]: the vehicle model, the
 //!   controller, path tracking, moving obstacles and encounter analysis.
 
+pub mod colreg;
 pub mod control;
 pub mod dwa;
 mod encounters;
 mod engine;
+pub mod estimate;
 mod hold;
+mod judge;
 /// The distance field lives with the grid (the planners use it too).
 pub use crate::grid::field;
 pub mod obstacles;
 pub mod path;
+mod picture;
 pub mod record;
 mod replan;
+pub mod rng;
 pub mod setup;
 pub mod simplify;
 pub mod vehicle;
@@ -46,7 +51,8 @@ use obstacles::MovingObstacle;
 use path::PathTracker;
 use vehicle::{Command, VehicleParams, VehicleState};
 
-pub use obstacles::ObstacleStateView as ObstacleState;
+pub use picture::{ContactView, TrackUpdate, UpdateRefused, MAX_PENDING_UPDATES, MAX_UPDATE_AGE_S};
+pub use record::ObstacleStateView as ObstacleState;
 pub use record::{
     EndReason, EventKind, ReplanInfo, SimEvent, SimStopped, SimSummary, TrajectorySample,
 };
@@ -94,6 +100,16 @@ pub struct Simulation {
     t_s: f64,
     tick: u64,
     obstacles: Vec<MovingObstacle>,
+    /// How the controller learns of each obstacle (one per obstacle).
+    tracked: Vec<picture::Tracked>,
+    /// This tick's contacts: the obstacles as the controller knows them.
+    contacts: Vec<control::Contact>,
+    /// Track updates waiting for the next tick.
+    pending_updates: Vec<TrackUpdate>,
+    /// The speed the route asked for at the last tick, m/s.
+    cruise_mps: f64,
+    /// Encounters ended so far, judged.
+    colreg_records: Vec<colreg::ColregRecord>,
     current: CurrentField,
     pending_static: Vec<StaticEvent>,
     active_encounters: Vec<ActiveEncounter>,
@@ -239,16 +255,40 @@ impl Simulation {
         &self.params
     }
 
-    /// The moving obstacles present now.
+    /// The moving obstacles present now, with the controller's estimates
+    /// and the roles of active encounters.
     pub fn obstacle_states(&self) -> Vec<ObstacleState> {
         self.obstacles
             .iter()
-            .filter(|o| o.present(self.t_s))
-            .map(|o| ObstacleState {
-                id: o.id.clone(),
-                position_m: o.position_at(self.t_s).into(),
-                velocity_mps: o.velocity_mps,
-                radius_m: o.radius_m,
+            .enumerate()
+            .filter(|(_, o)| o.present(self.t_s))
+            .map(|(i, o)| {
+                let view = self.contact_view(i);
+                ObstacleState {
+                    id: o.id.clone(),
+                    position_m: o.position_at(self.t_s).into(),
+                    velocity_mps: o.velocity_at(self.t_s).into(),
+                    radius_m: o.radius_m,
+                    estimate: view.map(|v| {
+                        let (major, minor, angle) = v.estimate.ellipse();
+                        record::EstimateView {
+                            position_m: v.estimate.position_m.into(),
+                            velocity_mps: v.estimate.velocity_mps.into(),
+                            sigma_major_m: major,
+                            sigma_minor_m: minor,
+                            sigma_angle_rad: angle,
+                            uncertainty_m: v.uncertainty_m,
+                            fixes: v.fixes,
+                            last_fix_s: v.last_fix_s,
+                        }
+                    }),
+                    role: self
+                        .active_encounters
+                        .iter()
+                        .find(|a| a.id == o.id)
+                        .map(|a| a.role),
+                    reported: view.is_some_and(|v| v.reported),
+                }
             })
             .collect()
     }
@@ -279,18 +319,28 @@ impl Simulation {
             ));
         }
         self.event(EventKind::ObstacleAdded).obstacle_id = Some(obstacle.id.clone());
+        let mut tracked =
+            picture::Tracked::new(&obstacle, self.obstacles.len(), self.params.sensing);
+        tracked.not_before(self.t_s);
+        self.tracked.push(tracked);
         self.obstacles.push(obstacle);
         Ok(())
     }
 
     /// Removes a moving obstacle by id.
     pub fn remove_obstacle(&mut self, id: &str) -> Result<(), String> {
-        let before = self.obstacles.len();
-        self.obstacles.retain(|o| o.id != id);
-        if self.obstacles.len() == before {
+        let Some(i) = self.obstacles.iter().position(|o| o.id == id) else {
             return Err(format!("no obstacle with id {id:?}"));
+        };
+        self.obstacles.remove(i);
+        self.tracked.remove(i);
+        self.pending_updates.retain(|u| u.id != id);
+        // Its encounter ends here, judged on what happened so far.
+        if let Some(k) = self.active_encounters.iter().position(|a| a.id == id) {
+            let a = self.active_encounters.remove(k);
+            let record = self.judge(a);
+            self.colreg_records.push(record);
         }
-        self.active_encounters.retain(|a| a.id != id);
         self.event(EventKind::ObstacleRemoved).obstacle_id = Some(id.to_string());
         Ok(())
     }

@@ -1,5 +1,5 @@
 //! Moving obstacles (fish, other vehicles): circles with constant velocity,
-//! optionally appearing at a given time; and the encounter analysis of the
+//! optionally appearing at a given time, or following a track; and the encounter analysis of the
 //! paper's Fig. 2–4 (closest point of approach, virtual collision point P,
 //! the times `t1`, `t2` to reach it, head-on / overtaking / crossing).
 
@@ -35,9 +35,25 @@ impl From<Vector2<f64>> for Xy {
     }
 }
 
-/// A moving obstacle: a circle moving at constant velocity from `position_m`
-/// (its position at `appear_at_s`), absent before `appear_at_s`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// A point of a manoeuvring obstacle's track: its centre at a time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackPoint {
+    pub t_s: f64,
+    pub position_m: Xy,
+}
+
+/// A moving obstacle: a circle moving at constant velocity from
+/// `position_m` (its position at `appear_at_s`), absent before
+/// `appear_at_s`; or, with a `track`, one that follows its waypoints
+/// piecewise-linearly (turning, stopping, speeding up), present from the
+/// first point's time to the last's (for ever after, holding the last
+/// point, with `hold_at_end`).
+///
+/// `sensing` says how the controller learns of it: without, it sees the
+/// obstacle as it is (position and velocity, every tick); with, only the
+/// estimate made from noisy fixes (see [`super::estimate`]).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct MovingObstacle {
     pub id: String,
     pub position_m: Xy,
@@ -45,35 +61,114 @@ pub struct MovingObstacle {
     pub radius_m: f64,
     #[serde(default)]
     pub appear_at_s: f64,
+    /// Waypoints in time order (empty: the constant-velocity form).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub track: Vec<TrackPoint>,
+    /// Whether a tracked obstacle stays at its last point.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub hold_at_end: bool,
+    /// How the controller senses it (`None`: it sees the truth).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensing: Option<super::estimate::Sensing>,
+}
+
+impl Default for Xy {
+    fn default() -> Self {
+        Self { x: 0.0, y: 0.0 }
+    }
 }
 
 impl MovingObstacle {
+    /// A constant-velocity obstacle present from t = 0.
+    pub fn constant(id: &str, position_m: Xy, velocity_mps: Xy, radius_m: f64) -> Self {
+        Self {
+            id: id.to_string(),
+            position_m,
+            velocity_mps,
+            radius_m,
+            ..Self::default()
+        }
+    }
+
+    /// When it first exists, s.
+    pub fn first_s(&self) -> f64 {
+        self.track.first().map_or(self.appear_at_s, |p| p.t_s)
+    }
+
     /// Whether it exists at time `t_s`.
     pub fn present(&self, t_s: f64) -> bool {
-        t_s >= self.appear_at_s
+        match (self.track.first(), self.track.last()) {
+            (Some(first), Some(last)) => t_s >= first.t_s && (self.hold_at_end || t_s <= last.t_s),
+            _ => t_s >= self.appear_at_s,
+        }
     }
 
-    /// Centre at time `t_s` (extrapolated backwards before it appears).
+    /// The track's segment at `t_s` (the first before it starts, the last
+    /// after it ends): its ends.
+    fn segment(&self, t_s: f64) -> (TrackPoint, TrackPoint) {
+        let k = self.track.partition_point(|p| p.t_s <= t_s);
+        let k = k.clamp(1, self.track.len().max(2) - 1);
+        match (self.track.get(k - 1), self.track.get(k)) {
+            (Some(&a), Some(&b)) => (a, b),
+            (Some(&a), None) => (a, a),
+            _ => unreachable!("a track has points"),
+        }
+    }
+
+    /// Centre at time `t_s` (extrapolated backwards before it appears; a
+    /// track's ends before its first point and after its last).
     pub fn position_at(&self, t_s: f64) -> Point2<f64> {
-        Point2::from(self.position_m) + Vector2::from(self.velocity_mps) * (t_s - self.appear_at_s)
+        if self.track.is_empty() {
+            return Point2::from(self.position_m)
+                + Vector2::from(self.velocity_mps) * (t_s - self.appear_at_s);
+        }
+        let (a, b) = self.segment(t_s);
+        let span = b.t_s - a.t_s;
+        let f = if span > 0.0 {
+            ((t_s - a.t_s) / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        Point2::from(a.position_m) + (Vector2::from(b.position_m) - Vector2::from(a.position_m)) * f
     }
 
+    /// Velocity at time `t_s` (a track's segment's; still outside the track).
+    pub fn velocity_at(&self, t_s: f64) -> Vector2<f64> {
+        if self.track.is_empty() {
+            return self.velocity_mps.into();
+        }
+        let (a, b) = self.segment(t_s);
+        let span = b.t_s - a.t_s;
+        if span > 0.0 && t_s >= a.t_s && t_s < b.t_s {
+            (Vector2::from(b.position_m) - Vector2::from(a.position_m)) / span
+        } else {
+            Vector2::zeros()
+        }
+    }
+
+    /// The constant-velocity form's velocity.
     pub fn velocity(&self) -> Vector2<f64> {
         self.velocity_mps.into()
     }
 
+    /// Fastest it ever moves, m/s.
     pub fn speed_mps(&self) -> f64 {
-        self.velocity().norm()
+        if self.track.is_empty() {
+            return self.velocity().norm();
+        }
+        self.track
+            .windows(2)
+            .map(|w| {
+                let d = (Vector2::from(w[1].position_m) - Vector2::from(w[0].position_m)).norm();
+                let span = w[1].t_s - w[0].t_s;
+                if span > 0.0 {
+                    d / span
+                } else {
+                    0.0
+                }
+            })
+            .fold(0.0, f64::max)
     }
-}
-
-/// A moving obstacle's state at one instant, as sent to clients.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ObstacleStateView {
-    pub id: String,
-    pub position_m: Xy,
-    pub velocity_mps: Xy,
-    pub radius_m: f64,
 }
 
 /// How two courses meet, by the angle between the velocities.
@@ -252,13 +347,42 @@ mod tests {
     #[test]
     fn obstacles_move_from_their_appearance() {
         let o = MovingObstacle {
-            id: "a".into(),
-            position_m: Xy { x: 1.0, y: 2.0 },
-            velocity_mps: Xy { x: 0.5, y: 0.0 },
-            radius_m: 0.5,
             appear_at_s: 10.0,
+            ..MovingObstacle::constant("a", Xy { x: 1.0, y: 2.0 }, Xy { x: 0.5, y: 0.0 }, 0.5)
         };
         assert!(!o.present(9.9) && o.present(10.0));
         assert_eq!(o.position_at(12.0), p(2.0, 2.0));
+    }
+
+    #[test]
+    fn tracks_turn_stop_and_end() {
+        let at = |t_s: f64, x: f64, y: f64| TrackPoint {
+            t_s,
+            position_m: Xy { x, y },
+        };
+        // East 10 m in 10 s, wait 5 s, then south 10 m in 5 s (2 m/s).
+        let mut o = MovingObstacle {
+            track: vec![
+                at(2.0, 0.0, 0.0),
+                at(12.0, 10.0, 0.0),
+                at(17.0, 10.0, 0.0),
+                at(22.0, 10.0, 10.0),
+            ],
+            ..MovingObstacle::constant("t", Xy::default(), Xy::default(), 1.0)
+        };
+        assert!(!o.present(1.9) && o.present(2.0) && o.present(22.0) && !o.present(22.1));
+        assert_eq!(o.position_at(7.0), p(5.0, 0.0));
+        assert_eq!(o.velocity_at(7.0), v(1.0, 0.0));
+        assert_eq!(o.position_at(14.0), p(10.0, 0.0));
+        assert_eq!(o.velocity_at(14.0), v(0.0, 0.0));
+        assert_eq!(o.position_at(19.5), p(10.0, 5.0));
+        assert_eq!(o.velocity_at(19.5), v(0.0, 2.0));
+        assert_eq!(o.speed_mps(), 2.0);
+        assert_eq!(o.first_s(), 2.0);
+        // Held, it stays at its last point, still.
+        o.hold_at_end = true;
+        assert!(o.present(1000.0));
+        assert_eq!(o.position_at(1000.0), p(10.0, 10.0));
+        assert_eq!(o.velocity_at(1000.0), v(0.0, 0.0));
     }
 }

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::colreg::{Action, ColregRecord, Role, Trigger};
 use super::control::Mode;
 use super::obstacles::{Encounter, Xy};
 use crate::grid::Cell;
@@ -13,6 +14,9 @@ use crate::grid::Cell;
 pub enum EventKind {
     /// A moving obstacle is predicted to pass closer than the safety distance.
     Encounter,
+    /// A COLREG action began or ended: a stand-on vessel's trigger, a
+    /// manoeuvre renewed, the route resumed.
+    ColregAction,
     /// The controller started avoiding (the first active encounter).
     AvoidanceStarted,
     /// No encounter is active any more.
@@ -52,6 +56,15 @@ pub struct SimEvent {
     pub obstacle_id: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub encounter: Option<Encounter>,
+    /// For `encounter` and `colreg_action`: the COLREG role.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub role: Option<Role>,
+    /// ... the action taken.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub action: Option<Action>,
+    /// ... and the values it was decided on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trigger: Option<Trigger>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cells: Option<Vec<Cell>>,
     /// For `replanned`: the new global plan.
@@ -111,6 +124,46 @@ pub struct TrajectorySample {
     pub mode: Mode,
 }
 
+/// A moving obstacle's state at one instant, as sent to clients: its true
+/// motion, and the controller's estimate of it where it has one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObstacleStateView {
+    pub id: String,
+    /// Where it truly is (for a `reported` contact: its latest report,
+    /// moved on), m.
+    pub position_m: Xy,
+    pub velocity_mps: Xy,
+    pub radius_m: f64,
+    /// The contact estimator's picture of it (absent when the controller
+    /// sees it as it is, or does not see it yet).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimate: Option<EstimateView>,
+    /// Its COLREG role, while an encounter with it is active.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub role: Option<Role>,
+    /// Whether the simulation knows it only from a client's track updates.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub reported: bool,
+}
+
+/// A contact's estimate, as sent to clients.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EstimateView {
+    pub position_m: Xy,
+    pub velocity_mps: Xy,
+    /// The position's 1σ ellipse: semi-axes (m) and the major axis's
+    /// angle from +x towards +y (rad).
+    pub sigma_major_m: f64,
+    pub sigma_minor_m: f64,
+    pub sigma_angle_rad: f64,
+    /// How much the safety distance is widened for it (`sigmas` × the
+    /// major semi-axis), m.
+    pub uncertainty_m: f64,
+    /// Fixes taken, and the time of the last, s.
+    pub fixes: u32,
+    pub last_fix_s: f64,
+}
+
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -156,6 +209,10 @@ pub struct SimSummary {
     pub reached_goal: bool,
     pub collided: bool,
     pub end_reason: Option<EndReason>,
+    /// The COLREG report: every encounter's role, action, closest approach
+    /// and whether it complied, in the order they ended.
+    #[serde(default)]
+    pub colreg: Vec<ColregRecord>,
 }
 
 /// A simulation stopped by its budget, and how far it had got.

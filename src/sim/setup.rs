@@ -3,7 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::colreg::ColregParams;
 use super::dwa::DwaParams;
+use super::estimate::{EstimatorParams, Sensing};
 use super::obstacles::MovingObstacle;
 use super::vehicle::VehicleParams;
 use crate::grid::current::CurrentField;
@@ -36,6 +38,16 @@ pub struct SimParams {
     /// asked every tick, as in the paper. See `hold`.
     #[serde(default)]
     pub hold_s: f64,
+    /// How every obstacle without its own `sensing` is sensed (`None`:
+    /// the controller sees those as they are).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensing: Option<Sensing>,
+    /// The contact estimator's settings.
+    #[serde(default)]
+    pub estimator: EstimatorParams,
+    /// The COLREG behaviour's settings.
+    #[serde(default)]
+    pub colreg: ColregParams,
 }
 
 /// Default [`SimParams::stall_time_s`], s.
@@ -60,6 +72,9 @@ impl Default for SimParams {
             stall_progress_m: DEFAULT_STALL_PROGRESS_M,
             max_recoveries: DEFAULT_MAX_RECOVERIES,
             hold_s: 0.0,
+            sensing: None,
+            estimator: EstimatorParams::default(),
+            colreg: ColregParams::default(),
         }
     }
 }

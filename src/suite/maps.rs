@@ -39,34 +39,7 @@ impl MapKind {
     }
 }
 
-/// A small deterministic generator (SplitMix64): the same seed gives the
-/// same suite on every machine.
-#[derive(Debug, Clone)]
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`.
-    pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in `lo..=hi`.
-    pub fn range(&mut self, lo: u32, hi: u32) -> u32 {
-        lo + (self.next_u64() % u64::from(hi - lo + 1)) as u32
-    }
-}
+pub use crate::sim::rng::Rng;
 
 /// Radius of the clear disc kept around start and goal, cells.
 const CLEAR_RADIUS_CELLS: f64 = 2.5;
@@ -204,6 +177,6 @@ fn crossing_obstacle(k: u32, r: f64, start: Cell, goal: Cell, rng: &mut Rng) -> 
             y: -ny * speed,
         },
         radius_m: 0.3 + 0.4 * rng.unit(),
-        appear_at_s: 0.0,
+        ..MovingObstacle::default()
     }
 }

@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 
 mod maps;
 mod report;
+pub mod traffic;
 
 pub use maps::{MapKind, Rng};
 pub use report::{Counts, KindReport, SuiteReport};

@@ -70,6 +70,16 @@ impl Location {
         }
     }
 
+    /// The simulation position (metres along the columns and down the
+    /// rows from the grid's first corner) of a map-frame point.
+    pub fn sim_of(&self, p: PointM) -> (f64, f64) {
+        let f = &self.frame;
+        (
+            p.x_m - f.origin_x_m,
+            f.origin_y_m + f64::from(f.height) * f.resolution_m - p.y_m,
+        )
+    }
+
     /// The georeference as a response reports it.
     pub fn georef_summary(&self) -> Option<GeorefSummary> {
         self.georef.as_ref().map(|g| {

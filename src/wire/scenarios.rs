@@ -8,6 +8,9 @@
 //! Encounters are built on collision courses by construction: the mission is
 //! first run without the obstacle, and the obstacle is placed so that it
 //! reaches a chosen point of the planned path when the vehicle does.
+//!
+//! Long because the built-in maps are here as rows, beside the scenarios
+//! and the obstacle-free reference run they are built on.
 
 use std::sync::OnceLock;
 
@@ -257,7 +260,7 @@ pub fn base(rows: &[&str], start: (u32, u32), goal: (u32, u32)) -> SimRequest {
 /// A paper preset with the default vehicle (0.4 m radius): its plan keeps
 /// the hull plus the default margin clear, through the one-cell passages
 /// only where they leave room.
-fn preset_base(name: &str) -> SimRequest {
+pub(crate) fn preset_base(name: &str) -> SimRequest {
     let p = presets::find(name).expect("built-in preset");
     base(p.rows, (p.start.x, p.start.y), (p.goal.x, p.goal.y))
 }
@@ -290,6 +293,31 @@ impl Reference {
             .map(|s| (s.t_s, Point2::new(s.x_m, s.y_m)))
             .collect();
         Self { path, samples }
+    }
+
+    /// How long the obstacle-free run took, s.
+    pub fn duration_s(&self) -> f64 {
+        self.samples.last().map_or(0.0, |s| s.0)
+    }
+
+    /// Where the obstacle-free run was at `t_s`, and its direction of
+    /// travel there (over the next second).
+    pub fn pose_at(&self, t_s: f64) -> (Point2<f64>, Vector2<f64>) {
+        let at = |t: f64| {
+            let k = self
+                .samples
+                .partition_point(|s| s.0 < t)
+                .min(self.samples.len() - 1);
+            self.samples[k].1
+        };
+        let (p, q) = (at(t_s), at(t_s + 1.0));
+        let d = q - p;
+        let d = if d.norm() > 1e-9 {
+            d / d.norm()
+        } else {
+            Vector2::new(1.0, 0.0)
+        };
+        (p, d)
     }
 
     /// When the vehicle passes nearest to `p`.
@@ -326,7 +354,7 @@ pub fn obstacle(
         position_m: Xy::from(at),
         velocity_mps: Xy::from(velocity),
         radius_m,
-        appear_at_s: 0.0,
+        ..MovingObstacle::default()
     }
 }
 

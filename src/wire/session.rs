@@ -9,14 +9,21 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::current::CurrentInput;
+use super::error::check_range;
 use super::error::{ErrorKind, RequestError};
 use super::grid::{CellInput, GridSummary};
-use super::obstacles::{validate_obstacle, ObstacleInput};
+use super::location::{GeoPoint, Location, PointM};
+use super::obstacles::{validate_obstacle, ObstacleInput, MAX_ID_BYTES, MAX_OBSTACLE_SPEED_MPS};
 use super::simulate::{RunParameters, SimRequest};
+use crate::grid::geo::LatLon;
 use crate::plan::PlanOutcome;
 use crate::sim::control::Mode;
-use crate::sim::obstacles::{MovingObstacle, ObstacleStateView};
+use crate::sim::obstacles::MovingObstacle;
+use crate::sim::obstacles::Xy;
+use crate::sim::record::ObstacleStateView;
+use crate::sim::TrackUpdate;
 use crate::sim::{SimEvent, SimSummary, TrajectorySample};
+use nalgebra::{Point2, Vector2};
 
 /// Largest accepted `time_scale` (simulated seconds per wall second).
 pub const MAX_TIME_SCALE: f64 = 1000.0;
@@ -34,6 +41,10 @@ pub enum ClientMessage {
     AddObstacle {
         obstacle: MovingObstacle,
         appear_now: bool,
+    },
+    /// A track update of a contact (see [`UpdateInput`]).
+    UpdateObstacle {
+        update: UpdateInput,
     },
     RemoveObstacle {
         id: String,
@@ -267,6 +278,11 @@ pub fn decode_client(text: &str) -> Result<ClientMessage, RequestError> {
                 appear_now: !extras.appear_at_given,
             }
         }
+        "update_obstacle" => {
+            let (update, _) = body::<UpdateInput>(text, false)?;
+            update.validate()?;
+            ClientMessage::UpdateObstacle { update }
+        }
         "remove_obstacle" => {
             #[derive(Deserialize)]
             #[serde(deny_unknown_fields)]
@@ -326,11 +342,153 @@ pub fn decode_client(text: &str) -> Result<ClientMessage, RequestError> {
             return Err(bad(
                 "/type",
                 format!(
-                    "unknown message type {other:?}; expected start, add_obstacle, remove_obstacle, add_static, set_current, pause, resume, set_time_scale or stop"
+                    "unknown message type {other:?}; expected start, add_obstacle, update_obstacle, remove_obstacle, add_static, set_current, pause, resume, set_time_scale or stop"
                 ),
             ))
         }
     })
+}
+
+/// A track update as a client gives it: a position in the grid frame or
+/// as lat/lon (georeferenced grids), and optionally a velocity in the grid
+/// frame or as course (degrees clockwise from north) and speed.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UpdateInput {
+    pub id: String,
+    #[serde(default, deserialize_with = "super::objects::optional")]
+    pub position_m: Option<Xy>,
+    #[serde(default, deserialize_with = "super::objects::optional")]
+    pub position: Option<GeoPoint>,
+    #[serde(default, deserialize_with = "super::objects::optional")]
+    pub velocity_mps: Option<Xy>,
+    #[serde(default)]
+    pub course_deg: Option<f64>,
+    #[serde(default)]
+    pub speed_mps: Option<f64>,
+    #[serde(default)]
+    pub at_s: Option<f64>,
+}
+
+impl UpdateInput {
+    /// Checks the fields alone (the session checks them against its mission).
+    pub fn validate(&self) -> Result<(), RequestError> {
+        let option = |p: &str, d: String| RequestError::new(ErrorKind::InvalidOption, p, d);
+        if self.id.is_empty() || self.id.len() > MAX_ID_BYTES {
+            return Err(option(
+                "/id",
+                format!("id must be 1 to {MAX_ID_BYTES} bytes long"),
+            ));
+        }
+        match (self.position_m, self.position) {
+            (Some(p), None) => {
+                check_range(p.x, "/position_m/x", -1.0e6, 1.0e6, true)?;
+                check_range(p.y, "/position_m/y", -1.0e6, 1.0e6, true)?;
+            }
+            (None, Some(g)) => {
+                check_range(g.lat, "/position/lat", -90.0, 90.0, true)?;
+                check_range(g.lon, "/position/lon", -180.0, 180.0, true)?;
+            }
+            (Some(_), Some(_)) => {
+                return Err(option(
+                    "/position",
+                    "give position_m or position (lat/lon), not both".into(),
+                ))
+            }
+            (None, None) => {
+                return Err(bad(
+                    "/position_m",
+                    "missing field `position_m` (or `position` as lat/lon)",
+                ))
+            }
+        }
+        let speed = match (self.velocity_mps, self.course_deg, self.speed_mps) {
+            (Some(v), None, None) => {
+                check_range(v.x, "/velocity_mps/x", -1.0e6, 1.0e6, true)?;
+                check_range(v.y, "/velocity_mps/y", -1.0e6, 1.0e6, true)?;
+                Some(("/velocity_mps", v.x.hypot(v.y)))
+            }
+            (None, Some(c), Some(u)) => {
+                check_range(c, "/course_deg", 0.0, 360.0, true)?;
+                check_range(u, "/speed_mps", 0.0, MAX_OBSTACLE_SPEED_MPS, true)?;
+                None
+            }
+            (None, None, None) => None,
+            (Some(_), _, _) => {
+                return Err(option(
+                    "/velocity_mps",
+                    "give velocity_mps or course_deg and speed_mps, not both".into(),
+                ))
+            }
+            (None, None, Some(_)) => return Err(bad("/course_deg", "speed_mps needs course_deg")),
+            (None, Some(_), None) => return Err(bad("/speed_mps", "course_deg needs speed_mps")),
+        };
+        if let Some((pointer, speed)) = speed {
+            if speed > MAX_OBSTACLE_SPEED_MPS {
+                return Err(option(
+                    pointer,
+                    format!(
+                        "the obstacle moves at {speed:.2} m/s, faster than the limit of \
+                         {MAX_OBSTACLE_SPEED_MPS} m/s"
+                    ),
+                ));
+            }
+        }
+        if let Some(t) = self.at_s {
+            check_range(t, "/at_s", 0.0, 1.0e6, true)?;
+        }
+        Ok(())
+    }
+
+    /// The update in the simulation's grid frame, on a mission at `location`.
+    pub fn to_sim(&self, location: &Location) -> Result<TrackUpdate, RequestError> {
+        let geo_needed = |pointer: &str| {
+            RequestError::new(
+                ErrorKind::InvalidOption,
+                pointer,
+                "lat/lon and course need a georeferenced grid; give position_m and velocity_mps \
+                 in the grid frame",
+            )
+        };
+        let position_m = match (self.position_m, self.position) {
+            (Some(p), _) => Point2::new(p.x, p.y),
+            (None, Some(g)) => {
+                let Some(georef) = &location.georef else {
+                    return Err(geo_needed("/position"));
+                };
+                let (x, y) = georef.to_map(g.into());
+                let (sx, sy) = location.sim_of(PointM { x_m: x, y_m: y });
+                Point2::new(sx, sy)
+            }
+            (None, None) => unreachable!("validated"),
+        };
+        let velocity_mps = match (self.velocity_mps, self.course_deg, self.speed_mps) {
+            (Some(v), _, _) => Some(Vector2::new(v.x, v.y)),
+            (None, Some(course), Some(speed)) => {
+                let Some(georef) = &location.georef else {
+                    return Err(geo_needed("/course_deg"));
+                };
+                // The course's direction on the grid: where a point a little
+                // way along it lands (meridians converge off the central one).
+                let here = self.position.map(LatLon::from).unwrap_or_else(|| {
+                    let p = location.point_of_sim(position_m.x, position_m.y);
+                    georef.to_geo(p.x_m, p.y_m)
+                });
+                let ahead = crate::grid::geo::destination(here, course, 10.0);
+                let (a, b) = (georef.to_map(here), georef.to_map(ahead));
+                let (dx, dy) = (b.0 - a.0, -(b.1 - a.1));
+                let n = dx.hypot(dy);
+                Some(Vector2::new(dx, dy) / n * speed)
+            }
+            _ => None,
+        };
+        Ok(TrackUpdate {
+            id: self.id.clone(),
+            position_m,
+            velocity_mps,
+            at_s: self.at_s,
+        })
+    }
 }
 
 /// A message to the client.
@@ -342,7 +500,7 @@ pub enum ServerMessage {
         id: String,
         grid: GridSummary,
         plan: Box<PlanOutcome>,
-        parameters: RunParameters,
+        parameters: Box<RunParameters>,
         time_scale: f64,
         state_every: u32,
     },

@@ -14,7 +14,9 @@ use super::obstacles::{validate_obstacle, ObstacleInput, StaticEventInput};
 use super::plan::PlanResult;
 use super::plan::{OptionsInput, MAX_CLEARANCE_CELLS};
 use crate::plan::{Budget, PlannerKind};
+use crate::sim::colreg::ColregParams;
 use crate::sim::dwa::DwaParams;
+use crate::sim::estimate::{EstimatorParams, Sensing};
 use crate::sim::obstacles::MovingObstacle;
 use crate::sim::vehicle::VehicleParams;
 use crate::sim::{
@@ -133,6 +135,28 @@ pub struct SimRequest {
     /// (offline runs only; default 0: asked every tick).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hold_s: Option<f64>,
+    /// How every obstacle without its own `sensing` is sensed (default:
+    /// the controller sees them as they are).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "super::objects::optional"
+    )]
+    pub sensing: Option<Sensing>,
+    /// The contact estimator's noise settings.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "super::objects::optional"
+    )]
+    pub estimator: Option<EstimatorParams>,
+    /// The COLREG behaviour's settings.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "super::objects::optional"
+    )]
+    pub colreg: Option<ColregParams>,
 }
 
 fn invalid(pointer: impl Into<String>, detail: impl Into<String>) -> RequestError {
@@ -166,6 +190,9 @@ impl SimRequest {
             stall_progress_m: self.stall_progress_m.or(base.stall_progress_m),
             max_recoveries: self.max_recoveries.or(base.max_recoveries),
             hold_s: self.hold_s.or(base.hold_s),
+            sensing: self.sensing.or(base.sensing),
+            estimator: self.estimator.or(base.estimator),
+            colreg: self.colreg.or(base.colreg),
         }
     }
 
@@ -260,6 +287,23 @@ impl SimRequest {
         dwa.validate().map_err(|(name, v)| {
             invalid(
                 format!("/dwa/{name}"),
+                format!("{name} is out of range: {v}"),
+            )
+        })?;
+        if let Some(sensing) = &request.sensing {
+            super::obstacles::validate_sensing(sensing, "/sensing")?;
+        }
+        let estimator = request.estimator.unwrap_or_default();
+        estimator.validate().map_err(|(name, v)| {
+            invalid(
+                format!("/estimator/{name}"),
+                format!("{name} is out of range: {v}"),
+            )
+        })?;
+        let colreg = request.colreg.unwrap_or_default();
+        colreg.validate().map_err(|(name, v)| {
+            invalid(
+                format!("/colreg/{name}"),
                 format!("{name} is out of range: {v}"),
             )
         })?;
@@ -494,6 +538,9 @@ impl SimRequest {
                 stall_progress_m,
                 max_recoveries,
                 hold_s,
+                sensing: request.sensing,
+                estimator,
+                colreg,
             },
         };
         Ok((setup, location))

@@ -8,6 +8,7 @@
 
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
+import { mkdirSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
 import { launchBrowser, near, pixelAtCell, root, startServer, streamText, viewerPage } from "./helpers.mjs";
 
@@ -559,6 +560,68 @@ test("console: zones are selected, reshaped and deleted, painting and zones undo
   await page.keyboard.press("z");
   assert.equal(await S(() => window.viewer.S.zones.length), 1);
   assert.equal(await S(() => window.viewer.S.zones[0].length), 3);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("a traffic case loads from its file and runs: each contact's role on the map, its estimate's 2σ ellipse, and the COLREG report", async () => {
+  const { page, errors } = await viewerPage(browser, base);
+  // A /simulate body as `evaluate traffic --dump` writes one: open water,
+  // a sensed vessel crossing from starboard on a collision course (we
+  // give way), its track ending past the meeting.
+  const rows = Array.from({ length: 21 }, () => ".".repeat(60));
+  const request = {
+    grid: { rows }, start: { x: 2, y: 10 }, goal: { x: 57, y: 10 }, max_time_s: 200,
+    obstacles: [{ id: "vessel-1", radius_m: 0.6,
+      track: [{ t_s: 0, position_m: { x: 24, y: 35.5 } }, { t_s: 100, position_m: { x: 24, y: -64.5 } }],
+      sensing: { position_sigma_m: 0.4, period_s: 1, seed: 5 } }],
+  };
+  mkdirSync(join(root, "test-output"), { recursive: true });
+  const file = join(root, "test-output", "traffic-case-0001.json");
+  writeFileSync(file, JSON.stringify(request));
+  await page.setInputFiles("#file", file);
+  await page.waitForFunction(() => window.viewer.S.width === 60);
+  await page.selectOption("#speed", "10");
+  await page.click("#simulate");
+  // In the encounter: the label names the role, and the estimate's
+  // ellipse is drawn where the server puts it.
+  await page.waitForFunction(() => {
+    const s = window.viewer.S.session;
+    return s && s.obstacles.some((o) => o.role === "crossing_give_way" && o.estimate);
+  }, null, { timeout: 60000 });
+  // Paused, so that what is drawn is what the page holds.
+  await page.click("#pause");
+  await page.waitForTimeout(400);
+  const seen = await page.evaluate(() => {
+    const o = window.viewer.S.session.obstacles.find((x) => x.estimate);
+    return { role: o.role, e: o.estimate, labels: window.viewer.S.drawnObstacles.map((d) => d.role) };
+  });
+  assert.equal(seen.role, "crossing_give_way");
+  assert.ok(seen.labels.includes("crossing_give_way"), JSON.stringify(seen.labels));
+  // Pixels on the ellipse's major axis, 2σ either side of the estimate's
+  // centre (metres are cells here), in its colour.
+  const r = 2 * seen.e.sigma_major_m;
+  assert.ok(r > 0.3, `2σ = ${r}`);
+  for (const side of [1, -1]) {
+    const x = seen.e.position_m.x + side * r * Math.cos(seen.e.sigma_angle_rad);
+    const y = seen.e.position_m.y + side * r * Math.sin(seen.e.sigma_angle_rad);
+    const around = [];
+    for (const dx of [-0.15, 0, 0.15]) for (const dy of [-0.15, 0, 0.15]) around.push(await pixelAtCell(page, x - 0.5 + dx, y - 0.5 + dy));
+    // The estimate's amber (#ffd166), anti-aliased over the dark water.
+    const amber = ([r, g, b]) => r >= 170 && g >= 140 && b <= 130 && r - b >= 70;
+    assert.ok(around.some(amber), `no ellipse pixel near (${x}, ${y}): ${JSON.stringify(around)}`);
+  }
+  await page.click("#pause");
+  await ended(page);
+  // The report: one row, the role and the verdict the summary carries.
+  const summary = await page.evaluate(() => window.viewer.S.session.summary.colreg);
+  assert.ok(summary.length >= 1);
+  await page.waitForFunction(() => !document.getElementById("colreg").hidden);
+  const rowsShown = await page.locator("#colreg tbody tr").allInnerTexts();
+  assert.equal(rowsShown.length, summary.length);
+  assert.match(rowsShown[0], /vessel-1/);
+  assert.match(rowsShown[0], /crossing give way/i);
+  assert.match(rowsShown[0], summary[0].complied ? /\byes\b/ : /\bno\b/);
   assert.deepEqual(errors, []);
   await page.close();
 });

@@ -558,15 +558,31 @@ async fn the_largest_answers_to_clients_that_never_read_are_let_go() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn placing_and_writing_a_large_answer_stop_at_the_deadline() {
     let _serial = serial().await;
-    // A deadline that the decoding and the search meet (a tenth of a second
-    // here) and the answer does not: classic A*'s path along a
-    // georeferenced serpentine, 492 000 points, takes about a second to
-    // place on the Earth and as long to write.
-    let deadline = Duration::from_millis(600);
-    let server = Binary::start(&["--plan-deadline-ms", "600"]);
+    // A deadline that the decoding and the search meet (a tenth of the
+    // work) and the answer does not: classic A*'s path along a
+    // georeferenced serpentine, 492 000 points, takes most of the work to
+    // place on the Earth and to write. The work is measured first, with the
+    // default deadline (the answer's headers come once it is written), so
+    // that the deadline falls after the search on any machine.
     let mut body: Value = serde_json::from_str(&serpentine(SERPENTINE_CORRIDORS)).unwrap();
     body["grid"]["georef"] = json!({"origin": {"lat": 36.6, "lon": -122.2}, "resolution_m": 10});
     body["planners"] = json!(["astar"]);
+    let whole = {
+        let server = Binary::start(&[]);
+        let t = Instant::now();
+        let res = reqwest::Client::new()
+            .post(format!("http://{}/api/v1/plan", server.addr))
+            .header("content-type", "application/json")
+            .body(body.to_string())
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(res.status().as_u16(), 200);
+        t.elapsed()
+    };
+    let deadline = (whole * 2 / 5).max(Duration::from_millis(150));
+    eprintln!("the whole answer takes {whole:?}; the deadline: {deadline:?}");
+    let server = Binary::start(&["--plan-deadline-ms", &deadline.as_millis().to_string()]);
     let t = Instant::now();
     let res = reqwest::Client::new()
         .post(format!("http://{}/api/v1/plan", server.addr))
@@ -805,9 +821,13 @@ async fn sessions_hold_no_more_memory_than_they_reserve() {
     survived(server, "missions up to the sessions' memory").await;
 }
 
-/// The plan deadline with default flags, and the 10 % an answer may take past it.
+/// The plan deadline with default flags (an answer may take 10 % past it).
 const PLAN_DEADLINE: Duration = Duration::from_millis(5_000);
-const DEADLINE_SLACK: Duration = Duration::from_millis(500);
+/// The plan deadline of the tests whose heavy requests must outlast it:
+/// short enough that they do on a fast machine too (24 999 slivers across
+/// every row take 1.5 s there, the short ones 0.4 s).
+const HEAVY_DEADLINE: Duration = Duration::from_millis(800);
+const HEAVY_DEADLINE_FLAG: &str = "800";
 
 /// The compute threads' work a stopped request may leave after its answer.
 const FREED_WITHIN: Duration = Duration::from_millis(100);
@@ -861,6 +881,31 @@ async fn stage_attack(
     kind: &str,
     rss_bound: u64,
 ) -> Duration {
+    stage_attack_within(
+        server,
+        name,
+        body,
+        copies,
+        status,
+        kind,
+        rss_bound,
+        PLAN_DEADLINE,
+    )
+    .await
+}
+
+/// [`stage_attack`] on a server started with `deadline` as its plan deadline.
+#[allow(clippy::too_many_arguments)]
+async fn stage_attack_within(
+    server: &Binary,
+    name: &str,
+    body: &str,
+    copies: usize,
+    status: u16,
+    kind: &str,
+    rss_bound: u64,
+    deadline: Duration,
+) -> Duration {
     let addr = server.addr.clone();
     let before = server.rss_bytes();
     let attacks: Vec<_> = (0..copies)
@@ -878,7 +923,7 @@ async fn stage_attack(
         let (s, k, took) = a.await.unwrap();
         assert_eq!((s, k.as_str()), (status, kind), "{name}");
         assert!(
-            took <= PLAN_DEADLINE + DEADLINE_SLACK,
+            took <= deadline + deadline / 10,
             "{name}: answered after {took:?}"
         );
         slowest = slowest.max(took);
@@ -895,7 +940,7 @@ async fn stage_attack(
     );
     assert_eq!(small.0, 200, "{name}: the small plan got {}", small.0);
     assert!(
-        small.2 < PLAN_DEADLINE,
+        small.2 < deadline,
         "{name}: the small plan took {:?}",
         small.2
     );
@@ -1023,13 +1068,13 @@ fn zigzag_plan() -> String {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
     let _serial = serial().await;
-    let server = Binary::start(&[]);
+    let server = Binary::start(&["--plan-deadline-ms", HEAVY_DEADLINE_FLAG]);
     // A 20 000-vertex ring 300 cells across (before: 25 s of a thread),
     // and 99 999 vertices 1800 cells across: burned in well under a second.
     for (n, r) in [(20_000, 150.0), (99_999, 900.0)] {
         let zone = json!({"type": "Polygon", "coordinates": [ring_round(1024.0, 1024.0, r, n)]});
         let body = open_map_with(zone);
-        let took = stage_attack(
+        let took = stage_attack_within(
             &server,
             &format!("a {n}-vertex ring"),
             &body,
@@ -1037,9 +1082,10 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
             200,
             "",
             request_bound(&body, 1),
+            HEAVY_DEADLINE,
         )
         .await;
-        assert!(took < PLAN_DEADLINE, "{took:?}");
+        assert!(took < HEAVY_DEADLINE, "{took:?}");
     }
     // 24 999 thin slivers (4 positions each), 200 rows tall: burned in time.
     let slivers = |tall: f64| {
@@ -1057,7 +1103,7 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
         open_map_with(json!({"type": "MultiPolygon", "coordinates": polygons}))
     };
     let short = slivers(200.0);
-    let took = stage_attack(
+    let took = stage_attack_within(
         &server,
         "24 999 short slivers",
         &short,
@@ -1065,13 +1111,14 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
         200,
         "",
         request_bound(&short, 1),
+        HEAVY_DEADLINE,
     )
     .await;
-    assert!(took < PLAN_DEADLINE, "{took:?}");
+    assert!(took < HEAVY_DEADLINE, "{took:?}");
     // The same across every row (before: about 45 minutes of a thread):
     // more than the deadline allows, stopped at it, two at once.
     let tall = slivers(1900.0);
-    stage_attack(
+    stage_attack_within(
         &server,
         "24 999 slivers across every row",
         &tall,
@@ -1079,12 +1126,13 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
         503,
         DEADLINE,
         request_bound(&tall, 2),
+        HEAVY_DEADLINE,
     )
     .await;
     // A zigzag of 99 993 edges, each across every row: more work than the
     // deadline allows, stopped at it, two at once.
     let zigzag = zigzag_plan();
-    stage_attack(
+    stage_attack_within(
         &server,
         "a zigzag across every row",
         &zigzag,
@@ -1092,6 +1140,7 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
         503,
         DEADLINE,
         request_bound(&zigzag, 2),
+        HEAVY_DEADLINE,
     )
     .await;
     survived(server, "heavy zones on 2048²").await;
@@ -1129,7 +1178,7 @@ async fn a_million_positions_are_refused_while_they_stream() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_flood_behind_busy_threads_is_bounded_in_bytes_and_expires() {
     let _serial = serial().await;
-    let server = Binary::start(&[]);
+    let server = Binary::start(&["--plan-deadline-ms", HEAVY_DEADLINE_FLAG]);
     let addr = server.addr.clone();
     // Both threads busy to the deadline.
     let heavy = zigzag_plan();
@@ -1166,7 +1215,7 @@ async fn a_flood_behind_busy_threads_is_bounded_in_bytes_and_expires() {
         most_queued = most_queued.max(readyz(&addr).await["queued_body_bytes"].as_u64().unwrap());
         for w in wave {
             let (s, kind, took) = w.await.unwrap();
-            assert!(took <= PLAN_DEADLINE + DEADLINE_SLACK, "{took:?}");
+            assert!(took <= HEAVY_DEADLINE + HEAVY_DEADLINE / 10, "{took:?}");
             statuses.push((s, kind));
         }
     }
@@ -1189,7 +1238,7 @@ async fn a_flood_behind_busy_threads_is_bounded_in_bytes_and_expires() {
     }
     let (s, _, took) = small.await.unwrap();
     assert_eq!(s, 200, "the small plan queued behind the busy threads");
-    assert!(took < PLAN_DEADLINE + DEADLINE_SLACK, "{took:?}");
+    assert!(took < HEAVY_DEADLINE + HEAVY_DEADLINE / 10, "{took:?}");
     assert!(threads_free(&addr).await <= Duration::from_secs(1));
     let grown = server.peak_rss_bytes().saturating_sub(before);
     eprintln!("peak memory grew {} MiB under the flood", grown >> 20);

@@ -244,6 +244,96 @@ fn a_closed_output_pipe_ends_quietly() {
 }
 
 #[test]
+fn evaluate_traffic_reports_its_rates_and_dumps_every_case_as_a_request() {
+    let dir = std::env::temp_dir().join(format!("auv-traffic-dump-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = bin()
+        .args([
+            "evaluate",
+            "traffic",
+            "--seed",
+            "3",
+            "--count",
+            "7",
+            "--threads",
+            "2",
+            "--json",
+        ])
+        .arg("--dump")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let results = v["results"].as_array().unwrap();
+    assert_eq!((v["cases"].as_u64(), results.len()), (Some(7), 7));
+    // Every encounter is counted under its role, once.
+    let encounters: usize = results
+        .iter()
+        .map(|r| r["encounters"].as_array().unwrap().len())
+        .sum();
+    let by_role: u64 = v["compliance"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|r| r["encounters"].as_u64().unwrap())
+        .sum();
+    assert_eq!(by_role as usize, encounters);
+    let collided = results.iter().filter(|r| r["collided"] == true).count();
+    assert_eq!(v["collisions"], collided);
+    // Four open-water maps, then the three built-in ones, in turn.
+    assert_eq!(v["open_water_cases"], 4);
+    // Each dump is a /simulate body that runs as the case did.
+    let mut dumped: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    dumped.sort();
+    assert_eq!(dumped.len(), 7);
+    assert!(dumped[0].ends_with("case-0001.json"), "{dumped:?}");
+    let replay = bin()
+        .args(["simulate", "--json"])
+        .arg(&dumped[0])
+        .output()
+        .unwrap();
+    assert!(
+        replay.status.success(),
+        "{}",
+        String::from_utf8_lossy(&replay.stderr)
+    );
+    let replayed: Value = serde_json::from_slice(&replay.stdout).unwrap();
+    assert_eq!(
+        replayed["summary"]["end_reason"], results[0]["end_reason"],
+        "the dump replays as the case ran"
+    );
+    assert_eq!(
+        replayed["summary"]["min_obstacle_clearance_m"],
+        results[0]["min_separation_m"]
+    );
+    // And the text report names every role.
+    let text = bin()
+        .args(["evaluate", "traffic", "--seed", "3", "--count", "7"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(text.stdout).unwrap();
+    for role in [
+        "head_on",
+        "overtaking",
+        "being_overtaken",
+        "crossing_give_way",
+        "crossing_stand_on",
+    ] {
+        assert!(text.contains(role), "{text}");
+    }
+    assert!(text.contains("traffic suite, seed 3: 7 cases"), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn evaluate_runs_a_generated_suite_and_reports_rates() {
     let run = |json: bool| {
         let mut cmd = bin();

@@ -12,26 +12,26 @@ use futures_util::{SinkExt, StreamExt};
 use serde_json::{json, Value};
 use tokio_tungstenite::tungstenite::Message;
 
-type Ws =
+pub(crate) type Ws =
     tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
 
 /// Every wait in these tests is bounded by this.
 const WAIT: Duration = Duration::from_secs(30);
 
 /// A session socket on the server.
-async fn connect(server: &LoopbackServer) -> Ws {
+pub(crate) async fn connect(server: &LoopbackServer) -> Ws {
     let (ws, _) = tokio_tungstenite::connect_async(format!("ws://{}/api/v1/sessions", server.addr))
         .await
         .unwrap();
     ws
 }
 
-async fn send(ws: &mut Ws, v: Value) {
+pub(crate) async fn send(ws: &mut Ws, v: Value) {
     ws.send(Message::Text(v.to_string().into())).await.unwrap();
 }
 
 /// The next text frame as JSON, every server message checked against the protocol schema.
-async fn next(ws: &mut Ws) -> Value {
+pub(crate) async fn next(ws: &mut Ws) -> Value {
     loop {
         let m = tokio::time::timeout(WAIT, ws.next())
             .await
@@ -61,7 +61,7 @@ async fn close_frame(ws: &mut Ws) -> tokio_tungstenite::tungstenite::protocol::C
 }
 
 /// Reads until a frame of `kind` (returning it and everything before it).
-async fn until(ws: &mut Ws, kind: &str) -> (Value, Vec<Value>) {
+pub(crate) async fn until(ws: &mut Ws, kind: &str) -> (Value, Vec<Value>) {
     let mut seen = Vec::new();
     loop {
         let v = next(ws).await;

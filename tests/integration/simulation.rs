@@ -416,6 +416,7 @@ impl auv_planner::sim::control::LocalController for StandStill {
             admissible: 1,
             chosen_dynamic_gap_m: f64::INFINITY,
             lookahead: ctx.path.lookahead(0.0),
+            cruise_mps: 0.0,
         }
     }
     fn admissible(

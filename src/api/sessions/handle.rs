@@ -143,7 +143,7 @@ impl Session {
                     id: self.id.clone(),
                     grid,
                     plan: Box::new(sim.plan().clone()),
-                    parameters,
+                    parameters: Box::new(parameters),
                     time_scale,
                     state_every,
                 })
@@ -190,6 +190,28 @@ impl Session {
                 match live.sim.add_obstacle(obstacle) {
                     Ok(()) => self.flush().await,
                     Err(e) => self.error(e).await,
+                }
+            }
+            ClientMessage::UpdateObstacle { update } => {
+                let live = self.live.as_mut().expect("checked above");
+                let update = match update.to_sim(&live.location) {
+                    Ok(u) => u,
+                    Err(e) => return self.send(&ServerMessage::error(&e)).await,
+                };
+                match live.sim.update_obstacle(update) {
+                    Ok(()) => Ok(()),
+                    Err(refused) => {
+                        let e = crate::wire::RequestError::new(
+                            crate::wire::ErrorKind::InvalidOption,
+                            if refused.field.is_empty() {
+                                String::new()
+                            } else {
+                                format!("/{}", refused.field)
+                            },
+                            refused.detail,
+                        );
+                        self.send(&ServerMessage::error(&e)).await
+                    }
                 }
             }
             ClientMessage::RemoveObstacle { id } => {

@@ -53,6 +53,8 @@ struct Mover {
     /// The vehicle's radius plus the obstacle's, m.
     reach_m: f64,
     appear_at_s: f64,
+    /// Stood on for: counts only on contact, not in the score.
+    keep_course: bool,
 }
 
 struct Rollout {
@@ -230,6 +232,9 @@ impl Dwa {
             } else {
                 enough
             };
+            if m.keep_course && d > 0.0 {
+                continue;
+            }
             if d < dyn_gap {
                 dyn_gap = d;
             }
@@ -237,15 +242,17 @@ impl Dwa {
         Some((gap, dyn_gap))
     }
 
-    /// Takes this tick's moving obstacles.
+    /// Takes this tick's moving obstacles, as the controller knows them:
+    /// an uncertain contact's reach is widened by its uncertainty.
     fn see(&mut self, ctx: &ControlContext<'_>) {
         self.movers.clear();
-        self.movers.extend(ctx.obstacles.iter().map(|o| Mover {
-            at: o.position_at(ctx.t_s),
-            velocity: o.velocity(),
-            speed_mps: o.speed_mps(),
-            reach_m: ctx.vehicle.radius_m + o.radius_m,
-            appear_at_s: o.appear_at_s,
+        self.movers.extend(ctx.contacts.iter().map(|c| Mover {
+            at: c.position_m,
+            velocity: c.velocity_mps,
+            speed_mps: c.velocity_mps.norm(),
+            reach_m: ctx.vehicle.radius_m + c.radius_m + c.uncertainty_m,
+            appear_at_s: c.appear_at_s,
+            keep_course: c.keep_course,
         }));
         // Where each is at each roll-out step (the same for every command).
         let p = &self.params;
@@ -403,6 +410,12 @@ impl LocalController for Dwa {
                 (corner_speed * corner_speed + brake(d)).sqrt()
             })
             .fold(v.max_surge_mps.min(brake(goal_distance).sqrt()), f64::min);
+        let cruise_mps = target_speed;
+        // A manoeuvre's speed is a ceiling on the route's.
+        let manoeuvre = ctx.manoeuvre;
+        let target_speed = manoeuvre
+            .and_then(|m| m.speed_mps)
+            .map_or(target_speed, |cap| target_speed.min(cap));
         // Slowing for a corner or the goal, the target is a speed over
         // ground along the track: through the water, that is more against
         // a head current and less with a following one. Cruising, it is
@@ -458,7 +471,14 @@ impl LocalController for Dwa {
         // look-ahead's bearing at full speed: the even samples straddle it,
         // and a vehicle holding a bow between them would slow down to make
         // its course good instead of turning onto it.
-        if let Some(rate) = crab_yaw_rate(ctx, lookahead, p.horizon_s) {
+        // On a manoeuvre's course, the turn that ends on it over the
+        // horizon instead: between two even samples the vehicle would hold
+        // a few degrees off it. (Either is one sample more than the cost
+        // model counts, as a current's crab sample always was.)
+        let steer_rate = manoeuvre
+            .and_then(|m| m.course_rad)
+            .map(|c| wrap_angle(c - s.heading_rad) / p.horizon_s);
+        if let Some(rate) = steer_rate.or_else(|| crab_yaw_rate(ctx, lookahead, p.horizon_s)) {
             yaw_rates.push(rate.clamp(r_lo, r_hi));
         }
         for &rate in &yaw_rates {
@@ -508,10 +528,12 @@ impl LocalController for Dwa {
                         r.end.heading_rad
                     }
                 };
-                let heading = if (target - end).norm() < 1e-9 {
-                    1.0
-                } else {
-                    1.0 - wrap_angle(bearing - course).abs() / std::f64::consts::PI
+                // Flying a manoeuvre's course, the course is the target.
+                let steer = manoeuvre.and_then(|m| m.course_rad);
+                let heading = match steer {
+                    Some(c) => 1.0 - wrap_angle(c - course).abs() / std::f64::consts::PI,
+                    None if (target - end).norm() < 1e-9 => 1.0,
+                    None => 1.0 - wrap_angle(bearing - course).abs() / std::f64::consts::PI,
                 };
                 // Clearance beyond what is required, saturating at its cap (a
                 // wide berth is not better than enough); a moving obstacle
@@ -523,11 +545,16 @@ impl LocalController for Dwa {
                 let clearance = static_term.min(dynamic_term);
                 let speed = 1.0 - (r.end.surge_mps - target_speed).abs() / v.max_surge_mps;
                 let path = 1.0 - path_distance.min(p.path_distance_cap_m) / p.path_distance_cap_m;
+                // Off the route on a manoeuvre's course, the route's terms
+                // would only pull the vehicle back before it is clear.
+                // Slowing for one, progress would only push it on.
+                let route = if steer.is_some() { 0.0 } else { 1.0 };
+                let onward = if manoeuvre.is_some() { 0.0 } else { 1.0 };
                 let score = p.heading_weight * heading
                     + p.clearance_weight * clearance
                     + p.speed_weight * speed
-                    + p.path_weight * path
-                    + p.progress_weight * progress;
+                    + route * p.path_weight * path
+                    + onward * p.progress_weight * progress;
                 candidates.push((score, cmd, r));
             }
         }
@@ -563,6 +590,7 @@ impl LocalController for Dwa {
                 admissible,
                 chosen_dynamic_gap_m: gap,
                 lookahead,
+                cruise_mps,
             },
             None => match escape() {
                 Some((command, gap)) => ControlOutput {
@@ -570,6 +598,7 @@ impl LocalController for Dwa {
                     admissible: 0,
                     chosen_dynamic_gap_m: gap,
                     lookahead,
+                    cruise_mps,
                 },
                 None => ControlOutput {
                     command: hold_station(ctx).unwrap_or(Command {
@@ -583,6 +612,7 @@ impl LocalController for Dwa {
                     admissible: 0,
                     chosen_dynamic_gap_m: f64::INFINITY,
                     lookahead,
+                    cruise_mps,
                 },
             },
         };
