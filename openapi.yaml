@@ -1427,12 +1427,15 @@ components:
     Limits:
       type: object
       additionalProperties: false
-      required: [max_grid_cells, max_body_bytes, max_obstacles, max_obstacle_speed_mps, max_clearance_cells, max_mission_s, max_offline_mission_s, max_ticks, max_sessions, max_messages_per_s, plan_deadline_ms, simulate_deadline_ms]
+      required: [max_grid_cells, max_body_bytes, max_obstacles, max_obstacle_speed_mps, max_track_points, max_update_age_s, max_pending_updates, max_clearance_cells, max_mission_s, max_offline_mission_s, max_ticks, max_sessions, max_messages_per_s, plan_deadline_ms, simulate_deadline_ms]
       properties:
         max_grid_cells: { type: integer, minimum: 1, description: "Largest grid, cells (`--max-grid-cells`)." }
         max_body_bytes: { type: integer, minimum: 1, description: "Largest request body, bytes (`--max-body-bytes`)." }
         max_obstacles: { type: integer, minimum: 0, description: "Most moving obstacles in one simulation or session (`--max-obstacles`)." }
         max_obstacle_speed_mps: { type: number, exclusiveMinimum: 0, description: Fastest moving obstacle, m/s. }
+        max_track_points: { type: integer, minimum: 1, description: "Most points of a moving obstacle's `track`." }
+        max_update_age_s: { type: number, exclusiveMinimum: 0, description: "Oldest a track update's `at_s` may be, s before the mission's time." }
+        max_pending_updates: { type: integer, minimum: 1, description: "Track updates a session holds for its next tick (a paused session's)." }
         max_clearance_cells: { type: number, exclusiveMinimum: 0, description: "Largest hull radius plus safety margin, in cells: `max_clearance_cells · resolution_m` metres on a grid." }
         max_mission_s: { type: number, exclusiveMinimum: 0, description: "Longest live mission (a session's `max_time_s`), s." }
         max_offline_mission_s: { type: number, exclusiveMinimum: 0, description: "Longest offline simulation (`POST /api/v1/simulate`, `max_time_s`), s." }

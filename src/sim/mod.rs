@@ -171,6 +171,11 @@ impl Simulation {
             + samples * std::mem::size_of::<TrajectorySample>()
             + ticks * std::mem::size_of::<Point2<f64>>()
             + self.obstacles.len() * OBSTACLE_BYTES
+            + self
+                .obstacles
+                .iter()
+                .map(|o| o.track.len() * std::mem::size_of::<obstacles::TrackPoint>())
+                .sum::<usize>()
             + self.current.samples() * CURRENT_SAMPLE_BYTES
             + self
                 .pending_static

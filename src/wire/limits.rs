@@ -15,6 +15,12 @@ pub struct Limits {
     pub max_obstacles: usize,
     /// Fastest moving obstacle, m/s.
     pub max_obstacle_speed_mps: f64,
+    /// Most points of a moving obstacle's track.
+    pub max_track_points: usize,
+    /// Oldest a track update's `at_s` may be, s before the mission's time.
+    pub max_update_age_s: f64,
+    /// Track updates a session holds for its next tick (a paused one's).
+    pub max_pending_updates: usize,
     /// Largest hull radius plus safety margin, in cells of the grid
     /// (`max_clearance_cells · resolution_m` metres).
     pub max_clearance_cells: f64,
@@ -53,6 +59,9 @@ impl Limits {
             max_body_bytes: c.max_body_bytes,
             max_obstacles: c.max_obstacles,
             max_obstacle_speed_mps: super::obstacles::MAX_OBSTACLE_SPEED_MPS,
+            max_track_points: super::obstacles::MAX_TRACK_POINTS,
+            max_update_age_s: crate::sim::MAX_UPDATE_AGE_S,
+            max_pending_updates: crate::sim::MAX_PENDING_UPDATES,
             max_clearance_cells: super::options::MAX_CLEARANCE_CELLS,
             max_mission_s: super::simulate::MAX_LIVE_MISSION_S,
             max_offline_mission_s: super::simulate::MAX_MISSION_S,

@@ -1036,6 +1036,9 @@ async fn the_limits_are_the_ones_requests_are_held_to() {
     assert_eq!(l["max_clearance_cells"], 32.0);
     assert_eq!(l["max_mission_s"], 3600.0);
     assert_eq!(l["max_obstacle_speed_mps"], 10.0);
+    assert_eq!(l["max_track_points"], 1000);
+    assert_eq!(l["max_update_age_s"], 60.0);
+    assert_eq!(l["max_pending_updates"], 1024);
     // Just inside and just past the hull's bound, on 0.5 m cells.
     let hull = |radius_m: f64| {
         json!({"grid": {"rows": vec![".".repeat(80); 80]}, "resolution_m": 0.5,

@@ -350,6 +350,23 @@ fn targets(f: &BTreeMap<String, Value>) -> Vec<Target> {
         ),
         met: arrived && wall_s < 20.0,
     });
+    let tracked = column(f, "simulation/dwa_step_tracked", "estimator and DWA step");
+    let tracked_us = value(at(&tracked, "10"));
+    out.push(Target {
+        asks: "one DWA step with 10 noisy tracked contacts, the estimator included, in at most \
+               120 µs"
+            .into(),
+        measured: text(at(&tracked, "10")).to_string(),
+        met: tracked_us <= 120.0,
+    });
+    let traffic = column(f, "simulation/traffic", "wall time");
+    // One row: the thousand cases.
+    let traffic_s = value(traffic[0].1);
+    out.push(Target {
+        asks: "`evaluate traffic --count 1000` in under 2 minutes on 2 cores".into(),
+        measured: text(traffic[0].1).to_string(),
+        met: traffic_s < 120.0,
+    });
     out
 }
 
