@@ -23,7 +23,8 @@
 //!     [`HEAD_ON_NARROW_DEG`]), else the route shifted to starboard as far
 //!     as there is room (Rule 9);
 //!   - give-way: a starboard turn of at least `min_turn_deg`, or else a
-//!     slowdown to half speed or less, whose straight course passes the
+//!     slowdown (a stop first, then to a quarter or half of the speed:
+//!     the plainest first), whose straight course passes the
 //!     pass distance clear and never crosses ahead of the contact (its
 //!     course line is crossed, if at all, after it has passed);
 //!   - stand-on and being overtaken: course and speed are kept (the route
@@ -331,7 +332,7 @@ pub fn choose(
         let n = ((hi - lo) / step).floor() as usize;
         (0..=n).map(move |k| lo + step * k as f64)
     };
-    let slows = [0.5, 0.25, 0.0];
+    let slows = [0.0, 0.25, 0.5];
     match role {
         Role::HeadOn | Role::CrossingGiveWay => {
             // Aimed a little past the minimum, so that the turn as flown

@@ -195,12 +195,25 @@ impl Simulation {
                             ),
                             // No room to turn: the paper's offset for a
                             // head-on vessel, the DWA for a crossing one.
-                            None if role == Role::HeadOn => (
-                                Phase::Passing,
-                                Action::PassOffset,
-                                self.head_on_offset(&c, limit),
-                                None,
-                            ),
+                            // (Rule 9), and half speed to let it by.
+                            None if role == Role::HeadOn => {
+                                let half = Choice {
+                                    action: Action::PassOffset,
+                                    manoeuvre: Manoeuvre {
+                                        course_rad: None,
+                                        speed_mps: Some(0.5 * self.state.surge_mps),
+                                    },
+                                    predicted_cpa_m: e.cpa_distance_m,
+                                    compliant: false,
+                                    turn_deg: 0.0,
+                                };
+                                (
+                                    Phase::Acting(half),
+                                    Action::PassOffset,
+                                    self.head_on_offset(&c, limit),
+                                    None,
+                                )
+                            }
                             None => (
                                 Phase::Passing,
                                 Action::Avoid,

@@ -388,12 +388,13 @@ fn the_traffic_suite_never_collides_and_keeps_the_rules() {
             100.0 * *ok as f64 / *n as f64
         );
     }
-    // The targets are no collision that a held command could have avoided,
-    // and compliance of 95 % head-on and give-way, 90 % stand-on. Measured
-    // (seed 2026): one avoidable collision (case 676: four vessels in the
-    // 30 × 30 map, one first fixed 5 m off while the vehicle gives way to
-    // two others), head-on 88.0 %, give-way 94.0 %, stand-on 96.9 %. Until
-    // the targets are met, these floors keep a change from losing ground.
+    // The targets: no collision that a held command could have avoided,
+    // compliance of 95 % head-on and give-way, 90 % stand-on. Measured
+    // (seed 2026): give-way 96.2 %, stand-on 96.8 %, met; head-on 89.1 %
+    // and one avoidable collision (case 676: four vessels in the 30 × 30
+    // map, one first fixed 5 m off, every 2 s, while the vehicle gives way
+    // to two others), not yet. Until they are, these floors keep a change
+    // from losing ground.
     assert!(
         collisions.len() <= 1,
         "avoidable collisions: {collisions:?}"
@@ -403,12 +404,12 @@ fn the_traffic_suite_never_collides_and_keeps_the_rules() {
         ok as f64 / n as f64
     };
     assert!(
-        rate(Role::HeadOn) >= 0.87,
+        rate(Role::HeadOn) >= 0.88,
         "head-on {:.3}",
         rate(Role::HeadOn)
     );
     assert!(
-        rate(Role::CrossingGiveWay) >= 0.93,
+        rate(Role::CrossingGiveWay) >= 0.95,
         "give-way {:.3}",
         rate(Role::CrossingGiveWay)
     );
