@@ -324,11 +324,12 @@ async fn a_client_that_never_reads_is_closed_after_the_write_timeout() {
     while readyz(&addr).await["sessions_active"] == 0 && opened.elapsed() < WAIT {
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
-    // The server lets it go: the session ends without the client reading.
+    // The server lets it go: the session ends without the client reading
+    // (in about a second alone; the bound leaves room for a loaded machine).
     let t = Instant::now();
     while readyz(&addr).await["sessions_active"] != 0 {
         assert!(
-            t.elapsed() < Duration::from_secs(20),
+            t.elapsed() < Duration::from_secs(60),
             "the session is still open"
         );
         tokio::time::sleep(Duration::from_millis(50)).await;

@@ -132,7 +132,9 @@ fn run_all(cases: Vec<TrafficCase>, settings: &SimRequest) -> Vec<Ran> {
     let next = std::sync::atomic::AtomicUsize::new(0);
     let cases = &cases;
     let mut ran: Vec<(usize, Ran)> = std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..2)
+        // One thread: the suite shares the machine with the other tests
+        // (timing ones among them) for its 40 s.
+        let workers: Vec<_> = (0..1)
             .map(|_| {
                 scope.spawn(|| {
                     let mut mine = Vec::new();
