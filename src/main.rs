@@ -321,6 +321,32 @@ fn describe(e: &wire::RequestError) -> String {
 }
 
 /// `done/total what` over the same line of a terminal's standard error.
+/// A progress bar of `total` items on standard error, when it is a terminal.
+fn progress_bar(what: &'static str, total: usize) -> impl Fn(usize) + Sync {
+    let interactive = std::io::stderr().is_terminal();
+    move |done: usize| {
+        if interactive {
+            progress_line(what, done, total);
+        }
+    }
+}
+
+/// A suite's report: as JSON, or as its table.
+fn print_report<R: serde::Serialize + std::fmt::Display>(
+    report: &R,
+    json: bool,
+) -> Result<(), String> {
+    if json {
+        outln!(
+            "{}",
+            serde_json::to_string(report).map_err(|e| e.to_string())?
+        );
+    } else {
+        out!("{report}");
+    }
+    Ok(())
+}
+
 fn progress_line(what: &str, done: usize, total: usize) {
     const WIDTH: usize = 30;
     let filled = (done * WIDTH).checked_div(total).unwrap_or(WIDTH);
@@ -570,24 +596,10 @@ fn evaluate(args: EvaluateArgs) -> Result<(), String> {
     };
     let missions = suite::generate(&config)?;
     let total = missions.len();
-    let interactive = std::io::stderr().is_terminal();
-    let progress = move |done: usize| {
-        if interactive {
-            progress_line("missions", done, total);
-        }
-    };
+    let progress = progress_bar("missions", total);
     let results =
         suite::run(&missions, &config.settings, threads, &progress).map_err(|e| describe(&e))?;
-    let report = suite::SuiteReport::of(config.seed, results);
-    if args.json {
-        outln!(
-            "{}",
-            serde_json::to_string(&report).map_err(|e| e.to_string())?
-        );
-    } else {
-        out!("{report}");
-    }
-    Ok(())
+    print_report(&suite::SuiteReport::of(config.seed, results), args.json)
 }
 
 fn evaluate_traffic(
@@ -615,24 +627,10 @@ fn evaluate_traffic(
         }
     }
     let total = cases.len();
-    let interactive = std::io::stderr().is_terminal();
-    let progress = move |done: usize| {
-        if interactive {
-            progress_line("cases", done, total);
-        }
-    };
+    let progress = progress_bar("cases", total);
     let results =
         traffic::run(&cases, &config.settings, threads, &progress).map_err(|e| describe(&e))?;
-    let report = traffic::TrafficReport::of(config.seed, results);
-    if args.json {
-        outln!(
-            "{}",
-            serde_json::to_string(&report).map_err(|e| e.to_string())?
-        );
-    } else {
-        out!("{report}");
-    }
-    Ok(())
+    print_report(&traffic::TrafficReport::of(config.seed, results), args.json)
 }
 
 fn simulate(args: SimulateArgs) -> Result<(), String> {

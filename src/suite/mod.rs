@@ -204,16 +204,32 @@ pub fn run(
     threads: usize,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<MissionResult>, RequestError> {
+    run_each(missions, threads, progress, |m| run_mission(m, settings))
+        .into_iter()
+        .collect()
+}
+
+/// `work` on every item, on `threads` threads, the results in the items'
+/// order: each thread takes the next item left. `progress` is called after
+/// each item with the number done.
+pub fn run_each<T: Sync, R: Send>(
+    items: &[T],
+    threads: usize,
+    progress: &(dyn Fn(usize) + Sync),
+    work: impl Fn(&T) -> R + Sync,
+) -> Vec<R> {
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
-    // Each thread takes the next mission and keeps its own results.
-    let mut ran: Vec<(usize, Result<MissionResult, RequestError>)> = std::thread::scope(|scope| {
+    // Each thread keeps its own results, with the items' indices.
+    let mut ran: Vec<(usize, R)> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads.max(1))
             .map(|_| {
                 scope.spawn(|| {
                     let mut mine = Vec::new();
-                    while let Some(m) = missions.get(next.fetch_add(1, Ordering::Relaxed)) {
-                        mine.push((m.index, run_mission(m, settings)));
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(item) = items.get(i) else { break };
+                        mine.push((i, work(item)));
                         progress(done.fetch_add(1, Ordering::Relaxed) + 1);
                     }
                     mine
@@ -222,9 +238,9 @@ pub fn run(
             .collect();
         workers
             .into_iter()
-            .flat_map(|w| w.join().expect("a mission thread panicked"))
+            .flat_map(|w| w.join().expect("a suite thread panicked"))
             .collect()
     });
-    ran.sort_by_key(|(index, _)| *index);
+    ran.sort_by_key(|(i, _)| *i);
     ran.into_iter().map(|(_, r)| r).collect()
 }

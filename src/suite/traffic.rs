@@ -23,7 +23,6 @@
 
 use std::collections::BTreeMap;
 use std::fmt;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 
 use nalgebra::{Point2, Rotation2, Vector2};
@@ -187,6 +186,10 @@ impl Water {
         }
     }
 
+    fn open(&self) -> bool {
+        self.field.is_none()
+    }
+
     /// Whether a vessel of radius `r` can go straight from `a` to `b`.
     fn free(&self, a: Point2<f64>, b: Point2<f64>, r: f64) -> bool {
         let Some(field) = &self.field else {
@@ -332,12 +335,6 @@ fn vessel(
     })
 }
 
-impl Water {
-    fn open(&self) -> bool {
-        self.field.is_none()
-    }
-}
-
 /// How one case ended.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TrafficResult {
@@ -408,28 +405,9 @@ pub fn run(
     threads: usize,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<TrafficResult>, RequestError> {
-    let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
-    let mut ran: Vec<(usize, Result<TrafficResult, RequestError>)> = std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..threads.max(1))
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut mine = Vec::new();
-                    while let Some(c) = cases.get(next.fetch_add(1, Ordering::Relaxed)) {
-                        mine.push((c.index, run_case(c, settings)));
-                        progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-                    }
-                    mine
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|w| w.join().expect("a traffic case thread panicked"))
-            .collect()
-    });
-    ran.sort_by_key(|(index, _)| *index);
-    ran.into_iter().map(|(_, r)| r).collect()
+    super::run_each(cases, threads, progress, |c| run_case(c, settings))
+        .into_iter()
+        .collect()
 }
 
 /// Compliance with one role.

@@ -129,52 +129,29 @@ struct Ran {
 }
 
 fn run_all(cases: Vec<TrafficCase>, settings: &SimRequest) -> Vec<Ran> {
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let cases = &cases;
-    let mut ran: Vec<(usize, Ran)> = std::thread::scope(|scope| {
-        // One thread: the suite shares the machine with the other tests
-        // (timing ones among them) for its 40 s.
-        let workers: Vec<_> = (0..1)
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut mine = Vec::new();
-                    while let Some(case) =
-                        cases.get(next.fetch_add(1, std::sync::atomic::Ordering::Relaxed))
-                    {
-                        let setup = case
-                            .request(settings)
-                            .validate(
-                                &Limits {
-                                    max_cells: u64::MAX,
-                                },
-                                usize::MAX,
-                            )
-                            .expect("a generated case is valid");
-                        let (grid, vehicle) = (setup.grid.clone(), setup.vehicle);
-                        let mut sim = Simulation::new(setup);
-                        sim.run();
-                        mine.push((
-                            case.index,
-                            Ran {
-                                case: case.clone(),
-                                grid,
-                                vehicle,
-                                trajectory: sim.trajectory().to_vec(),
-                                summary: sim.summary(),
-                            },
-                        ));
-                    }
-                    mine
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|w| w.join().unwrap())
-            .collect()
-    });
-    ran.sort_by_key(|(i, _)| *i);
-    ran.into_iter().map(|(_, r)| r).collect()
+    // One thread: the suite shares the machine with the other tests
+    // (timing ones among them) for its 40 s.
+    auv_planner::suite::run_each(&cases, 1, &|_| {}, |case| {
+        let setup = case
+            .request(settings)
+            .validate(
+                &Limits {
+                    max_cells: u64::MAX,
+                },
+                usize::MAX,
+            )
+            .expect("a generated case is valid");
+        let (grid, vehicle) = (setup.grid.clone(), setup.vehicle);
+        let mut sim = Simulation::new(setup);
+        sim.run();
+        Ran {
+            case: case.clone(),
+            grid,
+            vehicle,
+            trajectory: sim.trajectory().to_vec(),
+            summary: sim.summary(),
+        }
+    })
 }
 
 /// The samples of an encounter's span.
