@@ -824,6 +824,9 @@ components:
               passed: { type: boolean }
               detail: { type: string }
         complied: { type: boolean }
+        not_judged:
+          type: string
+          description: "Why the role's own rule could not be judged (a head-on vessel gone before the closest approach): the record has no Rule 14 check, counts in no compliance rate, and `complied` is Rule 8's alone."
     EstimateView:
       type: object
       additionalProperties: false

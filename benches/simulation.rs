@@ -83,6 +83,7 @@ fn dwa_step(c: &mut Criterion) {
             velocity_mps: o.velocity(),
             radius_m: o.radius_m,
             uncertainty_m: 0.0,
+            speed_doubt_mps: 0.0,
             appear_at_s: 0.0,
             keep_course: false,
         })
@@ -185,6 +186,7 @@ fn dwa_step(c: &mut Criterion) {
                     velocity_mps: e.velocity_mps,
                     radius_m: o.radius_m,
                     uncertainty_m: params.widening_m(&e),
+                    speed_doubt_mps: 0.0,
                     appear_at_s: 0.0,
                     keep_course: false,
                 });

@@ -323,7 +323,8 @@ export function renderColreg(records) {
     const failed = r.checks.filter((c) => !c.passed).map((c) => `rule ${c.rule}: ${c.detail}`);
     return `<tr class="${r.complied ? "ok" : "failed"}"><td>${esc(r.obstacle_id)}</td><td>${say(r.role)}</td>` +
       `<td>${say(r.action)}</td><td>${lengthText(r.min_separation_m)}</td>` +
-      `<td>${r.complied ? "yes" : "no"}</td><td>${esc(failed.join("; "))}</td></tr>`;
+      `<td>${r.complied ? "yes" : "no"}</td>` +
+      `<td>${esc(failed.concat(r.not_judged ? [`not judged: ${r.not_judged}`] : []).join("; "))}</td></tr>`;
   }).join("");
 }
 

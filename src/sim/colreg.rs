@@ -494,6 +494,11 @@ pub struct ColregRecord {
     pub min_speed_fraction: f64,
     pub checks: Vec<Check>,
     pub complied: bool,
+    /// Why the role's own rule could not be judged (a head-on vessel gone
+    /// before the closest approach): such a record counts in no
+    /// compliance rate, and `complied` is Rule 8's alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub not_judged: Option<String>,
 }
 
 #[cfg(test)]

@@ -39,6 +39,10 @@ pub struct Contact {
     /// Widening of the safety distance for the estimate's uncertainty
     /// (0 for an obstacle seen as it is), m.
     pub uncertainty_m: f64,
+    /// For a contact whose velocity is not known yet (one position fix):
+    /// how fast it may be moving, m/s (0 once known). The controller keeps
+    /// clear of every place it could reach so over its horizon.
+    pub speed_doubt_mps: f64,
     /// When it appears (the tick's time or before, but for a known
     /// obstacle scheduled to appear later), s.
     pub appear_at_s: f64,

@@ -67,6 +67,8 @@ pub(super) struct ActiveEncounter {
     pub(super) min_separation_m: f64,
     pub(super) cpa_s: f64,
     pub(super) port_at_cpa: bool,
+    /// The last tick its vessel was there, s.
+    pub(super) last_seen_s: f64,
     pub(super) crossed_ahead: bool,
     /// Our signed side of its course line at the last tick.
     pub(super) line_side: Option<f64>,
@@ -262,6 +264,7 @@ impl Simulation {
                 min_separation_m: f64::INFINITY,
                 cpa_s: self.t_s,
                 port_at_cpa: false,
+                last_seen_s: self.t_s,
                 crossed_ahead: false,
                 line_side: None,
                 max_starboard_rad: 0.0,
@@ -455,6 +458,34 @@ impl Simulation {
                         } else {
                             Phase::Acting(choice)
                         }
+                    }
+                }
+                // Back on the route, the contact is a threat again (it
+                // turned, or its estimate moved): the rule's manoeuvre,
+                // chosen afresh, if one meets the rule and the distance
+                // (else the DWA's avoidance goes on).
+                Phase::Resumed => {
+                    let (d, t) = colreg::cpa(&own, &contact);
+                    let due = self.t_s - changed_s >= RENEW_AFTER_S - 1e-9;
+                    let threat = matches!(role, Role::HeadOn | Role::CrossingGiveWay)
+                        && d < limit
+                        && t > 0.0
+                        && t <= self.params.encounter_horizon_s;
+                    match (threat && due)
+                        .then(|| self.choose(role, &c, need_m))
+                        .flatten()
+                        .filter(|choice| choice.compliant)
+                    {
+                        Some(choice) => {
+                            self.active_encounters[k].reached = false;
+                            note = Some((
+                                choice.action,
+                                trigger_now(d, t),
+                                format!("a threat again: {}", describe(&choice)),
+                            ));
+                            Phase::Acting(choice)
+                        }
+                        None => Phase::Resumed,
                     }
                 }
                 other => other,

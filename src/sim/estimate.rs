@@ -104,6 +104,12 @@ impl Default for EstimatorParams {
 }
 
 impl EstimatorParams {
+    /// How fast a contact whose velocity no fix has told yet may be
+    /// moving: `sigmas` times the prior's speed deviation, m/s.
+    pub fn unknown_speed_mps(&self) -> f64 {
+        self.sigmas * self.initial_speed_sigma_mps
+    }
+
     /// The safety distance's widening for an estimate, m.
     pub fn widening_m(&self, e: &Estimate) -> f64 {
         (self.sigmas * e.worst_sigma_m()).min(self.max_widening_m)
@@ -179,6 +185,9 @@ pub struct Kalman {
     pub manoeuvres: u32,
     /// Fixes taken so far.
     pub fixes: u32,
+    /// Whether a fix has told the velocity: one with a velocity, or a
+    /// second position.
+    velocity_known: bool,
 }
 
 /// The estimate at one time.
@@ -238,7 +247,13 @@ impl Kalman {
             t_s: fix.t_s,
             manoeuvres: 0,
             fixes: 1,
+            velocity_known: fix.velocity.is_some(),
         }
+    }
+
+    /// Whether the velocity is known from the fixes, not only the prior.
+    pub fn velocity_known(&self) -> bool {
+        self.velocity_known
     }
 
     /// Time of the last fix, s.
@@ -312,6 +327,7 @@ impl Kalman {
         self.p = 0.5 * (p_new + p_new.transpose());
         self.t_s = fix.t_s;
         self.fixes += 1;
+        self.velocity_known = true;
         manoeuvre
     }
 }
@@ -496,6 +512,35 @@ mod tests {
             "{:?}",
             e.velocity_mps
         );
+    }
+
+    #[test]
+    fn the_velocity_is_known_from_a_second_position_or_a_first_velocity() {
+        let params = EstimatorParams::default();
+        let sonar = Fix {
+            t_s: 0.0,
+            position_m: Point2::new(0.0, 0.0),
+            position_sigma_m: 0.3,
+            velocity: None,
+        };
+        let mut k = Kalman::start(&sonar, Vector2::zeros(), params.initial_speed_sigma_mps);
+        assert!(!k.velocity_known());
+        k.update(
+            &Fix {
+                t_s: 1.0,
+                position_m: Point2::new(1.0, 0.0),
+                ..sonar
+            },
+            &params,
+        );
+        assert!(k.velocity_known());
+        let ais = Fix {
+            velocity: Some((Vector2::new(1.0, 0.0), 0.2)),
+            ..sonar
+        };
+        assert!(Kalman::start(&ais, Vector2::zeros(), 2.0).velocity_known());
+        // Until then it may be going at the prior's 2σ: 2 × 2 m/s.
+        assert_eq!(params.unknown_speed_mps(), 4.0);
     }
 
     #[test]

@@ -39,6 +39,7 @@ impl Simulation {
             if !o.present(t) {
                 continue;
             }
+            a.last_seen_s = t;
             let at = o.position_at(t);
             let r = at - pos;
             let sep = r.norm() - radius - o.radius_m;
@@ -118,7 +119,22 @@ impl Simulation {
         } else {
             1.0
         };
+        // A head-on vessel gone (its track ended, or it was removed) while
+        // the range was still closing never passed: no side to judge.
+        let gone = self
+            .obstacles
+            .iter()
+            .find(|o| o.id == a.id)
+            .is_none_or(|o| !o.present(self.t_s));
+        let not_judged =
+            (a.role == Role::HeadOn && gone && a.cpa_s >= a.last_seen_s - 1e-9).then(|| {
+                format!(
+                    "gone at t = {:.1} s before the closest approach: no pass to judge",
+                    a.last_seen_s
+                )
+            });
         match a.role {
+            Role::HeadOn if not_judged.is_some() => {}
             Role::HeadOn => checks.push(Check {
                 rule: "14".into(),
                 passed: a.port_at_cpa,
@@ -186,6 +202,7 @@ impl Simulation {
             max_starboard_turn_deg: turned_deg,
             min_speed_fraction: fraction,
             checks,
+            not_judged,
         }
     }
 }

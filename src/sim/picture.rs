@@ -236,6 +236,11 @@ impl Simulation {
                     velocity_mps: e.velocity_mps,
                     radius_m: o.radius_m,
                     uncertainty_m: params.widening_m(&e),
+                    speed_doubt_mps: if k.velocity_known() {
+                        0.0
+                    } else {
+                        params.unknown_speed_mps()
+                    },
                     appear_at_s: t,
                     keep_course: false,
                 }
@@ -247,6 +252,7 @@ impl Simulation {
                     velocity_mps: o.velocity(),
                     radius_m: o.radius_m,
                     uncertainty_m: 0.0,
+                    speed_doubt_mps: 0.0,
                     appear_at_s: o.appear_at_s,
                     keep_course: false,
                 }
@@ -258,6 +264,7 @@ impl Simulation {
                     velocity_mps: o.velocity_at(t),
                     radius_m: o.radius_m,
                     uncertainty_m: 0.0,
+                    speed_doubt_mps: 0.0,
                     appear_at_s: t,
                     keep_course: false,
                 }

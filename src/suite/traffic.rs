@@ -358,6 +358,9 @@ pub struct EncounterResult {
     pub complied: bool,
     /// The rules whose checks failed, with what happened.
     pub failed: Vec<String>,
+    /// Why the role's rule could not be judged (then it counts in no rate).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub not_judged: Option<String>,
 }
 
 /// Runs one case to its end.
@@ -392,6 +395,7 @@ pub fn run_case(case: &TrafficCase, settings: &SimRequest) -> Result<TrafficResu
                     .filter(|c| !c.passed)
                     .map(|c| format!("rule {}: {}", c.rule, c.detail))
                     .collect(),
+                not_judged: r.not_judged.clone(),
             })
             .collect(),
     })
@@ -413,9 +417,13 @@ pub fn run(
 /// Compliance with one role.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct RoleRate {
+    /// Encounters judged by the role's rule.
     pub encounters: usize,
     pub complied: usize,
     pub rate: Option<f64>,
+    /// Encounters its rule could not judge (a head-on vessel gone before
+    /// the closest approach), in no rate.
+    pub not_judged: usize,
 }
 
 /// The suite's rates.
@@ -458,6 +466,10 @@ impl TrafficReport {
             let rate = compliance
                 .get_mut(e.role.name())
                 .expect("every role listed");
+            if e.not_judged.is_some() {
+                rate.not_judged += 1;
+                continue;
+            }
             rate.encounters += 1;
             rate.complied += usize::from(e.complied);
         }
@@ -504,16 +516,22 @@ impl fmt::Display for TrafficReport {
             self.reached, self.cases, self.open_water_reached, self.open_water_cases
         )?;
         writeln!(f)?;
-        writeln!(f, "| role              | encounters | complied |   rate |")?;
-        writeln!(f, "|-------------------|-----------:|---------:|-------:|")?;
+        writeln!(
+            f,
+            "| role              | encounters | complied |   rate | not judged |"
+        )?;
+        writeln!(
+            f,
+            "|-------------------|-----------:|---------:|-------:|-----------:|"
+        )?;
         for (role, r) in &self.compliance {
             let rate = r
                 .rate
                 .map_or("—".to_string(), |x| format!("{:.1} %", 100.0 * x));
             writeln!(
                 f,
-                "| {role:<17} | {:>10} | {:>8} | {rate:>6} |",
-                r.encounters, r.complied
+                "| {role:<17} | {:>10} | {:>8} | {rate:>6} | {:>10} |",
+                r.encounters, r.complied, r.not_judged
             )?;
         }
         Ok(())

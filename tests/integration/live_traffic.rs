@@ -378,3 +378,101 @@ fn a_vessel_that_turns_onto_our_path_after_we_passed_its_line_is_avoided_from_it
             .collect::<Vec<_>>()
     );
 }
+
+/// The open-water run with one vessel that appears at t = 10 s at
+/// `(x, y)` a few metres from the vehicle and moves at `(vx, vy)`, fixed
+/// every 2 s without velocity; `prior_sigma_mps` is the estimator's prior
+/// on a new contact's speed.
+fn close_appearance(x: f64, y: f64, vx: f64, vy: f64, prior_sigma_mps: f64) -> (bool, f64) {
+    let rows = vec![".".repeat(60); 21];
+    let request: auv_planner::wire::simulate::SimRequest = serde_json::from_value(json!({
+        "grid": {"rows": rows}, "start": {"x": 2, "y": 10}, "goal": {"x": 57, "y": 10},
+        "estimator": {"initial_speed_sigma_mps": prior_sigma_mps},
+        "obstacles": [{"id": "v", "radius_m": 0.6,
+            "track": [{"t_s": 10.0, "position_m": {"x": x, "y": y}},
+                      {"t_s": 40.0, "position_m": {"x": x + 30.0 * vx, "y": y + 30.0 * vy}}],
+            "sensing": {"position_sigma_m": 0.2, "period_s": 2.0, "seed": 3}}]
+    }))
+    .unwrap();
+    let setup = request
+        .validate(
+            &auv_planner::wire::Limits {
+                max_cells: u64::MAX,
+            },
+            16,
+        )
+        .unwrap();
+    let mut sim = auv_planner::sim::Simulation::new(setup);
+    sim.run();
+    let s = sim.summary();
+    (s.collided, s.min_obstacle_clearance_m.unwrap())
+}
+
+#[test]
+fn a_vessel_first_fixed_a_few_metres_off_is_given_room_before_its_velocity_is_known() {
+    // The vehicle is near x = 11.5 on y = 10.5 at t = 10 s. Each vessel
+    // appears 3–5 m from it, heading across or at it at 0.6–1.2 m/s; its
+    // second fix, the first that tells its velocity, comes 2 s later.
+    let cases = [
+        (5.0, 0.0, -1.2, 0.0),
+        (5.0, 1.5, -1.2, -0.3),
+        (4.0, -2.0, -0.6, 0.6),
+        (3.0, -3.0, 0.0, 1.0),
+        (4.0, 3.0, -0.5, -1.0),
+    ];
+    let mut still_hits = 0;
+    for &(dx, dy, vx, vy) in &cases {
+        let (x, y) = (11.5 + dx, 10.5 + dy);
+        let (collided, gap) = close_appearance(x, y, vx, vy, 2.0);
+        assert!(
+            !collided && gap > 0.0,
+            "vessel from ({x}, {y}) at ({vx}, {vy}) m/s: closest approach {gap:.2} m"
+        );
+        // The same vessel taken for one standing still until its velocity
+        // is known (a prior of almost no speed).
+        let (hit, still_gap) = close_appearance(x, y, vx, vy, 1e-3);
+        still_hits += usize::from(hit);
+        eprintln!(
+            "vessel from ({x}, {y}) at ({vx}, {vy}) m/s: closest approach {gap:.2} m \
+             (taken for still: {still_gap:.2} m)"
+        );
+    }
+    // The geometry is a real threat: taken for still, some are hit.
+    assert!(still_hits >= 1, "no vessel was a threat");
+}
+
+#[test]
+fn a_head_on_vessel_gone_before_the_pass_is_not_judged_and_one_that_passes_is() {
+    // Down our line from the east at 1 m/s: it would meet us near x = 21
+    // at t = 19 s.
+    let record = |track: Value| {
+        let sim = tracked_run(track);
+        let s = sim.summary();
+        assert!(!s.collided);
+        s.colreg
+            .into_iter()
+            .find(|r| r.obstacle_id == "v" && r.role == auv_planner::sim::colreg::Role::HeadOn)
+            .expect("a head-on encounter")
+    };
+    let from = json!({"t_s": 0.0, "position_m": {"x": 40.0, "y": 10.5}});
+    // Its track ends at t = 14 s, 10 m or more off and still closing.
+    let gone = record(json!([from, {"t_s": 14.0, "position_m": {"x": 26.0, "y": 10.5}}]));
+    assert!(
+        gone.not_judged
+            .as_deref()
+            .is_some_and(|why| why.contains("before the closest approach")),
+        "{gone:?}"
+    );
+    let rules: Vec<&str> = gone.checks.iter().map(|c| c.rule.as_str()).collect();
+    assert_eq!(rules, ["8"], "only the distance is judged");
+    assert!(gone.complied);
+    // The same vessel going on past us is judged: port to port.
+    let passed = record(json!([from, {"t_s": 60.0, "position_m": {"x": -20.0, "y": 10.5}}]));
+    assert_eq!(passed.not_judged, None);
+    let rule_14 = passed
+        .checks
+        .iter()
+        .find(|c| c.rule == "14")
+        .expect("Rule 14 judged");
+    assert!(rule_14.passed, "{passed:?}");
+}

@@ -5,7 +5,9 @@
 //! the true tracks, and, for a collision, a search for any command the
 //! vehicle could have held from the moment the threat could be known that
 //! avoids every vessel and every blocked cell. A collision is excused only
-//! when that search proves none exists.
+//! when that search proves none exists. A head-on vessel gone (its track
+//! ended) while the range was still closing never passed: the oracle does
+//! not judge its side, and the report must say the same.
 
 use auv_planner::grid::{Cell, Grid};
 use auv_planner::sim::colreg::{ColregRecord, Role};
@@ -180,16 +182,25 @@ fn oracle_complies(r: &Ran, rec: &ColregRecord) -> Option<bool> {
     match rec.role {
         Role::HeadOn => {
             // Port to port: at the closest approach it is on our port side.
-            let closest = samples
+            let present: Vec<(&&TrajectorySample, (f64, f64))> = samples
                 .iter()
                 .filter_map(|s| truth(o, s.t_s).map(|p| (s, p)))
-                .min_by(|a, b| {
-                    let d = |(s, p): &(&&TrajectorySample, (f64, f64))| {
-                        (p.0 - s.x_m).hypot(p.1 - s.y_m)
-                    };
-                    d(a).total_cmp(&d(b))
-                })?;
-            let (s, p) = closest;
+                .collect();
+            let d = |(s, p): &(&&TrajectorySample, (f64, f64))| (p.0 - s.x_m).hypot(p.1 - s.y_m);
+            let k =
+                (0..present.len()).min_by(|&a, &b| d(&present[a]).total_cmp(&d(&present[b])))?;
+            // Still closing when it was last there, and then gone: it never
+            // passed, and there is no side to judge.
+            let last_t = present[present.len() - 1].0.t_s;
+            let gone_next = r
+                .trajectory
+                .iter()
+                .find(|s| s.t_s > last_t + 1e-9)
+                .is_some_and(|s| truth(o, s.t_s).is_none());
+            if k == present.len() - 1 && gone_next {
+                return None;
+            }
+            let (s, p) = present[k];
             let (hx, hy) = (s.heading_rad.cos(), s.heading_rad.sin());
             Some(hx * (p.1 - s.y_m) - hy * (p.0 - s.x_m) < 0.0)
         }
@@ -334,9 +345,23 @@ fn the_traffic_suite_never_collides_and_keeps_the_rules() {
 
     // Compliance by role, by the oracle.
     let mut by_role: std::collections::BTreeMap<&str, (usize, usize, usize)> = Default::default();
+    let mut not_passed = 0;
     for r in ran.iter().filter(|r| !excluded.contains(&r.case.index)) {
         for rec in &r.summary.colreg {
-            let Some(ok) = oracle_complies(r, rec) else {
+            let verdict = oracle_complies(r, rec);
+            if rec.role != Role::Overtaking {
+                assert_eq!(
+                    verdict.is_none(),
+                    rec.not_judged.is_some(),
+                    "case {}, {}: the report and the oracle disagree on whether it can be judged",
+                    r.case.index,
+                    rec.obstacle_id
+                );
+            }
+            let Some(ok) = verdict else {
+                if rec.role == Role::HeadOn {
+                    not_passed += 1;
+                }
                 continue;
             };
             let e = by_role.entry(rec.role.name()).or_default();
@@ -361,6 +386,9 @@ fn the_traffic_suite_never_collides_and_keeps_the_rules() {
         pct(0.5),
         open.len()
     );
+    eprintln!(
+        "  head-on encounters whose vessel was gone before the pass, not judged: {not_passed}"
+    );
     for (role, (n, ok, agree)) in &by_role {
         eprintln!(
             "  {role}: {ok} of {n} complied ({:.1} %), the report agrees on {agree}",
@@ -368,14 +396,9 @@ fn the_traffic_suite_never_collides_and_keeps_the_rules() {
         );
     }
     // The targets: no collision that a held command could have avoided,
-    // compliance of 95 % head-on and give-way, 90 % stand-on. Measured
-    // (seed 2026): give-way 96.2 %, stand-on 96.8 %, met; head-on 89.1 %
-    // and one avoidable collision (case 676: four vessels in the 30 × 30
-    // map, one first fixed 5 m off, every 2 s, while the vehicle gives way
-    // to two others), not yet. Until they are, these floors keep a change
-    // from losing ground.
+    // compliance of 95 % head-on and give-way, 90 % stand-on.
     assert!(
-        collisions.len() <= 1,
+        collisions.is_empty(),
         "avoidable collisions: {collisions:?}"
     );
     let rate = |role: Role| {
@@ -383,7 +406,7 @@ fn the_traffic_suite_never_collides_and_keeps_the_rules() {
         ok as f64 / n as f64
     };
     assert!(
-        rate(Role::HeadOn) >= 0.88,
+        rate(Role::HeadOn) >= 0.95,
         "head-on {:.3}",
         rate(Role::HeadOn)
     );

@@ -55,6 +55,21 @@ struct Mover {
     appear_at_s: f64,
     /// Stood on for: counts only on contact, not in the score.
     keep_course: bool,
+    /// Its reach grows so fast over the horizon: a contact whose
+    /// velocity is not known yet may be going any way, m/s.
+    growth_mps: f64,
+}
+
+impl Mover {
+    /// The reach `after_s` from the tick (growing until the horizon).
+    #[inline]
+    fn reach_after_m(&self, after_s: f64, horizon_s: f64) -> f64 {
+        if self.growth_mps == 0.0 {
+            self.reach_m
+        } else {
+            self.reach_m + self.growth_mps * after_s.clamp(0.0, horizon_s)
+        }
+    }
 }
 
 struct Rollout {
@@ -223,7 +238,8 @@ impl Dwa {
                 Some(t) => t[j],
                 None => m.at + m.velocity * (tau - ctx.t_s),
             };
-            let reach = m.reach_m + half_dt * (u + m.speed_mps);
+            let reach = m.reach_after_m(tau - ctx.t_s, p.horizon_s)
+                + half_dt * (u + m.speed_mps + m.growth_mps);
             let (dx, dy) = (pos.x - at.x, pos.y - at.y);
             let d2 = dx * dx + dy * dy;
             let far = reach + enough;
@@ -253,6 +269,7 @@ impl Dwa {
             reach_m: ctx.vehicle.radius_m + c.radius_m + c.uncertainty_m,
             appear_at_s: c.appear_at_s,
             keep_course: c.keep_course,
+            growth_mps: c.speed_doubt_mps,
         }));
         // Where each is at each roll-out step (the same for every command).
         let p = &self.params;
@@ -329,7 +346,8 @@ impl Dwa {
                 .map(|k| tau + k as f64 * dt)
                 .find(|&t| {
                     self.movers.iter().filter(|m| t >= m.appear_at_s).any(|m| {
-                        let reach = m.reach_m + 0.5 * dt * m.speed_mps;
+                        let reach = m.reach_after_m(t - ctx.t_s, p.horizon_s)
+                            + 0.5 * dt * (m.speed_mps + m.growth_mps);
                         (at - (m.at + m.velocity * (t - ctx.t_s))).norm_squared() <= reach * reach
                     })
                 })
