@@ -485,7 +485,13 @@ impl Simulation {
                             ));
                             Phase::Acting(choice)
                         }
-                        None => Phase::Resumed,
+                        None => {
+                            // Tried: the next try in RENEW_AFTER_S.
+                            if threat && due {
+                                self.active_encounters[k].changed_s = self.t_s;
+                            }
+                            Phase::Resumed
+                        }
                     }
                 }
                 other => other,
