@@ -829,6 +829,9 @@ const PLAN_DEADLINE: Duration = Duration::from_millis(5_000);
 /// every row take 1.5 s there, the short ones 0.4 s).
 const HEAVY_DEADLINE: Duration = Duration::from_millis(800);
 const HEAVY_DEADLINE_FLAG: &str = "800";
+/// A request that burns in under [`HEAVY_DEADLINE`] on a fast machine may
+/// reach it on a slow day: answered, or stopped there.
+const BURNED_IN_OR_STOPPED: &[(u16, &str)] = &[(200, ""), (503, DEADLINE)];
 
 /// The compute threads' work a stopped request may leave after its answer.
 const FREED_WITHIN: Duration = Duration::from_millis(100);
@@ -887,23 +890,21 @@ async fn stage_attack(
         name,
         body,
         copies,
-        status,
-        kind,
+        &[(status, kind)],
         rss_bound,
         PLAN_DEADLINE,
     )
     .await
 }
 
-/// [`stage_attack`] on a server started with `deadline` as its plan deadline.
-#[allow(clippy::too_many_arguments)]
+/// [`stage_attack`] on a server started with `deadline` as its plan
+/// deadline, each answer one of `answers` (status, problem type).
 async fn stage_attack_within(
     server: &Binary,
     name: &str,
     body: &str,
     copies: usize,
-    status: u16,
-    kind: &str,
+    answers: &[(u16, &str)],
     rss_bound: u64,
     deadline: Duration,
 ) -> Duration {
@@ -920,9 +921,14 @@ async fn stage_attack_within(
     )
     .await;
     let mut slowest = Duration::ZERO;
+    let mut got = Vec::new();
     for a in attacks {
         let (s, k, took) = a.await.unwrap();
-        assert_eq!((s, k.as_str()), (status, kind), "{name}");
+        assert!(
+            answers.contains(&(s, k.as_str())),
+            "{name}: {s} {k}, not one of {answers:?}"
+        );
+        got.push(s);
         assert!(
             took <= deadline + deadline / 10,
             "{name}: answered after {took:?}"
@@ -931,7 +937,7 @@ async fn stage_attack_within(
     }
     let freed = threads_free(&addr).await;
     eprintln!(
-        "{name}: {copies} answered {status} within {slowest:?}, threads free {freed:?} later; \
+        "{name}: {copies} answered {got:?} within {slowest:?}, threads free {freed:?} later; \
          a small plan beside it: {} after {:?}",
         small.0, small.2
     );
@@ -1076,13 +1082,16 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
     for (n, r) in [(20_000, 150.0), (99_999, 900.0)] {
         let zone = json!({"type": "Polygon", "coordinates": [ring_round(1024.0, 1024.0, r, n)]});
         let body = open_map_with(zone);
-        let (status, kind, took) = post_plan_owned(server.addr.clone(), body).await;
-        eprintln!("a {n}-vertex ring: {status} {kind} after {took:?}");
-        assert!(
-            (status, kind.as_str()) == (200, "") || (status, kind.as_str()) == (503, DEADLINE),
-            "a {n}-vertex ring: {status} {kind}"
-        );
-        assert!(took <= HEAVY_DEADLINE + HEAVY_DEADLINE / 10, "{took:?}");
+        stage_attack_within(
+            &server,
+            &format!("a {n}-vertex ring"),
+            &body,
+            1,
+            BURNED_IN_OR_STOPPED,
+            request_bound(&body, 1),
+            HEAVY_DEADLINE,
+        )
+        .await;
     }
     // 24 999 thin slivers (4 positions each), 200 rows tall: burned in time.
     let slivers = |tall: f64| {
@@ -1100,13 +1109,16 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
         open_map_with(json!({"type": "MultiPolygon", "coordinates": polygons}))
     };
     let short = slivers(200.0);
-    let (status, kind, took) = post_plan_owned(server.addr.clone(), short).await;
-    eprintln!("24 999 short slivers: {status} {kind} after {took:?}");
-    assert!(
-        (status, kind.as_str()) == (200, "") || (status, kind.as_str()) == (503, DEADLINE),
-        "24 999 short slivers: {status} {kind}"
-    );
-    assert!(took <= HEAVY_DEADLINE + HEAVY_DEADLINE / 10, "{took:?}");
+    stage_attack_within(
+        &server,
+        "24 999 short slivers",
+        &short,
+        1,
+        BURNED_IN_OR_STOPPED,
+        request_bound(&short, 1),
+        HEAVY_DEADLINE,
+    )
+    .await;
     // The same across every row (before: about 45 minutes of a thread):
     // more than the deadline allows, stopped at it, two at once.
     let tall = slivers(1900.0);
@@ -1115,8 +1127,7 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
         "24 999 slivers across every row",
         &tall,
         2,
-        503,
-        DEADLINE,
+        &[(503, DEADLINE)],
         request_bound(&tall, 2),
         HEAVY_DEADLINE,
     )
@@ -1129,8 +1140,7 @@ async fn heavy_zones_burn_in_time_or_stop_at_the_deadline() {
         "a zigzag across every row",
         &zigzag,
         2,
-        503,
-        DEADLINE,
+        &[(503, DEADLINE)],
         request_bound(&zigzag, 2),
         HEAVY_DEADLINE,
     )
