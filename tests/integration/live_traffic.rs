@@ -309,26 +309,19 @@ async fn lat_lon_and_course_updates_land_where_an_independent_conversion_says() 
     server.stop().await;
 }
 
+/// A `/simulate` body run to its end.
+fn run_request(body: Value) -> auv_planner::sim::Simulation {
+    crate::simulation::run(serde_json::from_value(body).unwrap())
+}
+
 /// A run of the open-water crossing with one sensed vessel on `track`.
 fn tracked_run(track: Value) -> auv_planner::sim::Simulation {
     let rows = vec![".".repeat(70); 21];
-    let request: auv_planner::wire::simulate::SimRequest = serde_json::from_value(json!({
+    run_request(json!({
         "grid": {"rows": rows}, "start": {"x": 2, "y": 10}, "goal": {"x": 67, "y": 10},
         "obstacles": [{"id": "v", "radius_m": 0.6, "track": track,
             "sensing": {"position_sigma_m": 0.2, "period_s": 1.0, "seed": 7}}]
     }))
-    .unwrap();
-    let setup = request
-        .validate(
-            &auv_planner::wire::Limits {
-                max_cells: u64::MAX,
-            },
-            16,
-        )
-        .unwrap();
-    let mut sim = auv_planner::sim::Simulation::new(setup);
-    sim.run();
-    sim
 }
 
 #[test]
@@ -385,25 +378,14 @@ fn a_vessel_that_turns_onto_our_path_after_we_passed_its_line_is_avoided_from_it
 /// on a new contact's speed.
 fn close_appearance(x: f64, y: f64, vx: f64, vy: f64, prior_sigma_mps: f64) -> (bool, f64) {
     let rows = vec![".".repeat(60); 21];
-    let request: auv_planner::wire::simulate::SimRequest = serde_json::from_value(json!({
+    let sim = run_request(json!({
         "grid": {"rows": rows}, "start": {"x": 2, "y": 10}, "goal": {"x": 57, "y": 10},
         "estimator": {"initial_speed_sigma_mps": prior_sigma_mps},
         "obstacles": [{"id": "v", "radius_m": 0.6,
             "track": [{"t_s": 10.0, "position_m": {"x": x, "y": y}},
                       {"t_s": 40.0, "position_m": {"x": x + 30.0 * vx, "y": y + 30.0 * vy}}],
             "sensing": {"position_sigma_m": 0.2, "period_s": 2.0, "seed": 3}}]
-    }))
-    .unwrap();
-    let setup = request
-        .validate(
-            &auv_planner::wire::Limits {
-                max_cells: u64::MAX,
-            },
-            16,
-        )
-        .unwrap();
-    let mut sim = auv_planner::sim::Simulation::new(setup);
-    sim.run();
+    }));
     let s = sim.summary();
     (s.collided, s.min_obstacle_clearance_m.unwrap())
 }

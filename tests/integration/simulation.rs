@@ -16,7 +16,7 @@ use proptest::prelude::*;
 
 const LIMITS: Limits = Limits { max_cells: 1 << 22 };
 
-fn run(request: SimRequest) -> Simulation {
+pub(crate) fn run(request: SimRequest) -> Simulation {
     let mut sim = Simulation::new(request.validate(&LIMITS, 64).expect("valid request"));
     sim.run();
     sim
