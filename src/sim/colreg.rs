@@ -448,7 +448,14 @@ pub fn stand_on_triggered(
     params: &ColregParams,
 ) -> Option<(f64, f64)> {
     let (d, t) = cpa(own, contact);
-    (d < limit_m && t > 0.0 && t <= params.stand_on_tcpa_s).then_some((d, t))
+    risk(d, t, limit_m, params.stand_on_tcpa_s).then_some((d, t))
+}
+
+/// Whether a closest approach of `cpa_m` (centre to centre), `tcpa_s`
+/// from now, is a risk of collision: under `limit_m`, still to come, and
+/// within `horizon_s`.
+pub fn risk(cpa_m: f64, tcpa_s: f64, limit_m: f64, horizon_s: f64) -> bool {
+    cpa_m < limit_m && tcpa_s > 0.0 && tcpa_s <= horizon_s
 }
 
 /// The values an encounter's role or action was decided on.

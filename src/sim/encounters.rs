@@ -58,7 +58,8 @@ pub(super) struct ActiveEncounter {
     pub(super) need_m: f64,
     /// Whether the manoeuvre's course (or speed) was reached.
     pub(super) reached: bool,
-    /// When its phase or action last changed, s.
+    /// When its phase or action last changed (or, back on the route, a
+    /// fresh manoeuvre was last tried for it), s.
     pub(super) changed_s: f64,
     pub(super) start_s: f64,
     pub(super) start_heading_rad: f64,
@@ -144,7 +145,7 @@ impl Simulation {
                 c.velocity_mps,
             );
             let limit = self.vehicle.radius_m + c.radius_m + safety + c.uncertainty_m;
-            let threat = e.cpa_distance_m < limit && e.cpa_time_s <= horizon && e.cpa_time_s > 0.0;
+            let threat = colreg::risk(e.cpa_distance_m, e.cpa_time_s, limit, horizon);
             let current = self.active_encounters.iter().find(|a| &a.id == id);
             let active = current.is_some();
             // Hysteresis: an encounter ends once the obstacle recedes (or is
@@ -468,9 +469,7 @@ impl Simulation {
                     let (d, t) = colreg::cpa(&own, &contact);
                     let due = self.t_s - changed_s >= RENEW_AFTER_S - 1e-9;
                     let threat = matches!(role, Role::HeadOn | Role::CrossingGiveWay)
-                        && d < limit
-                        && t > 0.0
-                        && t <= self.params.encounter_horizon_s;
+                        && colreg::risk(d, t, limit, self.params.encounter_horizon_s);
                     match (threat && due)
                         .then(|| self.choose(role, &c, need_m))
                         .flatten()
