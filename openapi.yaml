@@ -801,7 +801,7 @@ components:
     ColregRecord:
       type: object
       additionalProperties: false
-      required: [obstacle_id, role, action, start_s, end_s, min_separation_m, cpa_s, max_starboard_turn_deg, min_speed_fraction, checks, complied]
+      required: [obstacle_id, role, action, start_s, end_s, max_starboard_turn_deg, min_speed_fraction, checks, complied]
       properties:
         obstacle_id: { type: string }
         role: { $ref: "#/components/schemas/ColregRole" }
@@ -809,7 +809,7 @@ components:
         start_s: { type: number }
         end_s: { type: number }
         triggered_s: { type: number, description: When a stand-on vessel acted. }
-        min_separation_m: { type: number, description: "Closest true approach during the encounter, surface to surface." }
+        min_separation_m: { type: number, description: "Closest true approach during the encounter, surface to surface; absent when its vessel was not there at any tick of it (see not_judged)." }
         cpa_s: { type: number }
         max_starboard_turn_deg: { type: number }
         min_speed_fraction: { type: number }
@@ -826,7 +826,7 @@ components:
         complied: { type: boolean }
         not_judged:
           type: string
-          description: "Why the role's own rule could not be judged (a head-on vessel gone before the closest approach): the record has no Rule 14 check, counts in no compliance rate, and `complied` is Rule 8's alone."
+          description: "Why the role's own rule could not be judged, and the record counts in no compliance rate: a head-on encounter closest at its last tick, its vessel gone or the risk over while the range was still closing, or not passed yet in a live report (no Rule 14 check; `complied` is Rule 8's alone), or a vessel not there at any tick of the encounter while the controller still saw its track (no check, no closest approach)."
     EstimateView:
       type: object
       additionalProperties: false

@@ -491,19 +491,24 @@ pub struct ColregRecord {
     /// When a stand-on vessel acted, s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub triggered_s: Option<f64>,
-    /// Closest true approach during the encounter, surface to surface, m.
-    pub min_separation_m: f64,
+    /// Closest true approach during the encounter, surface to surface, m
+    /// (`None`: its vessel was not there at any tick of it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_separation_m: Option<f64>,
     /// Time of it, s.
-    pub cpa_s: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cpa_s: Option<f64>,
     /// Largest turn to starboard from the course at the start, degrees.
     pub max_starboard_turn_deg: f64,
     /// Lowest speed as a fraction of the speed at the start.
     pub min_speed_fraction: f64,
     pub checks: Vec<Check>,
     pub complied: bool,
-    /// Why the role's own rule could not be judged (a head-on vessel gone
-    /// before the closest approach): such a record counts in no
-    /// compliance rate, and `complied` is Rule 8's alone.
+    /// Why the role's own rule could not be judged: a head-on encounter
+    /// closest at its last tick, its vessel gone or the risk over while the
+    /// range was still closing (`complied` is then Rule 8's alone), or
+    /// a vessel not there at all while the controller still saw its track
+    /// (no check at all). Such a record counts in no compliance rate.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub not_judged: Option<String>,
 }

@@ -29,6 +29,8 @@ const ROOM_AFTER_S: f64 = 2.0;
 /// ... but no farther than this, m, checked this often, m.
 const ROOM_MAX_M: f64 = 12.0;
 const ROOM_STEP_M: f64 = 0.5;
+/// An encounter ends once it has been over this long, s.
+const END_AFTER_S: f64 = 1.0;
 /// A manoeuvre's course counts as reached within this, rad (2°).
 const REACHED_RAD: f64 = 2.0 * std::f64::consts::PI / 180.0;
 
@@ -85,6 +87,8 @@ pub(super) struct ActiveEncounter {
     pub(super) held: bool,
     /// Why not, or what excused it.
     pub(super) held_detail: Option<String>,
+    /// Since when it has been over (receding, or far off), s.
+    pub(super) over_since_s: Option<f64>,
 }
 
 impl Simulation {
@@ -129,6 +133,7 @@ impl Simulation {
         let colreg = self.params.colreg;
         let mut started = Vec::new();
         let mut cleared = Vec::new();
+        let mut ending = Vec::new();
         let seen: Vec<Contact> = self
             .contacts
             .iter()
@@ -158,8 +163,22 @@ impl Simulation {
                 || (!manoeuvred && e.cpa_distance_m > 2.0 * limit);
             if threat && !active {
                 started.push((c.obstacle, *c, e, limit));
-            } else if active && over {
-                cleared.push(id.clone());
+            } else if active {
+                ending.push((id.clone(), over));
+            }
+        }
+        // An encounter ends once it has been over for END_AFTER_S: a
+        // closest approach whose time flips about zero (a vehicle slowed
+        // right down, a noisy track) keeps one encounter, not a new one
+        // every few ticks.
+        for (id, over) in ending {
+            let Some(a) = self.active_encounters.iter_mut().find(|a| a.id == id) else {
+                continue;
+            };
+            if !over {
+                a.over_since_s = None;
+            } else if self.t_s - *a.over_since_s.get_or_insert(self.t_s) >= END_AFTER_S - 1e-9 {
+                cleared.push(id);
             }
         }
         // Encounters whose contact is no longer seen (removed, gone, dropped).
@@ -275,6 +294,7 @@ impl Simulation {
                 start_cte_m: self.tracker.distance_to(own.position),
                 held: true,
                 held_detail: None,
+                over_since_s: None,
             });
             let ev = self.event(EventKind::Encounter);
             ev.obstacle_id = Some(id);
@@ -284,10 +304,14 @@ impl Simulation {
             ev.trigger = Some(trigger);
             ev.detail = detail;
         }
+        if self.active_encounters.iter().any(|a| a.start_s == self.t_s) {
+            // Measured from their first tick.
+            self.observe_encounters(self.t_s);
+        }
         for id in &cleared {
             if let Some(k) = self.active_encounters.iter().position(|a| &a.id == id) {
                 let a = self.active_encounters.remove(k);
-                let record = self.judge(a);
+                let record = self.judge(a, true);
                 self.colreg_records.push(record);
             }
         }
@@ -340,6 +364,29 @@ impl Simulation {
                 })
                 .collect(),
         }
+    }
+
+    /// Whether resuming the route (`resume`) makes no other contact than
+    /// `except` a threat that holding the present motion (`own`) does not:
+    /// a manoeuvre does not end by turning into another vessel's way.
+    fn resume_threatens_none(
+        &self,
+        own: &Motion,
+        resume: &Motion,
+        except: usize,
+        seen: &[Contact],
+    ) -> bool {
+        let safety = self.controller.safety_distance_m();
+        let horizon = self.params.encounter_horizon_s;
+        seen.iter().filter(|o| o.obstacle != except).all(|o| {
+            let m = Self::contact_motion(o);
+            let limit = self.vehicle.radius_m + o.radius_m + safety + o.uncertainty_m;
+            let threat = |us: &Motion| {
+                let (d, t) = colreg::cpa(us, &m);
+                colreg::risk(d, t, limit, horizon)
+            };
+            !threat(resume) || threat(own)
+        })
     }
 
     /// Stand-on triggers, manoeuvres reached, renewed or ended.
@@ -407,7 +454,10 @@ impl Simulation {
                             (None, None) => true,
                         };
                     self.active_encounters[k].reached = reached;
-                    if reached && can_resume(role, &own, &resume, &contact, need_m) {
+                    if reached
+                        && can_resume(role, &own, &resume, &contact, need_m)
+                        && self.resume_threatens_none(&own, &resume, c.obstacle, seen)
+                    {
                         let (d, t) = colreg::cpa(&resume, &contact);
                         note = Some((
                             choice.action,

@@ -394,7 +394,7 @@ impl Simulation {
         }
         self.min_clearance_m = self.min_clearance_m.min(gap);
         if !self.active_encounters.is_empty() {
-            self.observe_encounters();
+            self.observe_encounters(f64::NEG_INFINITY);
         }
 
         if self.tick % u64::from(self.params.sample_every.max(1)) == 0 {

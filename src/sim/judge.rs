@@ -15,8 +15,9 @@ pub const STAND_ON_XTE_M: f64 = 1.0;
 pub const STAND_ON_SPEED_FRACTION: f64 = 0.8;
 
 impl Simulation {
-    /// Measures each active encounter on the true tracks at this tick.
-    pub(super) fn observe_encounters(&mut self) {
+    /// Measures each active encounter that started at or after `since_s`
+    /// on the true tracks at this tick.
+    pub(super) fn observe_encounters(&mut self, since_s: f64) {
         let pos = self.state.position();
         let heading = self.state.heading_rad;
         // Encounters a manoeuvre is flown for, or the route rejoined after one.
@@ -32,7 +33,11 @@ impl Simulation {
         // for a corner it comes back no faster than half the acceleration.
         let ramp_mps = 0.5 * self.vehicle.max_surge_accel_mps2 * self.params.dt_s;
         let radius = self.vehicle.radius_m;
-        for a in &mut self.active_encounters {
+        for a in self
+            .active_encounters
+            .iter_mut()
+            .filter(|a| a.start_s >= since_s)
+        {
             let Some(o) = self.obstacles.iter().find(|o| o.id == a.id) else {
                 continue;
             };
@@ -97,20 +102,24 @@ impl Simulation {
     /// active as they stand.
     pub(super) fn colreg_report(&self) -> Vec<ColregRecord> {
         let mut report = self.colreg_records.clone();
-        report.extend(self.active_encounters.iter().map(|a| self.judge(a.clone())));
+        report.extend(
+            self.active_encounters
+                .iter()
+                .map(|a| self.judge(a.clone(), false)),
+        );
         report
     }
 
     /// Closes every encounter still active (the run ended).
     pub(super) fn close_encounters(&mut self) {
         for a in std::mem::take(&mut self.active_encounters) {
-            let record = self.judge(a);
+            let record = self.judge(a, true);
             self.colreg_records.push(record);
         }
     }
 
-    /// An encounter's record, its checks judged.
-    pub(super) fn judge(&self, a: ActiveEncounter) -> ColregRecord {
+    /// An encounter's record, its checks judged: `ended`, or as it stands.
+    pub(super) fn judge(&self, a: ActiveEncounter, ended: bool) -> ColregRecord {
         let mut checks = Vec::new();
         let min_turn = self.params.colreg.min_turn_deg;
         let turned_deg = a.max_starboard_rad.to_degrees();
@@ -119,21 +128,41 @@ impl Simulation {
         } else {
             1.0
         };
-        // A head-on vessel gone (its track ended, or it was removed) while
-        // the range was still closing never passed: no side to judge.
+        // A head-on vessel gone (its track ended, or it was removed), or
+        // an encounter over, while the range was still closing: it never
+        // passed, and there is no side to judge.
         let gone = self
             .obstacles
             .iter()
             .find(|o| o.id == a.id)
             .is_none_or(|o| !o.present(self.t_s));
-        let not_judged =
-            (a.role == Role::HeadOn && gone && a.cpa_s >= a.last_seen_s - 1e-9).then(|| {
-                format!(
-                    "gone at t = {:.1} s before the closest approach: no pass to judge",
-                    a.last_seen_s
-                )
-            });
+        let seen = a.min_separation_m.is_finite();
+        let not_judged = if !seen {
+            // Only its track's estimate was there: a contact kept after its
+            // vessel had gone, or reported where none was.
+            Some(
+                "its vessel was not there during the encounter, only its track: nothing to judge"
+                    .into(),
+            )
+        } else {
+            // Closest at its last tick: the range was still closing when it
+            // ended, or when its vessel went.
+            (a.role == Role::HeadOn && a.cpa_s >= a.last_seen_s - 1e-9).then(|| {
+                let t = a.last_seen_s;
+                if gone {
+                    format!("gone at t = {t:.1} s before the closest approach: no pass to judge")
+                } else if ended {
+                    format!(
+                        "ended at t = {t:.1} s before the closest approach (the risk was \
+                         gone, the range still closing): no pass to judge"
+                    )
+                } else {
+                    "not passed yet: the range is still closing".to_string()
+                }
+            })
+        };
         match a.role {
+            _ if !seen => {}
             Role::HeadOn if not_judged.is_some() => {}
             Role::HeadOn => checks.push(Check {
                 rule: "14".into(),
@@ -177,14 +206,16 @@ impl Simulation {
             }),
             Role::Overtaking => {}
         }
-        checks.push(Check {
-            rule: "8".into(),
-            passed: a.min_separation_m >= 0.0,
-            detail: format!(
-                "closest approach {:.2} m surface to surface",
-                a.min_separation_m
-            ),
-        });
+        if seen {
+            checks.push(Check {
+                rule: "8".into(),
+                passed: a.min_separation_m >= 0.0,
+                detail: format!(
+                    "closest approach {:.2} m surface to surface",
+                    a.min_separation_m
+                ),
+            });
+        }
         ColregRecord {
             complied: checks.iter().all(|c| c.passed),
             obstacle_id: a.id,
@@ -193,12 +224,8 @@ impl Simulation {
             start_s: a.start_s,
             end_s: self.t_s,
             triggered_s: a.triggered_s,
-            min_separation_m: if a.min_separation_m.is_finite() {
-                a.min_separation_m
-            } else {
-                0.0
-            },
-            cpa_s: a.cpa_s,
+            min_separation_m: seen.then_some(a.min_separation_m),
+            cpa_s: seen.then_some(a.cpa_s),
             max_starboard_turn_deg: turned_deg,
             min_speed_fraction: fraction,
             checks,

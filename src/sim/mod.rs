@@ -343,7 +343,7 @@ impl Simulation {
         // Its encounter ends here, judged on what happened so far.
         if let Some(k) = self.active_encounters.iter().position(|a| a.id == id) {
             let a = self.active_encounters.remove(k);
-            let record = self.judge(a);
+            let record = self.judge(a, true);
             self.colreg_records.push(record);
         }
         self.event(EventKind::ObstacleRemoved).obstacle_id = Some(id.to_string());

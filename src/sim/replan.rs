@@ -221,8 +221,9 @@ impl Simulation {
 }
 
 /// The turn in place of a recovery: towards the path, surge 0, while the
-/// controller finds the turn admissible (else stand still); `None` once the
-/// vehicle faces the path.
+/// controller finds the turn admissible (else stand still, or, when only a
+/// moving obstacle forbids it, leave it to the controller); `None` once
+/// the vehicle faces the path.
 pub(super) fn recovery_turn(
     ctx: &ControlContext<'_>,
     controller: &mut dyn LocalController,
@@ -245,6 +246,19 @@ pub(super) fn recovery_turn(
     };
     if controller.admissible(ctx, turn) {
         Some(turn)
+    } else if !ctx.contacts.is_empty()
+        && controller.admissible(
+            &ControlContext {
+                contacts: &[],
+                ..*ctx
+            },
+            turn,
+        )
+    {
+        // A moving obstacle forbids it, not the blocked cells: standing
+        // still in its way is no answer. The controller's own avoidance
+        // (its escape included) decides, and the turn ends.
+        None
     } else {
         // Brake: in still water to rest, in a current holding station
         // (bow into it, stemming it).

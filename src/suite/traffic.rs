@@ -421,8 +421,8 @@ pub struct RoleRate {
     pub encounters: usize,
     pub complied: usize,
     pub rate: Option<f64>,
-    /// Encounters its rule could not judge (a head-on vessel gone before
-    /// the closest approach), in no rate.
+    /// Encounters its rule could not judge (no pass, or no vessel there:
+    /// see `ColregRecord::not_judged`), in no rate.
     pub not_judged: usize,
 }
 

@@ -271,18 +271,25 @@ fn evaluate_traffic_reports_its_rates_and_dumps_every_case_as_a_request() {
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     let results = v["results"].as_array().unwrap();
     assert_eq!((v["cases"].as_u64(), results.len()), (Some(7), 7));
-    // Every encounter is counted under its role, once.
-    let encounters: usize = results
+    // Every encounter is counted under its role, once: judged, or not.
+    let all: Vec<&Value> = results
         .iter()
-        .map(|r| r["encounters"].as_array().unwrap().len())
-        .sum();
-    let by_role: u64 = v["compliance"]
-        .as_object()
-        .unwrap()
-        .values()
-        .map(|r| r["encounters"].as_u64().unwrap())
-        .sum();
-    assert_eq!(by_role as usize, encounters);
+        .flat_map(|r| r["encounters"].as_array().unwrap())
+        .collect();
+    let count = |field: &str| -> u64 {
+        v["compliance"]
+            .as_object()
+            .unwrap()
+            .values()
+            .map(|r| r[field].as_u64().unwrap())
+            .sum()
+    };
+    let unjudged = all.iter().filter(|e| e["not_judged"].is_string()).count();
+    assert_eq!(count("not_judged") as usize, unjudged);
+    assert_eq!(
+        (count("encounters") + count("not_judged")) as usize,
+        all.len()
+    );
     let collided = results.iter().filter(|r| r["collided"] == true).count();
     assert_eq!(v["collisions"], collided);
     // Four open-water maps, then the three built-in ones, in turn.
