@@ -303,11 +303,8 @@ pub(super) type Collision = (usize, traffic::TrafficMap, String, f64);
 
 /// The oracle's judgement of one seed's suite.
 pub(super) struct Judged {
-    pub ran: Vec<Ran>,
     /// Collisions that some held command would have avoided.
     pub collisions: Vec<Collision>,
-    /// Cases with a collision proven unavoidable.
-    pub excluded: Vec<usize>,
     /// Per role: judged, complied by the oracle, the report agreeing.
     pub by_role: std::collections::BTreeMap<&'static str, (usize, usize, usize)>,
     /// Open-water cases, and those that reached the goal.
@@ -453,9 +450,7 @@ pub(super) fn judge_suite(seed: u64) -> Judged {
     }
     let open = (open.len(), open_reached);
     Judged {
-        ran,
         collisions,
-        excluded,
         by_role,
         open,
     }
