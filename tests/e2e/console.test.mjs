@@ -598,18 +598,29 @@ test("a traffic case loads from its file and runs: each contact's role on the ma
   });
   assert.equal(seen.role, "crossing_give_way");
   assert.ok(seen.labels.includes("crossing_give_way"), JSON.stringify(seen.labels));
-  // Pixels on the ellipse's major axis, 2σ either side of the estimate's
-  // centre (metres are cells here), in its colour.
-  const r = 2 * seen.e.sigma_major_m;
-  assert.ok(r > 0.3, `2σ = ${r}`);
-  for (const side of [1, -1]) {
-    const x = seen.e.position_m.x + side * r * Math.cos(seen.e.sigma_angle_rad);
-    const y = seen.e.position_m.y + side * r * Math.sin(seen.e.sigma_angle_rad);
+  // Pixels on the ellipse (2σ on its axes about the estimate's centre;
+  // metres are cells here) in its colour, about each end of its major
+  // axis: over an arc of the curve longer than one of its dashes and the
+  // gap after it, since a single point may fall in a gap.
+  const [a, b] = [2 * seen.e.sigma_major_m, 2 * seen.e.sigma_minor_m];
+  assert.ok(a > 0.3, `2σ = ${a}`);
+  const [ca, sa] = [Math.cos(seen.e.sigma_angle_rad), Math.sin(seen.e.sigma_angle_rad)];
+  const dashPeriodPx = 8;
+  const scale = await page.evaluate(() => window.viewer.S.view.scale);
+  // The arc's half-angle about an end: its length there is about b·t.
+  const span = Math.min(1.2, (dashPeriodPx / scale / Math.max(b, 1e-3)) * 0.75);
+  // The estimate's amber (#ffd166), anti-aliased over the dark water.
+  const amber = ([r, g, bl]) => r >= 170 && g >= 140 && bl <= 130 && r - bl >= 70;
+  for (const end of [0, Math.PI]) {
     const around = [];
-    for (const dx of [-0.15, 0, 0.15]) for (const dy of [-0.15, 0, 0.15]) around.push(await pixelAtCell(page, x - 0.5 + dx, y - 0.5 + dy));
-    // The estimate's amber (#ffd166), anti-aliased over the dark water.
-    const amber = ([r, g, b]) => r >= 170 && g >= 140 && b <= 130 && r - b >= 70;
-    assert.ok(around.some(amber), `no ellipse pixel near (${x}, ${y}): ${JSON.stringify(around)}`);
+    for (let i = 0; i <= 16; i++) {
+      const t = end - span + (2 * span * i) / 16;
+      const [u, v] = [a * Math.cos(t), b * Math.sin(t)];
+      const x = seen.e.position_m.x + u * ca - v * sa;
+      const y = seen.e.position_m.y + u * sa + v * ca;
+      around.push(await pixelAtCell(page, x - 0.5, y - 0.5));
+    }
+    assert.ok(around.some(amber), `no ellipse pixel about its end at ${end} rad: ${JSON.stringify(around)}`);
   }
   await page.click("#pause");
   await ended(page);
