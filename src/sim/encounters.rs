@@ -126,10 +126,16 @@ impl Simulation {
         }
     }
 
+    /// The centre distance under which a contact's closest approach is a
+    /// risk of collision: both hulls, the controller's safety distance and
+    /// the estimate's widening, m.
+    fn risk_limit_m(&self, c: &Contact) -> f64 {
+        self.vehicle.radius_m + c.radius_m + self.controller.safety_distance_m() + c.uncertainty_m
+    }
+
     pub(super) fn update_encounters(&mut self) {
         let (own, course) = self.own_motion();
         let horizon = self.params.encounter_horizon_s;
-        let safety = self.controller.safety_distance_m();
         let colreg = self.params.colreg;
         let mut started = Vec::new();
         let mut cleared = Vec::new();
@@ -149,7 +155,7 @@ impl Simulation {
                 c.position_m,
                 c.velocity_mps,
             );
-            let limit = self.vehicle.radius_m + c.radius_m + safety + c.uncertainty_m;
+            let limit = self.risk_limit_m(c);
             let threat = colreg::risk(e.cpa_distance_m, e.cpa_time_s, limit, horizon);
             let current = self.active_encounters.iter().find(|a| &a.id == id);
             let active = current.is_some();
@@ -189,6 +195,7 @@ impl Simulation {
             }
         }
         let was_avoiding = !self.active_encounters.is_empty();
+        let any_started = !started.is_empty();
         for (i, c, e, limit) in started {
             let contact = Self::contact_motion(&c);
             let role = classify(&own, course, &contact);
@@ -304,7 +311,7 @@ impl Simulation {
             ev.trigger = Some(trigger);
             ev.detail = detail;
         }
-        if self.active_encounters.iter().any(|a| a.start_s == self.t_s) {
+        if any_started {
             // Measured from their first tick.
             self.observe_encounters(self.t_s);
         }
@@ -376,11 +383,10 @@ impl Simulation {
         except: usize,
         seen: &[Contact],
     ) -> bool {
-        let safety = self.controller.safety_distance_m();
         let horizon = self.params.encounter_horizon_s;
         seen.iter().filter(|o| o.obstacle != except).all(|o| {
             let m = Self::contact_motion(o);
-            let limit = self.vehicle.radius_m + o.radius_m + safety + o.uncertainty_m;
+            let limit = self.risk_limit_m(o);
             let threat = |us: &Motion| {
                 let (d, t) = colreg::cpa(us, &m);
                 colreg::risk(d, t, limit, horizon)
@@ -394,7 +400,6 @@ impl Simulation {
         let (own, course) = self.own_motion();
         let resume = self.resume_motion();
         let colreg = self.params.colreg;
-        let safety = self.controller.safety_distance_m();
         for k in 0..self.active_encounters.len() {
             let a = &self.active_encounters[k];
             let Some(c) = seen
@@ -406,7 +411,7 @@ impl Simulation {
             };
             let contact = Self::contact_motion(&c);
             let (role, need_m, changed_s) = (a.role, a.need_m, a.changed_s);
-            let limit = self.vehicle.radius_m + c.radius_m + safety + c.uncertainty_m;
+            let limit = self.risk_limit_m(&c);
             let mut note: Option<(Action, Trigger, String)> = None;
             let trigger_now = |d: f64, t: f64| Trigger {
                 cpa_m: d,
