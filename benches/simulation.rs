@@ -86,6 +86,7 @@ fn dwa_step(c: &mut Criterion) {
             speed_doubt_mps: 0.0,
             appear_at_s: 0.0,
             keep_course: false,
+            passing: false,
         })
         .collect();
     // A sampled current over the map: a 40 × 20 grid of 1 m cells, a
@@ -189,6 +190,7 @@ fn dwa_step(c: &mut Criterion) {
                     speed_doubt_mps: 0.0,
                     appear_at_s: 0.0,
                     keep_course: false,
+                    passing: false,
                 });
             }
             let ctx = ControlContext {

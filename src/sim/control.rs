@@ -49,6 +49,11 @@ pub struct Contact {
     /// The vehicle stands on for it (COLREG Rule 17): its clearance does
     /// not score, but a command that meets it is still not admitted.
     pub keep_course: bool,
+    /// A COLREG manoeuvre chosen to pass it is being flown: braking to a
+    /// stop in its way is not the vehicle's way out, flying on is, so the
+    /// wait at rest after a stop does not count it (the roll-out and the
+    /// braking still do).
+    pub passing: bool,
 }
 
 impl Contact {

@@ -578,14 +578,21 @@ impl Simulation {
 
     /// Marks the contacts the vehicle stands on for: the controller does
     /// not score their clearance (Rule 17: course and speed are kept), but
-    /// still never admits a command that meets one.
-    pub(super) fn mark_stand_on(&mut self) {
+    /// still never admits a command that meets one. And those a rule's
+    /// manoeuvre is flown to pass, chosen as meeting the rule and the
+    /// distance: a stop in their way is not the way out, flying on is (a
+    /// head-on turn to starboard crosses the other's line ahead of it, and
+    /// a stop there would wait for it).
+    pub(super) fn mark_contacts(&mut self) {
         for c in &mut self.contacts {
             let id = &self.obstacles[c.obstacle].id;
-            c.keep_course = self
+            let phase = self
                 .active_encounters
                 .iter()
-                .any(|a| &a.id == id && a.phase == Phase::Standing);
+                .find(|a| &a.id == id)
+                .map(|a| a.phase);
+            c.keep_course = phase == Some(Phase::Standing);
+            c.passing = matches!(phase, Some(Phase::Acting(choice)) if choice.compliant);
         }
     }
 

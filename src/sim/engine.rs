@@ -291,7 +291,7 @@ impl Simulation {
         self.apply_updates();
         self.refresh_contacts();
         self.update_encounters();
-        self.mark_stand_on();
+        self.mark_contacts();
         self.tracker.update(self.state.position());
         let ctx = ControlContext {
             t_s: self.t_s,

@@ -243,6 +243,7 @@ impl Simulation {
                     },
                     appear_at_s: t,
                     keep_course: false,
+                    passing: false,
                 }
             } else if o.track.is_empty() {
                 // Known, and known ahead of its appearance.
@@ -255,6 +256,7 @@ impl Simulation {
                     speed_doubt_mps: 0.0,
                     appear_at_s: o.appear_at_s,
                     keep_course: false,
+                    passing: false,
                 }
             } else if o.present(t) {
                 // Known as it is now, never its track ahead.
@@ -267,6 +269,7 @@ impl Simulation {
                     speed_doubt_mps: 0.0,
                     appear_at_s: t,
                     keep_course: false,
+                    passing: false,
                 }
             } else {
                 continue;

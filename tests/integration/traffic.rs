@@ -486,13 +486,8 @@ fn the_traffic_suite_never_collides_and_keeps_the_rules() {
 }
 
 /// The same targets on a second generated suite, the CLI's default seed:
-/// the behaviour is not tuned to one draw. It meets all of them but
-/// head-on, one encounter short: 182 of 192 (94.8 %). The misses are
-/// head-on vessels already set to pass starboard to starboard, a few
-/// metres off, whose line a turn to starboard would cross too close ahead
-/// for the controller's safe stop, and head-on vessels met in cramped maps.
+/// the behaviour is not tuned to one draw.
 #[test]
-#[ignore = "head-on 94.8 % on this seed, under the 95 % target"]
 fn a_second_traffic_suite_never_collides_and_keeps_the_rules() {
     assert_targets(&judge_suite(1));
 }

@@ -15,6 +15,8 @@
 use nalgebra::Point2;
 
 mod params;
+#[cfg(test)]
+mod tests;
 
 pub use params::{tick_cost, DwaParams};
 
@@ -55,6 +57,8 @@ struct Mover {
     appear_at_s: f64,
     /// Stood on for: counts only on contact, not in the score.
     keep_course: bool,
+    /// Passed by a COLREG manoeuvre: not waited for after a stop.
+    passing: bool,
     /// Its reach grows so fast over the horizon: a contact whose
     /// velocity is not known yet may be going any way, m/s.
     growth_mps: f64,
@@ -269,6 +273,7 @@ impl Dwa {
             reach_m: ctx.vehicle.radius_m + c.radius_m + c.uncertainty_m,
             appear_at_s: c.appear_at_s,
             keep_course: c.keep_course,
+            passing: c.passing,
             growth_mps: c.speed_doubt_mps,
         }));
         // Where each is at each roll-out step (the same for every command).
@@ -299,7 +304,8 @@ impl Dwa {
     /// when the vehicle first touches a moving obstacle (s from now), if it
     /// does. A command is admissible when its roll-out and its stop touch
     /// nothing (the DWA's "admissible velocities"; the dwell makes a stop in
-    /// front of an oncoming obstacle no safe stop).
+    /// front of an oncoming obstacle no safe stop, unless a COLREG
+    /// manoeuvre is flown to pass it: see [`super::control::Contact::passing`]).
     fn stop(&self, ctx: &ControlContext<'_>, r: &Rollout, cmd: Command) -> Option<Option<f64>> {
         let p = &self.params;
         let v = ctx.vehicle;
@@ -345,11 +351,15 @@ impl Dwa {
             contact = (1..=dwell_steps)
                 .map(|k| tau + k as f64 * dt)
                 .find(|&t| {
-                    self.movers.iter().filter(|m| t >= m.appear_at_s).any(|m| {
-                        let reach = m.reach_after_m(t - ctx.t_s, p.horizon_s)
-                            + 0.5 * dt * (m.speed_mps + m.growth_mps);
-                        (at - (m.at + m.velocity * (t - ctx.t_s))).norm_squared() <= reach * reach
-                    })
+                    self.movers
+                        .iter()
+                        .filter(|m| t >= m.appear_at_s && !m.passing)
+                        .any(|m| {
+                            let reach = m.reach_after_m(t - ctx.t_s, p.horizon_s)
+                                + 0.5 * dt * (m.speed_mps + m.growth_mps);
+                            (at - (m.at + m.velocity * (t - ctx.t_s))).norm_squared()
+                                <= reach * reach
+                        })
                 })
                 .map(|t| t - ctx.t_s);
         }
