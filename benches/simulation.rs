@@ -260,29 +260,6 @@ fn mission_suite(c: &mut Criterion) {
     group.finish();
 }
 
-/// The traffic suite of `evaluate traffic --count 1000` (seed 1, the
-/// default vehicle), run once on every thread: its wall time and report.
-fn traffic_suite(_: &mut Criterion) {
-    use auv_planner::suite::traffic;
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let config = traffic::TrafficConfig {
-        seed: 1,
-        count: 1000,
-        settings: Default::default(),
-    };
-    let started = Instant::now();
-    let cases = traffic::generate(&config);
-    let results = traffic::run(&cases, &config.settings, threads, &|_| {}).unwrap();
-    let wall_s = started.elapsed().as_secs_f64();
-    let report = traffic::TrafficReport::of(config.seed, results);
-    eprintln!("traffic suite, {wall_s:.1} s on {threads} threads:\n{report}");
-    TRAFFIC.lock().unwrap().replace((report, wall_s, threads));
-}
-
-/// The traffic suite's report, wall time and threads.
-static TRAFFIC: std::sync::Mutex<Option<(auv_planner::suite::traffic::TrafficReport, f64, usize)>> =
-    std::sync::Mutex::new(None);
-
 /// The simulated time of the offline mission.
 static SIMULATED_S: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
 /// The suites' reports: moving obstacles per mission, report, wall time, threads.
@@ -328,46 +305,6 @@ fn figures(_: &mut Criterion) {
         micros(criterion_median_s("dwa_step_10_tracked_contacts", "")),
         micros(criterion_median_s("dwa_step_10_obstacles", "")),
     ]);
-    let table = figures.table(
-        "traffic",
-        "`auv-planner evaluate traffic --count 1000` (seed 1, the default vehicle): 1000 \
-         generated encounters with 1 to 5 vessels each",
-        &[
-            "cases",
-            "collisions",
-            "closest approach p1",
-            "p50",
-            "head-on complied",
-            "give-way complied",
-            "stand-on complied",
-            "open water reached",
-            "wall time",
-        ],
-    );
-    if let Some((report, wall_s, threads)) = TRAFFIC.lock().unwrap().as_ref() {
-        let rate = |role: &str| {
-            report.compliance[role]
-                .rate
-                .map_or_else(|| text("—"), |r| num(r * 100.0, 1, "%"))
-        };
-        table.row(vec![
-            count(report.cases as u64),
-            count(report.collisions as u64),
-            report
-                .separation_p1_m
-                .map_or_else(|| text("—"), |m| num(m, 2, "m")),
-            report
-                .separation_p50_m
-                .map_or_else(|| text("—"), |m| num(m, 2, "m")),
-            rate("head_on"),
-            rate("crossing_give_way"),
-            rate("crossing_stand_on"),
-            report
-                .open_water_reach_rate
-                .map_or_else(|| text("—"), |r| num(r * 100.0, 1, "%")),
-            num(*wall_s, 1, &format!("s on {threads} threads")),
-        ]);
-    }
     let table = figures.table(
         "offline_mission",
         "the whole offline `paper-30x30-lateral` mission (the default vehicle, its plan and a \
@@ -429,12 +366,5 @@ fn figures(_: &mut Criterion) {
     figures.write();
 }
 
-criterion_group!(
-    benches,
-    dwa_step,
-    offline_mission,
-    mission_suite,
-    traffic_suite,
-    figures
-);
+criterion_group!(benches, dwa_step, offline_mission, mission_suite, figures);
 criterion_main!(benches);

@@ -359,12 +359,12 @@ fn targets(f: &BTreeMap<String, Value>) -> Vec<Target> {
         measured: text(at(&tracked, "10")).to_string(),
         met: tracked_us <= 120.0,
     });
-    let traffic = column(f, "simulation/traffic", "wall time");
-    // One row: the thousand cases.
-    let traffic_s = value(traffic[0].1);
+    let traffic = column(f, "traffic/traffic", "wall time");
+    // The CLI's default seed.
+    let traffic_s = value(at(&traffic, "1"));
     out.push(Target {
         asks: "`evaluate traffic --count 1000` in under 2 minutes on 2 cores".into(),
-        measured: text(traffic[0].1).to_string(),
+        measured: text(at(&traffic, "1")).to_string(),
         met: traffic_s < 120.0,
     });
     out
