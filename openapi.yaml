@@ -158,6 +158,8 @@ paths:
       responses:
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Problem"
         "200":
           description: One result per requested planner, in request order.
           content:
@@ -239,6 +241,8 @@ paths:
           $ref: "#/components/responses/Problem"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Problem"
         "408":
           $ref: "#/components/responses/Problem"
         "413":
@@ -343,6 +347,8 @@ paths:
       responses:
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Problem"
         "200":
           description: The mission's trajectory, events and summary.
           content:
@@ -398,6 +404,121 @@ paths:
         "403":
           $ref: "#/components/responses/Problem"
         "426":
+          $ref: "#/components/responses/Problem"
+        "503":
+          $ref: "#/components/responses/Problem"
+  /api/v1/missions:
+    get:
+      summary: List the mission records, newest first
+      operationId: listMissions
+      description: |
+        Every offline `/simulate` run and every live session has a record,
+        kept in memory by default: the last `--max-missions` records
+        (200) or `--max-mission-bytes` (128 MiB, as JSON), the oldest
+        finished ones evicted first. A live mission's state and simulated
+        time are brought up to date at least every second and at every
+        event.
+      parameters:
+        - name: state
+          in: query
+          description: Only missions in these states, comma-separated.
+          schema: { type: string, pattern: "^((running|paused|finished|interrupted|abandoned)(,(running|paused|finished|interrupted|abandoned))*)?$" }
+          example: running,paused
+        - name: limit
+          in: query
+          schema: { type: integer, minimum: 0, maximum: 500, default: 50 }
+        - name: offset
+          in: query
+          schema: { type: integer, minimum: 0, default: 0 }
+      responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "200":
+          description: One page of records.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/MissionList" }
+        "400":
+          $ref: "#/components/responses/Problem"
+        "503":
+          $ref: "#/components/responses/Problem"
+  /api/v1/missions/{id}:
+    get:
+      summary: A mission's record
+      operationId: getMission
+      description: |
+        The request as run (its scenario resolved into it), every setting
+        it used, its events, and once it has ended its summary and
+        trajectory (a live mission's trajectory is empty until then).
+      parameters:
+        - name: id
+          in: path
+          required: true
+          schema: { type: string }
+        - name: max_points
+          in: query
+          description: Thin the trajectory to at most this many samples, evenly spaced, the first and the last kept (at least 2).
+          schema: { type: integer, minimum: 0 }
+      responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "200":
+          description: The record.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/MissionRecord" }
+        "400":
+          $ref: "#/components/responses/Problem"
+        "404":
+          $ref: "#/components/responses/Problem"
+        "503":
+          $ref: "#/components/responses/Problem"
+    delete:
+      summary: Delete a mission's record (not while it runs)
+      operationId: deleteMission
+      parameters:
+        - name: id
+          in: path
+          required: true
+          schema: { type: string }
+      responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Problem"
+        "204":
+          description: Deleted.
+        "400":
+          $ref: "#/components/responses/Problem"
+        "404":
+          $ref: "#/components/responses/Problem"
+        "409":
+          $ref: "#/components/responses/Problem"
+        "503":
+          $ref: "#/components/responses/Problem"
+  /api/v1/missions/{id}/trajectory.csv:
+    get:
+      summary: A mission's trajectory as CSV
+      operationId: getMissionTrajectoryCsv
+      description: |
+        One row a tick: `t_s,x_m,y_m,heading_rad,surge_mps,yaw_rate_radps,commanded_surge_mps,commanded_yaw_rate_radps,planned_heading_rad,cross_track_error_m,mode,lat,lon`
+        (`lat` and `lon` empty off georeferenced grids).
+      parameters:
+        - name: id
+          in: path
+          required: true
+          schema: { type: string }
+      responses:
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "200":
+          description: The trajectory.
+          content:
+            text/csv:
+              schema: { type: string }
+        "400":
+          $ref: "#/components/responses/Problem"
+        "404":
           $ref: "#/components/responses/Problem"
         "503":
           $ref: "#/components/responses/Problem"
@@ -575,10 +696,11 @@ components:
       oneOf:
         - type: object
           additionalProperties: false
-          required: [type, id, grid, plan, parameters, time_scale, state_every]
+          required: [type, id, mission_id, grid, plan, parameters, time_scale, state_every]
           properties:
             type: { const: session }
             id: { type: string }
+            mission_id: { type: string, pattern: "^m-[0-9a-f]{28}$", description: "The mission's record: `GET /api/v1/missions/{mission_id}`." }
             grid: { $ref: "#/components/schemas/GridSummary" }
             plan: { $ref: "#/components/schemas/PlanResult" }
             parameters: { $ref: "#/components/schemas/RunParameters" }
@@ -1040,8 +1162,9 @@ components:
     SimEvent:
       type: object
       additionalProperties: false
-      required: [t_s, kind, position_m]
+      required: [seq, t_s, kind, position_m]
       properties:
+        seq: { type: integer, minimum: 1, description: "The event's number in its mission, from 1, with no gaps." }
         t_s: { type: number, minimum: 0 }
         kind:
           type: string
@@ -1088,11 +1211,77 @@ components:
             - type: string
               enum: [goal_reached, collision, timeout, no_path, stalled, stopped]
             - type: "null"
+    MissionState:
+      type: string
+      enum: [running, paused, finished, interrupted, abandoned]
+      description: "`interrupted`: the server stopped (a restart) while it ran; `abandoned`: its controlling client went away."
+    MissionMap:
+      type: object
+      additionalProperties: false
+      required: [grid, resolution_m, start, goal]
+      properties:
+        scenario: { type: string }
+        grid: { $ref: "#/components/schemas/GridSummary" }
+        resolution_m: { type: number, exclusiveMinimum: 0 }
+        start: { $ref: "#/components/schemas/Cell" }
+        goal: { $ref: "#/components/schemas/Cell" }
+    MissionInfo:
+      type: object
+      additionalProperties: false
+      required: [id, kind, state, map, sim_t_s, started_unix_ms, replica, events]
+      properties:
+        id: { type: string, pattern: "^m-[0-9a-f]{28}$" }
+        kind: { type: string, enum: [offline, live] }
+        state: { $ref: "#/components/schemas/MissionState" }
+        map: { $ref: "#/components/schemas/MissionMap" }
+        sim_t_s: { type: number, minimum: 0 }
+        started_unix_ms: { type: integer, minimum: 0 }
+        ended_unix_ms: { type: integer, minimum: 0 }
+        outcome: { type: string, enum: [goal_reached, collision, timeout, no_path, stalled, stopped] }
+        replica: { type: string, description: "The server that runs or ran it (`--replica`, by default `$HOSTNAME`)." }
+        events: { type: integer, minimum: 0, description: Events recorded so far. }
+    MissionList:
+      type: object
+      additionalProperties: false
+      required: [missions, total, offset, limit]
+      properties:
+        missions:
+          type: array
+          items: { $ref: "#/components/schemas/MissionInfo" }
+        total: { type: integer, minimum: 0, description: Records that match, over all pages. }
+        offset: { type: integer, minimum: 0 }
+        limit: { type: integer, minimum: 0 }
+    MissionRecord:
+      description: A mission's `MissionInfo` fields, with its request, settings, events, summary and trajectory.
+      type: object
+      additionalProperties: false
+      required: [id, kind, state, map, sim_t_s, started_unix_ms, replica, events, request, parameters, event_log, trajectory]
+      properties:
+        id: { type: string, pattern: "^m-[0-9a-f]{28}$" }
+        kind: { type: string, enum: [offline, live] }
+        state: { $ref: "#/components/schemas/MissionState" }
+        map: { $ref: "#/components/schemas/MissionMap" }
+        sim_t_s: { type: number, minimum: 0 }
+        started_unix_ms: { type: integer, minimum: 0 }
+        ended_unix_ms: { type: integer, minimum: 0 }
+        outcome: { type: string, enum: [goal_reached, collision, timeout, no_path, stalled, stopped] }
+        replica: { type: string, description: "The server that runs or ran it (`--replica`, by default `$HOSTNAME`)." }
+        events: { type: integer, minimum: 0, description: Events recorded so far. }
+        request: { $ref: "#/components/schemas/SimRequest" }
+        parameters: { $ref: "#/components/schemas/RunParameters" }
+        event_log:
+          type: array
+          items: { $ref: "#/components/schemas/SimEvent" }
+        summary: { $ref: "#/components/schemas/SimSummary" }
+        trajectory:
+          type: array
+          items: { $ref: "#/components/schemas/TrajectorySample" }
     SimResponse:
       type: object
       additionalProperties: false
       required: [reached_goal, collided, grid, plan, parameters, trajectory, events, summary]
       properties:
+        mission_id: { type: string, pattern: "^m-[0-9a-f]{28}$", description: "The run's record: `GET /api/v1/missions/{mission_id}`." }
         reached_goal: { type: boolean }
         collided: { type: boolean }
         grid: { $ref: "#/components/schemas/GridSummary" }

@@ -53,6 +53,7 @@
 pub mod api;
 pub mod budget;
 pub mod grid;
+pub mod missions;
 pub mod plan;
 pub mod pool;
 pub mod presets;

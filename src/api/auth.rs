@@ -64,18 +64,52 @@ fn presents(headers: &HeaderMap, token: &str) -> bool {
     bearer || subprotocol
 }
 
-/// Refuses `/api/` requests without the configured token (401).
+/// What a request's token lets it do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Access {
+    /// Everything (the token, or no token configured).
+    Full,
+    /// List, read and watch (`--observer-token`): no planning, simulating,
+    /// deleting or commanding.
+    Observer,
+}
+
+/// Refuses `/api/` requests without the configured token (401), and those
+/// with the observer token that would do more than read (403). Marks each
+/// request with its [`Access`].
 pub(super) async fn require_token(
     State(state): State<Arc<AppState>>,
-    request: Request,
+    mut request: Request,
     next: Next,
 ) -> Response {
     let Some(token) = &state.config.token else {
+        request.extensions_mut().insert(Access::Full);
         return next.run(request).await;
     };
     // CORS preflights carry no credentials by design.
     if request.method() == Method::OPTIONS || presents(request.headers(), &token.0) {
+        request.extensions_mut().insert(Access::Full);
         return next.run(request).await;
+    }
+    if let Some(observer) = &state.config.observer_token {
+        if presents(request.headers(), &observer.0) {
+            // Reading only: a session opened with it may watch, not command.
+            if matches!(*request.method(), Method::GET | Method::HEAD) {
+                request.extensions_mut().insert(Access::Observer);
+                return next.run(request).await;
+            }
+            return Problem::new(
+                StatusCode::FORBIDDEN,
+                "read-only-token",
+                "Read-only token",
+                format!(
+                    "the observer token may list, read and watch, not {} {}; use the full token",
+                    request.method(),
+                    request.uri().path()
+                ),
+            )
+            .into_response();
+        }
     }
     let mut response = Problem::new(
         StatusCode::UNAUTHORIZED,

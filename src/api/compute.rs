@@ -16,6 +16,7 @@ use axum::http::{header, HeaderMap, HeaderValue, StatusCode, Uri};
 use axum::response::{IntoResponse, Response};
 
 use super::{AppState, Problem};
+use crate::missions::{self, MissionRecord};
 use crate::plan::{Budget, Workspace};
 use crate::wire::{self, Limits};
 
@@ -224,10 +225,24 @@ pub(super) async fn simulate(
     };
     let max_obstacles = state.config.max_obstacles;
     let deadline = state.config.simulate_deadline();
+    let (store, replica) = (state.missions.clone(), state.replica.clone());
     respond(
         compute(&state, &headers, body, deadline, move |bytes, budget| {
-            crate::wire::simulate_json(bytes, &limits, max_obstacles, budget)
-                .and_then(|response| wire::encode_json(&response, budget))
+            let started = missions::unix_ms_now();
+            let run =
+                wire::simulate_run(wire::decode_json(bytes)?, &limits, max_obstacles, budget)?;
+            let mut response = run.response;
+            let id = missions::new_id(started);
+            response.mission_id = Some(id.clone());
+            let encoded = wire::encode_json(&response, budget)?;
+            // Kept once answered: the record takes the response's parts.
+            let ended = missions::unix_ms_now();
+            let record =
+                MissionRecord::offline(&replica, (started, ended), run.request, run.map, response);
+            if let Err(e) = store.put(record) {
+                tracing::warn!(mission = %id, error = %e, "mission record not kept");
+            }
+            Ok(encoded)
         })
         .await,
         "application/json",

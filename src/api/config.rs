@@ -47,6 +47,12 @@ pub const DEFAULT_SESSION_MEMORY_BYTES: usize = 384 * 1024 * 1024;
 pub const DEFAULT_DRAIN_TIMEOUT_MS: u64 = 10_000;
 /// Default most moving obstacles in one simulation or session.
 pub const DEFAULT_MAX_OBSTACLES: usize = 64;
+/// Default `--max-missions`: mission records kept in memory.
+pub const DEFAULT_MAX_MISSIONS: usize = 200;
+/// Default `--max-mission-bytes`: their size (as JSON) in all.
+pub const DEFAULT_MAX_MISSION_BYTES: usize = 128 * 1024 * 1024;
+/// Default `--replica`, when the environment names no host.
+pub const DEFAULT_REPLICA: &str = "local";
 
 /// A value that never appears in logs or debug output.
 #[derive(Clone, Default, PartialEq, Eq)]
@@ -187,6 +193,29 @@ pub struct Config {
     /// get to finish, in milliseconds.
     #[arg(long, env = "AUV_PLANNER_DRAIN_TIMEOUT_MS", default_value_t = DEFAULT_DRAIN_TIMEOUT_MS)]
     pub drain_timeout_ms: u64,
+    /// Mission records (offline runs and live sessions) kept in memory;
+    /// the oldest finished ones go first.
+    #[arg(long, env = "AUV_PLANNER_MAX_MISSIONS", default_value_t = DEFAULT_MAX_MISSIONS)]
+    pub max_missions: usize,
+    /// ... and their size in all, as JSON, in bytes.
+    #[arg(long, env = "AUV_PLANNER_MAX_MISSION_BYTES", default_value_t = DEFAULT_MAX_MISSION_BYTES)]
+    pub max_mission_bytes: usize,
+    /// This server's name in mission records (by default `$HOSTNAME`, the
+    /// pod's name on Kubernetes, else `local`).
+    #[arg(long, env = "AUV_PLANNER_REPLICA")]
+    pub replica: Option<String>,
+    /// A second, read-only token: it may list and read (every `GET` under
+    /// `/api/`) and open a session that watches, but not plan, simulate,
+    /// delete or command a mission (403). Needs --token.
+    #[arg(long, env = "AUV_PLANNER_OBSERVER_TOKEN", hide_env_values = true)]
+    pub observer_token: Option<Secret>,
+    /// A file holding the observer token.
+    #[arg(
+        long,
+        env = "AUV_PLANNER_OBSERVER_TOKEN_FILE",
+        conflicts_with = "observer_token"
+    )]
+    pub observer_token_file: Option<std::path::PathBuf>,
 }
 
 impl Default for Config {
@@ -218,6 +247,11 @@ impl Default for Config {
             header_read_timeout_ms: DEFAULT_HEADER_READ_TIMEOUT_MS,
             keep_alive_timeout_ms: DEFAULT_KEEP_ALIVE_TIMEOUT_MS,
             drain_timeout_ms: DEFAULT_DRAIN_TIMEOUT_MS,
+            max_missions: DEFAULT_MAX_MISSIONS,
+            max_mission_bytes: DEFAULT_MAX_MISSION_BYTES,
+            replica: None,
+            observer_token: None,
+            observer_token_file: None,
         }
     }
 }
@@ -234,6 +268,33 @@ impl Config {
         if self.token.as_ref().is_some_and(|t| t.0.trim().is_empty()) {
             return Err("the token is empty; unset it to run without authentication".into());
         }
+        if let Some(path) = &self.observer_token_file {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                format!(
+                    "cannot read the observer token file {}: {e}",
+                    path.display()
+                )
+            })?;
+            self.observer_token = Some(Secret(text.trim().to_string()));
+        }
+        if let Some(observer) = &self.observer_token {
+            if observer.0.trim().is_empty() {
+                return Err("the observer token is empty; unset it to have none".into());
+            }
+            match &self.token {
+                None => {
+                    return Err(
+                        "an observer token needs --token (or --token-file): without \
+                                one, every client has full access anyway"
+                            .into(),
+                    )
+                }
+                Some(t) if t.0 == observer.0 => {
+                    return Err("the observer token must differ from the token".into())
+                }
+                Some(_) => {}
+            }
+        }
         Ok(self)
     }
 
@@ -249,6 +310,15 @@ impl Config {
             keep_alive_timeout: Duration::from_millis(self.keep_alive_timeout_ms),
             write_timeout: Duration::from_millis(self.write_timeout_ms),
         }
+    }
+
+    /// This server's name in mission records.
+    pub fn replica_name(&self) -> String {
+        self.replica
+            .clone()
+            .or_else(|| std::env::var("HOSTNAME").ok())
+            .filter(|n| !n.trim().is_empty())
+            .unwrap_or_else(|| DEFAULT_REPLICA.to_string())
     }
 
     pub fn drain_timeout(&self) -> Duration {

@@ -6,6 +6,7 @@ pub mod auth;
 mod compute;
 pub mod config;
 mod listen;
+mod missions;
 pub mod observe;
 pub mod problem;
 pub mod process;
@@ -26,6 +27,7 @@ use tokio::sync::Semaphore;
 pub use config::Config;
 pub use problem::Problem;
 
+use crate::missions::{MemoryStore, MissionStore};
 use crate::pool::ComputePool;
 use crate::presets::{self, Preset};
 use crate::wire::{CellInput, PlanRequest};
@@ -59,6 +61,10 @@ pub struct AppState {
     pub connections_open: Arc<std::sync::atomic::AtomicUsize>,
     /// Bytes the compute threads' planning workspaces keep between requests.
     pub retained_workspace_bytes: std::sync::atomic::AtomicUsize,
+    /// Where mission records are kept.
+    pub missions: Arc<dyn MissionStore>,
+    /// This server's name in mission records.
+    pub replica: String,
 }
 
 impl AppState {
@@ -71,7 +77,13 @@ impl AppState {
         let queued_body_bytes = config
             .max_queued_body_bytes
             .clamp(1, Semaphore::MAX_PERMITS);
+        let missions: Arc<dyn MissionStore> = Arc::new(MemoryStore::new(
+            config.max_missions,
+            config.max_mission_bytes,
+        ));
         Arc::new(Self {
+            replica: config.replica_name(),
+            missions,
             compute: ComputePool::new(config.compute_threads(), config.max_queued_plans),
             config,
             session_slots: Arc::new(Semaphore::new(sessions)),
@@ -128,6 +140,15 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/api/v1/simulate", post(compute::simulate))
         .route("/api/v1/grid", post(compute::decode_grid))
         .route("/api/v1/sessions", get(sessions::sessions))
+        .route("/api/v1/missions", get(missions::list))
+        .route(
+            "/api/v1/missions/{id}",
+            get(missions::get).delete(missions::delete),
+        )
+        .route(
+            "/api/v1/missions/{id}/trajectory.csv",
+            get(missions::trajectory_csv),
+        )
         .route("/api/v1/scenarios", get(list_scenarios))
         .route("/api/v1/scenarios/{id}", get(get_scenario))
         .route("/api/v1/planners", get(list_planners))

@@ -248,6 +248,7 @@ impl Simulation {
 
     pub(super) fn event(&mut self, kind: EventKind) -> &mut SimEvent {
         self.events.push(SimEvent {
+            seq: self.events.len() as u64 + 1,
             t_s: self.t_s,
             kind,
             obstacle_id: None,

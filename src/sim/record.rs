@@ -50,6 +50,9 @@ pub enum EventKind {
 /// One mission event.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimEvent {
+    /// The event's number in its mission, from 1, with no gaps: a client
+    /// that has seen up to `seq` asks for what follows it.
+    pub seq: u64,
     pub t_s: f64,
     pub kind: EventKind,
     #[serde(default, skip_serializing_if = "Option::is_none")]

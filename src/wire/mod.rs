@@ -72,15 +72,45 @@ pub fn simulate(
     max_obstacles: usize,
     budget: &Budget,
 ) -> Result<SimResponse, RequestError> {
-    let (setup, location) =
-        scenarios::resolve(request)?.validate_located(limits, max_obstacles, budget)?;
+    simulate_run(request, limits, max_obstacles, budget).map(|run| run.response)
+}
+
+/// A simulation run to its end, with what its mission record keeps.
+#[derive(Debug)]
+pub struct SimRun {
+    pub response: SimResponse,
+    /// The request as run: its scenario resolved into it.
+    pub request: SimRequest,
+    pub map: simulate::MapSummary,
+}
+
+/// [`simulate()`], keeping the request as run and the map's summary.
+pub fn simulate_run(
+    request: SimRequest,
+    limits: &Limits,
+    max_obstacles: usize,
+    budget: &Budget,
+) -> Result<SimRun, RequestError> {
+    let scenario = request.scenario.clone();
+    let resolved = scenarios::resolve(request)?;
+    let (setup, location) = resolved
+        .clone()
+        .validate_located(limits, max_obstacles, budget)?;
     let parameters = RunParameters::of(&setup);
     let grid = GridSummary::located(&setup.grid, &location);
     let (start, goal) = (setup.start, setup.goal);
     let mut sim = Simulation::new_within(setup, budget)?;
     sim.run_within(budget)?;
     let summary = sim.summary();
-    Ok(SimResponse {
+    let map = simulate::MapSummary {
+        scenario,
+        grid: grid.clone(),
+        resolution_m: sim.resolution_m(),
+        start,
+        goal,
+    };
+    let response = SimResponse {
+        mission_id: None,
         reached_goal: summary.reached_goal,
         collided: summary.collided,
         grid,
@@ -93,5 +123,10 @@ pub fn simulate(
             .collect(),
         events: sim.events().to_vec(),
         summary,
+    };
+    Ok(SimRun {
+        response,
+        request: resolved,
+        map,
     })
 }

@@ -65,6 +65,24 @@ pub enum ClientMessage {
     Stop,
 }
 
+impl ClientMessage {
+    /// The message's `type`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ClientMessage::Start { .. } => "start",
+            ClientMessage::AddObstacle { .. } => "add_obstacle",
+            ClientMessage::UpdateObstacle { .. } => "update_obstacle",
+            ClientMessage::RemoveObstacle { .. } => "remove_obstacle",
+            ClientMessage::AddStatic { .. } => "add_static",
+            ClientMessage::Pause => "pause",
+            ClientMessage::Resume => "resume",
+            ClientMessage::SetTimeScale { .. } => "set_time_scale",
+            ClientMessage::SetCurrent { .. } => "set_current",
+            ClientMessage::Stop => "stop",
+        }
+    }
+}
+
 /// The fields a message carries beside its body: its `type`, and for
 /// `start` the pacing.
 #[derive(Debug, Default)]
@@ -498,6 +516,8 @@ pub enum ServerMessage {
     /// The mission started: its id, plan and parameters.
     Session {
         id: String,
+        /// The mission's record: `GET /api/v1/missions/{mission_id}`.
+        mission_id: String,
         grid: GridSummary,
         plan: Box<PlanOutcome>,
         parameters: Box<RunParameters>,

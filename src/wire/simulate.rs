@@ -563,9 +563,25 @@ pub struct RunParameters {
     pub plan_clearance_weight: f64,
 }
 
+/// What a mission was run on, in brief.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MapSummary {
+    /// The built-in scenario it was started from, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<String>,
+    pub grid: GridSummary,
+    pub resolution_m: f64,
+    pub start: crate::grid::Cell,
+    pub goal: crate::grid::Cell,
+}
+
 /// The answer to `POST /api/v1/simulate`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SimResponse {
+    /// The run's mission record (`GET /api/v1/missions/{id}`), when the
+    /// server kept one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mission_id: Option<String>,
     pub reached_goal: bool,
     pub collided: bool,
     pub grid: GridSummary,

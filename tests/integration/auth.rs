@@ -243,3 +243,160 @@ async fn cors_is_closed_by_default_and_follows_the_allow_list() {
     assert!(res.headers().get("access-control-allow-origin").is_none());
     open.stop().await;
 }
+
+const OBSERVER: &str = "watch-only_7";
+
+fn with_observer() -> Config {
+    Config {
+        observer_token: Some(Secret(OBSERVER.into())),
+        ..with_token()
+    }
+}
+
+async fn call(
+    addr: std::net::SocketAddr,
+    method: reqwest::Method,
+    path: &str,
+    token: &str,
+    body: Option<&str>,
+) -> (u16, Value) {
+    let mut req = reqwest::Client::new()
+        .request(method, format!("http://{addr}{path}"))
+        .header("authorization", format!("Bearer {token}"));
+    if let Some(b) = body {
+        req = req
+            .header("content-type", "application/json")
+            .body(b.to_string());
+    }
+    let res = req.send().await.unwrap();
+    let status = res.status().as_u16();
+    let text = res.text().await.unwrap();
+    (status, serde_json::from_str(&text).unwrap_or(Value::Null))
+}
+
+#[tokio::test]
+async fn the_observer_token_reads_but_never_plans_simulates_or_deletes() {
+    let server = start(with_observer()).await;
+    let addr = server.addr;
+    // The full token runs a mission; the observer lists and reads it.
+    let (status, run) = call(
+        addr,
+        reqwest::Method::POST,
+        "/api/v1/simulate",
+        TOKEN,
+        Some(r#"{"scenario": "paper-30x30-lateral"}"#),
+    )
+    .await;
+    assert_eq!(status, 200);
+    let id = run["mission_id"].as_str().unwrap();
+    let (status, listing) = call(
+        addr,
+        reqwest::Method::GET,
+        "/api/v1/missions",
+        OBSERVER,
+        None,
+    )
+    .await;
+    assert_eq!(status, 200);
+    assert_eq!(listing["missions"][0]["id"], id);
+    let record_path = format!("/api/v1/missions/{id}");
+    let (status, record) = call(addr, reqwest::Method::GET, &record_path, OBSERVER, None).await;
+    assert_eq!(status, 200);
+    assert_eq!(record["event_log"], run["events"]);
+    for path in ["/api/v1/planners", "/api/v1/scenarios", "/api/v1/limits"] {
+        let (status, _) = call(addr, reqwest::Method::GET, path, OBSERVER, None).await;
+        assert_eq!(status, 200, "{path}");
+    }
+    // Anything more is refused with 403, and nothing happens.
+    for (method, path, body) in [
+        (reqwest::Method::POST, "/api/v1/plan", Some(EXAMPLE)),
+        (
+            reqwest::Method::POST,
+            "/api/v1/simulate",
+            Some(r#"{"scenario": "paper-30x30-lateral"}"#),
+        ),
+        (reqwest::Method::DELETE, record_path.as_str(), None),
+    ] {
+        let (status, problem) = call(addr, method.clone(), path, OBSERVER, body).await;
+        assert_eq!(status, 403, "{method} {path}");
+        assert_eq!(problem["type"], "urn:auv-planner:problem:read-only-token");
+        common::assert_schema("Problem", &problem);
+    }
+    let (_, listing) = call(addr, reqwest::Method::GET, "/api/v1/missions", TOKEN, None).await;
+    assert_eq!(listing["total"], 1, "the refused simulate ran nothing");
+    let (status, _) = call(addr, reqwest::Method::GET, &record_path, TOKEN, None).await;
+    assert_eq!(status, 200, "the refused delete deleted nothing");
+    // A wrong token is still a 401, not a read.
+    let (status, _) = call(
+        addr,
+        reqwest::Method::GET,
+        "/api/v1/missions",
+        "watch-only_",
+        None,
+    )
+    .await;
+    assert_eq!(status, 401);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn a_session_opened_with_the_observer_token_cannot_command() {
+    use futures_util::{SinkExt, StreamExt};
+    use tokio_tungstenite::tungstenite::Message;
+    let server = start(with_observer()).await;
+    let url = format!("ws://{}/api/v1/sessions", server.addr);
+    let mut req = url.as_str().into_client_request().unwrap();
+    req.headers_mut().insert(
+        "sec-websocket-protocol",
+        HeaderValue::from_str(&format!("auv-planner, auv-planner.bearer.{OBSERVER}")).unwrap(),
+    );
+    let (mut ws, _) = tokio_tungstenite::connect_async(req).await.unwrap();
+    for command in [
+        r#"{"type": "start", "scenario": "paper-30x30-lateral"}"#,
+        r#"{"type": "stop"}"#,
+    ] {
+        ws.send(Message::Text(command.into())).await.unwrap();
+        let frame = tokio::time::timeout(std::time::Duration::from_secs(30), ws.next())
+            .await
+            .expect("an answer in time")
+            .unwrap()
+            .unwrap();
+        let v: Value = serde_json::from_str(frame.to_text().unwrap()).unwrap();
+        common::assert_schema("ServerMessage", &v);
+        assert_eq!(v["type"], "error", "{v:#}");
+        let message = v["message"].as_str().unwrap();
+        assert!(message.contains("observer token"), "{message}");
+    }
+    // No mission was started.
+    let (_, listing) = call(
+        server.addr,
+        reqwest::Method::GET,
+        "/api/v1/missions",
+        TOKEN,
+        None,
+    )
+    .await;
+    assert_eq!(listing["total"], 0);
+    drop(ws);
+    server.stop().await;
+}
+
+#[test]
+fn an_observer_token_needs_the_token_and_must_differ_from_it() {
+    let alone = Config {
+        observer_token: Some(Secret(OBSERVER.into())),
+        ..Config::default()
+    };
+    assert!(alone.resolve_token().unwrap_err().contains("needs --token"));
+    let same = Config {
+        observer_token: Some(Secret(TOKEN.into())),
+        ..with_token()
+    };
+    assert!(same.resolve_token().unwrap_err().contains("must differ"));
+    let empty = Config {
+        observer_token: Some(Secret("  ".into())),
+        ..with_token()
+    };
+    assert!(empty.resolve_token().unwrap_err().contains("empty"));
+    assert!(with_observer().resolve_token().is_ok());
+}

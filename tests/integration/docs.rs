@@ -250,5 +250,5 @@ fn every_request_in_the_docs_runs_as_written() {
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
     // The README's request, the presets, three charts, a simulation and a
     // current.
-    assert_eq!(ran, 7, "requests run");
+    assert_eq!(ran, 8, "requests run");
 }

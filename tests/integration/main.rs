@@ -19,6 +19,7 @@ mod holds;
 mod hull;
 mod layout;
 mod live_traffic;
+mod mission_records;
 mod missions;
 mod movingai;
 mod observe;

@@ -3,6 +3,7 @@
 
 use tokio::time::Instant;
 
+use super::record::LiveRecord;
 use super::{Closed, Live, Session, DECODE_ON_POOL_BYTES, POOL_RETRY};
 use crate::sim::Simulation;
 use crate::wire::grid::endpoint;
@@ -84,6 +85,18 @@ impl Session {
             Some(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
             None => return self.error("the message could not be decoded").await,
         };
+        if self.read_only {
+            return self
+                .send(&ServerMessage::Error {
+                    message: format!(
+                        "this session was opened with the observer token: it may watch, not \
+                         command (`{}` refused)",
+                        message.kind()
+                    ),
+                    pointer: Some("/type".into()),
+                })
+                .await;
+        }
         let config = &self.state.config;
         match message {
             ClientMessage::Start {
@@ -103,14 +116,27 @@ impl Session {
                 // Setting up (the first plan) has the plan deadline.
                 let budget = crate::plan::Budget::unlimited()
                     .with_deadline(std::time::Instant::now(), config.plan_deadline());
+                let (store, replica) = (self.state.missions.clone(), self.state.replica.clone());
                 let submitted = self.state.compute.submit(move || {
+                    let scenario = request.scenario.clone();
                     let resolved = crate::wire::scenarios::resolve(*request)?;
                     resolved.check_live()?;
                     let (setup, location) =
-                        resolved.validate_located(&limits, max_obstacles, &budget)?;
+                        resolved
+                            .clone()
+                            .validate_located(&limits, max_obstacles, &budget)?;
                     let parameters = RunParameters::of(&setup);
+                    let map = crate::missions::MapSummary {
+                        scenario,
+                        grid: crate::wire::GridSummary::located(&setup.grid, &location),
+                        resolution_m: setup.resolution_m,
+                        start: setup.start,
+                        goal: setup.goal,
+                    };
                     let sim = Simulation::new_within(setup, &budget)?;
-                    Ok::<_, crate::wire::RequestError>((parameters, sim, location))
+                    let record =
+                        LiveRecord::new(store, &replica, resolved, parameters.clone(), map);
+                    Ok::<_, crate::wire::RequestError>((parameters, sim, location, record))
                 });
                 let built = match submitted {
                     Ok(answer) => answer.await,
@@ -120,7 +146,7 @@ impl Session {
                             .await
                     }
                 };
-                let (parameters, sim, location) = match built {
+                let (parameters, sim, location, record) = match built {
                     Ok(Ok(pair)) => pair,
                     Ok(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
                     Err(_) => return self.error("the mission could not be set up").await,
@@ -141,6 +167,7 @@ impl Session {
                 let grid = crate::wire::GridSummary::of(sim.grid());
                 self.send(&ServerMessage::Session {
                     id: self.id.clone(),
+                    mission_id: record.info.id.clone(),
                     grid,
                     plan: Box::new(sim.plan().clone()),
                     parameters: Box::new(parameters),
@@ -151,12 +178,14 @@ impl Session {
                 self.live = Some(Live {
                     memory,
                     location,
+                    record,
                     sim,
                     paused: false,
                     time_scale,
                     state_every,
                     events_sent: 0,
                 });
+                self.on_pool(|live| live.record.start()).await;
                 self.last_state_tick = None;
                 self.next_tick = Instant::now();
                 self.send_state();
@@ -239,11 +268,19 @@ impl Session {
             }
             ClientMessage::SetCurrent { current } => self.set_current(current).await,
             ClientMessage::Pause => {
-                self.live.as_mut().expect("checked above").paused = true;
+                self.on_pool(|live| {
+                    live.paused = true;
+                    live.record.progress(&live.sim, true, true);
+                })
+                .await;
                 Ok(())
             }
             ClientMessage::Resume => {
-                self.live.as_mut().expect("checked above").paused = false;
+                self.on_pool(|live| {
+                    live.paused = false;
+                    live.record.progress(&live.sim, false, true);
+                })
+                .await;
                 self.next_tick = Instant::now();
                 Ok(())
             }

@@ -5,23 +5,23 @@
 //! one supersedes them), events and the summary are never dropped (the
 //! session waits for room instead), so memory stays bounded either way.
 
-use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::time::Duration;
 
-use axum::extract::ws::rejection::WebSocketUpgradeRejection;
-use axum::extract::ws::{close_code, CloseFrame, Message, WebSocket, WebSocketUpgrade};
-use axum::extract::State;
-use axum::http::{header, HeaderValue, StatusCode};
-use axum::response::{IntoResponse, Response};
+use axum::extract::ws::{close_code, CloseFrame, Message, WebSocket};
 use futures_util::{SinkExt, StreamExt};
 use tokio::sync::mpsc;
 use tokio::time::Instant;
 
 mod handle;
 mod limits;
+mod record;
+mod upgrade;
 
-use super::{until_shutdown, AppState, Problem};
+pub(super) use upgrade::sessions;
+
+use super::{until_shutdown, AppState};
+use crate::missions::MissionState;
 use crate::sim::Simulation;
 use crate::wire::session::ServerMessage;
 use limits::{Admit, ByteBudget, RateLimit};
@@ -50,121 +50,14 @@ fn state_message(sim: &Simulation) -> String {
     .to_json()
 }
 
-pub(super) async fn sessions(
-    ws: Result<WebSocketUpgrade, WebSocketUpgradeRejection>,
-    State(state): State<Arc<AppState>>,
-    headers: axum::http::HeaderMap,
-) -> Response {
-    let ws = match ws {
-        Ok(ws) => ws,
-        Err(rejection) => return not_a_websocket(&rejection),
-    };
-    // Any web page could otherwise drive a server on this machine.
-    if !super::auth::origin_allowed(&headers, &state.config.cors_origins) {
-        return Problem::new(
-            StatusCode::FORBIDDEN,
-            "forbidden-origin",
-            "Origin not allowed",
-            format!(
-                "WebSocket sessions are open to this server's own page and to --cors-origins; not to {:?}",
-                headers
-                    .get(header::ORIGIN)
-                    .and_then(|v| v.to_str().ok())
-                    .unwrap_or("?")
-            ),
-        )
-        .into_response();
-    }
-    if *state.shutdown.borrow() {
-        return Problem::new(
-            StatusCode::SERVICE_UNAVAILABLE,
-            "shutting-down",
-            "Shutting down",
-            "the server is shutting down and takes no new sessions",
-        )
-        .retry_after(5)
-        .into_response();
-    }
-    let Ok(permit) = state.session_slots.clone().try_acquire_owned() else {
-        state
-            .metrics
-            .record_shed(super::observe::Shed::TooManySessions);
-        let mut r = Problem::new(
-            StatusCode::SERVICE_UNAVAILABLE,
-            "too-many-sessions",
-            "Too many sessions",
-            format!(
-                "all {} session slots are in use (--max-sessions); try again when one ends",
-                state.config.max_sessions
-            ),
-        )
-        .into_response();
-        r.headers_mut()
-            .insert(header::RETRY_AFTER, HeaderValue::from_static("5"));
-        return r;
-    };
-    let id = format!(
-        "s-{}",
-        state.next_session.fetch_add(1, Ordering::Relaxed) + 1
-    );
-    // A browser that sends its token as a subprotocol must get one back.
-    // Messages and frames are limited like request bodies.
-    let max_bytes = state.config.max_body_bytes;
-    ws.protocols([super::auth::SUBPROTOCOL])
-        .max_message_size(max_bytes)
-        .max_frame_size(max_bytes)
-        .on_upgrade(move |socket| async move {
-            tracing::info!(session = %id, "session opened");
-            run(socket, state, id.clone()).await;
-            drop(permit);
-            tracing::info!(session = %id, "session closed");
-        })
-}
-
-/// A request to the session route that is not a WebSocket handshake.
-fn not_a_websocket(rejection: &WebSocketUpgradeRejection) -> Response {
-    let status = rejection.status();
-    let (status, slug, title) = if status == StatusCode::UPGRADE_REQUIRED
-        || matches!(
-            rejection,
-            WebSocketUpgradeRejection::InvalidConnectionHeader(_)
-                | WebSocketUpgradeRejection::InvalidUpgradeHeader(_)
-        ) {
-        (
-            StatusCode::UPGRADE_REQUIRED,
-            "upgrade-required",
-            "WebSocket upgrade required",
-        )
-    } else {
-        (
-            StatusCode::BAD_REQUEST,
-            "bad-handshake",
-            "Bad WebSocket handshake",
-        )
-    };
-    let mut r = Problem::new(
-        status,
-        slug,
-        title,
-        format!(
-            "{}: this route is a WebSocket; open it with a WebSocket client (see docs/sessions.md)",
-            rejection.body_text()
-        ),
-    )
-    .into_response();
-    if status == StatusCode::UPGRADE_REQUIRED {
-        r.headers_mut()
-            .insert(header::UPGRADE, HeaderValue::from_static("websocket"));
-    }
-    r
-}
-
 /// One session's mutable state.
 struct Live {
     /// The mission's share of `--session-memory-bytes`, returned when it ends.
     memory: tokio::sync::OwnedSemaphorePermit,
     /// Where the mission's grid lies (for currents given east/north).
     location: crate::wire::Location,
+    /// The mission's record in the store.
+    record: record::LiveRecord,
     sim: Simulation,
     paused: bool,
     time_scale: f64,
@@ -179,6 +72,8 @@ type Queued = (Message, tokio::sync::OwnedSemaphorePermit);
 struct Session {
     id: String,
     state: Arc<AppState>,
+    /// Opened with the observer token: it may watch, not command.
+    read_only: bool,
     tx: mpsc::Sender<Queued>,
     bytes: ByteBudget,
     live: Option<Live>,
@@ -306,6 +201,11 @@ impl Session {
             self.send(&ServerMessage::Event { event }).await?;
         }
         if let Some(summary) = finished {
+            self.on_pool(|live| {
+                live.record
+                    .end(&live.sim, &live.location, MissionState::Finished)
+            })
+            .await;
             self.send_state();
             self.send(&ServerMessage::Summary { summary }).await?;
             if self.dropped_states > 0 {
@@ -319,9 +219,13 @@ impl Session {
     /// The server is shutting down: ends the mission (its summary goes out)
     /// and says goodbye with close code 1001.
     async fn shut_down(&mut self) {
-        if let Some(live) = &mut self.live {
+        // Stopped by the server, not by its client: interrupted.
+        self.on_pool(|live| {
             live.sim.stop();
-        }
+            live.record
+                .end(&live.sim, &live.location, MissionState::Interrupted);
+        })
+        .await;
         if self.flush().await.is_ok() {
             self.close(close_code::AWAY, "the server is shutting down")
                 .await;
@@ -349,6 +253,9 @@ impl Session {
                     if done {
                         break;
                     }
+                }
+                if !live.sim.is_finished() {
+                    live.record.progress(&live.sim, false, false);
                 }
                 (states, live.sim.sim_params().dt_s, live.time_scale)
             })
@@ -380,7 +287,7 @@ impl Session {
     }
 }
 
-async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
+pub(super) async fn run(socket: WebSocket, state: Arc<AppState>, id: String, read_only: bool) {
     let (mut sink, mut stream) = socket.split();
     let (tx, mut rx) = mpsc::channel::<Queued>(state.config.session_queue_frames.max(1));
     let write_timeout = Duration::from_millis(state.config.write_timeout_ms.max(1));
@@ -412,6 +319,7 @@ async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
     let mut session = Session {
         id,
         state,
+        read_only,
         tx,
         bytes,
         live: None,
@@ -494,6 +402,13 @@ async fn run(socket: WebSocket, state: Arc<AppState>, id: String) {
             break;
         }
     }
+    // The client went away with the mission still running: it ends here.
+    session
+        .on_pool(|live| {
+            live.record
+                .end(&live.sim, &live.location, MissionState::Abandoned)
+        })
+        .await;
     drop(session);
     let _ = writer.await;
 }
