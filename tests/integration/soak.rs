@@ -29,8 +29,19 @@ const MEASURE: Duration = Duration::from_secs(45);
 
 fn start() -> Binary {
     let max_sessions = (SESSIONS + 20).to_string();
-    Binary::start(&["--max-sessions", &max_sessions])
+    // The mission records' store fills within the warm-up (a few hundred
+    // missions a minute), so that what is measured after it is the steady
+    // state: bounded, it must stay flat.
+    Binary::start(&[
+        "--max-sessions",
+        &max_sessions,
+        "--max-mission-bytes",
+        &MISSION_BYTES.to_string(),
+    ])
 }
+
+/// The store's bound in the soak.
+const MISSION_BYTES: usize = 8 << 20;
 
 #[derive(Default)]
 struct Tally {
