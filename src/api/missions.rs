@@ -97,6 +97,20 @@ fn store_problem(e: StoreError) -> Problem {
     }
 }
 
+/// The answer for a store call on mission `id`: `found` makes the
+/// response from what it found; nothing found is a 404.
+fn answer<T>(
+    id: &str,
+    result: Result<Option<T>, Problem>,
+    found: impl FnOnce(T) -> Response,
+) -> Response {
+    match result {
+        Ok(Some(t)) => found(t),
+        Ok(None) => no_mission(id).into_response(),
+        Err(p) => p.into_response(),
+    }
+}
+
 fn no_mission(id: &str) -> Problem {
     let id: String = id.chars().take(80).collect();
     Problem::not_found(format!(
@@ -168,17 +182,14 @@ pub(super) async fn get(
         Err(p) => return p.into_response(),
     };
     let wanted = id.clone();
-    match on_store(&state, move |s| s.get(&wanted)).await {
-        Ok(Some(record)) => {
-            let record = match max_points {
-                Some(n) => record.downsampled(n),
-                None => record,
-            };
-            Json(record).into_response()
-        }
-        Ok(None) => no_mission(&id).into_response(),
-        Err(p) => p.into_response(),
-    }
+    let found = on_store(&state, move |s| s.get(&wanted)).await;
+    answer(&id, found, |record| {
+        let record = match max_points {
+            Some(n) => record.downsampled(n),
+            None => record,
+        };
+        Json(record).into_response()
+    })
 }
 
 /// `GET /api/v1/missions/{id}/trajectory.csv`.
@@ -196,26 +207,22 @@ pub(super) async fn trajectory_csv(
             .map(|r| missions::csv::trajectory_csv(&r.trajectory)))
     })
     .await;
-    match csv {
-        Ok(Some(text)) => {
-            let mut r = (StatusCode::OK, text).into_response();
-            r.headers_mut().insert(
-                header::CONTENT_TYPE,
-                HeaderValue::from_static("text/csv; charset=utf-8"),
-            );
-            if let Ok(v) = HeaderValue::from_str(&format!(
-                "attachment; filename=\"{}-trajectory.csv\"",
-                id.chars()
-                    .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
-                    .collect::<String>()
-            )) {
-                r.headers_mut().insert(header::CONTENT_DISPOSITION, v);
-            }
-            r
+    answer(&id, csv, |text| {
+        let mut r = (StatusCode::OK, text).into_response();
+        r.headers_mut().insert(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("text/csv; charset=utf-8"),
+        );
+        if let Ok(v) = HeaderValue::from_str(&format!(
+            "attachment; filename=\"{}-trajectory.csv\"",
+            id.chars()
+                .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
+                .collect::<String>()
+        )) {
+            r.headers_mut().insert(header::CONTENT_DISPOSITION, v);
         }
-        Ok(None) => no_mission(&id).into_response(),
-        Err(p) => p.into_response(),
-    }
+        r
+    })
 }
 
 /// `DELETE /api/v1/missions/{id}`: a record no longer live; 409 while it runs.
@@ -228,9 +235,6 @@ pub(super) async fn delete(
         return p.into_response();
     }
     let wanted = id.clone();
-    match on_store(&state, move |s| s.delete(&wanted)).await {
-        Ok(true) => StatusCode::NO_CONTENT.into_response(),
-        Ok(false) => no_mission(&id).into_response(),
-        Err(p) => p.into_response(),
-    }
+    let deleted = on_store(&state, move |s| Ok(s.delete(&wanted)?.then_some(()))).await;
+    answer(&id, deleted, |()| StatusCode::NO_CONTENT.into_response())
 }

@@ -326,6 +326,20 @@ fn start_message() -> Value {
     m
 }
 
+/// A server with the small run started in real time on a session, and
+/// its mission listed as running.
+async fn a_running_mission() -> (LoopbackServer, crate::sessions::Ws, String) {
+    let server = common::start_server(Config::default()).await;
+    let mut ws = connect(&server).await;
+    send(&mut ws, start_message()).await;
+    let id = next(&mut ws).await["mission_id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    wait_for_state(&server, &id, "running").await;
+    (server, ws, id)
+}
+
 /// Polls the listing until the mission is in `state` (bounded).
 async fn wait_for_state(server: &LoopbackServer, id: &str, state: &str) -> Value {
     let deadline = tokio::time::Instant::now() + WAIT;
@@ -396,14 +410,7 @@ async fn a_live_session_is_listed_while_it_runs_and_its_record_kept_when_it_ends
 
 #[tokio::test]
 async fn a_client_that_goes_away_leaves_an_abandoned_record() {
-    let server = common::start_server(Config::default()).await;
-    let mut ws = connect(&server).await;
-    send(&mut ws, start_message()).await;
-    let id = next(&mut ws).await["mission_id"]
-        .as_str()
-        .unwrap()
-        .to_string();
-    wait_for_state(&server, &id, "running").await;
+    let (server, ws, id) = a_running_mission().await;
     drop(ws);
     let gone = wait_for_state(&server, &id, "abandoned").await;
     assert!(gone.get("outcome").is_none(), "{gone:#}");
@@ -422,14 +429,7 @@ async fn a_client_that_goes_away_leaves_an_abandoned_record() {
 
 #[tokio::test]
 async fn a_running_missions_record_is_not_deleted() {
-    let server = common::start_server(Config::default()).await;
-    let mut ws = connect(&server).await;
-    send(&mut ws, start_message()).await;
-    let id = next(&mut ws).await["mission_id"]
-        .as_str()
-        .unwrap()
-        .to_string();
-    wait_for_state(&server, &id, "running").await;
+    let (server, mut ws, id) = a_running_mission().await;
     let (r, _) = checked(
         &server,
         reqwest::Method::DELETE,
