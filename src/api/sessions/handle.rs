@@ -151,14 +151,16 @@ impl Session {
                     Ok(Err(e)) => return self.send(&ServerMessage::error(&e)).await,
                     Err(_) => return self.error("the mission could not be set up").await,
                 };
-                let Some(memory) = self.reserve_bytes(sim.memory_bound_bytes()) else {
-                    let bound_mib = sim.memory_bound_bytes().div_ceil(1 << 20);
+                // The record's copy of the request counts too.
+                let bound_bytes = sim.memory_bound_bytes() + record.held_bytes();
+                let Some(memory) = self.reserve_bytes(bound_bytes) else {
+                    let bound_mib = bound_bytes.div_ceil(1 << 20);
                     let left_mib = self.state.session_memory.available_permits() / 1024;
                     let total_mib = config.session_memory_bytes >> 20;
                     return self
                         .error(format!(
-                            "this mission may hold up to {bound_mib} MiB (its map, plan and \
-                             trajectory), more than the {left_mib} MiB of the server's {total_mib} \
+                            "this mission may hold up to {bound_mib} MiB (its map, plan, \
+                             trajectory and record), more than the {left_mib} MiB of the server's {total_mib} \
                              MiB for sessions still free; start it on a smaller map or with a \
                              shorter max_time_s, or once other missions have ended"
                         ))

@@ -25,6 +25,8 @@ pub struct LiveRecord {
     /// Put again, whole, when the mission ends.
     request: SimRequest,
     parameters: RunParameters,
+    /// About what `request` holds in memory (its JSON's size), bytes.
+    request_bytes: usize,
     /// Events already in the store.
     recorded: usize,
     last_progress: Instant,
@@ -54,15 +56,23 @@ impl LiveRecord {
             replica: replica.to_string(),
             events: 0,
         };
+        let request_bytes = serde_json::to_vec(&request).map_or(0, |v| v.len());
         Self {
             store,
             info,
             request,
             parameters,
+            request_bytes,
             recorded: 0,
             last_progress: Instant::now(),
             ended: false,
         }
+    }
+
+    /// What the record keeps in memory while the mission runs, bytes: the
+    /// request it puts again at the end.
+    pub fn held_bytes(&self) -> usize {
+        self.request_bytes
     }
 
     /// Puts the record as the mission starts: its request, no events yet.
