@@ -133,6 +133,12 @@ impl Simulation {
         self.vehicle.radius_m + c.radius_m + self.controller.safety_distance_m() + c.uncertainty_m
     }
 
+    /// The centre distance a manoeuvre must keep from a contact: its risk
+    /// distance and the pass margin, m.
+    fn pass_need_m(&self, c: &Contact) -> f64 {
+        self.risk_limit_m(c) + self.params.colreg.pass_margin_m
+    }
+
     pub(super) fn update_encounters(&mut self) {
         let (own, course) = self.own_motion();
         let horizon = self.params.encounter_horizon_s;
@@ -199,7 +205,7 @@ impl Simulation {
         for (i, c, e, limit) in started {
             let contact = Self::contact_motion(&c);
             let role = classify(&own, course, &contact);
-            let need_m = limit + colreg.pass_margin_m;
+            let need_m = self.pass_need_m(&c);
             let trigger = Trigger {
                 cpa_m: e.cpa_distance_m,
                 tcpa_s: e.cpa_time_s,
@@ -353,7 +359,6 @@ impl Simulation {
 
     fn situation(&self, c: &Contact, need_m: f64) -> colreg::Situation {
         let (own, course) = self.own_motion();
-        let safety = self.controller.safety_distance_m() + self.params.colreg.pass_margin_m;
         colreg::Situation {
             own,
             course_rad: course,
@@ -365,10 +370,7 @@ impl Simulation {
                 .contacts
                 .iter()
                 .filter(|o| o.obstacle != c.obstacle && o.appear_at_s <= self.t_s)
-                .map(|o| {
-                    let need = self.vehicle.radius_m + o.radius_m + o.uncertainty_m + safety;
-                    (Self::contact_motion(o), need)
-                })
+                .map(|o| (Self::contact_motion(o), self.pass_need_m(o)))
                 .collect(),
         }
     }
